@@ -1,0 +1,4 @@
+//! `vidda bench …` suites: a table for people, JSON for scripts.
+
+pub mod scene;
+pub mod sphere;

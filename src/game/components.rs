@@ -1,0 +1,252 @@
+//! The components entities carry: plain data, no behaviour beyond small helpers.
+
+use bevy_ecs::prelude::*;
+use glam::{Mat4, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+pub use crate::mesh::Shape;
+
+/// Position, orientation and size of an entity in world space (no hierarchy).
+#[derive(Component, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    /// World position in metres.
+    pub translation: Vec3,
+    /// World orientation.
+    pub rotation: Quat,
+    /// Size per axis; meshes are unit-sized, so this is the object's size in metres.
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Transform {
+    /// No translation, rotation or scaling.
+    pub const IDENTITY: Self = Self {
+        translation: Vec3::ZERO,
+        rotation: Quat::IDENTITY,
+        scale: Vec3::ONE,
+    };
+
+    /// A transform at `translation` with unit scale.
+    pub fn from_translation(translation: Vec3) -> Self {
+        Self {
+            translation,
+            ..Self::IDENTITY
+        }
+    }
+
+    /// Returns `self` with the given scale.
+    pub fn with_scale(mut self, scale: Vec3) -> Self {
+        self.scale = scale;
+        self
+    }
+
+    /// Returns `self` with the given rotation.
+    pub fn with_rotation(mut self, rotation: Quat) -> Self {
+        self.rotation = rotation;
+        self
+    }
+
+    /// The model matrix: translate · rotate · scale, the order the seed used.
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+    }
+}
+
+/// Which mesh an entity is drawn with; entities with equal shapes share GPU buffers.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Mesh(pub Shape);
+
+/// Index of a material in the [`Materials`](crate::game::Materials) resource.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct MaterialId(pub u32);
+
+/// Which material an entity is drawn with; entities sharing mesh and material are
+/// drawn instanced in one call.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Material(pub MaterialId);
+
+/// The ambient, diffuse and specular colours of a light (linear RGB, HDR allowed).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LightColors {
+    /// Added regardless of the surface's orientation (the seed's constant fill light).
+    pub ambient: Vec3,
+    /// Scaled by the cosine between surface normal and light direction.
+    pub diffuse: Vec3,
+    /// Scaled by the Blinn-Phong highlight.
+    pub specular: Vec3,
+}
+
+/// Distance fall-off `1 / (constant + linear·d + quadratic·d²)`, as in the seed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Attenuation {
+    /// Constant term; with the others ≥ 0 it must be > 0 so the light is finite at d = 0.
+    pub constant: f32,
+    /// Linear term, ≥ 0.
+    pub linear: f32,
+    /// Quadratic term, ≥ 0.
+    pub quadratic: f32,
+}
+
+impl Attenuation {
+    /// The factor at distance `d`; never divides by zero or goes negative.
+    pub fn factor(&self, d: f32) -> f32 {
+        let denom = self.constant + self.linear * d + self.quadratic * d * d;
+        if denom > f32::MIN_POSITIVE && denom.is_finite() {
+            1.0 / denom
+        } else {
+            0.0
+        }
+    }
+}
+
+/// What kind of light an entity emits; position comes from its [`Transform`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LightKind {
+    /// A light infinitely far away (the sun); `direction` is where the light travels.
+    Directional {
+        /// Direction the light travels (need not be normalized).
+        direction: Vec3,
+    },
+    /// A light radiating in all directions from the entity's position.
+    Point {
+        /// Distance fall-off.
+        attenuation: Attenuation,
+    },
+    /// A cone of light from the entity's position; full inside `inner_angle`, smoothly
+    /// fading to zero at `outer_angle` (half-angles in radians).
+    Spot {
+        /// Direction the cone points (need not be normalized).
+        direction: Vec3,
+        /// Distance fall-off.
+        attenuation: Attenuation,
+        /// Half-angle of the fully lit core, radians.
+        inner_angle: f32,
+        /// Half-angle where the light reaches zero, radians, ≥ `inner_angle`.
+        outer_angle: f32,
+    },
+}
+
+/// A light source.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Light {
+    /// Directional, point or spot.
+    pub kind: LightKind,
+    /// Its colours.
+    pub colors: LightColors,
+}
+
+/// An axis-aligned box around an entity for collision; `scale` is relative to the
+/// object's size, so values above 1 make "interaction" zones larger than the object.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Hitbox {
+    /// Size of the box relative to the object's bounds, per axis.
+    pub scale: Vec3,
+    /// Solid boxes block the player; others are triggers.
+    pub solid: bool,
+}
+
+/// The entity the user controls; its transform is at the feet.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Player {
+    /// Where the player (re)spawns.
+    pub spawn: Vec3,
+    /// Height of the eyes above the feet, metres.
+    pub eye_height: f32,
+}
+
+/// First-person view angles, radians. Yaw 0 looks down −Z; positive pitch looks up.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Look {
+    /// Rotation about +Y.
+    pub yaw: f32,
+    /// Rotation about the camera's right axis, kept inside ±[`Look::MAX_PITCH`].
+    pub pitch: f32,
+}
+
+impl Look {
+    /// Pitch limit: short of ±90° so the view never flips over the pole.
+    pub const MAX_PITCH: f32 = 89.0 * std::f32::consts::PI / 180.0;
+
+    /// Unit vector the camera looks along.
+    pub fn forward(&self) -> Vec3 {
+        let (sy, cy) = self.yaw.sin_cos();
+        let (sp, cp) = self.pitch.sin_cos();
+        Vec3::new(-sy * cp, sp, -cy * cp)
+    }
+
+    /// Horizontal forward and right unit vectors for walking (pitch ignored).
+    pub fn walk_axes(&self) -> (Vec3, Vec3) {
+        let (sy, cy) = self.yaw.sin_cos();
+        (Vec3::new(-sy, 0.0, -cy), Vec3::new(cy, 0.0, -sy))
+    }
+}
+
+/// Perspective camera parameters of the entity the scene is viewed from.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Near plane distance, metres; the far plane is at infinity (reversed-Z).
+    pub near: f32,
+}
+
+/// Linear velocity, metres per second.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Velocity(pub Vec3);
+
+/// Whether the entity stands on something this fixed step.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Grounded(pub bool);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn look_forward_is_unit_and_matches_axes() {
+        for &(yaw, pitch) in &[(0.0, 0.0), (1.0, 0.5), (-3.0, -1.5), (10.0, Look::MAX_PITCH)] {
+            let look = Look { yaw, pitch };
+            let f = look.forward();
+            assert!((f.length() - 1.0).abs() < 1e-6, "forward must be unit");
+            let (wf, wr) = look.walk_axes();
+            assert!(wf.dot(wr).abs() < 1e-6, "walk axes must be perpendicular");
+            assert!(
+                wf.cross(wr).dot(Vec3::Y) < 0.0,
+                "right must be to the right of forward in a right-handed, +Y-up world"
+            );
+            let horizontal = Vec3::new(f.x, 0.0, f.z).normalize_or_zero();
+            assert!(horizontal.dot(wf) > 0.999, "walking follows yaw");
+        }
+        assert_eq!(Look::default().forward(), Vec3::new(0.0, 0.0, -1.0));
+    }
+
+    #[test]
+    fn attenuation_is_finite_on_degenerate_terms() {
+        let zero = Attenuation {
+            constant: 0.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        };
+        assert_eq!(zero.factor(0.0), 0.0, "all-zero terms give no light, not inf");
+        let seed = Attenuation {
+            constant: 1.0,
+            linear: 0.09,
+            quadratic: 0.032,
+        };
+        assert_eq!(seed.factor(0.0), 1.0);
+        assert!((seed.factor(10.0) - 1.0 / (1.0 + 0.9 + 3.2)).abs() < 1e-6);
+        assert_eq!(seed.factor(f32::INFINITY), 0.0);
+    }
+
+    #[test]
+    fn matrix_is_translate_rotate_scale() {
+        let t = Transform::from_translation(Vec3::new(1.0, 2.0, 3.0))
+            .with_rotation(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2))
+            .with_scale(Vec3::new(2.0, 1.0, 1.0));
+        let p = t.matrix().transform_point3(Vec3::X);
+        assert!((p - Vec3::new(1.0, 2.0, 1.0)).length() < 1e-5, "got {p}");
+    }
+}

@@ -1,0 +1,273 @@
+//! Input state the systems read, the winit → [`Key`] mapping, and scripted input.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use bevy_ecs::prelude::*;
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+use winit::keyboard::KeyCode;
+
+/// The keys the game reacts to, independent of the windowing library.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Key {
+    /// Walk forward.
+    W,
+    /// Strafe left.
+    A,
+    /// Walk backward.
+    S,
+    /// Strafe right.
+    D,
+    /// Jump.
+    Space,
+    /// Lower exposure.
+    Q,
+    /// Raise exposure.
+    E,
+    /// Lower cloud range (the seed's key 1).
+    Digit1,
+    /// Raise cloud range (the seed's key 2).
+    Digit2,
+    /// Release the cursor.
+    Escape,
+}
+
+/// Maps a physical key to a game key; `None` for keys the game ignores.
+pub fn key_from_winit(code: KeyCode) -> Option<Key> {
+    Some(match code {
+        KeyCode::KeyW | KeyCode::ArrowUp => Key::W,
+        KeyCode::KeyA | KeyCode::ArrowLeft => Key::A,
+        KeyCode::KeyS | KeyCode::ArrowDown => Key::S,
+        KeyCode::KeyD | KeyCode::ArrowRight => Key::D,
+        KeyCode::Space => Key::Space,
+        KeyCode::KeyQ => Key::Q,
+        KeyCode::KeyE => Key::E,
+        KeyCode::Digit1 | KeyCode::Numpad1 => Key::Digit1,
+        KeyCode::Digit2 | KeyCode::Numpad2 => Key::Digit2,
+        KeyCode::Escape => Key::Escape,
+        _ => return None,
+    })
+}
+
+/// Keyboard and mouse state for the current frame.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct Input {
+    held: BTreeSet<Key>,
+    just_pressed: BTreeSet<Key>,
+    /// Presses not yet seen by a fixed step: a tap between two steps is never lost.
+    fixed_pressed: BTreeSet<Key>,
+    /// Mouse movement this frame, in device units (right and down are positive).
+    pub mouse_delta: Vec2,
+    /// Whether the cursor is grabbed; mouse look only applies while it is.
+    pub cursor_grabbed: bool,
+}
+
+impl Input {
+    /// Ends a frame: clears its presses and mouse motion, keeping held keys.
+    pub fn clear_frame_events(&mut self) {
+        self.just_pressed.clear();
+        self.mouse_delta = Vec2::ZERO;
+    }
+
+    /// Records a key going down (repeats while held are ignored).
+    pub fn press(&mut self, key: Key) {
+        if self.held.insert(key) {
+            self.just_pressed.insert(key);
+            self.fixed_pressed.insert(key);
+        }
+    }
+
+    /// Records a key going up.
+    pub fn release(&mut self, key: Key) {
+        self.held.remove(&key);
+    }
+
+    /// Releases every key (focus lost: the key-up events will never arrive).
+    pub fn release_all(&mut self) {
+        self.held.clear();
+    }
+
+    /// Adds mouse motion; non-finite deltas (broken drivers) are ignored.
+    pub fn add_mouse_delta(&mut self, delta: Vec2) {
+        if delta.is_finite() {
+            self.mouse_delta += delta;
+        }
+    }
+
+    /// Whether `key` is down.
+    pub fn held(&self, key: Key) -> bool {
+        self.held.contains(&key)
+    }
+
+    /// Whether `key` went down this frame.
+    pub fn just_pressed(&self, key: Key) -> bool {
+        self.just_pressed.contains(&key)
+    }
+
+    /// Whether `key` went down since the last fixed step consumed presses.
+    pub fn fixed_just_pressed(&self, key: Key) -> bool {
+        self.fixed_pressed.contains(&key)
+    }
+
+    /// Called after a fixed step ran: its presses have been seen.
+    pub fn consume_fixed_presses(&mut self) {
+        self.fixed_pressed.clear();
+    }
+}
+
+/// One timed input event of a script; frames count from 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ScriptEvent {
+    /// `key` is held down for frames `from..to`.
+    Hold {
+        /// Which key.
+        key: Key,
+        /// First frame held.
+        from: u32,
+        /// First frame released again.
+        to: u32,
+    },
+    /// `key` is tapped (pressed and released) at frame `at`.
+    Press {
+        /// Which key.
+        key: Key,
+        /// Frame of the tap.
+        at: u32,
+    },
+    /// The mouse moves by `delta` at frame `at`.
+    Mouse {
+        /// Frame of the motion.
+        at: u32,
+        /// Motion in device units (right/down positive).
+        delta: (f32, f32),
+    },
+}
+
+/// Timed input that replays gameplay headlessly (`vidda render --input FILE`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct InputScript {
+    /// The events, in any order.
+    pub events: Vec<ScriptEvent>,
+}
+
+impl InputScript {
+    /// Parses RON text; the error names the line, column and problem.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let script: Self = ron::from_str(text).map_err(|e| format!("{e}"))?;
+        for (i, event) in script.events.iter().enumerate() {
+            match event {
+                ScriptEvent::Hold { from, to, key } if from >= to => {
+                    return Err(format!(
+                        "event {i}: Hold of {key:?} has from ({from}) ≥ to ({to})"
+                    ));
+                }
+                ScriptEvent::Mouse { delta, .. } if !(delta.0.is_finite() && delta.1.is_finite()) => {
+                    return Err(format!("event {i}: mouse delta is not finite"));
+                }
+                _ => {}
+            }
+        }
+        Ok(script)
+    }
+
+    /// Reads and parses a script file; errors name the file.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read input script {}: {e}", path.display()))?;
+        Self::parse(&text).map_err(|e| format!("input script {}: {e}", path.display()))
+    }
+
+    /// Feeds frame `frame`'s events into `input` (before the frame runs).
+    pub fn apply(&self, frame: u32, input: &mut Input) {
+        for event in &self.events {
+            match *event {
+                ScriptEvent::Hold { key, from, to } => {
+                    if frame == from {
+                        input.press(key);
+                    } else if frame == to {
+                        input.release(key);
+                    }
+                }
+                ScriptEvent::Press { key, at } if at == frame => {
+                    input.press(key);
+                    input.release(key);
+                }
+                ScriptEvent::Mouse { at, delta } if at == frame => {
+                    input.add_mouse_delta(Vec2::new(delta.0, delta.1));
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn press_is_seen_once_and_fixed_press_survives_a_frame_without_steps() {
+        let mut input = Input::default();
+        input.press(Key::Space);
+        input.press(Key::Space); // key repeat
+        assert!(input.just_pressed(Key::Space));
+        input.release(Key::Space);
+        input.clear_frame_events();
+        assert!(!input.just_pressed(Key::Space), "a press lasts one frame");
+        assert!(
+            input.fixed_just_pressed(Key::Space),
+            "a fixed step that runs later still sees the tap"
+        );
+        input.consume_fixed_presses();
+        assert!(!input.fixed_just_pressed(Key::Space));
+    }
+
+    #[test]
+    fn script_replays_holds_taps_and_mouse() {
+        let script = InputScript::parse(
+            "(events: [Hold(key: W, from: 1, to: 3), Press(key: Q, at: 2), \
+             Mouse(at: 2, delta: (4.0, -1.0))])",
+        )
+        .expect("valid script");
+        let mut input = Input::default();
+        let mut seen = Vec::new();
+        for frame in 0..4 {
+            input.clear_frame_events();
+            script.apply(frame, &mut input);
+            seen.push((input.held(Key::W), input.just_pressed(Key::Q), input.mouse_delta));
+        }
+        assert_eq!(
+            seen,
+            vec![
+                (false, false, Vec2::ZERO),
+                (true, false, Vec2::ZERO),
+                (true, true, Vec2::new(4.0, -1.0)),
+                (false, false, Vec2::ZERO),
+            ]
+        );
+    }
+
+    #[test]
+    fn script_errors_name_the_problem() {
+        let err = InputScript::parse("(events: [Hold(key: X, from: 0, to: 2)])").unwrap_err();
+        assert!(err.contains("1:"), "error has a position: {err}");
+        let err = InputScript::parse("(events: [Hold(key: W, from: 5, to: 2)])").unwrap_err();
+        assert!(err.contains("from (5)"), "{err}");
+    }
+
+    #[test]
+    fn non_finite_mouse_is_ignored() {
+        let mut input = Input::default();
+        input.add_mouse_delta(Vec2::new(f32::NAN, 1.0));
+        input.add_mouse_delta(Vec2::new(2.0, 1.0));
+        assert_eq!(input.mouse_delta, Vec2::new(2.0, 1.0));
+    }
+
+    #[test]
+    fn winit_keys_map() {
+        assert_eq!(key_from_winit(KeyCode::KeyW), Some(Key::W));
+        assert_eq!(key_from_winit(KeyCode::Digit2), Some(Key::Digit2));
+        assert_eq!(key_from_winit(KeyCode::KeyZ), None);
+    }
+}

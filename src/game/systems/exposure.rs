@@ -1,0 +1,65 @@
+//! Exposure keys: Q lowers, E raises, in multiplicative steps (as in the seed).
+
+use bevy_ecs::prelude::*;
+
+use crate::game::input::{Input, Key};
+use crate::game::settings::{SETTINGS, Settings};
+
+/// Smallest exposure E raises from, so E works again after Q reached (near) zero.
+const MIN_RAISED_EXPOSURE: f32 = 0.01;
+
+/// Applies Q/E presses to `Settings::exposure`, clamped to its valid range.
+pub fn adjust_exposure(input: Res<Input>, mut settings: ResMut<Settings>) {
+    let down = input.just_pressed(Key::Q);
+    let up = input.just_pressed(Key::E);
+    if down == up {
+        return;
+    }
+    let max = SETTINGS
+        .iter()
+        .find(|s| s.name == "exposure")
+        .map_or(100.0, |s| s.max);
+    let step = settings.exposure_step;
+    let exposure = if up {
+        (settings.exposure * step).max(MIN_RAISED_EXPOSURE)
+    } else {
+        settings.exposure / step
+    };
+    settings.exposure = exposure.clamp(0.0, max);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bevy_ecs::system::RunSystemOnce;
+
+    fn press(world: &mut World, key: Key) -> f32 {
+        {
+            let mut input = world.resource_mut::<Input>();
+            input.press(key);
+            input.release(key);
+        }
+        world.run_system_once(adjust_exposure).unwrap();
+        world.resource_mut::<Input>().clear_frame_events();
+        world.resource::<Settings>().exposure
+    }
+
+    #[test]
+    fn q_and_e_step_multiplicatively_and_clamp() {
+        let mut world = World::default();
+        world.insert_resource(Input::default());
+        world.insert_resource(Settings::default());
+        assert!((press(&mut world, Key::E) - 1.1).abs() < 1e-6);
+        assert!((press(&mut world, Key::Q) - 1.0).abs() < 1e-6);
+        for _ in 0..2000 {
+            press(&mut world, Key::Q);
+        }
+        let low = world.resource::<Settings>().exposure;
+        assert!(low >= 0.0, "never negative");
+        assert!(press(&mut world, Key::E) >= MIN_RAISED_EXPOSURE, "E recovers from zero");
+        for _ in 0..2000 {
+            press(&mut world, Key::E);
+        }
+        assert_eq!(world.resource::<Settings>().exposure, 100.0, "clamped at the top");
+    }
+}

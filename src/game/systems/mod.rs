@@ -1,0 +1,4 @@
+//! The game's systems, grouped by what they act on.
+
+pub mod exposure;
+pub mod player;

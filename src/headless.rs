@@ -1,0 +1,273 @@
+//! `vidda render`: the same systems and passes as the window, offscreen, with a report.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::game::input::InputScript;
+use crate::game::{Game, Settings};
+use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+use crate::render::{Extractor, Gpu, GpuError, Renderer};
+use crate::scene::{SceneDesc, spawn_scene};
+
+/// What to render and how.
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    /// Output width in pixels.
+    pub width: u32,
+    /// Output height in pixels.
+    pub height: u32,
+    /// Frames to simulate and draw; the last one is written.
+    pub frames: u32,
+    /// Fixed frame time, seconds (deterministic runs).
+    pub dt: f64,
+    /// The scene.
+    pub scene: SceneDesc,
+    /// Scripted input, if any.
+    pub input: Option<InputScript>,
+    /// Settings (after `--set`).
+    pub settings: Settings,
+}
+
+/// Why a run failed; [`RunError::exit_code`] maps it to the process status.
+#[derive(Debug)]
+pub enum RunError {
+    /// Bad arguments or input files (exit 2).
+    Usage(String),
+    /// No usable GPU (exit 3).
+    Gpu(GpuError),
+    /// Writing output failed (exit 1).
+    Io(String),
+}
+
+impl RunError {
+    /// Process exit status for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Usage(_) => 2,
+            Self::Gpu(_) => 3,
+            Self::Io(_) => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Usage(m) | Self::Io(m) => f.write_str(m),
+            Self::Gpu(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// Median and maximum of a per-frame measurement, milliseconds.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Stat {
+    /// Median over frames.
+    pub median: f64,
+    /// Maximum over frames.
+    pub max: f64,
+}
+
+impl Stat {
+    /// Summarizes samples (empty gives zeros).
+    pub fn of(samples: &[f64]) -> Self {
+        if samples.is_empty() {
+            return Self::default();
+        }
+        let mut sorted = samples.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        Self {
+            median: sorted[sorted.len() / 2],
+            max: sorted[sorted.len() - 1],
+        }
+    }
+}
+
+/// CPU time per frame, split by phase.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct CpuTimes {
+    /// Fixed steps and Update.
+    pub simulation: Stat,
+    /// World → RenderScene and buffer writes.
+    pub extract_upload: Stat,
+    /// Command recording and submission.
+    pub encode_submit: Stat,
+    /// Simulation + extract + upload, summed per frame (the CPU cost of the game side).
+    pub sim_extract_upload: Stat,
+    /// Whole frame including waiting for the GPU to finish it.
+    pub frame_total: Stat,
+}
+
+/// The player at the end of the run.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct PlayerReport {
+    /// Feet position, metres.
+    pub position: [f32; 3],
+    /// Velocity, m/s.
+    pub velocity: [f32; 3],
+    /// Whether it stood on something.
+    pub grounded: bool,
+}
+
+/// What `--report` writes.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct RenderReport {
+    /// Frames rendered.
+    pub frames: u32,
+    /// Output size.
+    pub size: [u32; 2],
+    /// Frame time used, seconds.
+    pub dt: f64,
+    /// GPU adapter name.
+    pub adapter: String,
+    /// Graphics backend.
+    pub backend: String,
+    /// CPU milliseconds per frame.
+    pub cpu_ms: CpuTimes,
+    /// Draw calls in the last frame.
+    pub draw_calls: u32,
+    /// Triangles in the last frame.
+    pub triangles: u64,
+    /// Fixed steps run in total.
+    pub fixed_steps: u64,
+    /// Times lights were uploaded over the run.
+    pub light_uploads: u64,
+    /// Times instance data was uploaded over the run.
+    pub instance_uploads: u64,
+    /// Final player state.
+    pub player: PlayerReport,
+    /// Every effective setting.
+    pub settings: BTreeMap<String, f32>,
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// Runs the game headlessly and returns the report and the last frame.
+pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), RunError> {
+    if opts.width == 0 || opts.height == 0 || opts.width > 8192 || opts.height > 8192 {
+        return Err(RunError::Usage(format!(
+            "size {}x{} must be between 1x1 and 8192x8192",
+            opts.width, opts.height
+        )));
+    }
+    let gpu = Gpu::headless().map_err(RunError::Gpu)?;
+    let mut game = Game::new(opts.settings.clone());
+    spawn_scene(&mut game.world, &opts.scene).map_err(RunError::Usage)?;
+    // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
+    game.input_mut().cursor_grabbed = true;
+    let mut extractor = Extractor::new(&mut game.world);
+    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, opts.width, opts.height);
+    let target = OffscreenTarget::new(&gpu.device, opts.width, opts.height);
+
+    let frames = opts.frames.max(1);
+    let mut samples: [Vec<f64>; 5] = Default::default();
+    let mut report = RenderReport::default();
+    for frame in 0..frames {
+        let start = Instant::now();
+        if let Some(script) = &opts.input {
+            script.apply(frame, &mut *game.input_mut());
+        }
+        report.fixed_steps += game.frame(opts.dt).fixed_steps as u64;
+        samples[0].push(ms(start));
+
+        let t = Instant::now();
+        let scene = extractor.extract(&game.world);
+        renderer.prepare(scene);
+        samples[1].push(ms(t));
+        samples[4].push(ms(start));
+
+        let t = Instant::now();
+        let (commands, stats) = renderer.encode(scene, &target.view);
+        renderer.submit(commands);
+        samples[2].push(ms(t));
+        report.draw_calls = stats.draw_calls;
+        report.triangles = stats.triangles;
+        // Wait for the GPU so frame_total is the real cost of a frame.
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        samples[3].push(ms(start));
+    }
+    let image = target.read(&gpu.device, &gpu.queue).map_err(RunError::Io)?;
+
+    let (adapter, backend) = gpu.adapter_summary();
+    (report.light_uploads, report.instance_uploads) = renderer.upload_counts();
+    report.frames = frames;
+    report.size = [opts.width, opts.height];
+    report.dt = opts.dt;
+    report.adapter = adapter;
+    report.backend = backend;
+    report.cpu_ms = CpuTimes {
+        simulation: Stat::of(&samples[0]),
+        extract_upload: Stat::of(&samples[1]),
+        encode_submit: Stat::of(&samples[2]),
+        sim_extract_upload: Stat::of(&samples[4]),
+        frame_total: Stat::of(&samples[3]),
+    };
+    if let Some((t, v, g, _)) = game.player_state() {
+        report.player = PlayerReport {
+            position: t.translation.to_array(),
+            velocity: v.0.to_array(),
+            grounded: g.0,
+        };
+    }
+    report.settings = game
+        .world
+        .resource::<Settings>()
+        .to_map()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+    Ok((report, image))
+}
+
+/// Writes `bytes` to `path` via a temporary file in the same folder, then renames,
+/// so a reader never sees a half-written file.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| format!("{} is not a file path", path.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(".tmp");
+    let tmp: PathBuf = path.with_file_name(tmp_name);
+    std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Encodes `image` as PNG and writes it atomically.
+pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<(), String> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| format!("cannot encode PNG: {e}"))?;
+    write_atomically(path, &bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stat_median_and_max() {
+        assert_eq!(Stat::of(&[3.0, 1.0, 2.0]), Stat { median: 2.0, max: 3.0 });
+        assert_eq!(Stat::of(&[]), Stat::default());
+    }
+
+    #[test]
+    fn atomic_write_replaces_and_leaves_no_temp() {
+        let dir = std::env::temp_dir().join(format!("vidda-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("out.bin");
+        write_atomically(&path, b"one").unwrap();
+        write_atomically(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no temp file left");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,171 @@
+//! The `vidda` command line: play (default), render headless, or benchmark.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use vidda::game::Settings;
+use vidda::game::input::InputScript;
+use vidda::headless::{self, RenderOptions, RunError};
+use vidda::scene::{SceneDesc, builtin_scene};
+
+#[derive(Parser)]
+#[command(name = "vidda", version, about = "A first-person 3D scene on bevy_ecs + wgpu")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Scene to play: default, stress or stress:N.
+    #[arg(long, default_value = "default", global = true)]
+    scene: String,
+    /// Override a runtime setting, e.g. --set exposure=1.5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", global = true)]
+    sets: Vec<String>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Open a window and play (the default).
+    Play,
+    /// Render offscreen and write the last frame as PNG.
+    Render(RenderArgs),
+    /// Run a benchmark suite.
+    Bench {
+        #[command(subcommand)]
+        suite: BenchSuite,
+    },
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Output size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Frames to simulate and draw.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Where to write the PNG.
+    #[arg(long, default_value = "shot.png")]
+    out: PathBuf,
+    /// RON script of timed input to replay.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Fixed frame time in seconds.
+    #[arg(long, default_value_t = 1.0 / 60.0, value_parser = parse_dt)]
+    dt: f64,
+    /// Where to write the JSON report.
+    #[arg(long)]
+    report: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum BenchSuite {
+    /// Sphere generation: triangles, radial and area error, time per level.
+    Sphere {
+        /// Also write the rows as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Frame cost of the default scene and a stress grid of cubes.
+    Scene(vidda::bench::scene::SceneBenchArgs),
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{text}' must look like 320x180"))?;
+    let parse = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("size '{text}': '{s}' is not a whole number"))
+    };
+    let (w, h) = (parse(w)?, parse(h)?);
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        return Err(format!("size '{text}' must be between 1x1 and 8192x8192"));
+    }
+    Ok((w, h))
+}
+
+fn parse_dt(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(dt) if dt.is_finite() && (0.0..=1.0).contains(&dt) => Ok(dt),
+        _ => Err(format!("dt '{text}' must be a number of seconds in 0..=1")),
+    }
+}
+
+fn settings_from(sets: &[String]) -> Result<Settings, RunError> {
+    let mut settings = Settings::default();
+    for assignment in sets {
+        settings
+            .apply_assignment(assignment)
+            .map_err(|e| RunError::Usage(format!("--set {assignment}: {e}")))?;
+    }
+    Ok(settings)
+}
+
+fn scene_from(name: &str) -> Result<SceneDesc, RunError> {
+    builtin_scene(name).map_err(|e| RunError::Usage(format!("--scene: {e}")))
+}
+
+fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
+    let input = match &args.input {
+        Some(path) => Some(InputScript::load(path).map_err(RunError::Usage)?),
+        None => None,
+    };
+    let opts = RenderOptions {
+        width: args.size.0,
+        height: args.size.1,
+        frames: args.frames,
+        dt: args.dt,
+        scene: scene_from(scene)?,
+        input,
+        settings: settings_from(sets)?,
+    };
+    let (report, image) = headless::run(&opts)?;
+    headless::save_png(&image, &args.out).map_err(RunError::Io)?;
+    if let Some(path) = &args.report {
+        let json = serde_json::to_vec_pretty(&report)
+            .map_err(|e| RunError::Io(format!("cannot encode report: {e}")))?;
+        headless::write_atomically(path, &json).map_err(RunError::Io)?;
+    }
+    println!(
+        "wrote {} ({}x{}, {} frames, {} on {}): {:.2} ms/frame median",
+        args.out.display(),
+        opts.width,
+        opts.height,
+        report.frames,
+        report.adapter,
+        report.backend,
+        report.cpu_ms.frame_total.median
+    );
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<(), RunError> {
+    match cli.command {
+        None | Some(Command::Play) => {
+            let settings = settings_from(&cli.sets)?;
+            let scene = scene_from(&cli.scene)?;
+            vidda::app::play(scene, settings)
+        }
+        Some(Command::Render(args)) => render(args, &cli.scene, &cli.sets),
+        Some(Command::Bench { suite }) => match suite {
+            BenchSuite::Sphere { json } => {
+                vidda::bench::sphere::run(json.as_deref()).map_err(RunError::Io)
+            }
+            BenchSuite::Scene(args) => vidda::bench::scene::run(&args),
+        },
+    }
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,vidda=info"))
+        .init();
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("vidda: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}

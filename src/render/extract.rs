@@ -1,0 +1,429 @@
+//! World → [`RenderScene`]: the one seam between the game and the renderer.
+//!
+//! Extraction keeps its previous result and rebuilds a part (instances, lights,
+//! materials) only when change detection says it changed, so a static scene of
+//! 10,000 cubes costs one tick comparison per entity per frame.
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemState;
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use crate::game::{
+    Camera, LightKind, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player,
+    Settings, Shape, Transform,
+};
+
+/// Per-instance data: the model matrix and the normal correction for its scale.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct InstanceRaw {
+    /// Model matrix columns.
+    pub model: [[f32; 4]; 4],
+    /// `1 / scale²` per axis: for a TRS matrix M, `M · (n / s²)` is parallel to the
+    /// inverse-transpose normal, without a per-instance matrix inverse.
+    pub inv_scale_sq: [f32; 4],
+}
+
+impl InstanceRaw {
+    /// Instance data for a transform; zero scale is clamped so normals stay finite.
+    pub fn from_transform(t: &Transform) -> Self {
+        let s = t.scale.abs().max(Vec3::splat(1e-12)) * t.scale.signum();
+        Self {
+            model: t.matrix().to_cols_array_2d(),
+            inv_scale_sq: (Vec3::ONE / (s * s)).extend(0.0).to_array(),
+        }
+    }
+}
+
+/// One light as the shader reads it (std430, 96 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuLight {
+    /// xyz position, w kind (0 directional, 1 point, 2 spot).
+    pub position_kind: [f32; 4],
+    /// xyz unit direction the light travels, w cos(inner angle).
+    pub direction_cos_inner: [f32; 4],
+    /// rgb ambient, a cos(outer angle).
+    pub ambient_cos_outer: [f32; 4],
+    /// rgb diffuse, a constant attenuation.
+    pub diffuse_constant: [f32; 4],
+    /// rgb specular, a linear attenuation.
+    pub specular_linear: [f32; 4],
+    /// x quadratic attenuation; yzw unused.
+    pub quadratic: [f32; 4],
+}
+
+impl GpuLight {
+    /// Packs a light at `position`.
+    pub fn new(light: &crate::game::Light, position: Vec3) -> Self {
+        let no_att = crate::game::Attenuation {
+            constant: 1.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        };
+        let (kind, direction, att, cos_inner, cos_outer) = match light.kind {
+            LightKind::Directional { direction } => (0.0, direction, no_att, 1.0, 1.0),
+            LightKind::Point { attenuation } => (1.0, Vec3::NEG_Y, attenuation, 1.0, 1.0),
+            LightKind::Spot {
+                direction,
+                attenuation,
+                inner_angle,
+                outer_angle,
+            } => (2.0, direction, attenuation, inner_angle.cos(), outer_angle.cos()),
+        };
+        let c = &light.colors;
+        Self {
+            position_kind: position.extend(kind).to_array(),
+            direction_cos_inner: direction.normalize_or(Vec3::NEG_Y).extend(cos_inner).to_array(),
+            ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
+            diffuse_constant: c.diffuse.extend(att.constant).to_array(),
+            specular_linear: c.specular.extend(att.linear).to_array(),
+            quadratic: [att.quadratic, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// Instances of one mesh with one material: one draw call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Batch {
+    /// The mesh.
+    pub shape: Shape,
+    /// The material.
+    pub material: MaterialId,
+    /// Whether the material reads vertex colours (selects the pipeline and streams).
+    pub vertex_colors: bool,
+    /// First instance in [`RenderScene::instances`].
+    pub first_instance: u32,
+    /// Number of instances.
+    pub count: u32,
+}
+
+/// Where the scene is seen from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraView {
+    /// Eye position, world space.
+    pub position: Vec3,
+    /// Unit view direction.
+    pub forward: Vec3,
+    /// Vertical field of view, radians.
+    pub fov_y: f32,
+    /// Near plane, metres (the far plane is at infinity).
+    pub near: f32,
+}
+
+impl Default for CameraView {
+    fn default() -> Self {
+        Self {
+            position: Vec3::new(0.0, 1.7, 5.0),
+            forward: Vec3::NEG_Z,
+            fov_y: 70f32.to_radians(),
+            near: 0.05,
+        }
+    }
+}
+
+/// Everything the renderer needs for a frame, as plain data.
+#[derive(Clone, Debug, Default)]
+pub struct RenderScene {
+    /// The view.
+    pub camera: CameraView,
+    /// Tone-mapping exposure.
+    pub exposure: f32,
+    /// Every light.
+    pub lights: Vec<GpuLight>,
+    /// Whether `lights` differ from the previous extract.
+    pub lights_changed: bool,
+    /// Draw batches, sorted by (shape, material).
+    pub batches: Vec<Batch>,
+    /// Instance data, contiguous per batch.
+    pub instances: Vec<InstanceRaw>,
+    /// Whether `batches`/`instances` differ from the previous extract.
+    pub instances_changed: bool,
+    /// Materials by id.
+    pub materials: Vec<MaterialDesc>,
+    /// Whether `materials` differ from the previous extract.
+    pub materials_changed: bool,
+}
+
+type DrawQuery<'w, 's> = Query<'w, 's, (Ref<'static, Transform>, Ref<'static, Mesh>, Ref<'static, Material>)>;
+type LightQuery<'w, 's> = Query<'w, 's, (Ref<'static, crate::game::Light>, Ref<'static, Transform>)>;
+type CameraQuery<'w, 's> =
+    Query<'w, 's, (&'static Transform, &'static Look, &'static Player, &'static Camera)>;
+type ExtractParams = (
+    DrawQuery<'static, 'static>,
+    LightQuery<'static, 'static>,
+    CameraQuery<'static, 'static>,
+    RemovedComponents<'static, 'static, Mesh>,
+    RemovedComponents<'static, 'static, Material>,
+    RemovedComponents<'static, 'static, crate::game::Light>,
+    Res<'static, Settings>,
+    Res<'static, Materials>,
+);
+
+/// Keeps change-detection state between frames and the last [`RenderScene`].
+pub struct Extractor {
+    state: SystemState<ExtractParams>,
+    scene: RenderScene,
+    draw_count: usize,
+    light_count: usize,
+    first: bool,
+    keyed: Vec<((Shape, MaterialId), InstanceRaw)>,
+}
+
+impl Extractor {
+    /// Creates the extractor for `world`.
+    pub fn new(world: &mut World) -> Self {
+        Self {
+            state: SystemState::new(world),
+            scene: RenderScene::default(),
+            draw_count: 0,
+            light_count: 0,
+            first: true,
+            keyed: Vec::new(),
+        }
+    }
+
+    /// Reads the world into the scene; unchanged parts are reused, not rebuilt.
+    pub fn extract(&mut self, world: &World) -> &RenderScene {
+        let Ok((draws, lights, cameras, mut rm_mesh, mut rm_mat, mut rm_light, settings, materials)) =
+            self.state.get(world)
+        else {
+            // Missing resources: keep the last frame rather than draw a wrong one.
+            return &self.scene;
+        };
+        let scene = &mut self.scene;
+        scene.exposure = settings.exposure;
+        if let Some((t, look, player, camera)) = cameras.iter().next() {
+            scene.camera = CameraView {
+                position: t.translation + Vec3::Y * player.eye_height,
+                forward: look.forward(),
+                fov_y: settings.fov_degrees.to_radians(),
+                near: camera.near,
+            };
+        }
+
+        scene.materials_changed = self.first || materials.is_changed();
+        if scene.materials_changed {
+            scene.materials = materials.iter().map(|(_, m)| m.clone()).collect();
+        }
+
+        let removed_draws = rm_mesh.read().count() + rm_mat.read().count() > 0;
+        let draw_count = draws.iter().len();
+        scene.instances_changed = self.first
+            || removed_draws
+            || draw_count != self.draw_count
+            || draws.iter().any(|(t, m, mat)| t.is_changed() || m.is_changed() || mat.is_changed());
+        if scene.instances_changed {
+            self.draw_count = draw_count;
+            self.keyed.clear();
+            self.keyed.extend(
+                draws
+                    .iter()
+                    .map(|(t, m, mat)| ((m.0, mat.0), InstanceRaw::from_transform(&t))),
+            );
+            rebuild_batches(&mut self.keyed, &materials, scene);
+        }
+
+        let removed_lights = rm_light.read().count() > 0;
+        let light_count = lights.iter().len();
+        scene.lights_changed = self.first
+            || removed_lights
+            || light_count != self.light_count
+            || lights.iter().any(|(l, t)| l.is_changed() || t.is_changed());
+        if scene.lights_changed {
+            self.light_count = light_count;
+            scene.lights.clear();
+            scene
+                .lights
+                .extend(lights.iter().map(|(l, t)| GpuLight::new(&l, t.translation)));
+        }
+        self.first = false;
+        &self.scene
+    }
+}
+
+fn rebuild_batches(
+    keyed: &mut [((Shape, MaterialId), InstanceRaw)],
+    materials: &Materials,
+    scene: &mut RenderScene,
+) {
+    // Sort by key (stable) so equal (mesh, material) pairs are contiguous.
+    keyed.sort_by(|a, b| shape_order(a.0.0, b.0.0).then(a.0.1.cmp(&b.0.1)));
+    scene.batches.clear();
+    scene.instances.clear();
+    for (i, ((shape, material), instance)) in keyed.iter().enumerate() {
+        scene.instances.push(*instance);
+        match scene.batches.last_mut() {
+            Some(b) if b.shape == *shape && b.material == *material => b.count += 1,
+            _ => scene.batches.push(Batch {
+                shape: *shape,
+                material: *material,
+                vertex_colors: materials.get(*material).is_some_and(|m| m.vertex_colors),
+                first_instance: i as u32,
+                count: 1,
+            }),
+        }
+    }
+}
+
+fn shape_order(a: Shape, b: Shape) -> std::cmp::Ordering {
+    let rank = |s: Shape| match s {
+        Shape::Triangle => (0, 0),
+        Shape::Rectangle => (1, 0),
+        Shape::Cube => (2, 0),
+        Shape::Diamond => (3, 0),
+        Shape::Sphere { subdivisions } => (4, subdivisions),
+    };
+    rank(a).cmp(&rank(b))
+}
+
+/// The view-projection matrix for `camera` at `aspect` (width / height): reversed-Z
+/// with an infinite far plane, so depth precision is best far away.
+pub fn view_projection(camera: &CameraView, aspect: f32) -> glam::Mat4 {
+    let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+    let forward = camera.forward.normalize_or(Vec3::NEG_Z);
+    // Looking straight up/down would make `look_to` degenerate; pick another up.
+    let up = if forward.y.abs() > 0.9999 { Vec3::Z } else { Vec3::Y };
+    let view = glam::Mat4::look_to_rh(camera.position, forward, up);
+    let proj = glam::Mat4::perspective_infinite_reverse_rh(camera.fov_y, aspect, camera.near);
+    proj * view
+}
+
+/// Unused-light padding: a zeroed light contributes nothing.
+pub const NO_LIGHT: GpuLight = GpuLight {
+    position_kind: [0.0; 4],
+    direction_cos_inner: [0.0; 4],
+    ambient_cos_outer: [0.0; 4],
+    diffuse_constant: [0.0; 4],
+    specular_linear: [0.0; 4],
+    quadratic: [0.0; 4],
+};
+
+/// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// Linear RGBA albedo.
+    pub base_color: [f32; 4],
+    /// rgb specular, a shininess.
+    pub specular_shininess: [f32; 4],
+    /// rgb emissive, a 1 if vertex colours are used.
+    pub emissive_flags: [f32; 4],
+    /// Pads the entry to the 256-byte dynamic-offset alignment.
+    pub _pad: [[f32; 4]; 13],
+}
+
+impl GpuMaterial {
+    /// Packs a material.
+    pub fn new(m: &MaterialDesc) -> Self {
+        Self {
+            base_color: m.base_color.to_array(),
+            specular_shininess: m.specular.extend(m.shininess).to_array(),
+            emissive_flags: m.emissive.extend(m.vertex_colors as u32 as f32).to_array(),
+            _pad: [[0.0; 4]; 13],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{Attenuation, Game, LightColors};
+    use crate::scene::{default_scene, spawn_scene};
+
+    fn game() -> Game {
+        let mut game = Game::new(Settings::default());
+        spawn_scene(&mut game.world, &default_scene()).expect("default scene");
+        game.frame(1.0 / 60.0);
+        game
+    }
+
+    #[test]
+    fn lights_are_marked_changed_only_when_they_change() {
+        let mut game = game();
+        let mut extractor = Extractor::new(&mut game.world);
+        let first = extractor.extract(&game.world);
+        assert!(first.lights_changed, "the first extract uploads lights");
+        let n = first.lights.len();
+        assert_eq!(n, 4, "the sun, two bulbs and a spot");
+        game.frame(1.0 / 60.0);
+        assert!(
+            !extractor.extract(&game.world).lights_changed,
+            "nothing changed: no upload"
+        );
+        let mut q = game.world.query::<&mut crate::game::Light>();
+        if let Some(mut light) = q.iter_mut(&mut game.world).next() {
+            light.colors.diffuse = Vec3::ONE;
+        }
+        game.frame(1.0 / 60.0);
+        assert!(extractor.extract(&game.world).lights_changed, "a changed light uploads");
+        game.frame(1.0 / 60.0);
+        assert!(!extractor.extract(&game.world).lights_changed);
+        let e = game.world.query_filtered::<Entity, With<crate::game::Light>>().iter(&game.world).next().unwrap();
+        game.world.entity_mut(e).remove::<crate::game::Light>();
+        game.frame(1.0 / 60.0);
+        let scene = extractor.extract(&game.world);
+        assert!(scene.lights_changed, "a removed light uploads");
+        assert_eq!(scene.lights.len(), n - 1);
+    }
+
+    #[test]
+    fn instances_are_batched_by_mesh_and_material() {
+        let mut game = game();
+        let mut extractor = Extractor::new(&mut game.world);
+        let scene = extractor.extract(&game.world).clone();
+        let total: u32 = scene.batches.iter().map(|b| b.count).sum();
+        assert_eq!(total as usize, scene.instances.len());
+        let mut seen = std::collections::HashSet::new();
+        for b in &scene.batches {
+            assert!(seen.insert((b.shape, b.material)), "one batch per pair: {b:?}");
+        }
+        let crates = scene.batches.iter().find(|b| b.material == MaterialId(1)).unwrap();
+        assert_eq!(crates.count, 3, "three crates share one draw");
+        game.frame(1.0 / 60.0);
+        assert!(!extractor.extract(&game.world).instances_changed);
+    }
+
+    #[test]
+    fn projection_is_reversed_z_and_survives_degenerate_views() {
+        let cam = CameraView::default();
+        let vp = view_projection(&cam, 16.0 / 9.0);
+        let near = vp.project_point3(cam.position + cam.forward * cam.near);
+        let far = vp.project_point3(cam.position + cam.forward * 1e7);
+        assert!((near.z - 1.0).abs() < 1e-4, "near plane maps to depth 1, got {}", near.z);
+        assert!(far.z >= 0.0 && far.z < 1e-6, "far away tends to 0, got {}", far.z);
+        let up = CameraView {
+            forward: Vec3::Y,
+            ..cam
+        };
+        assert!(view_projection(&up, 0.0).is_finite(), "straight up and zero aspect");
+    }
+
+    #[test]
+    fn light_packing_normalizes_and_handles_zero_direction() {
+        let light = crate::game::Light {
+            kind: LightKind::Spot {
+                direction: Vec3::ZERO,
+                attenuation: Attenuation {
+                    constant: 1.0,
+                    linear: 0.1,
+                    quadratic: 0.01,
+                },
+                inner_angle: 0.2,
+                outer_angle: 0.3,
+            },
+            colors: LightColors {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ONE,
+                specular: Vec3::ONE,
+            },
+        };
+        let g = GpuLight::new(&light, Vec3::ONE);
+        assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
+        assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
+        assert!(g.direction_cos_inner[3] > g.ambient_cos_outer[3], "cos inner > cos outer");
+        assert_eq!(std::mem::size_of::<GpuLight>(), 96);
+        assert_eq!(std::mem::size_of::<GpuMaterial>(), 256);
+    }
+}

@@ -1,0 +1,104 @@
+//! An offscreen output texture and its read-back to an RGBA8 image.
+
+/// Format of offscreen output: sRGB, so the hardware encodes like a window surface.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// An output texture that can be copied back to the CPU.
+pub struct OffscreenTarget {
+    texture: wgpu::Texture,
+    /// View to render into.
+    pub view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+    /// Size in pixels.
+    pub size: (u32, u32),
+}
+
+impl OffscreenTarget {
+    /// Creates a `width × height` target (clamped to ≥ 1×1).
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        let size = (width.max(1), height.max(1));
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen output"),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let padded_row = (size.0 * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("offscreen readback"),
+            size: padded_row as u64 * size.1 as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Self {
+            texture,
+            view,
+            readback,
+            padded_row,
+            size,
+        }
+    }
+
+    /// Copies the texture back and returns it as an RGBA8 (sRGB-encoded) image.
+    pub fn read(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<image::RgbaImage, String> {
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.size.1),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.size.0,
+                height: self.size.1,
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.readback
+            .map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| format!("GPU poll failed: {e}"))?;
+        rx.recv()
+            .map_err(|e| format!("readback never completed: {e}"))?
+            .map_err(|e| format!("readback failed: {e}"))?;
+        let pixels = {
+            let view = self
+                .readback
+                .get_mapped_range(..)
+                .map_err(|e| format!("readback mapping: {e:?}"))?;
+            let row = (self.size.0 * 4) as usize;
+            let mut pixels = Vec::with_capacity(row * self.size.1 as usize);
+            for chunk in view.chunks(self.padded_row as usize) {
+                pixels.extend_from_slice(&chunk[..row]);
+            }
+            pixels
+        };
+        self.readback.unmap();
+        image::RgbaImage::from_raw(self.size.0, self.size.1, pixels)
+            .ok_or_else(|| "readback has the wrong size".to_string())
+    }
+}

@@ -1,0 +1,304 @@
+//! Scene descriptions: what to spawn, validated before anything is spawned.
+//!
+//! The built-in scenes are made in code here; a RON scene file format follows.
+
+mod builtin;
+
+use bevy_ecs::prelude::*;
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+pub use builtin::{STRESS_DEFAULT_CUBES, default_scene, stress_scene};
+
+use crate::game::{
+    Camera, Grounded, Hitbox, Light, LightKind, Look, MaterialDesc, MaterialId, Materials, Mesh,
+    Player, Shape, Transform, Velocity,
+};
+
+/// One entity to spawn: every part optional except its transform.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EntityDesc {
+    /// Where it is and how big.
+    pub transform: Transform,
+    /// Drawn with this mesh and material, if both are set.
+    pub shape: Option<Shape>,
+    /// Index into [`SceneDesc::materials`].
+    pub material: Option<u32>,
+    /// Collision box.
+    pub hitbox: Option<Hitbox>,
+    /// Light it emits.
+    pub light: Option<Light>,
+}
+
+/// A whole scene: materials, entities and where the player starts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneDesc {
+    /// Materials entities refer to by index.
+    pub materials: Vec<MaterialDesc>,
+    /// Everything in the world.
+    pub entities: Vec<EntityDesc>,
+    /// The player's feet at start.
+    pub spawn: Vec3,
+    /// The player's initial yaw, radians (0 looks down −Z).
+    pub spawn_yaw: f32,
+}
+
+impl SceneDesc {
+    /// Checks every value a scene can get wrong; the error names the entity and field.
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.spawn.is_finite() || !self.spawn_yaw.is_finite() {
+            return Err("player spawn is not finite".into());
+        }
+        for (i, m) in self.materials.iter().enumerate() {
+            if !(m.shininess > 0.0 && m.shininess.is_finite()) {
+                return Err(format!("material {i} ('{}'): shininess must be > 0", m.name));
+            }
+            if !(m.base_color.is_finite() && m.specular.is_finite() && m.emissive.is_finite()) {
+                return Err(format!("material {i} ('{}'): colour is not finite", m.name));
+            }
+        }
+        for (i, e) in self.entities.iter().enumerate() {
+            validate_entity(e, self.materials.len()).map_err(|msg| format!("entity {i}: {msg}"))?;
+        }
+        Ok(())
+    }
+}
+
+fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
+    let t = &e.transform;
+    if !t.translation.is_finite() || !t.rotation.is_finite() {
+        return Err("transform is not finite".into());
+    }
+    if !(t.scale.is_finite() && t.scale.min_element() > 0.0) {
+        return Err(format!("scale {} must be finite and > 0", t.scale));
+    }
+    if let Some(m) = e.material
+        && m as usize >= materials
+    {
+        return Err(format!("material {m} does not exist ({materials} defined)"));
+    }
+    if let Some(h) = &e.hitbox
+        && !(h.scale.is_finite() && h.scale.min_element() > 0.0)
+    {
+        return Err(format!("hitbox scale {} must be finite and > 0", h.scale));
+    }
+    if let Some(light) = &e.light {
+        validate_light(light)?;
+    }
+    Ok(())
+}
+
+fn validate_light(light: &Light) -> Result<(), String> {
+    let c = &light.colors;
+    if !(c.ambient.is_finite() && c.diffuse.is_finite() && c.specular.is_finite()) {
+        return Err("light colour is not finite".into());
+    }
+    let check_att = |a: &crate::game::Attenuation| {
+        let terms = [a.constant, a.linear, a.quadratic];
+        if terms.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            Err("attenuation terms must be finite and ≥ 0".to_string())
+        } else if terms.iter().all(|x| *x == 0.0) {
+            Err("attenuation terms are all zero".to_string())
+        } else {
+            Ok(())
+        }
+    };
+    match &light.kind {
+        LightKind::Directional { direction } => check_direction(*direction),
+        LightKind::Point { attenuation } => check_att(attenuation),
+        LightKind::Spot {
+            direction,
+            attenuation,
+            inner_angle,
+            outer_angle,
+        } => {
+            check_direction(*direction)?;
+            check_att(attenuation)?;
+            let half_pi = std::f32::consts::FRAC_PI_2;
+            if !(0.0..half_pi).contains(inner_angle) || !(0.0..half_pi).contains(outer_angle) {
+                return Err("spot angles must be in [0, 90°)".into());
+            }
+            if outer_angle < inner_angle {
+                return Err(format!(
+                    "spot outer angle {outer_angle} is smaller than inner angle {inner_angle}"
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
+fn check_direction(d: Vec3) -> Result<(), String> {
+    if d.is_finite() && d.length_squared() > 1e-12 {
+        Ok(())
+    } else {
+        Err(format!("light direction {d} must be finite and non-zero"))
+    }
+}
+
+/// Picks a built-in scene by name: `default`, `stress` or `stress:N` (N cubes).
+pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
+    match name.split_once(':') {
+        None if name == "default" => Ok(default_scene()),
+        None if name == "stress" => Ok(stress_scene(STRESS_DEFAULT_CUBES)),
+        Some(("stress", n)) => {
+            let n: usize = n
+                .parse()
+                .map_err(|_| format!("scene 'stress:{n}': '{n}' is not a cube count"))?;
+            if n > 1_000_000 {
+                return Err(format!("scene 'stress:{n}': at most 1000000 cubes"));
+            }
+            Ok(stress_scene(n))
+        }
+        _ => Err(format!(
+            "unknown scene '{name}' (built-in scenes: default, stress, stress:N)"
+        )),
+    }
+}
+
+/// Validates `desc` and spawns it into `world`; nothing is spawned if it is invalid.
+pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
+    desc.validate()?;
+    let first = {
+        let mut materials = world.resource_mut::<Materials>();
+        let first = materials.len() as u32;
+        for m in &desc.materials {
+            materials.add(m.clone());
+        }
+        first
+    };
+    for e in &desc.entities {
+        let mut entity = world.spawn(e.transform);
+        if let (Some(shape), Some(material)) = (e.shape, e.material) {
+            entity.insert((
+                Mesh(shape),
+                crate::game::Material(MaterialId(first + material)),
+            ));
+        }
+        if let Some(hitbox) = e.hitbox {
+            entity.insert(hitbox);
+        }
+        if let Some(light) = e.light {
+            entity.insert(light);
+        }
+    }
+    world.spawn((
+        Player {
+            spawn: desc.spawn,
+            eye_height: 1.7,
+        },
+        Transform::from_translation(desc.spawn),
+        Velocity::default(),
+        Grounded(true),
+        Look {
+            yaw: desc.spawn_yaw,
+            pitch: 0.0,
+        },
+        Camera { near: 0.05 },
+    ));
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{Attenuation, LightColors};
+
+    fn light(kind: LightKind) -> EntityDesc {
+        EntityDesc {
+            transform: Transform::default(),
+            shape: None,
+            material: None,
+            hitbox: None,
+            light: Some(Light {
+                kind,
+                colors: LightColors {
+                    ambient: Vec3::ZERO,
+                    diffuse: Vec3::ONE,
+                    specular: Vec3::ONE,
+                },
+            }),
+        }
+    }
+
+    fn rejects(entity: EntityDesc, needle: &str) {
+        let mut scene = default_scene();
+        scene.entities.push(entity);
+        let err = scene.validate().expect_err(needle);
+        assert!(err.contains(needle), "'{err}' should mention '{needle}'");
+        let mut world = World::default();
+        world.insert_resource(Materials::default());
+        assert!(spawn_scene(&mut world, &scene).is_err());
+        assert_eq!(world.entities().count_spawned(), 0, "nothing is half-spawned");
+    }
+
+    #[test]
+    fn builtin_scenes_are_valid() {
+        default_scene().validate().expect("default scene");
+        stress_scene(100).validate().expect("stress scene");
+        assert_eq!(builtin_scene("stress:10").unwrap().entities.len(), stress_scene(10).entities.len());
+        assert!(builtin_scene("stress:x").is_err());
+        assert!(builtin_scene("nope").unwrap_err().contains("nope"));
+    }
+
+    #[test]
+    fn bad_values_are_rejected_by_name() {
+        let att = Attenuation {
+            constant: 1.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        };
+        let mut e = light(LightKind::Point { attenuation: att });
+        e.transform.scale = Vec3::new(1.0, f32::NAN, 1.0);
+        rejects(e, "scale");
+        let mut e = light(LightKind::Point { attenuation: att });
+        e.transform.scale = Vec3::new(1.0, 0.0, 1.0);
+        rejects(e, "scale");
+        rejects(
+            light(LightKind::Spot {
+                direction: Vec3::NEG_Y,
+                attenuation: att,
+                inner_angle: 0.5,
+                outer_angle: 0.3,
+            }),
+            "outer angle",
+        );
+        rejects(
+            light(LightKind::Point {
+                attenuation: Attenuation {
+                    constant: 1.0,
+                    linear: -0.1,
+                    quadratic: 0.0,
+                },
+            }),
+            "attenuation",
+        );
+        rejects(
+            light(LightKind::Directional {
+                direction: Vec3::ZERO,
+            }),
+            "direction",
+        );
+        let mut e = light(LightKind::Point { attenuation: att });
+        e.material = Some(999);
+        rejects(e, "material 999");
+        let mut e = light(LightKind::Point { attenuation: att });
+        e.hitbox = Some(Hitbox {
+            scale: Vec3::new(1.0, 0.0, 1.0),
+            solid: true,
+        });
+        rejects(e, "hitbox");
+    }
+
+    #[test]
+    fn spawn_creates_one_player_and_all_entities() {
+        let scene = default_scene();
+        let mut world = World::default();
+        world.insert_resource(Materials::default());
+        spawn_scene(&mut world, &scene).expect("valid");
+        let players = world.query::<&Player>().iter(&world).count();
+        assert_eq!(players, 1);
+        assert_eq!(world.entities().count_spawned() as usize, scene.entities.len() + 1);
+        assert_eq!(world.resource::<Materials>().len(), scene.materials.len());
+    }
+}
