@@ -34,6 +34,7 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 
 /// Sphere of radius 0.5 from an icosahedron whose triangles are split into 4 `level` times
 /// (clamped to [`MAX_SPHERE_SUBDIVISIONS`]), midpoints pushed onto the sphere at each level.
+/// Tangents are left empty: `Shape::Sphere { .. }.build()` adds them.
 ///
 /// Chosen over the seed's octahedron by measurement (`vidda bench sphere`: the exact f64
 /// sag of the flat faces inside the sphere of radius 0.5, and the total area relative to

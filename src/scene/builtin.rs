@@ -75,7 +75,7 @@ fn bulb(at: Vec3, color: Vec3, bulb_material: u32) -> EntityDesc {
 
 fn materials() -> Vec<MaterialDesc> {
     vec![
-        MaterialDesc::flat("floor", Vec3::new(0.42, 0.42, 0.45)).with_specular(Vec3::splat(0.15), 24.0),
+        MaterialDesc::flat("floor", Vec3::new(0.3, 0.3, 0.32)).with_specular(Vec3::splat(0.15), 24.0),
         MaterialDesc::flat("crate", Vec3::new(0.78, 0.46, 0.2)).with_specular(Vec3::splat(0.25), 32.0),
         MaterialDesc::flat("blue", Vec3::new(0.18, 0.32, 0.78)).with_specular(Vec3::splat(0.4), 48.0),
         MaterialDesc::flat("stone", Vec3::new(0.66, 0.64, 0.6)).with_specular(Vec3::splat(0.1), 12.0),
@@ -122,12 +122,12 @@ pub fn default_scene() -> SceneDesc {
     entities.push(light(
         Vec3::ZERO,
         LightKind::Directional {
-            direction: Vec3::new(-0.45, -1.0, -0.35),
+            direction: Vec3::new(0.8, -0.9, -0.5),
         },
         LightColors {
-            ambient: Vec3::new(0.10, 0.11, 0.14),
-            diffuse: Vec3::new(1.0, 0.94, 0.82),
-            specular: Vec3::new(1.0, 0.95, 0.85),
+            ambient: Vec3::new(0.08, 0.09, 0.12),
+            diffuse: Vec3::new(1.6, 1.5, 1.3),
+            specular: Vec3::new(1.6, 1.5, 1.3),
         },
     ));
     entities.push(bulb(Vec3::new(-2.0, 2.6, -0.6), Vec3::new(1.0, 0.7, 0.4), 7));
@@ -155,6 +155,7 @@ pub fn default_scene() -> SceneDesc {
         entities,
         spawn: Vec3::new(0.0, 0.0, 6.0),
         spawn_yaw: 0.0,
+        spawn_pitch: -0.05,
     }
 }
 

@@ -41,12 +41,14 @@ pub struct SceneDesc {
     pub spawn: Vec3,
     /// The player's initial yaw, radians (0 looks down −Z).
     pub spawn_yaw: f32,
+    /// The player's initial pitch, radians (positive looks up; clamped short of ±90°).
+    pub spawn_pitch: f32,
 }
 
 impl SceneDesc {
     /// Checks every value a scene can get wrong; the error names the entity and field.
     pub fn validate(&self) -> Result<(), String> {
-        if !self.spawn.is_finite() || !self.spawn_yaw.is_finite() {
+        if !self.spawn.is_finite() || !self.spawn_yaw.is_finite() || !self.spawn_pitch.is_finite() {
             return Err("player spawn is not finite".into());
         }
         for (i, m) in self.materials.iter().enumerate() {
@@ -192,7 +194,7 @@ pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
         Grounded(true),
         Look {
             yaw: desc.spawn_yaw,
-            pitch: 0.0,
+            pitch: desc.spawn_pitch.clamp(-Look::MAX_PITCH, Look::MAX_PITCH),
         },
         Camera { near: 0.05 },
     ));
@@ -228,8 +230,10 @@ mod tests {
         assert!(err.contains(needle), "'{err}' should mention '{needle}'");
         let mut world = World::default();
         world.insert_resource(Materials::default());
+        // Resources are entities too: count relative to the empty world.
+        let before = world.entities().count_spawned();
         assert!(spawn_scene(&mut world, &scene).is_err());
-        assert_eq!(world.entities().count_spawned(), 0, "nothing is half-spawned");
+        assert_eq!(world.entities().count_spawned(), before, "nothing is half-spawned");
     }
 
     #[test]
@@ -295,10 +299,15 @@ mod tests {
         let scene = default_scene();
         let mut world = World::default();
         world.insert_resource(Materials::default());
+        let before = world.entities().count_spawned() as usize;
         spawn_scene(&mut world, &scene).expect("valid");
         let players = world.query::<&Player>().iter(&world).count();
         assert_eq!(players, 1);
-        assert_eq!(world.entities().count_spawned() as usize, scene.entities.len() + 1);
+        assert_eq!(
+            world.entities().count_spawned() as usize - before,
+            scene.entities.len() + 1,
+            "every entity and one player"
+        );
         assert_eq!(world.resource::<Materials>().len(), scene.materials.len());
     }
 }

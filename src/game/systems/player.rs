@@ -79,7 +79,7 @@ mod tests {
                     eye_height: 1.7,
                 },
                 Transform::default(),
-                Velocity(Vec3::ONE),
+                Velocity(Vec3::new(1.0, 0.0, 1.0)),
                 Grounded(false),
                 Look::default(),
             ))

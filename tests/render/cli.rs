@@ -1,0 +1,76 @@
+//! The `vidda` binary as a user runs it: outputs, reports and exit codes.
+
+use std::process::Command;
+
+fn vidda(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_vidda"))
+        .args(args)
+        .output()
+        .expect("run vidda")
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output");
+    std::fs::create_dir_all(&dir).expect("create target/test-output");
+    dir.join(name)
+}
+
+#[test]
+fn render_writes_png_and_report() {
+    let (png, json) = (temp("cli.png"), temp("cli.json"));
+    let _ = std::fs::remove_file(&png);
+    let out = vidda(&[
+        "render", "--size", "48x27", "--frames", "3", "--out", png.to_str().unwrap(),
+        "--report", json.to_str().unwrap(), "--set", "exposure=1.5",
+    ]);
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let image = image::open(&png).expect("a PNG was written").to_rgba8();
+    assert_eq!(image.dimensions(), (48, 27));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("report written")).expect("JSON");
+    assert_eq!(report["frames"], 3);
+    assert_eq!(report["settings"]["exposure"], 1.5);
+    for key in ["adapter", "backend", "draw_calls", "triangles", "player"] {
+        assert!(!report[key].is_null(), "report has {key}");
+    }
+    for phase in ["simulation", "extract_upload", "encode_submit"] {
+        assert!(report["cpu_ms"][phase]["median"].is_number(), "report times {phase}");
+    }
+}
+
+#[test]
+fn bad_settings_exit_2_and_list_valid_keys() {
+    for (arg, needle) in [("exposur=1", "exposur"), ("exposure=nan", "exposure"), ("fov=1000", "fov")] {
+        let out = vidda(&["render", "--size", "8x8", "--out", "/dev/null", "--set", arg]);
+        assert_eq!(out.status.code(), Some(2), "--set {arg}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(needle) && stderr.contains("walk_speed"), "{stderr}");
+    }
+}
+
+#[test]
+fn bad_flags_exit_2_with_a_message() {
+    for args in [
+        &["render", "--size", "0x10"][..],
+        &["render", "--size", "big"][..],
+        &["render", "--dt", "-1"][..],
+        &["render", "--scene", "nowhere"][..],
+        &["render", "--input", "/nonexistent/script.ron"][..],
+    ] {
+        let out = vidda(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(!out.stderr.is_empty(), "{args:?} explains itself");
+    }
+}
+
+#[test]
+fn play_without_a_display_points_to_render() {
+    let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("run vidda");
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("vidda render"), "{stderr}");
+}
