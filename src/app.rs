@@ -83,11 +83,10 @@ impl App {
                 .create_window(attributes)
                 .map_err(|e| RunError::Io(format!("cannot create a window: {e}")))?,
         );
-        let instance = wgpu::Instance::new(
-            wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
-                event_loop.owned_display_handle(),
-            )),
-        );
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                Box::new(event_loop.owned_display_handle()),
+            ));
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| RunError::Gpu(crate::render::GpuError::Surface(e.to_string())))?;
@@ -177,8 +176,9 @@ impl Running {
         if elapsed >= 0.5 {
             let fps = self.title_timer.1 as f64 / elapsed;
             let exposure = self.game.world.resource::<Settings>().exposure;
-            self.window
-                .set_title(&format!("vidda — {fps:.0} fps — exposure {exposure:.2} (Q/E)"));
+            self.window.set_title(&format!(
+                "vidda — {fps:.0} fps — exposure {exposure:.2} (Q/E)"
+            ));
             self.title_timer = (now, 0);
         }
     }

@@ -170,7 +170,7 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
     for frame in 0..frames {
         let start = Instant::now();
         if let Some(script) = &opts.input {
-            script.apply(frame, &mut *game.input_mut());
+            script.apply(frame, &mut game.input_mut());
         }
         report.fixed_steps += game.frame(opts.dt).fixed_steps as u64;
         samples[0].push(ms(start));
@@ -244,7 +244,10 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
 pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<(), String> {
     let mut bytes = Vec::new();
     image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
         .map_err(|e| format!("cannot encode PNG: {e}"))?;
     write_atomically(path, &bytes)
 }
@@ -255,7 +258,13 @@ mod tests {
 
     #[test]
     fn stat_median_and_max() {
-        assert_eq!(Stat::of(&[3.0, 1.0, 2.0]), Stat { median: 2.0, max: 3.0 });
+        assert_eq!(
+            Stat::of(&[3.0, 1.0, 2.0]),
+            Stat {
+                median: 2.0,
+                max: 3.0
+            }
+        );
         assert_eq!(Stat::of(&[]), Stat::default());
     }
 
@@ -267,7 +276,11 @@ mod tests {
         write_atomically(&path, b"one").unwrap();
         write_atomically(&path, b"two").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"two");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no temp file left");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            1,
+            "no temp file left"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

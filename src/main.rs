@@ -11,7 +11,11 @@ use vidda::headless::{self, RenderOptions, RunError};
 use vidda::scene::{SceneDesc, builtin_scene};
 
 #[derive(Parser)]
-#[command(name = "vidda", version, about = "A first-person 3D scene on bevy_ecs + wgpu")]
+#[command(
+    name = "vidda",
+    version,
+    about = "A first-person 3D scene on bevy_ecs + wgpu"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

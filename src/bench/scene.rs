@@ -65,7 +65,11 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
     rows.push(SceneRow {
         case: "default scene".into(),
         size: [1280, 720],
-        instances: default_scene().entities.iter().filter(|e| e.shape.is_some()).count(),
+        instances: default_scene()
+            .entities
+            .iter()
+            .filter(|e| e.shape.is_some())
+            .count(),
         draw_calls: report.draw_calls,
         sim_extract_upload_ms: report.cpu_ms.sim_extract_upload,
         encode_submit_ms: report.cpu_ms.encode_submit,
@@ -123,7 +127,10 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32, moving: bool) -> Result<SceneRow
         }
     }
     Ok(SceneRow {
-        case: format!("{cubes} cubes, {}", if moving { "all moving" } else { "static" }),
+        case: format!(
+            "{cubes} cubes, {}",
+            if moving { "all moving" } else { "static" }
+        ),
         size: [w, h],
         instances: extractor.extract(&game.world).instances.len(),
         draw_calls,
@@ -137,9 +144,18 @@ fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
     println!("vidda bench scene — adapter: {adapter} ({backend})");
     println!(
         "{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}",
-        "case", "size", "instances", "draws", "sim+extract+upload ms", "encode+submit ms", "frame ms"
+        "case",
+        "size",
+        "instances",
+        "draws",
+        "sim+extract+upload ms",
+        "encode+submit ms",
+        "frame ms"
     );
-    println!("{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}", "", "", "", "", "median / max", "median / max", "median / max");
+    println!(
+        "{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}",
+        "", "", "", "", "median / max", "median / max", "median / max"
+    );
     for r in rows {
         println!(
             "{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}",
@@ -147,10 +163,15 @@ fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
             format!("{}x{}", r.size[0], r.size[1]),
             r.instances,
             r.draw_calls,
-            format!("{:.3} / {:.3}", r.sim_extract_upload_ms.median, r.sim_extract_upload_ms.max),
-            format!("{:.3} / {:.3}", r.encode_submit_ms.median, r.encode_submit_ms.max),
+            format!(
+                "{:.3} / {:.3}",
+                r.sim_extract_upload_ms.median, r.sim_extract_upload_ms.max
+            ),
+            format!(
+                "{:.3} / {:.3}",
+                r.encode_submit_ms.median, r.encode_submit_ms.max
+            ),
             format!("{:.2} / {:.2}", r.frame_ms.median, r.frame_ms.max),
         );
     }
 }
-

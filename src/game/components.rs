@@ -207,7 +207,12 @@ mod tests {
 
     #[test]
     fn look_forward_is_unit_and_matches_axes() {
-        for &(yaw, pitch) in &[(0.0, 0.0), (1.0, 0.5), (-3.0, -1.5), (10.0, Look::MAX_PITCH)] {
+        for &(yaw, pitch) in &[
+            (0.0, 0.0),
+            (1.0, 0.5),
+            (-3.0, -1.5),
+            (10.0, Look::MAX_PITCH),
+        ] {
             let look = Look { yaw, pitch };
             let f = look.forward();
             assert!((f.length() - 1.0).abs() < 1e-6, "forward must be unit");
@@ -230,7 +235,11 @@ mod tests {
             linear: 0.0,
             quadratic: 0.0,
         };
-        assert_eq!(zero.factor(0.0), 0.0, "all-zero terms give no light, not inf");
+        assert_eq!(
+            zero.factor(0.0),
+            0.0,
+            "all-zero terms give no light, not inf"
+        );
         let seed = Attenuation {
             constant: 1.0,
             linear: 0.09,

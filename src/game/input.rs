@@ -162,7 +162,9 @@ impl InputScript {
                         "event {i}: Hold of {key:?} has from ({from}) ≥ to ({to})"
                     ));
                 }
-                ScriptEvent::Mouse { delta, .. } if !(delta.0.is_finite() && delta.1.is_finite()) => {
+                ScriptEvent::Mouse { delta, .. }
+                    if !(delta.0.is_finite() && delta.1.is_finite()) =>
+                {
                     return Err(format!("event {i}: mouse delta is not finite"));
                 }
                 _ => {}
@@ -235,7 +237,11 @@ mod tests {
         for frame in 0..4 {
             input.clear_frame_events();
             script.apply(frame, &mut input);
-            seen.push((input.held(Key::W), input.just_pressed(Key::Q), input.mouse_delta));
+            seen.push((
+                input.held(Key::W),
+                input.just_pressed(Key::Q),
+                input.mouse_delta,
+            ));
         }
         assert_eq!(
             seen,

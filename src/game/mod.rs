@@ -77,7 +77,11 @@ impl Game {
             self.world.resource_mut::<Input>().consume_fixed_presses();
         }
         // Update sees the frame's time, but never a spike longer than the backlog cap.
-        let frame_dt = if dt.is_finite() { dt.clamp(0.0, clock.max_backlog) } else { 0.0 };
+        let frame_dt = if dt.is_finite() {
+            dt.clamp(0.0, clock.max_backlog)
+        } else {
+            0.0
+        };
         self.world.resource_mut::<Time>().delta = frame_dt as f32;
         self.update.run(&mut self.world);
         self.world.resource_mut::<Input>().clear_frame_events();
@@ -135,7 +139,11 @@ mod tests {
         assert_eq!(sim.fixed_steps, 16, "250 ms at 64 Hz");
         let (t, ..) = game.player_state().unwrap();
         // Startup put the player at z = 5, then 16 steps of 4 m/s · 1/64 s walk to −Z.
-        assert!((t.translation.z - 4.0).abs() < 1e-5, "got {}", t.translation);
+        assert!(
+            (t.translation.z - 4.0).abs() < 1e-5,
+            "got {}",
+            t.translation
+        );
         assert!((game.world.resource::<Time>().elapsed - 0.25).abs() < 1e-12);
     }
 

@@ -123,7 +123,11 @@ impl fmt::Display for SettingError {
         }?;
         write!(f, "\nvalid settings:")?;
         for info in SETTINGS {
-            write!(f, "\n  {:<18} {} ({}..={})", info.name, info.doc, info.min, info.max)?;
+            write!(
+                f,
+                "\n  {:<18} {} ({}..={})",
+                info.name, info.doc, info.min, info.max
+            )?;
         }
         Ok(())
     }
@@ -191,8 +195,16 @@ mod tests {
         let err = s.apply_assignment("exposur=2").unwrap_err();
         assert_eq!(err, SettingError::UnknownKey("exposur".into()));
         let text = err.to_string();
-        assert!(text.contains("exposur") && text.contains("walk_speed"), "{text}");
-        for bad in ["exposure=NaN", "exposure=-1", "exposure=abc", "exposure=inf"] {
+        assert!(
+            text.contains("exposur") && text.contains("walk_speed"),
+            "{text}"
+        );
+        for bad in [
+            "exposure=NaN",
+            "exposure=-1",
+            "exposure=abc",
+            "exposure=inf",
+        ] {
             let err = s.apply_assignment(bad).unwrap_err();
             assert!(matches!(err, SettingError::BadValue { .. }), "{bad}: {err}");
         }

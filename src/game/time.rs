@@ -92,7 +92,11 @@ mod tests {
     fn equal_rates_give_one_step_per_frame() {
         let mut clock = FixedTime::from_hz(60.0);
         for frame in 0..1000 {
-            assert_eq!(clock.advance(1.0 / 60.0), 1, "frame {frame}: rounding jitter");
+            assert_eq!(
+                clock.advance(1.0 / 60.0),
+                1,
+                "frame {frame}: rounding jitter"
+            );
         }
     }
 

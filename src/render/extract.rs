@@ -10,8 +10,8 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use crate::game::{
-    Camera, LightKind, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player,
-    Settings, Shape, Transform,
+    Camera, LightKind, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player, Settings,
+    Shape, Transform,
 };
 
 /// Per-instance data: the model matrix and the normal correction for its scale.
@@ -70,12 +70,21 @@ impl GpuLight {
                 attenuation,
                 inner_angle,
                 outer_angle,
-            } => (2.0, direction, attenuation, inner_angle.cos(), outer_angle.cos()),
+            } => (
+                2.0,
+                direction,
+                attenuation,
+                inner_angle.cos(),
+                outer_angle.cos(),
+            ),
         };
         let c = &light.colors;
         Self {
             position_kind: position.extend(kind).to_array(),
-            direction_cos_inner: direction.normalize_or(Vec3::NEG_Y).extend(cos_inner).to_array(),
+            direction_cos_inner: direction
+                .normalize_or(Vec3::NEG_Y)
+                .extend(cos_inner)
+                .to_array(),
             ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
             diffuse_constant: c.diffuse.extend(att.constant).to_array(),
             specular_linear: c.specular.extend(att.linear).to_array(),
@@ -146,10 +155,27 @@ pub struct RenderScene {
     pub materials_changed: bool,
 }
 
-type DrawQuery<'w, 's> = Query<'w, 's, (Ref<'static, Transform>, Ref<'static, Mesh>, Ref<'static, Material>)>;
-type LightQuery<'w, 's> = Query<'w, 's, (Ref<'static, crate::game::Light>, Ref<'static, Transform>)>;
-type CameraQuery<'w, 's> =
-    Query<'w, 's, (&'static Transform, &'static Look, &'static Player, &'static Camera)>;
+type DrawQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Ref<'static, Transform>,
+        Ref<'static, Mesh>,
+        Ref<'static, Material>,
+    ),
+>;
+type LightQuery<'w, 's> =
+    Query<'w, 's, (Ref<'static, crate::game::Light>, Ref<'static, Transform>)>;
+type CameraQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static Transform,
+        &'static Look,
+        &'static Player,
+        &'static Camera,
+    ),
+>;
 type ExtractParams = (
     DrawQuery<'static, 'static>,
     LightQuery<'static, 'static>,
@@ -186,8 +212,16 @@ impl Extractor {
 
     /// Reads the world into the scene; unchanged parts are reused, not rebuilt.
     pub fn extract(&mut self, world: &World) -> &RenderScene {
-        let Ok((draws, lights, cameras, mut rm_mesh, mut rm_mat, mut rm_light, settings, materials)) =
-            self.state.get(world)
+        let Ok((
+            draws,
+            lights,
+            cameras,
+            mut rm_mesh,
+            mut rm_mat,
+            mut rm_light,
+            settings,
+            materials,
+        )) = self.state.get(world)
         else {
             // Missing resources: keep the last frame rather than draw a wrong one.
             return &self.scene;
@@ -213,14 +247,16 @@ impl Extractor {
         scene.instances_changed = self.first
             || removed_draws
             || draw_count != self.draw_count
-            || draws.iter().any(|(t, m, mat)| t.is_changed() || m.is_changed() || mat.is_changed());
+            || draws
+                .iter()
+                .any(|(t, m, mat)| t.is_changed() || m.is_changed() || mat.is_changed());
         if scene.instances_changed {
             self.draw_count = draw_count;
             self.keyed.clear();
             self.keyed.extend(
                 draws
                     .iter()
-                    .map(|(t, m, mat)| ((m.0, mat.0), InstanceRaw::from_transform(&t))),
+                    .map(|(t, m, mat)| ((canonical(m.0), mat.0), InstanceRaw::from_transform(&t))),
             );
             rebuild_batches(&mut self.keyed, &materials, scene);
         }
@@ -267,6 +303,16 @@ fn rebuild_batches(
     }
 }
 
+/// Sphere levels above the maximum build the same mesh: give them one cache key.
+fn canonical(shape: Shape) -> Shape {
+    match shape {
+        Shape::Sphere { subdivisions } => Shape::Sphere {
+            subdivisions: subdivisions.min(crate::mesh::MAX_SPHERE_SUBDIVISIONS),
+        },
+        other => other,
+    }
+}
+
 fn shape_order(a: Shape, b: Shape) -> std::cmp::Ordering {
     let rank = |s: Shape| match s {
         Shape::Triangle => (0, 0),
@@ -281,10 +327,18 @@ fn shape_order(a: Shape, b: Shape) -> std::cmp::Ordering {
 /// The view-projection matrix for `camera` at `aspect` (width / height): reversed-Z
 /// with an infinite far plane, so depth precision is best far away.
 pub fn view_projection(camera: &CameraView, aspect: f32) -> glam::Mat4 {
-    let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+    let aspect = if aspect.is_finite() && aspect > 0.0 {
+        aspect
+    } else {
+        1.0
+    };
     let forward = camera.forward.normalize_or(Vec3::NEG_Z);
     // Looking straight up/down would make `look_to` degenerate; pick another up.
-    let up = if forward.y.abs() > 0.9999 { Vec3::Z } else { Vec3::Y };
+    let up = if forward.y.abs() > 0.9999 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    };
     let view = glam::Mat4::look_to_rh(camera.position, forward, up);
     let proj = glam::Mat4::perspective_infinite_reverse_rh(camera.fov_y, aspect, camera.near);
     proj * view
@@ -357,10 +411,18 @@ mod tests {
             light.colors.diffuse = Vec3::ONE;
         }
         game.frame(1.0 / 60.0);
-        assert!(extractor.extract(&game.world).lights_changed, "a changed light uploads");
+        assert!(
+            extractor.extract(&game.world).lights_changed,
+            "a changed light uploads"
+        );
         game.frame(1.0 / 60.0);
         assert!(!extractor.extract(&game.world).lights_changed);
-        let e = game.world.query_filtered::<Entity, With<crate::game::Light>>().iter(&game.world).next().unwrap();
+        let e = game
+            .world
+            .query_filtered::<Entity, With<crate::game::Light>>()
+            .iter(&game.world)
+            .next()
+            .unwrap();
         game.world.entity_mut(e).remove::<crate::game::Light>();
         game.frame(1.0 / 60.0);
         let scene = extractor.extract(&game.world);
@@ -377,9 +439,16 @@ mod tests {
         assert_eq!(total as usize, scene.instances.len());
         let mut seen = std::collections::HashSet::new();
         for b in &scene.batches {
-            assert!(seen.insert((b.shape, b.material)), "one batch per pair: {b:?}");
+            assert!(
+                seen.insert((b.shape, b.material)),
+                "one batch per pair: {b:?}"
+            );
         }
-        let crates = scene.batches.iter().find(|b| b.material == MaterialId(1)).unwrap();
+        let crates = scene
+            .batches
+            .iter()
+            .find(|b| b.material == MaterialId(1))
+            .unwrap();
         assert_eq!(crates.count, 3, "three crates share one draw");
         game.frame(1.0 / 60.0);
         assert!(!extractor.extract(&game.world).instances_changed);
@@ -391,13 +460,24 @@ mod tests {
         let vp = view_projection(&cam, 16.0 / 9.0);
         let near = vp.project_point3(cam.position + cam.forward * cam.near);
         let far = vp.project_point3(cam.position + cam.forward * 1e7);
-        assert!((near.z - 1.0).abs() < 1e-4, "near plane maps to depth 1, got {}", near.z);
-        assert!(far.z >= 0.0 && far.z < 1e-6, "far away tends to 0, got {}", far.z);
+        assert!(
+            (near.z - 1.0).abs() < 1e-4,
+            "near plane maps to depth 1, got {}",
+            near.z
+        );
+        assert!(
+            far.z >= 0.0 && far.z < 1e-6,
+            "far away tends to 0, got {}",
+            far.z
+        );
         let up = CameraView {
             forward: Vec3::Y,
             ..cam
         };
-        assert!(view_projection(&up, 0.0).is_finite(), "straight up and zero aspect");
+        assert!(
+            view_projection(&up, 0.0).is_finite(),
+            "straight up and zero aspect"
+        );
     }
 
     #[test]
@@ -422,7 +502,10 @@ mod tests {
         let g = GpuLight::new(&light, Vec3::ONE);
         assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
         assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
-        assert!(g.direction_cos_inner[3] > g.ambient_cos_outer[3], "cos inner > cos outer");
+        assert!(
+            g.direction_cos_inner[3] > g.ambient_cos_outer[3],
+            "cos inner > cos outer"
+        );
         assert_eq!(std::mem::size_of::<GpuLight>(), 96);
         assert_eq!(std::mem::size_of::<GpuMaterial>(), 256);
     }

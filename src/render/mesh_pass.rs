@@ -55,7 +55,11 @@ pub struct MeshPass {
     pub instance_uploads: u64,
 }
 
-fn uniform_entry(binding: u32, dynamic: bool, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+fn uniform_entry(
+    binding: u32,
+    dynamic: bool,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
@@ -68,7 +72,12 @@ fn uniform_entry(binding: u32, dynamic: bool, visibility: wgpu::ShaderStages) ->
     }
 }
 
-fn buffer(device: &wgpu::Device, label: &str, size: usize, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    size: usize,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: size.max(16) as u64,
@@ -171,7 +180,11 @@ impl MeshPass {
             vec![Some(position), Some(normal), Some(instance)]
         };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(if colored { "mesh colored" } else { "mesh plain" }),
+            label: Some(if colored {
+                "mesh colored"
+            } else {
+                "mesh plain"
+            }),
             layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: shader,
@@ -255,7 +268,8 @@ impl MeshPass {
         view_proj: Mat4,
     ) {
         if lights.upload(device, queue, &scene.lights, scene.lights_changed) {
-            self.frame_group = Self::frame_group(device, &self.frame_layout, &self.frame_buffer, lights);
+            self.frame_group =
+                Self::frame_group(device, &self.frame_layout, &self.frame_buffer, lights);
         }
         let uniform = FrameUniform {
             view_proj: view_proj.to_cols_array_2d(),
@@ -280,7 +294,12 @@ impl MeshPass {
         }
     }
 
-    fn upload_materials(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &RenderScene) {
+    fn upload_materials(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &RenderScene,
+    ) {
         let data: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
         if data.len() > self.material_capacity {
             self.material_capacity = data.len().next_power_of_two();
@@ -290,14 +309,20 @@ impl MeshPass {
                 self.material_capacity * std::mem::size_of::<GpuMaterial>(),
                 wgpu::BufferUsages::UNIFORM,
             );
-            self.material_group = Self::material_group(device, &self.material_layout, &self.material_buffer);
+            self.material_group =
+                Self::material_group(device, &self.material_layout, &self.material_buffer);
         }
         if !data.is_empty() {
             queue.write_buffer(&self.material_buffer, 0, bytemuck::cast_slice(&data));
         }
     }
 
-    fn upload_instances(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, instances: &[InstanceRaw]) {
+    fn upload_instances(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        instances: &[InstanceRaw],
+    ) {
         if instances.len() > self.instance_capacity {
             self.instance_capacity = instances.len().next_power_of_two();
             self.instance_buffer = buffer(
@@ -361,10 +386,26 @@ fn upload_mesh(device: &wgpu::Device, shape: Shape, with_colors: bool) -> GpuMes
         })
     };
     GpuMesh {
-        positions: init("positions", bytemuck::cast_slice(&data.positions), wgpu::BufferUsages::VERTEX),
-        normals: init("normals", bytemuck::cast_slice(&data.normals), wgpu::BufferUsages::VERTEX),
-        colors: if with_colors { upload_colors(device, shape) } else { None },
-        indices: init("indices", bytemuck::cast_slice(&data.indices), wgpu::BufferUsages::INDEX),
+        positions: init(
+            "positions",
+            bytemuck::cast_slice(&data.positions),
+            wgpu::BufferUsages::VERTEX,
+        ),
+        normals: init(
+            "normals",
+            bytemuck::cast_slice(&data.normals),
+            wgpu::BufferUsages::VERTEX,
+        ),
+        colors: if with_colors {
+            upload_colors(device, shape)
+        } else {
+            None
+        },
+        indices: init(
+            "indices",
+            bytemuck::cast_slice(&data.indices),
+            wgpu::BufferUsages::INDEX,
+        ),
         index_count: data.indices.len() as u32,
     }
 }
@@ -372,9 +413,11 @@ fn upload_mesh(device: &wgpu::Device, shape: Shape, with_colors: bool) -> GpuMes
 fn upload_colors(device: &wgpu::Device, shape: Shape) -> Option<wgpu::Buffer> {
     use wgpu::util::DeviceExt;
     let colors = shape.build().colors?;
-    Some(device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("colors"),
-        contents: bytemuck::cast_slice(&colors),
-        usage: wgpu::BufferUsages::VERTEX,
-    }))
+    Some(
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("colors"),
+            contents: bytemuck::cast_slice(&colors),
+            usage: wgpu::BufferUsages::VERTEX,
+        }),
+    )
 }

@@ -69,16 +69,27 @@ impl Renderer {
     pub fn prepare(&mut self, scene: &RenderScene) {
         let (w, h) = self.targets.size;
         let view_proj = extract::view_projection(&scene.camera, w as f32 / h as f32);
-        self.mesh_pass
-            .prepare(&self.device, &self.queue, scene, &mut self.lights, view_proj);
+        self.mesh_pass.prepare(
+            &self.device,
+            &self.queue,
+            scene,
+            &mut self.lights,
+            view_proj,
+        );
         self.tonemap.prepare(&self.queue, scene.exposure);
     }
 
     /// Records the scene and tonemap passes, drawing into `output`.
-    pub fn encode(&self, scene: &RenderScene, output: &wgpu::TextureView) -> (wgpu::CommandBuffer, DrawStats) {
+    pub fn encode(
+        &self,
+        scene: &RenderScene,
+        output: &wgpu::TextureView,
+    ) -> (wgpu::CommandBuffer, DrawStats) {
         let mut encoder = self
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
         let stats = {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene pass"),

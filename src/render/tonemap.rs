@@ -21,7 +21,11 @@ pub struct TonemapPass {
 
 impl TonemapPass {
     /// Builds the pipeline writing to `output_format`, reading `hdr`.
-    pub fn new(device: &wgpu::Device, output_format: wgpu::TextureFormat, hdr: &wgpu::TextureView) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        output_format: wgpu::TextureFormat,
+        hdr: &wgpu::TextureView,
+    ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tonemap.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/tonemap.wgsl").into()),
@@ -122,7 +126,11 @@ impl TonemapPass {
 
     /// Writes this frame's exposure (negative or NaN exposure draws black).
     pub fn prepare(&self, queue: &wgpu::Queue, exposure: f32) {
-        let exposure = if exposure.is_finite() { exposure.max(0.0) } else { 0.0 };
+        let exposure = if exposure.is_finite() {
+            exposure.max(0.0)
+        } else {
+            0.0
+        };
         let params = Params {
             exposure,
             encode_srgb: self.encode_srgb as u32,

@@ -75,11 +75,16 @@ fn bulb(at: Vec3, color: Vec3, bulb_material: u32) -> EntityDesc {
 
 fn materials() -> Vec<MaterialDesc> {
     vec![
-        MaterialDesc::flat("floor", Vec3::new(0.3, 0.3, 0.32)).with_specular(Vec3::splat(0.15), 24.0),
-        MaterialDesc::flat("crate", Vec3::new(0.78, 0.46, 0.2)).with_specular(Vec3::splat(0.25), 32.0),
-        MaterialDesc::flat("blue", Vec3::new(0.18, 0.32, 0.78)).with_specular(Vec3::splat(0.4), 48.0),
-        MaterialDesc::flat("stone", Vec3::new(0.66, 0.64, 0.6)).with_specular(Vec3::splat(0.1), 12.0),
-        MaterialDesc::flat("red gloss", Vec3::new(0.75, 0.08, 0.08)).with_specular(Vec3::splat(0.9), 96.0),
+        MaterialDesc::flat("floor", Vec3::new(0.3, 0.3, 0.32))
+            .with_specular(Vec3::splat(0.15), 24.0),
+        MaterialDesc::flat("crate", Vec3::new(0.78, 0.46, 0.2))
+            .with_specular(Vec3::splat(0.25), 32.0),
+        MaterialDesc::flat("blue", Vec3::new(0.18, 0.32, 0.78))
+            .with_specular(Vec3::splat(0.4), 48.0),
+        MaterialDesc::flat("stone", Vec3::new(0.66, 0.64, 0.6))
+            .with_specular(Vec3::splat(0.1), 12.0),
+        MaterialDesc::flat("red gloss", Vec3::new(0.75, 0.08, 0.08))
+            .with_specular(Vec3::splat(0.9), 96.0),
         MaterialDesc::flat("diamond", Vec3::new(0.35, 0.85, 0.9)).with_specular(Vec3::ONE, 160.0),
         MaterialDesc::flat("rainbow", Vec3::ONE).with_vertex_colors(),
         MaterialDesc::flat("warm bulb", Vec3::ONE).with_emissive(Vec3::new(6.0, 4.2, 2.2)),
@@ -91,14 +96,29 @@ fn materials() -> Vec<MaterialDesc> {
 /// sun, two point lights and a spot light.
 pub fn default_scene() -> SceneDesc {
     let mut entities = vec![
-        boxed(0, Vec3::new(0.0, -0.1, 0.0), Vec3::new(60.0, 0.2, 60.0), 0.0),
+        boxed(
+            0,
+            Vec3::new(0.0, -0.1, 0.0),
+            Vec3::new(60.0, 0.2, 60.0),
+            0.0,
+        ),
         boxed(1, Vec3::new(-3.0, 0.5, -2.0), Vec3::ONE, 0.0),
         boxed(1, Vec3::new(-4.3, 0.5, -2.4), Vec3::ONE, 20.0),
         boxed(1, Vec3::new(-3.5, 1.5, -2.2), Vec3::ONE, 10.0),
-        boxed(2, Vec3::new(4.5, 1.0, -6.0), Vec3::new(3.0, 2.0, 2.0), -15.0),
+        boxed(
+            2,
+            Vec3::new(4.5, 1.0, -6.0),
+            Vec3::new(3.0, 2.0, 2.0),
+            -15.0,
+        ),
         boxed(2, Vec3::new(2.2, 0.25, -1.0), Vec3::splat(0.5), 30.0),
         boxed(3, Vec3::new(-7.0, 2.0, -9.0), Vec3::new(1.2, 4.0, 1.2), 0.0),
-        boxed(3, Vec3::new(0.0, 1.5, -14.0), Vec3::new(18.0, 3.0, 0.6), 0.0),
+        boxed(
+            3,
+            Vec3::new(0.0, 1.5, -14.0),
+            Vec3::new(18.0, 3.0, 0.6),
+            0.0,
+        ),
         object(
             Shape::Sphere { subdivisions: 4 },
             4,
@@ -130,7 +150,11 @@ pub fn default_scene() -> SceneDesc {
             specular: Vec3::new(1.6, 1.5, 1.3),
         },
     ));
-    entities.push(bulb(Vec3::new(-2.0, 2.6, -0.6), Vec3::new(1.0, 0.7, 0.4), 7));
+    entities.push(bulb(
+        Vec3::new(-2.0, 2.6, -0.6),
+        Vec3::new(1.0, 0.7, 0.4),
+        7,
+    ));
     entities.push(bulb(Vec3::new(4.2, 2.8, -2.6), Vec3::new(0.4, 0.6, 1.0), 8));
     entities.push(light(
         Vec3::new(-1.6, 6.0, -7.0),
@@ -162,7 +186,9 @@ pub fn default_scene() -> SceneDesc {
 /// A floor and a grid of `cubes` cubes of varied sizes in a few materials (≤ 16 draws).
 pub fn stress_scene(cubes: usize) -> SceneDesc {
     let mut scene = default_scene();
-    scene.entities.retain(|e| e.light.is_some() || e.transform.scale.x > 50.0);
+    scene
+        .entities
+        .retain(|e| e.light.is_some() || e.transform.scale.x > 50.0);
     let side = (cubes as f32).sqrt().ceil().max(1.0) as usize;
     let spacing = 1.6;
     let half = side as f32 * spacing * 0.5;

@@ -53,7 +53,10 @@ impl SceneDesc {
         }
         for (i, m) in self.materials.iter().enumerate() {
             if !(m.shininess > 0.0 && m.shininess.is_finite()) {
-                return Err(format!("material {i} ('{}'): shininess must be > 0", m.name));
+                return Err(format!(
+                    "material {i} ('{}'): shininess must be > 0",
+                    m.name
+                ));
             }
             if !(m.base_color.is_finite() && m.specular.is_finite() && m.emissive.is_finite()) {
                 return Err(format!("material {i} ('{}'): colour is not finite", m.name));
@@ -233,14 +236,21 @@ mod tests {
         // Resources are entities too: count relative to the empty world.
         let before = world.entities().count_spawned();
         assert!(spawn_scene(&mut world, &scene).is_err());
-        assert_eq!(world.entities().count_spawned(), before, "nothing is half-spawned");
+        assert_eq!(
+            world.entities().count_spawned(),
+            before,
+            "nothing is half-spawned"
+        );
     }
 
     #[test]
     fn builtin_scenes_are_valid() {
         default_scene().validate().expect("default scene");
         stress_scene(100).validate().expect("stress scene");
-        assert_eq!(builtin_scene("stress:10").unwrap().entities.len(), stress_scene(10).entities.len());
+        assert_eq!(
+            builtin_scene("stress:10").unwrap().entities.len(),
+            stress_scene(10).entities.len()
+        );
         assert!(builtin_scene("stress:x").is_err());
         assert!(builtin_scene("nope").unwrap_err().contains("nope"));
     }

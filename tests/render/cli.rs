@@ -20,10 +20,23 @@ fn render_writes_png_and_report() {
     let (png, json) = (temp("cli.png"), temp("cli.json"));
     let _ = std::fs::remove_file(&png);
     let out = vidda(&[
-        "render", "--size", "48x27", "--frames", "3", "--out", png.to_str().unwrap(),
-        "--report", json.to_str().unwrap(), "--set", "exposure=1.5",
+        "render",
+        "--size",
+        "48x27",
+        "--frames",
+        "3",
+        "--out",
+        png.to_str().unwrap(),
+        "--report",
+        json.to_str().unwrap(),
+        "--set",
+        "exposure=1.5",
     ]);
-    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let image = image::open(&png).expect("a PNG was written").to_rgba8();
     assert_eq!(image.dimensions(), (48, 27));
     let report: serde_json::Value =
@@ -34,17 +47,35 @@ fn render_writes_png_and_report() {
         assert!(!report[key].is_null(), "report has {key}");
     }
     for phase in ["simulation", "extract_upload", "encode_submit"] {
-        assert!(report["cpu_ms"][phase]["median"].is_number(), "report times {phase}");
+        assert!(
+            report["cpu_ms"][phase]["median"].is_number(),
+            "report times {phase}"
+        );
     }
 }
 
 #[test]
 fn bad_settings_exit_2_and_list_valid_keys() {
-    for (arg, needle) in [("exposur=1", "exposur"), ("exposure=nan", "exposure"), ("fov=1000", "fov")] {
-        let out = vidda(&["render", "--size", "8x8", "--out", "/dev/null", "--set", arg]);
+    for (arg, needle) in [
+        ("exposur=1", "exposur"),
+        ("exposure=nan", "exposure"),
+        ("fov=1000", "fov"),
+    ] {
+        let out = vidda(&[
+            "render",
+            "--size",
+            "8x8",
+            "--out",
+            "/dev/null",
+            "--set",
+            arg,
+        ]);
         assert_eq!(out.status.code(), Some(2), "--set {arg}");
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(stderr.contains(needle) && stderr.contains("walk_speed"), "{stderr}");
+        assert!(
+            stderr.contains(needle) && stderr.contains("walk_speed"),
+            "{stderr}"
+        );
     }
 }
 

@@ -3,7 +3,9 @@
 
 use glam::Vec3;
 use vidda::game::input::InputScript;
-use vidda::game::{Attenuation, Light, LightColors, LightKind, MaterialDesc, Settings, Shape, Transform};
+use vidda::game::{
+    Attenuation, Light, LightColors, LightKind, MaterialDesc, Settings, Shape, Transform,
+};
 use vidda::headless::{RenderOptions, RenderReport, run};
 use vidda::scene::{EntityDesc, SceneDesc, builtin_scene, default_scene};
 
@@ -33,23 +35,29 @@ fn luma(image: &image::RgbaImage, x: u32, y: u32) -> f64 {
 
 fn mean_luma(image: &image::RgbaImage) -> f64 {
     let n = (image.width() * image.height()) as f64;
-    image.enumerate_pixels().map(|(x, y, _)| luma(image, x, y)).sum::<f64>() / n
+    image
+        .enumerate_pixels()
+        .map(|(x, y, _)| luma(image, x, y))
+        .sum::<f64>()
+        / n
 }
 
 #[test]
 fn default_scene_matches_reference() {
     let (report, image) = render(&options(default_scene(), 160, 90, 2));
     assert_matches_reference("default_scene", &image);
-    assert!(report.adapter.len() > 0, "the report names the adapter");
+    assert!(!report.adapter.is_empty(), "the report names the adapter");
 }
 
 /// A floor seen from above, lit by `light` only.
 fn lit_floor(light: Light, at: Vec3) -> SceneDesc {
     let mut scene = default_scene();
-    scene.materials = vec![MaterialDesc::flat("grey", Vec3::splat(0.5)).with_specular(Vec3::ZERO, 1.0)];
+    scene.materials =
+        vec![MaterialDesc::flat("grey", Vec3::splat(0.5)).with_specular(Vec3::ZERO, 1.0)];
     scene.entities = vec![
         EntityDesc {
-            transform: Transform::from_translation(Vec3::new(0.0, -0.1, 0.0)).with_scale(Vec3::new(40.0, 0.2, 40.0)),
+            transform: Transform::from_translation(Vec3::new(0.0, -0.1, 0.0))
+                .with_scale(Vec3::new(40.0, 0.2, 40.0)),
             shape: Some(Shape::Cube),
             material: Some(0),
             hitbox: None,
@@ -78,27 +86,44 @@ const WHITE: LightColors = LightColors {
 #[test]
 fn directional_light_is_uniform_on_a_plane() {
     let sun = Light {
-        kind: LightKind::Directional { direction: Vec3::new(0.3, -1.0, 0.2) },
+        kind: LightKind::Directional {
+            direction: Vec3::new(0.3, -1.0, 0.2),
+        },
         colors: WHITE,
     };
     let (_, image) = render(&options(lit_floor(sun, Vec3::ZERO), 64, 64, 1));
     let (c, corner) = (luma(&image, 32, 32), luma(&image, 4, 4));
     assert!(c > 0.2, "the floor is lit: {c}");
-    assert!((c - corner).abs() < 0.01, "no fall-off for a directional light: {c} vs {corner}");
+    assert!(
+        (c - corner).abs() < 0.01,
+        "no fall-off for a directional light: {c} vs {corner}"
+    );
 }
 
 #[test]
 fn point_light_falls_off_with_distance() {
     let point = Light {
         kind: LightKind::Point {
-            attenuation: Attenuation { constant: 1.0, linear: 0.0, quadratic: 1.0 },
+            attenuation: Attenuation {
+                constant: 1.0,
+                linear: 0.0,
+                quadratic: 1.0,
+            },
         },
         colors: WHITE,
     };
-    let (_, image) = render(&options(lit_floor(point, Vec3::new(0.0, 1.0, 0.0)), 64, 64, 1));
+    let (_, image) = render(&options(
+        lit_floor(point, Vec3::new(0.0, 1.0, 0.0)),
+        64,
+        64,
+        1,
+    ));
     let (c, corner) = (luma(&image, 32, 32), luma(&image, 2, 2));
     assert!(c > 0.3, "bright under the light: {c}");
-    assert!(corner < c * 0.3, "dark far away: centre {c}, corner {corner}");
+    assert!(
+        corner < c * 0.3,
+        "dark far away: centre {c}, corner {corner}"
+    );
 }
 
 #[test]
@@ -106,20 +131,32 @@ fn spot_light_lights_its_cone_only() {
     let spot = Light {
         kind: LightKind::Spot {
             direction: Vec3::NEG_Y,
-            attenuation: Attenuation { constant: 1.0, linear: 0.0, quadratic: 0.0 },
+            attenuation: Attenuation {
+                constant: 1.0,
+                linear: 0.0,
+                quadratic: 0.0,
+            },
             inner_angle: 10f32.to_radians(),
             outer_angle: 15f32.to_radians(),
         },
         colors: WHITE,
     };
-    let (_, image) = render(&options(lit_floor(spot, Vec3::new(0.0, 4.0, 0.0)), 64, 64, 1));
+    let (_, image) = render(&options(
+        lit_floor(spot, Vec3::new(0.0, 4.0, 0.0)),
+        64,
+        64,
+        1,
+    ));
     let (c, corner) = (luma(&image, 32, 32), luma(&image, 2, 2));
     // The cone's radius on the floor is 4 m · tan 15° ≈ 1.07 m: well inside the view.
     assert!(c > 0.3, "inside the cone is lit: {c}");
     assert!(corner < 0.01, "outside the cone is black: {corner}");
     // The edge is smooth: some pixel between inner and outer radius is half lit.
     let row: Vec<f64> = (32..64).map(|x| luma(&image, x, 32)).collect();
-    assert!(row.iter().any(|&v| v > 0.05 && v < c * 0.9), "smooth edge: {row:?}");
+    assert!(
+        row.iter().any(|&v| v > 0.05 && v < c * 0.9),
+        "smooth edge: {row:?}"
+    );
 }
 
 #[test]
@@ -131,7 +168,10 @@ fn exposure_scales_brightness() {
         means.push(mean_luma(&render(&opts).1));
     }
     assert_eq!(means[0], 0.0, "exposure 0 is black");
-    assert!(means.windows(2).all(|w| w[0] < w[1]), "brighter with exposure: {means:?}");
+    assert!(
+        means.windows(2).all(|w| w[0] < w[1]),
+        "brighter with exposure: {means:?}"
+    );
     assert!(means[3] < 1.0, "1 − exp never clips to white everywhere");
 }
 
@@ -145,18 +185,32 @@ fn equal_mesh_and_material_draw_in_one_call() {
         }
     }
     let (report, _) = render(&options(scene, 32, 18, 1));
-    assert_eq!(report.draw_calls as usize, pairs.len(), "one draw per (mesh, material)");
+    assert_eq!(
+        report.draw_calls as usize,
+        pairs.len(),
+        "one draw per (mesh, material)"
+    );
 
     let stress = builtin_scene("stress:3000").expect("stress scene");
     let (report, _) = render(&options(stress, 32, 18, 1));
-    assert!(report.draw_calls <= 16, "3000 cubes in {} draws", report.draw_calls);
+    assert!(
+        report.draw_calls <= 16,
+        "3000 cubes in {} draws",
+        report.draw_calls
+    );
 }
 
 #[test]
 fn static_scene_uploads_lights_and_instances_once() {
     let (report, _) = render(&options(default_scene(), 32, 18, 6));
-    assert_eq!(report.light_uploads, 1, "lights did not change after the first frame");
-    assert_eq!(report.instance_uploads, 1, "nothing moved after the first frame");
+    assert_eq!(
+        report.light_uploads, 1,
+        "lights did not change after the first frame"
+    );
+    assert_eq!(
+        report.instance_uploads, 1,
+        "nothing moved after the first frame"
+    );
 }
 
 #[test]
@@ -164,8 +218,10 @@ fn scripted_walk_and_turn_replay_headlessly() {
     let mut opts = options(default_scene(), 32, 18, 61);
     // W for 60 frames of 1/60 s: 1 s at 4 m/s; then a quarter turn that must not move us.
     opts.input = Some(
-        InputScript::parse("(events: [Hold(key: W, from: 0, to: 60), Mouse(at: 60, delta: (628.0, 0.0))])")
-            .expect("valid script"),
+        InputScript::parse(
+            "(events: [Hold(key: W, from: 0, to: 60), Mouse(at: 60, delta: (628.0, 0.0))])",
+        )
+        .expect("valid script"),
     );
     let (report, _) = render(&opts);
     let [x, y, z] = report.player.position;
@@ -173,8 +229,15 @@ fn scripted_walk_and_turn_replay_headlessly() {
     // 64 Hz fixed steps over 61 frames of 1/60 s: 65 steps, the first 64 of them walking
     // (the key is released at frame 60, after 64 steps have run).
     let walked = spawn.z - z;
-    assert!((walked - 4.0).abs() < 0.07, "walked {walked} m (expected ≈ 4)");
-    assert_eq!((x, y), (spawn.x, spawn.y), "walking straight ahead along −Z");
+    assert!(
+        (walked - 4.0).abs() < 0.07,
+        "walked {walked} m (expected ≈ 4)"
+    );
+    assert_eq!(
+        (x, y),
+        (spawn.x, spawn.y),
+        "walking straight ahead along −Z"
+    );
     assert!(report.player.grounded);
     assert_eq!(report.fixed_steps, 65);
 }

@@ -11,7 +11,11 @@ fn every_shader_validates() {
         }
         let source = std::fs::read_to_string(&path).expect("readable shader");
         let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| {
-            panic!("{} does not parse:\n{}", path.display(), e.emit_to_string(&source))
+            panic!(
+                "{} does not parse:\n{}",
+                path.display(),
+                e.emit_to_string(&source)
+            )
         });
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
@@ -19,9 +23,16 @@ fn every_shader_validates() {
         )
         .validate(&module)
         .unwrap_or_else(|e| {
-            panic!("{} does not validate:\n{}", path.display(), e.emit_to_string(&source))
+            panic!(
+                "{} does not validate:\n{}",
+                path.display(),
+                e.emit_to_string(&source)
+            )
         });
         checked += 1;
     }
-    assert!(checked >= 2, "expected the mesh and tonemap shaders, found {checked}");
+    assert!(
+        checked >= 2,
+        "expected the mesh and tonemap shaders, found {checked}"
+    );
 }

@@ -56,10 +56,17 @@ mod tests {
         }
         let low = world.resource::<Settings>().exposure;
         assert!(low >= 0.0, "never negative");
-        assert!(press(&mut world, Key::E) >= MIN_RAISED_EXPOSURE, "E recovers from zero");
+        assert!(
+            press(&mut world, Key::E) >= MIN_RAISED_EXPOSURE,
+            "E recovers from zero"
+        );
         for _ in 0..2000 {
             press(&mut world, Key::E);
         }
-        assert_eq!(world.resource::<Settings>().exposure, 100.0, "clamped at the top");
+        assert_eq!(
+            world.resource::<Settings>().exposure,
+            100.0,
+            "clamped at the top"
+        );
     }
 }

@@ -136,7 +136,9 @@ mod tests {
     #[test]
     fn pitch_is_clamped_and_look_needs_grab() {
         let (mut world, player) = world_with_player();
-        world.resource_mut::<Input>().add_mouse_delta(glam::Vec2::new(0.0, -1e6));
+        world
+            .resource_mut::<Input>()
+            .add_mouse_delta(glam::Vec2::new(0.0, -1e6));
         world.run_system_once(look_player).unwrap();
         assert_eq!(
             *world.get::<Look>(player).unwrap(),
@@ -146,7 +148,11 @@ mod tests {
         world.resource_mut::<Input>().cursor_grabbed = true;
         world.run_system_once(look_player).unwrap();
         let look = *world.get::<Look>(player).unwrap();
-        assert_eq!(look.pitch, Look::MAX_PITCH, "huge upward motion clamps short of 90°");
+        assert_eq!(
+            look.pitch,
+            Look::MAX_PITCH,
+            "huge upward motion clamps short of 90°"
+        );
         assert!(look.forward().y < 1.0 && look.forward().is_finite());
     }
 
@@ -160,6 +166,9 @@ mod tests {
         }
         world.run_system_once(look_player).unwrap();
         let yaw = world.get::<Look>(player).unwrap().yaw;
-        assert!((-std::f32::consts::PI..=std::f32::consts::PI).contains(&yaw), "{yaw}");
+        assert!(
+            (-std::f32::consts::PI..=std::f32::consts::PI).contains(&yaw),
+            "{yaw}"
+        );
     }
 }
