@@ -5,6 +5,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+use crate::headless::write_atomically;
 use crate::mesh::accuracy::{
     indexed_triangles, max_radial_error, relative_area_error, soup_triangles,
 };
@@ -120,22 +121,10 @@ fn print_table(rows: &[Row]) {
     }
 }
 
-/// Writes `rows` as pretty JSON to `path` via a sibling temporary file and a rename, so a
-/// reader never sees half a file.
+/// Writes `rows` as pretty JSON to `path`, atomically (see [`write_atomically`]).
 fn write_json(path: &Path, rows: &[Row]) -> Result<(), String> {
     let text = serde_json::to_string_pretty(rows).map_err(|e| format!("serializing rows: {e}"))?;
-    let name = path
-        .file_name()
-        .ok_or_else(|| format!("{} has no file name", path.display()))?;
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(name);
-    temp_name.push(".tmp");
-    let temp = path.with_file_name(temp_name);
-    std::fs::write(&temp, text).map_err(|e| format!("writing {}: {e}", temp.display()))?;
-    std::fs::rename(&temp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&temp);
-        format!("renaming {} to {}: {e}", temp.display(), path.display())
-    })
+    write_atomically(path, text.as_bytes())
 }
 
 #[cfg(test)]

@@ -9,9 +9,10 @@ use bevy_ecs::system::SystemState;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
+use super::lights::GpuLight;
 use crate::game::{
-    Camera, LightKind, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player, Settings,
-    Shape, Transform,
+    Camera, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player, Settings, Shape,
+    Transform,
 };
 
 /// Per-instance data: the model matrix and the normal correction for its scale.
@@ -32,63 +33,6 @@ impl InstanceRaw {
         Self {
             model: t.matrix().to_cols_array_2d(),
             inv_scale_sq: (Vec3::ONE / (s * s)).extend(0.0).to_array(),
-        }
-    }
-}
-
-/// One light as the shader reads it (std430, 96 bytes).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct GpuLight {
-    /// xyz position, w kind (0 directional, 1 point, 2 spot).
-    pub position_kind: [f32; 4],
-    /// xyz unit direction the light travels, w cos(inner angle).
-    pub direction_cos_inner: [f32; 4],
-    /// rgb ambient, a cos(outer angle).
-    pub ambient_cos_outer: [f32; 4],
-    /// rgb diffuse, a constant attenuation.
-    pub diffuse_constant: [f32; 4],
-    /// rgb specular, a linear attenuation.
-    pub specular_linear: [f32; 4],
-    /// x quadratic attenuation; yzw unused.
-    pub quadratic: [f32; 4],
-}
-
-impl GpuLight {
-    /// Packs a light at `position`.
-    pub fn new(light: &crate::game::Light, position: Vec3) -> Self {
-        let no_att = crate::game::Attenuation {
-            constant: 1.0,
-            linear: 0.0,
-            quadratic: 0.0,
-        };
-        let (kind, direction, att, cos_inner, cos_outer) = match light.kind {
-            LightKind::Directional { direction } => (0.0, direction, no_att, 1.0, 1.0),
-            LightKind::Point { attenuation } => (1.0, Vec3::NEG_Y, attenuation, 1.0, 1.0),
-            LightKind::Spot {
-                direction,
-                attenuation,
-                inner_angle,
-                outer_angle,
-            } => (
-                2.0,
-                direction,
-                attenuation,
-                inner_angle.cos(),
-                outer_angle.cos(),
-            ),
-        };
-        let c = &light.colors;
-        Self {
-            position_kind: position.extend(kind).to_array(),
-            direction_cos_inner: direction
-                .normalize_or(Vec3::NEG_Y)
-                .extend(cos_inner)
-                .to_array(),
-            ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
-            diffuse_constant: c.diffuse.extend(att.constant).to_array(),
-            specular_linear: c.specular.extend(att.linear).to_array(),
-            quadratic: [att.quadratic, 0.0, 0.0, 0.0],
         }
     }
 }
@@ -284,8 +228,9 @@ fn rebuild_batches(
     materials: &Materials,
     scene: &mut RenderScene,
 ) {
-    // Sort by key (stable) so equal (mesh, material) pairs are contiguous.
-    keyed.sort_by(|a, b| shape_order(a.0.0, b.0.0).then(a.0.1.cmp(&b.0.1)));
+    // Sort by a packed integer key so equal (mesh, material) pairs are contiguous;
+    // pdqsort is deterministic, so frames stay reproducible.
+    keyed.sort_unstable_by_key(|((shape, material), _)| sort_key(*shape, *material));
     scene.batches.clear();
     scene.instances.clear();
     for (i, ((shape, material), instance)) in keyed.iter().enumerate() {
@@ -313,15 +258,15 @@ fn canonical(shape: Shape) -> Shape {
     }
 }
 
-fn shape_order(a: Shape, b: Shape) -> std::cmp::Ordering {
-    let rank = |s: Shape| match s {
-        Shape::Triangle => (0, 0),
+fn sort_key(shape: Shape, material: MaterialId) -> u64 {
+    let (kind, level) = match shape {
+        Shape::Triangle => (0u64, 0u64),
         Shape::Rectangle => (1, 0),
         Shape::Cube => (2, 0),
         Shape::Diamond => (3, 0),
-        Shape::Sphere { subdivisions } => (4, subdivisions),
+        Shape::Sphere { subdivisions } => (4, subdivisions as u64),
     };
-    rank(a).cmp(&rank(b))
+    (kind << 56) | (level << 32) | material.0 as u64
 }
 
 /// The view-projection matrix for `camera` at `aspect` (width / height): reversed-Z
@@ -344,46 +289,10 @@ pub fn view_projection(camera: &CameraView, aspect: f32) -> glam::Mat4 {
     proj * view
 }
 
-/// Unused-light padding: a zeroed light contributes nothing.
-pub const NO_LIGHT: GpuLight = GpuLight {
-    position_kind: [0.0; 4],
-    direction_cos_inner: [0.0; 4],
-    ambient_cos_outer: [0.0; 4],
-    diffuse_constant: [0.0; 4],
-    specular_linear: [0.0; 4],
-    quadratic: [0.0; 4],
-};
-
-/// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct GpuMaterial {
-    /// Linear RGBA albedo.
-    pub base_color: [f32; 4],
-    /// rgb specular, a shininess.
-    pub specular_shininess: [f32; 4],
-    /// rgb emissive, a 1 if vertex colours are used.
-    pub emissive_flags: [f32; 4],
-    /// Pads the entry to the 256-byte dynamic-offset alignment.
-    pub _pad: [[f32; 4]; 13],
-}
-
-impl GpuMaterial {
-    /// Packs a material.
-    pub fn new(m: &MaterialDesc) -> Self {
-        Self {
-            base_color: m.base_color.to_array(),
-            specular_shininess: m.specular.extend(m.shininess).to_array(),
-            emissive_flags: m.emissive.extend(m.vertex_colors as u32 as f32).to_array(),
-            _pad: [[0.0; 4]; 13],
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::{Attenuation, Game, LightColors};
+    use crate::game::Game;
     use crate::scene::{default_scene, spawn_scene};
 
     fn game() -> Game {
@@ -478,35 +387,5 @@ mod tests {
             view_projection(&up, 0.0).is_finite(),
             "straight up and zero aspect"
         );
-    }
-
-    #[test]
-    fn light_packing_normalizes_and_handles_zero_direction() {
-        let light = crate::game::Light {
-            kind: LightKind::Spot {
-                direction: Vec3::ZERO,
-                attenuation: Attenuation {
-                    constant: 1.0,
-                    linear: 0.1,
-                    quadratic: 0.01,
-                },
-                inner_angle: 0.2,
-                outer_angle: 0.3,
-            },
-            colors: LightColors {
-                ambient: Vec3::ZERO,
-                diffuse: Vec3::ONE,
-                specular: Vec3::ONE,
-            },
-        };
-        let g = GpuLight::new(&light, Vec3::ONE);
-        assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
-        assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
-        assert!(
-            g.direction_cos_inner[3] > g.ambient_cos_outer[3],
-            "cos inner > cos outer"
-        );
-        assert_eq!(std::mem::size_of::<GpuLight>(), 96);
-        assert_eq!(std::mem::size_of::<GpuMaterial>(), 256);
     }
 }

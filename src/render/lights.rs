@@ -1,6 +1,76 @@
 //! The light storage buffer: grows to any number of lights, written only on change.
 
-use super::extract::{GpuLight, NO_LIGHT};
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use crate::game::LightKind;
+
+/// One light as the shader reads it (std430, 96 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuLight {
+    /// xyz position, w kind (0 directional, 1 point, 2 spot).
+    pub position_kind: [f32; 4],
+    /// xyz unit direction the light travels, w cos(inner angle).
+    pub direction_cos_inner: [f32; 4],
+    /// rgb ambient, a cos(outer angle).
+    pub ambient_cos_outer: [f32; 4],
+    /// rgb diffuse, a constant attenuation.
+    pub diffuse_constant: [f32; 4],
+    /// rgb specular, a linear attenuation.
+    pub specular_linear: [f32; 4],
+    /// x quadratic attenuation; yzw unused.
+    pub quadratic: [f32; 4],
+}
+
+impl GpuLight {
+    /// Packs a light at `position`.
+    pub fn new(light: &crate::game::Light, position: Vec3) -> Self {
+        let no_att = crate::game::Attenuation {
+            constant: 1.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        };
+        let (kind, direction, att, cos_inner, cos_outer) = match light.kind {
+            LightKind::Directional { direction } => (0.0, direction, no_att, 1.0, 1.0),
+            LightKind::Point { attenuation } => (1.0, Vec3::NEG_Y, attenuation, 1.0, 1.0),
+            LightKind::Spot {
+                direction,
+                attenuation,
+                inner_angle,
+                outer_angle,
+            } => (
+                2.0,
+                direction,
+                attenuation,
+                inner_angle.cos(),
+                outer_angle.cos(),
+            ),
+        };
+        let c = &light.colors;
+        Self {
+            position_kind: position.extend(kind).to_array(),
+            direction_cos_inner: direction
+                .normalize_or(Vec3::NEG_Y)
+                .extend(cos_inner)
+                .to_array(),
+            ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
+            diffuse_constant: c.diffuse.extend(att.constant).to_array(),
+            specular_linear: c.specular.extend(att.linear).to_array(),
+            quadratic: [att.quadratic, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// Unused-light padding: a zeroed light contributes nothing.
+pub const NO_LIGHT: GpuLight = GpuLight {
+    position_kind: [0.0; 4],
+    direction_cos_inner: [0.0; 4],
+    ambient_cos_outer: [0.0; 4],
+    diffuse_constant: [0.0; 4],
+    specular_linear: [0.0; 4],
+    quadratic: [0.0; 4],
+};
 
 /// GPU copy of the scene's lights.
 pub struct LightBuffer {
@@ -68,5 +138,40 @@ impl LightBuffer {
     /// Number of valid lights in it.
     pub fn count(&self) -> u32 {
         self.count
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{Attenuation, LightColors};
+
+    #[test]
+    fn light_packing_normalizes_and_handles_zero_direction() {
+        let light = crate::game::Light {
+            kind: LightKind::Spot {
+                direction: Vec3::ZERO,
+                attenuation: Attenuation {
+                    constant: 1.0,
+                    linear: 0.1,
+                    quadratic: 0.01,
+                },
+                inner_angle: 0.2,
+                outer_angle: 0.3,
+            },
+            colors: LightColors {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ONE,
+                specular: Vec3::ONE,
+            },
+        };
+        let g = GpuLight::new(&light, Vec3::ONE);
+        assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
+        assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
+        assert!(
+            g.direction_cos_inner[3] > g.ambient_cos_outer[3],
+            "cos inner > cos outer"
+        );
+        assert_eq!(std::mem::size_of::<GpuLight>(), 96);
     }
 }

@@ -5,10 +5,36 @@ use std::collections::HashMap;
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
-use super::extract::{GpuMaterial, InstanceRaw, RenderScene};
+use super::extract::{InstanceRaw, RenderScene};
 use super::lights::LightBuffer;
 use super::targets::{DEPTH_FORMAT, HDR_FORMAT};
-use crate::game::Shape;
+use crate::game::{MaterialDesc, Shape};
+
+/// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// Linear RGBA albedo.
+    pub base_color: [f32; 4],
+    /// rgb specular, a shininess.
+    pub specular_shininess: [f32; 4],
+    /// rgb emissive, a 1 if vertex colours are used.
+    pub emissive_flags: [f32; 4],
+    /// Pads the entry to the 256-byte dynamic-offset alignment.
+    pub _pad: [[f32; 4]; 13],
+}
+
+impl GpuMaterial {
+    /// Packs a material.
+    pub fn new(m: &MaterialDesc) -> Self {
+        Self {
+            base_color: m.base_color.to_array(),
+            specular_shininess: m.specular.extend(m.shininess).to_array(),
+            emissive_flags: m.emissive.extend(m.vertex_colors as u32 as f32).to_array(),
+            _pad: [[0.0; 4]; 13],
+        }
+    }
+}
 
 /// Per-frame uniform: camera and light count.
 #[repr(C)]
@@ -420,4 +446,16 @@ fn upload_colors(device: &wgpu::Device, shape: Shape) -> Option<wgpu::Buffer> {
             usage: wgpu::BufferUsages::VERTEX,
         }),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn material_entries_fill_the_dynamic_offset_alignment() {
+        assert_eq!(std::mem::size_of::<GpuMaterial>(), 256);
+        let m = GpuMaterial::new(&MaterialDesc::flat("x", glam::Vec3::ONE).with_vertex_colors());
+        assert_eq!(m.emissive_flags[3], 1.0, "vertex-colour flag packed");
+    }
 }

@@ -105,3 +105,17 @@ fn play_without_a_display_points_to_render() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("vidda render"), "{stderr}");
 }
+
+#[test]
+#[cfg(target_os = "linux")]
+fn no_adapter_fails_with_a_way_to_get_one() {
+    // No Metal on Linux: the instance finds no adapter at all.
+    let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
+        .args(["render", "--size", "8x8", "--out", "/dev/null"])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .expect("run vidda");
+    assert_eq!(out.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
+}
