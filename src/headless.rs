@@ -104,10 +104,10 @@ pub struct CpuTimes {
 /// The player at the end of the run.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct PlayerReport {
-    /// Feet position, metres.
-    pub position: [f32; 3],
+    /// Feet position, metres (f64: the physics state, not the drawn copy).
+    pub position: [f64; 3],
     /// Velocity, m/s.
-    pub velocity: [f32; 3],
+    pub velocity: [f64; 3],
     /// Whether it stood on something.
     pub grounded: bool,
 }
@@ -209,9 +209,9 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
         sim_extract_upload: Stat::of(&samples[4]),
         frame_total: Stat::of(&samples[3]),
     };
-    if let Some((t, v, g, _)) = game.player_state() {
+    if let Some((body, v, g, _)) = game.player_state() {
         report.player = PlayerReport {
-            position: t.translation.to_array(),
+            position: body.position.to_array(),
             velocity: v.0.to_array(),
             grounded: g.0,
         };

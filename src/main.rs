@@ -72,6 +72,8 @@ enum BenchSuite {
     },
     /// Frame cost of the default scene and a stress grid of cubes.
     Scene(vidda::bench::scene::SceneBenchArgs),
+    /// Integrators, step cost against world size, tunnelling trials, a random soak.
+    Physics(vidda::bench::physics::PhysicsBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -158,6 +160,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                 vidda::bench::sphere::run(json.as_deref()).map_err(RunError::Io)
             }
             BenchSuite::Scene(args) => vidda::bench::scene::run(&args),
+            BenchSuite::Physics(args) => vidda::bench::physics::run(&args).map_err(RunError::Io),
         },
     }
 }

@@ -1,4 +1,6 @@
 //! `vidda bench …` suites: a table for people, JSON for scripts.
 
+pub mod broad;
+pub mod physics;
 pub mod scene;
 pub mod sphere;

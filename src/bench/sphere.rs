@@ -9,7 +9,8 @@ use crate::headless::write_atomically;
 use crate::mesh::accuracy::{
     indexed_triangles, max_radial_error, relative_area_error, soup_triangles,
 };
-use crate::mesh::{Shape, octahedron_sphere_seed, sphere::RADIUS};
+use crate::mesh::sphere::{RADIUS, icosphere};
+use crate::mesh::{Shape, octahedron_sphere_seed};
 
 /// Subdivision levels measured.
 const LEVELS: std::ops::RangeInclusive<u32> = 0..=6;
@@ -29,8 +30,11 @@ struct Row {
     max_radial_error: f64,
     /// `|Σ areas − 4πr²| / 4πr²`.
     relative_area_error: f64,
-    /// Median generation time in microseconds.
+    /// Median generation time in microseconds (see `timed`).
     generation_us: f64,
+    /// Median time of the geometry alone (no tangents), microseconds: the fair
+    /// comparison between the schemes.
+    geometry_us: f64,
     /// What the time covers.
     timed: &'static str,
 }
@@ -54,6 +58,7 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
         subdivisions: level,
     };
     let generation_us = median_micros(runs, || black_box(shape.build()).vertex_count());
+    let geometry_us = median_micros(runs, || black_box(icosphere(level)).vertex_count());
     let mesh = shape.build();
     let triangles = || indexed_triangles(&mesh.positions, &mesh.indices);
     Row {
@@ -64,6 +69,7 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
         max_radial_error: max_radial_error(triangles(), RADIUS),
         relative_area_error: relative_area_error(triangles(), RADIUS),
         generation_us,
+        geometry_us,
         timed: "build() incl. tangents",
     }
 }
@@ -80,6 +86,7 @@ fn seed_row(level: u32, runs: usize) -> Row {
         max_radial_error: max_radial_error(soup_triangles(&positions), RADIUS),
         relative_area_error: relative_area_error(soup_triangles(&positions), RADIUS),
         generation_us,
+        geometry_us: generation_us,
         timed: "positions only",
     }
 }
@@ -101,21 +108,30 @@ fn print_table(rows: &[Row]) {
     println!(
         "Sphere tessellation, radius {RADIUS}: errors exact in f64; time = median of {RUNS} runs"
     );
-    println!("  icosphere: Shape::Sphere build() incl. MikkTSpace tangents, shared vertices;");
+    println!("  icosphere: shared vertices; geometry = positions, normals, UVs, indices;");
+    println!("             full = Shape::Sphere build(), adding MikkTSpace tangents");
     println!("  octahedron-seed: positions only, un-indexed (3 vertices per triangle)");
     println!(
-        "{:<16} {:>5} {:>9} {:>9} {:>16} {:>16} {:>12}",
-        "scheme", "level", "triangles", "vertices", "max radial err", "rel area err", "time (µs)"
+        "{:<16} {:>5} {:>9} {:>9} {:>16} {:>16} {:>13} {:>10}",
+        "scheme",
+        "level",
+        "triangles",
+        "vertices",
+        "max radial err",
+        "rel area err",
+        "geometry µs",
+        "full µs"
     );
     for r in rows {
         println!(
-            "{:<16} {:>5} {:>9} {:>9} {:>16.3e} {:>16.3e} {:>12.1}",
+            "{:<16} {:>5} {:>9} {:>9} {:>16.3e} {:>16.3e} {:>13.1} {:>10.1}",
             r.scheme,
             r.level,
             r.triangles,
             r.vertices,
             r.max_radial_error,
             r.relative_area_error,
+            r.geometry_us,
             r.generation_us
         );
     }

@@ -1,7 +1,7 @@
 //! The components entities carry: plain data, no behaviour beyond small helpers.
 
 use bevy_ecs::prelude::*;
-use glam::{Mat4, Quat, Vec3};
+use glam::{DVec3, Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
 pub use crate::mesh::Shape;
@@ -193,9 +193,54 @@ pub struct Camera {
     pub near: f32,
 }
 
-/// Linear velocity, metres per second.
+/// Linear velocity, metres per second (f64: a 2 s fall at 240 Hz is 480 additions,
+/// too many for f32 to stay within 1e-5 m of the closed form).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
-pub struct Velocity(pub Vec3);
+pub struct Velocity(pub DVec3);
+
+/// Physics state of a moving box (the player). Positions are f64 so that motion stays
+/// exact 100 km from the origin; `Transform` is only its interpolated, drawable copy.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Body {
+    /// Centre of the bottom face (the feet), after the last fixed step.
+    pub position: DVec3,
+    /// `position` before the last fixed step, for interpolating between steps.
+    pub previous: DVec3,
+    /// Half the box size, metres.
+    pub half_extents: Vec3,
+    /// Seconds since the body last stood on the ground (for coyote time).
+    pub since_grounded: f32,
+    /// Seconds a buffered jump press may still wait for the ground, if one is pending.
+    pub jump_pending: Option<f32>,
+    /// Whether "started inside a solid" was already logged (it is logged once).
+    pub warned_inside: bool,
+}
+
+impl Body {
+    /// Half extents of a 0.6 × 1.8 × 0.6 m player.
+    pub const PLAYER_HALF_EXTENTS: Vec3 = Vec3::new(0.3, 0.9, 0.3);
+
+    /// A player-sized body with its feet at `feet`, at rest.
+    pub fn new(feet: DVec3) -> Self {
+        Self {
+            position: feet,
+            previous: feet,
+            half_extents: Self::PLAYER_HALF_EXTENTS,
+            since_grounded: 0.0,
+            jump_pending: None,
+            warned_inside: false,
+        }
+    }
+
+    /// The box relative to the feet: the frame the controller works in.
+    pub fn local_box(&self) -> crate::game::physics::aabb::Aabb {
+        let h = self.half_extents;
+        crate::game::physics::aabb::Aabb::new(
+            Vec3::new(-h.x, 0.0, -h.z),
+            Vec3::new(h.x, 2.0 * h.y, h.z),
+        )
+    }
+}
 
 /// Whether the entity stands on something this fixed step.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]

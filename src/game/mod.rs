@@ -3,6 +3,7 @@
 pub mod components;
 pub mod input;
 pub mod materials;
+pub mod physics;
 pub mod schedule;
 pub mod settings;
 pub mod systems;
@@ -44,6 +45,9 @@ impl Game {
         world.insert_resource(Time::default());
         world.insert_resource(Input::default());
         world.insert_resource(Materials::default());
+        world.init_resource::<physics::colliders::Colliders>();
+        world.init_resource::<Messages<systems::physics::TriggerEntered>>();
+        world.init_resource::<Messages<systems::physics::TriggerExited>>();
         let (startup, fixed, update) = schedule::build_schedules();
         Self {
             world,
@@ -59,6 +63,13 @@ impl Game {
     pub fn frame(&mut self, dt: f64) -> FrameSim {
         // Last frame's removals have been extracted by now.
         self.world.clear_trackers();
+        // Messages live two frames, so readers in either schedule see each once.
+        self.world
+            .resource_mut::<Messages<systems::physics::TriggerEntered>>()
+            .update();
+        self.world
+            .resource_mut::<Messages<systems::physics::TriggerExited>>()
+            .update();
         if !self.started {
             self.startup.run(&mut self.world);
             self.started = true;
@@ -99,15 +110,15 @@ impl Game {
         self.world.resource_mut::<Input>()
     }
 
-    /// The player entity's state, if there is a player.
-    pub fn player_state(&mut self) -> Option<(Transform, Velocity, Grounded, Look)> {
+    /// The player entity's physics state, if there is a player.
+    pub fn player_state(&mut self) -> Option<(Body, Velocity, Grounded, Look)> {
         let mut query = self
             .world
-            .query_filtered::<(&Transform, &Velocity, &Grounded, &Look), With<Player>>();
+            .query_filtered::<(&Body, &Velocity, &Grounded, &Look), With<Player>>();
         query
             .iter(&self.world)
             .next()
-            .map(|(t, v, g, l)| (*t, *v, *g, *l))
+            .map(|(b, v, g, l)| (*b, *v, *g, *l))
     }
 }
 
@@ -116,17 +127,16 @@ mod tests {
     use super::*;
     use glam::Vec3;
 
+    /// A player in empty space without gravity: only walking moves it.
     fn game_with_player() -> Game {
-        let mut game = Game::new(Settings::default());
-        game.world.spawn((
-            Player {
-                spawn: Vec3::new(0.0, 0.0, 5.0),
-                eye_height: 1.7,
-            },
-            Transform::default(),
-            Velocity::default(),
-            Grounded::default(),
-            Look::default(),
+        let mut game = Game::new(Settings {
+            gravity: 0.0,
+            ..Settings::default()
+        });
+        game.world.spawn(crate::scene::player_bundle(
+            Vec3::new(0.0, 0.0, 5.0),
+            0.0,
+            0.0,
         ));
         game
     }
@@ -137,12 +147,12 @@ mod tests {
         game.input_mut().press(Key::W);
         let sim = game.frame(0.25);
         assert_eq!(sim.fixed_steps, 16, "250 ms at 64 Hz");
-        let (t, ..) = game.player_state().unwrap();
+        let (body, ..) = game.player_state().unwrap();
         // Startup put the player at z = 5, then 16 steps of 4 m/s · 1/64 s walk to −Z.
         assert!(
-            (t.translation.z - 4.0).abs() < 1e-5,
+            (body.position.z - 4.0).abs() < 1e-5,
             "got {}",
-            t.translation
+            body.position
         );
         assert!((game.world.resource::<Time>().elapsed - 0.25).abs() < 1e-12);
     }

@@ -15,18 +15,22 @@ pub struct FixedUpdate;
 #[derive(ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Update;
 
-/// Sets of `FixedUpdate`, in this order: `Movement` then `Physics`.
+/// Sets of `FixedUpdate`, in this order: `Colliders`, `Movement`, `Physics`.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FixedSystems {
-    /// Turns input into intended velocity and moves the player.
+    /// Brings the broad phase up to date with moved or changed hitboxes.
+    Colliders,
+    /// Turns input into intended velocity (walking, jumping).
     Movement,
-    /// Collision and gravity (later issues add theirs here).
+    /// Gravity, the swept move, ground detection, triggers.
     Physics,
 }
 
-/// Sets of `Update`, in this order: `Input` then `Settings`.
+/// Sets of `Update`, in this order: `Interpolate`, `Input`, `Settings`.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum UpdateSystems {
+    /// Drawable transforms placed between the last two fixed states.
+    Interpolate,
     /// Mouse look and other direct input responses.
     Input,
     /// Runtime settings changed by keys.
@@ -35,18 +39,40 @@ pub enum UpdateSystems {
 
 /// Builds the three schedules with their set order declared.
 pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
-    use super::systems::{exposure, player};
+    use super::physics::colliders::sync_colliders;
+    use super::systems::{exposure, physics, player};
 
     let mut startup = Schedule::new(Startup);
     startup.add_systems(player::place_players_at_spawn);
 
     let mut fixed = Schedule::new(FixedUpdate);
-    fixed.configure_sets((FixedSystems::Movement, FixedSystems::Physics).chain());
-    fixed.add_systems(player::move_player.in_set(FixedSystems::Movement));
+    fixed.configure_sets(
+        (
+            FixedSystems::Colliders,
+            FixedSystems::Movement,
+            FixedSystems::Physics,
+        )
+            .chain(),
+    );
+    fixed.add_systems((
+        sync_colliders.in_set(FixedSystems::Colliders),
+        physics::control_player.in_set(FixedSystems::Movement),
+        (physics::step_player, physics::detect_triggers)
+            .chain()
+            .in_set(FixedSystems::Physics),
+    ));
 
     let mut update = Schedule::new(Update);
-    update.configure_sets((UpdateSystems::Input, UpdateSystems::Settings).chain());
+    update.configure_sets(
+        (
+            UpdateSystems::Interpolate,
+            UpdateSystems::Input,
+            UpdateSystems::Settings,
+        )
+            .chain(),
+    );
     update.add_systems((
+        physics::interpolate_player.in_set(UpdateSystems::Interpolate),
         player::look_player.in_set(UpdateSystems::Input),
         exposure::adjust_exposure.in_set(UpdateSystems::Settings),
     ));

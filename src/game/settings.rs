@@ -20,6 +20,16 @@ pub struct Settings {
     pub fov_degrees: f32,
     /// Fixed simulation rate, Hz; default 64, range 1..=1000.
     pub fixed_hz: f32,
+    /// Downward acceleration, m/s²; default 9.81, range 0..=100.
+    pub gravity: f32,
+    /// Upward speed a jump starts with, m/s; default 5.0 (apex ≈ 1.27 m), range 0..=50.
+    pub jump_speed: f32,
+    /// Seconds after walking off a ledge that a jump still works; default 0.1, range 0..=1.
+    pub coyote_time: f32,
+    /// Seconds a jump press waits for the ground; default 0.1, range 0..=1.
+    pub jump_buffer: f32,
+    /// Falling below this height respawns the player, m; default −50, range −1e6..=0.
+    pub kill_height: f32,
 }
 
 impl Default for Settings {
@@ -31,6 +41,11 @@ impl Default for Settings {
             mouse_sensitivity: 0.0025,
             fov_degrees: 70.0,
             fixed_hz: 64.0,
+            gravity: 9.81,
+            jump_speed: 5.0,
+            coyote_time: 0.1,
+            jump_buffer: 0.1,
+            kill_height: -50.0,
         }
     }
 }
@@ -91,6 +106,41 @@ pub const SETTINGS: &[SettingInfo] = &[
         max: 1000.0,
         doc: "fixed simulation rate, Hz",
         field: |s| &mut s.fixed_hz,
+    },
+    SettingInfo {
+        name: "gravity",
+        min: 0.0,
+        max: 100.0,
+        doc: "downward acceleration, m/s²",
+        field: |s| &mut s.gravity,
+    },
+    SettingInfo {
+        name: "jump_speed",
+        min: 0.0,
+        max: 50.0,
+        doc: "upward speed a jump starts with, m/s",
+        field: |s| &mut s.jump_speed,
+    },
+    SettingInfo {
+        name: "coyote_time",
+        min: 0.0,
+        max: 1.0,
+        doc: "seconds after leaving the ground a jump still works",
+        field: |s| &mut s.coyote_time,
+    },
+    SettingInfo {
+        name: "jump_buffer",
+        min: 0.0,
+        max: 1.0,
+        doc: "seconds a jump press waits for the ground",
+        field: |s| &mut s.jump_buffer,
+    },
+    SettingInfo {
+        name: "kill_height",
+        min: -1.0e6,
+        max: 0.0,
+        doc: "falling below this height respawns, m",
+        field: |s| &mut s.kill_height,
     },
 ];
 

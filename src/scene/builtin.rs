@@ -119,6 +119,8 @@ pub fn default_scene() -> SceneDesc {
             Vec3::new(18.0, 3.0, 0.6),
             0.0,
         ),
+        // A low garden wall left of the spawn: 1 m, under the 1.27 m jump apex.
+        boxed(3, Vec3::new(-4.0, 0.5, 6.0), Vec3::new(0.4, 1.0, 6.0), 0.0),
         object(
             Shape::Sphere { subdivisions: 4 },
             4,

@@ -10,9 +10,10 @@ use serde::{Deserialize, Serialize};
 
 pub use builtin::{STRESS_DEFAULT_CUBES, default_scene, stress_scene};
 
+use crate::game::systems::physics::TriggerContacts;
 use crate::game::{
-    Camera, Grounded, Hitbox, Light, LightKind, Look, MaterialDesc, MaterialId, Materials, Mesh,
-    Player, Shape, Transform, Velocity,
+    Body, Camera, Grounded, Hitbox, Light, LightKind, Look, MaterialDesc, MaterialId, Materials,
+    Mesh, Player, Shape, Transform, Velocity,
 };
 
 /// One entity to spawn: every part optional except its transform.
@@ -141,6 +142,30 @@ fn check_direction(d: Vec3) -> Result<(), String> {
     }
 }
 
+/// Every component the player entity carries, standing at `spawn`.
+pub fn player_bundle(spawn: Vec3, yaw: f32, pitch: f32) -> impl Bundle {
+    (
+        (
+            Player {
+                spawn,
+                eye_height: 1.7,
+            },
+            Transform::from_translation(spawn),
+            Body::new(spawn.as_dvec3()),
+            Velocity::default(),
+            Grounded(false),
+        ),
+        (
+            Look {
+                yaw,
+                pitch: pitch.clamp(-Look::MAX_PITCH, Look::MAX_PITCH),
+            },
+            Camera { near: 0.05 },
+            TriggerContacts::default(),
+        ),
+    )
+}
+
 /// Picks a built-in scene by name: `default`, `stress` or `stress:N` (N cubes).
 pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
     match name.split_once(':') {
@@ -187,20 +212,7 @@ pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
             entity.insert(light);
         }
     }
-    world.spawn((
-        Player {
-            spawn: desc.spawn,
-            eye_height: 1.7,
-        },
-        Transform::from_translation(desc.spawn),
-        Velocity::default(),
-        Grounded(true),
-        Look {
-            yaw: desc.spawn_yaw,
-            pitch: desc.spawn_pitch.clamp(-Look::MAX_PITCH, Look::MAX_PITCH),
-        },
-        Camera { near: 0.05 },
-    ));
+    world.spawn(player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch));
     Ok(())
 }
 

@@ -225,18 +225,17 @@ fn scripted_walk_and_turn_replay_headlessly() {
     );
     let (report, _) = render(&opts);
     let [x, y, z] = report.player.position;
-    let spawn = default_scene().spawn;
+    let spawn = default_scene().spawn.as_dvec3();
     // 64 Hz fixed steps over 61 frames of 1/60 s: 65 steps, the first 64 of them walking
     // (the key is released at frame 60, after 64 steps have run).
     let walked = spawn.z - z;
     assert!(
-        (walked - 4.0).abs() < 0.07,
+        (walked - 4.0).abs() < 1e-5,
         "walked {walked} m (expected ≈ 4)"
     );
-    assert_eq!(
-        (x, y),
-        (spawn.x, spawn.y),
-        "walking straight ahead along −Z"
+    assert!(
+        (x - spawn.x).abs() < 1e-9 && (y - spawn.y).abs() < 1e-9,
+        "walking straight ahead along −Z on flat ground: {x} {y}"
     );
     assert!(report.player.grounded);
     assert_eq!(report.fixed_steps, 65);

@@ -3,5 +3,6 @@
 
 mod cli;
 mod compare;
+mod gameplay;
 mod images;
 mod shaders;

@@ -1,21 +1,27 @@
-//! Player systems: spawn placement, mouse look, walking.
+//! Player systems: spawn placement, mouse look, the walking direction.
 
 use bevy_ecs::prelude::*;
 use glam::Vec3;
 
-use crate::game::components::{Grounded, Look, Player, Transform, Velocity};
+use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity};
 use crate::game::input::{Input, Key};
 use crate::game::settings::Settings;
-use crate::game::time::Time;
 
 /// Puts every player at its spawn point, at rest.
 pub fn place_players_at_spawn(
-    mut players: Query<(&Player, &mut Transform, &mut Velocity, &mut Grounded)>,
+    mut players: Query<(
+        &Player,
+        &mut Transform,
+        &mut Body,
+        &mut Velocity,
+        &mut Grounded,
+    )>,
 ) {
-    for (player, mut transform, mut velocity, mut grounded) in &mut players {
+    for (player, mut transform, mut body, mut velocity, mut grounded) in &mut players {
         transform.translation = player.spawn;
-        velocity.0 = Vec3::ZERO;
-        grounded.0 = true;
+        *body = Body::new(player.spawn.as_dvec3());
+        velocity.0 = glam::DVec3::ZERO;
+        grounded.0 = false;
     }
 }
 
@@ -45,23 +51,10 @@ pub fn walk_direction(input: &Input, look: &Look) -> Vec3 {
     (forward * axis(Key::W, Key::S) + right * axis(Key::D, Key::A)).normalize_or_zero()
 }
 
-/// Moves players horizontally at the walking speed in the direction WASD asks for.
-pub fn move_player(
-    time: Res<Time>,
-    input: Res<Input>,
-    settings: Res<Settings>,
-    mut players: Query<(&mut Transform, &mut Velocity, &Look), With<Player>>,
-) {
-    for (mut transform, mut velocity, look) in &mut players {
-        let walk = walk_direction(&input, look) * settings.walk_speed;
-        velocity.0 = Vec3::new(walk.x, velocity.0.y, walk.z);
-        transform.translation += velocity.0 * time.delta;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::time::Time;
     use bevy_ecs::system::RunSystemOnce;
 
     fn world_with_player() -> (World, Entity) {
@@ -79,7 +72,8 @@ mod tests {
                     eye_height: 1.7,
                 },
                 Transform::default(),
-                Velocity(Vec3::new(1.0, 0.0, 1.0)),
+                Body::new(glam::DVec3::new(9.0, 9.0, 9.0)),
+                Velocity(glam::DVec3::new(1.0, 0.0, 1.0)),
                 Grounded(false),
                 Look::default(),
             ))
@@ -98,39 +92,12 @@ mod tests {
             Vec3::new(1.0, 0.0, 2.0),
             "the player starts at its spawn point"
         );
-        assert_eq!(world.get::<Velocity>(player).unwrap().0, Vec3::ZERO);
-    }
-
-    #[test]
-    fn walking_follows_yaw_at_settings_speed() {
-        let (mut world, player) = world_with_player();
-        world.get_mut::<Look>(player).unwrap().yaw = std::f32::consts::FRAC_PI_2;
-        world.resource_mut::<Input>().press(Key::W);
-        world.run_system_once(move_player).unwrap();
-        let t = world.get::<Transform>(player).unwrap().translation;
-        // Yaw +90° faces −X; 4 m/s for 0.5 s is 2 m.
-        assert!((t - Vec3::new(-2.0, 0.0, 0.0)).length() < 1e-5, "got {t}");
-    }
-
-    #[test]
-    fn diagonal_is_not_faster_and_opposites_cancel() {
-        let (mut world, player) = world_with_player();
-        {
-            let mut input = world.resource_mut::<Input>();
-            input.press(Key::W);
-            input.press(Key::D);
-        }
-        world.run_system_once(move_player).unwrap();
-        let v = world.get::<Velocity>(player).unwrap().0;
-        assert!((Vec3::new(v.x, 0.0, v.z).length() - 4.0).abs() < 1e-5);
-        {
-            let mut input = world.resource_mut::<Input>();
-            input.press(Key::S);
-            input.press(Key::A);
-        }
-        world.run_system_once(move_player).unwrap();
-        let v = world.get::<Velocity>(player).unwrap().0;
-        assert_eq!((v.x, v.z), (0.0, 0.0), "all four keys cancel");
+        assert_eq!(world.get::<Velocity>(player).unwrap().0, glam::DVec3::ZERO);
+        assert_eq!(
+            world.get::<Body>(player).unwrap().position,
+            glam::DVec3::new(1.0, 0.0, 2.0),
+            "the physics body starts there too"
+        );
     }
 
     #[test]

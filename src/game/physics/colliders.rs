@@ -1,0 +1,215 @@
+//! The static collision world: every entity with a [`Hitbox`], kept in a broad phase.
+
+use std::collections::HashMap;
+
+use bevy_ecs::prelude::*;
+use glam::{DVec3, Vec3};
+
+use super::aabb::Aabb;
+use super::broad::BroadPhase;
+use crate::game::components::{Hitbox, Mesh, Transform};
+
+/// Cell size of the broad phase, metres: a few player widths, near the size of a box.
+pub const CELL_SIZE: f32 = 4.0;
+
+/// A collider as the narrow phase sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Collider {
+    /// World box.
+    pub aabb: Aabb,
+    /// Blocks movement (true) or is a trigger (false).
+    pub solid: bool,
+}
+
+/// All hitboxes, indexed for "what is near this region" queries.
+#[derive(Resource)]
+pub struct Colliders {
+    broad: BroadPhase<Entity>,
+    solid: HashMap<Entity, bool>,
+    scratch: Vec<Entity>,
+}
+
+impl Default for Colliders {
+    fn default() -> Self {
+        Self {
+            broad: BroadPhase::new(CELL_SIZE),
+            solid: HashMap::new(),
+            scratch: Vec::new(),
+        }
+    }
+}
+
+/// The world box of `hitbox` on an entity with `transform` and optional `mesh`: the
+/// mesh's bounds, transformed (rotation gives the enclosing box), scaled about their
+/// centre by the hitbox scale.
+pub fn hitbox_aabb(transform: &Transform, hitbox: &Hitbox, mesh: Option<&Mesh>) -> Aabb {
+    let (lo, hi) = mesh.map_or((Vec3::splat(-0.5), Vec3::splat(0.5)), |m| {
+        m.0.local_bounds()
+    });
+    Aabb::from_local_bounds(
+        lo,
+        hi,
+        transform.translation,
+        transform.rotation,
+        transform.scale,
+    )
+    .scaled_about_center(hitbox.scale)
+}
+
+impl Colliders {
+    /// Adds or moves a collider.
+    pub fn insert(&mut self, entity: Entity, collider: Collider) {
+        self.broad.insert(entity, collider.aabb);
+        self.solid.insert(entity, collider.solid);
+    }
+
+    /// Removes a collider (no-op if absent).
+    pub fn remove(&mut self, entity: Entity) {
+        self.broad.remove(entity);
+        self.solid.remove(&entity);
+    }
+
+    /// Number of colliders.
+    pub fn len(&self) -> usize {
+        self.solid.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.solid.is_empty()
+    }
+
+    /// Calls `f` with every collider touching `region` (world space, f64), its box
+    /// translated so `origin` is at zero: sweeps then run in small, precise numbers
+    /// even 100 km from the world origin.
+    pub fn for_each_near(
+        &mut self,
+        origin: DVec3,
+        region: &Aabb,
+        mut f: impl FnMut(Entity, Collider),
+    ) {
+        let mut found = std::mem::take(&mut self.scratch);
+        found.clear();
+        self.broad.query(region, &mut found);
+        for &entity in &found {
+            let (Some(aabb), Some(&solid)) = (self.broad.get(entity), self.solid.get(&entity))
+            else {
+                continue;
+            };
+            f(
+                entity,
+                Collider {
+                    aabb: to_local(&aabb, origin),
+                    solid,
+                },
+            );
+        }
+        self.scratch = found;
+    }
+}
+
+/// `aabb` relative to `origin`; the subtraction is done in f64 so nothing is lost.
+pub fn to_local(aabb: &Aabb, origin: DVec3) -> Aabb {
+    Aabb {
+        min: (aabb.min.as_dvec3() - origin).as_vec3(),
+        max: (aabb.max.as_dvec3() - origin).as_vec3(),
+    }
+}
+
+/// Hitboxes whose box may have changed since the system last ran.
+type ChangedHitboxes<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static Transform,
+        &'static Hitbox,
+        Option<&'static Mesh>,
+    ),
+    Or<(Changed<Transform>, Changed<Hitbox>, Changed<Mesh>)>,
+>;
+
+/// Keeps [`Colliders`] in step with hitboxes that were added, moved, resized or removed.
+pub fn sync_colliders(
+    mut colliders: ResMut<Colliders>,
+    changed: ChangedHitboxes,
+    mut removed: RemovedComponents<Hitbox>,
+) {
+    for entity in removed.read() {
+        colliders.remove(entity);
+    }
+    for (entity, transform, hitbox, mesh) in &changed {
+        let aabb = hitbox_aabb(transform, hitbox, mesh);
+        colliders.insert(
+            entity,
+            Collider {
+                aabb,
+                solid: hitbox.solid,
+            },
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::Shape;
+
+    #[test]
+    fn hitbox_scale_is_about_the_centre_and_rotation_encloses() {
+        let t = Transform::from_translation(Vec3::new(10.0, 1.0, 0.0))
+            .with_scale(Vec3::new(2.0, 2.0, 2.0));
+        let zone = Hitbox {
+            scale: Vec3::splat(1.5),
+            solid: false,
+        };
+        let aabb = hitbox_aabb(&t, &zone, Some(&Mesh(Shape::Cube)));
+        assert!(
+            (aabb.min - Vec3::new(8.5, -0.5, -1.5)).length() < 1e-5,
+            "{aabb:?}"
+        );
+        assert!(
+            (aabb.max - Vec3::new(11.5, 2.5, 1.5)).length() < 1e-5,
+            "{aabb:?}"
+        );
+        let turned = t.with_rotation(glam::Quat::from_rotation_y(std::f32::consts::FRAC_PI_4));
+        let solid = Hitbox {
+            scale: Vec3::ONE,
+            solid: true,
+        };
+        let aabb = hitbox_aabb(&turned, &solid, Some(&Mesh(Shape::Cube)));
+        assert!(
+            (aabb.size().x - 2.0 * std::f32::consts::SQRT_2).abs() < 1e-4,
+            "{aabb:?}"
+        );
+    }
+
+    #[test]
+    fn sync_follows_adds_moves_and_removals() {
+        let mut world = World::default();
+        world.init_resource::<Colliders>();
+        let mut schedule = Schedule::default();
+        schedule.add_systems(sync_colliders);
+        let solid = Hitbox {
+            scale: Vec3::ONE,
+            solid: true,
+        };
+        let e = world.spawn((Transform::default(), solid)).id();
+        schedule.run(&mut world);
+        assert_eq!(world.resource::<Colliders>().len(), 1);
+        world.get_mut::<Transform>(e).unwrap().translation.x = 50.0;
+        schedule.run(&mut world);
+        let mut near = Vec::new();
+        let region = Aabb::new(Vec3::new(49.0, -1.0, -1.0), Vec3::new(51.0, 1.0, 1.0));
+        world
+            .resource_mut::<Colliders>()
+            .for_each_near(DVec3::ZERO, &region, |id, _| near.push(id));
+        assert_eq!(near, vec![e], "found where it moved to");
+        world.entity_mut(e).remove::<Hitbox>();
+        schedule.run(&mut world);
+        assert!(
+            world.resource::<Colliders>().is_empty(),
+            "removed hitboxes leave"
+        );
+    }
+}

@@ -1,0 +1,327 @@
+//! The character controller: a Quake-style slide move of a box through static boxes.
+//!
+//! Everything runs in a frame centred on the player (`origin`, f64), so the f32 sweep
+//! math keeps millimetre precision anywhere in a 100 km world.
+
+use glam::{DVec3, Vec3};
+
+use super::aabb::Aabb;
+use super::colliders::{Collider, Colliders};
+use super::narrow::{SweepHit, sweep};
+
+/// Gap kept between the player and solid surfaces, metres.
+pub const SKIN: f32 = 0.01;
+/// A side contact whose vertical overlap with the skin-grown box is less than this, and
+/// that the motion does not deepen vertically, is the lip of a face the player stands
+/// (or bumps its head) level with — the seam between two floor boxes. It is ignored so
+/// the player never snags on internal edges. Being below [`SKIN`], such an overlap
+/// never reaches the real box: ignoring it cannot let the player into a solid.
+pub const EDGE_TOLERANCE: f32 = 0.5 * SKIN;
+/// Slide iterations per move: floor, wall and a second wall (a corner).
+pub const MAX_SLIDES: usize = 4;
+
+/// What a move did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MoveResult {
+    /// Displacement actually made (relative to the origin).
+    pub offset: Vec3,
+    /// Fraction of the requested motion's length that was travelled before the first
+    /// hit (1 if nothing was hit): the time of impact within the step.
+    pub first_toi: f32,
+    /// Normals of the surfaces hit, in order (up to [`MAX_SLIDES`]).
+    pub normals: [Vec3; MAX_SLIDES],
+    /// How many of `normals` are set.
+    pub hits: usize,
+}
+
+/// The solid boxes near a move, in the player's local frame, grown by the skin.
+pub struct Obstacles {
+    boxes: Vec<Aabb>,
+}
+
+impl Obstacles {
+    /// Gathers the solids that a box `body` (local to `origin`) can reach moving by
+    /// `motion`, plus a margin for the ground probe.
+    pub fn gather(colliders: &mut Colliders, origin: DVec3, body: &Aabb, motion: Vec3) -> Self {
+        let reach = body.swept(motion).expanded(Vec3::splat(4.0 * SKIN));
+        let world = Aabb {
+            min: (reach.min.as_dvec3() + origin).as_vec3() - Vec3::splat(1e-3),
+            max: (reach.max.as_dvec3() + origin).as_vec3() + Vec3::splat(1e-3),
+        };
+        let mut boxes = Vec::new();
+        colliders.for_each_near(origin, &world, |_, c: Collider| {
+            if c.solid {
+                boxes.push(c.aabb.expanded(Vec3::splat(SKIN)));
+            }
+        });
+        Self { boxes }
+    }
+
+    /// Obstacles from explicit local boxes (tests and benchmarks).
+    pub fn from_boxes(boxes: impl IntoIterator<Item = Aabb>) -> Self {
+        Self {
+            boxes: boxes
+                .into_iter()
+                .map(|b| b.expanded(Vec3::splat(SKIN)))
+                .collect(),
+        }
+    }
+
+    /// The earliest hit of `body` moving by `motion`, ignoring edge-only side contacts.
+    pub fn first_hit(&self, body: &Aabb, motion: Vec3) -> Option<SweepHit> {
+        let mut best: Option<SweepHit> = None;
+        for target in &self.boxes {
+            let Some(hit) = sweep(body, motion, target) else {
+                continue;
+            };
+            if hit.normal.y == 0.0 && is_lip(body, motion * hit.toi, motion, target) {
+                continue;
+            }
+            if best.is_none_or(|b| hit.toi < b.toi) {
+                best = Some(hit);
+            }
+        }
+        best
+    }
+
+    /// Whether a short downward probe from `body` lands on a walkable top face.
+    pub fn ground_below(&self, body: &Aabb) -> bool {
+        self.first_hit(body, Vec3::new(0.0, -2.0 * SKIN, 0.0))
+            .is_some_and(|hit| hit.normal.y > 0.7)
+    }
+}
+
+/// Whether a side contact of `body` (moved by `at`) with `target` is only a level lip:
+/// a vertical overlap under [`EDGE_TOLERANCE`] that `motion` does not deepen.
+fn is_lip(body: &Aabb, at: Vec3, motion: Vec3, target: &Aabb) -> bool {
+    let (bottom, top) = (body.min.y + at.y, body.max.y + at.y);
+    let overlap = top.min(target.max.y) - bottom.max(target.min.y);
+    let target_below = target.center().y < (bottom + top) * 0.5;
+    let deepening = if target_below {
+        motion.y < -1e-7
+    } else {
+        motion.y > 1e-7
+    };
+    overlap < EDGE_TOLERANCE && !deepening
+}
+
+/// Moves `body` (local frame) by `motion`, sliding along what it hits; removes the
+/// velocity component into each surface hit.
+pub fn slide_move(
+    obstacles: &Obstacles,
+    body: &Aabb,
+    motion: Vec3,
+    velocity: &mut Vec3,
+) -> MoveResult {
+    let mut result = MoveResult {
+        first_toi: 1.0,
+        ..Default::default()
+    };
+    if !motion.is_finite() {
+        return result;
+    }
+    let mut remaining = motion;
+    for _ in 0..MAX_SLIDES {
+        if remaining.length_squared() < 1e-14 {
+            break;
+        }
+        let moved = Aabb {
+            min: body.min + result.offset,
+            max: body.max + result.offset,
+        };
+        let Some(hit) = obstacles.first_hit(&moved, remaining) else {
+            result.offset += remaining;
+            break;
+        };
+        if result.hits == 0 {
+            result.first_toi = hit.toi;
+        }
+        result.offset += remaining * hit.toi;
+        remaining *= 1.0 - hit.toi;
+        let n = hit.normal;
+        result.normals[result.hits] = n;
+        result.hits += 1;
+        remaining = clip(remaining, &result.normals[..result.hits]);
+        *velocity = clip(*velocity, &result.normals[..result.hits]);
+    }
+    result
+}
+
+/// Removes the parts of `v` going into any of `planes`; with two planes the motion
+/// follows their crease, with three or more (a corner) it stops.
+fn clip(v: Vec3, planes: &[Vec3]) -> Vec3 {
+    let into = |v: Vec3, n: Vec3| {
+        let d = v.dot(n);
+        if d < 0.0 { v - n * d } else { v }
+    };
+    let mut out = v;
+    for &n in planes {
+        out = into(out, n);
+    }
+    // Clipping against a later plane can push back into an earlier one: follow the
+    // crease of the two, or stop in a corner.
+    let violated: Vec<Vec3> = planes
+        .iter()
+        .copied()
+        .filter(|n| out.dot(*n) < -1e-6)
+        .collect();
+    match violated.len() {
+        0 => out,
+        _ if planes.len() >= 2 => {
+            let (a, b) = (planes[planes.len() - 2], planes[planes.len() - 1]);
+            let crease = a.cross(b);
+            if crease.length_squared() < 1e-12 {
+                out
+            } else {
+                let crease = crease.normalize();
+                if planes.len() >= 3 {
+                    Vec3::ZERO
+                } else {
+                    crease * crease.dot(v)
+                }
+            }
+        }
+        _ => out,
+    }
+}
+
+/// The smallest push that takes `body` out of every solid it overlaps (by more than
+/// a hair), along the axis of least penetration, plus the skin; `None` if it is free.
+pub fn push_out(obstacles: &Obstacles, body: &Aabb) -> Option<Vec3> {
+    let mut total = Vec3::ZERO;
+    let mut moved = *body;
+    for _ in 0..4 {
+        let mut deepest: Option<Vec3> = None;
+        for grown in &obstacles.boxes {
+            let real = grown.expanded(Vec3::splat(-SKIN));
+            if let Some(p) = moved.penetration(&real)
+                && p.length() > 1e-4
+                && deepest.is_none_or(|d| p.length() > d.length())
+            {
+                deepest = Some(p);
+            }
+        }
+        let Some(p) = deepest else {
+            break;
+        };
+        let push = p + p.normalize_or_zero() * SKIN;
+        total += push;
+        moved = Aabb {
+            min: moved.min + push,
+            max: moved.max + push,
+        };
+    }
+    (total != Vec3::ZERO).then_some(total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 0.6 × 1.8 × 0.6 player standing with feet at `feet` (local frame).
+    fn player(feet: Vec3) -> Aabb {
+        Aabb::new(
+            feet - Vec3::new(0.3, 0.0, 0.3),
+            feet + Vec3::new(0.3, 1.8, 0.3),
+        )
+    }
+
+    fn floor_tile(x0: f32, x1: f32) -> Aabb {
+        Aabb::new(Vec3::new(x0, -1.0, -5.0), Vec3::new(x1, 0.0, 5.0))
+    }
+
+    #[test]
+    fn falling_onto_a_floor_rests_at_the_skin() {
+        let obstacles = Obstacles::from_boxes([floor_tile(-5.0, 5.0)]);
+        let mut v = Vec3::new(0.0, -20.0, 0.0);
+        let r = slide_move(
+            &obstacles,
+            &player(Vec3::new(0.0, 1.0, 0.0)),
+            Vec3::new(0.0, -3.0, 0.0),
+            &mut v,
+        );
+        assert!(
+            (r.offset.y + 1.0 - SKIN).abs() < 1e-5,
+            "stops skin above: {}",
+            r.offset.y
+        );
+        assert_eq!(v.y, 0.0, "landing removes the downward speed");
+        assert!(obstacles.ground_below(&Aabb {
+            min: player(Vec3::ZERO).min + r.offset + Vec3::Y,
+            max: player(Vec3::ZERO).max + r.offset + Vec3::Y
+        }));
+    }
+
+    #[test]
+    fn seam_between_floor_tiles_does_not_snag() {
+        let obstacles = Obstacles::from_boxes([floor_tile(-5.0, 0.0), floor_tile(0.0, 5.0)]);
+        let start = player(Vec3::new(-2.0, SKIN, 0.0));
+        let mut v = Vec3::new(4.0, 0.0, 0.0);
+        let r = slide_move(&obstacles, &start, Vec3::new(4.0, -0.001, 0.0), &mut v);
+        assert!(
+            (r.offset.x - 4.0).abs() < 1e-5,
+            "walked across the seam: {}",
+            r.offset.x
+        );
+        assert_eq!(v.x, 4.0, "no speed lost at the seam");
+    }
+
+    #[test]
+    fn wall_at_45_degrees_slides_at_the_cosine() {
+        let wall = Aabb::new(Vec3::new(1.0, 0.0, -10.0), Vec3::new(2.0, 3.0, 10.0));
+        let obstacles = Obstacles::from_boxes([wall]);
+        let dir = Vec3::new(1.0, 0.0, 1.0).normalize();
+        let mut v = dir * 4.0;
+        let r = slide_move(
+            &obstacles,
+            &player(Vec3::new(0.0, 0.0, 0.0)),
+            dir * 4.0,
+            &mut v,
+        );
+        assert!(
+            (v.z - 4.0 * dir.z).abs() < 1e-5 && v.x == 0.0,
+            "slides along z at 4·cos45°: {v}"
+        );
+        assert!(
+            r.offset.x <= 1.0 - 0.3 - SKIN + 1e-5,
+            "stays out of the wall"
+        );
+    }
+
+    #[test]
+    fn corner_stops_both_axes() {
+        let a = Aabb::new(Vec3::new(1.0, 0.0, -10.0), Vec3::new(2.0, 3.0, 10.0));
+        let b = Aabb::new(Vec3::new(-10.0, 0.0, 1.0), Vec3::new(10.0, 3.0, 2.0));
+        let obstacles = Obstacles::from_boxes([a, b]);
+        let mut v = Vec3::new(5.0, 0.0, 5.0);
+        let r = slide_move(
+            &obstacles,
+            &player(Vec3::ZERO),
+            Vec3::new(5.0, 0.0, 5.0),
+            &mut v,
+        );
+        assert!(
+            r.offset.x <= 0.7 - SKIN + 1e-5 && r.offset.z <= 0.7 - SKIN + 1e-5,
+            "{:?}",
+            r.offset
+        );
+        assert!(
+            v.x.abs() < 1e-6 && v.z.abs() < 1e-6,
+            "no speed into a corner: {v}"
+        );
+    }
+
+    #[test]
+    fn push_out_takes_the_shortest_way() {
+        let obstacles = Obstacles::from_boxes([floor_tile(-5.0, 5.0)]);
+        let push = push_out(&obstacles, &player(Vec3::new(0.0, -0.2, 0.0))).expect("inside");
+        assert!(
+            (push - Vec3::new(0.0, 0.2 + SKIN, 0.0)).length() < 1e-5,
+            "{push}"
+        );
+        assert_eq!(
+            push_out(&obstacles, &player(Vec3::new(0.0, SKIN, 0.0))),
+            None
+        );
+    }
+}

@@ -1,0 +1,177 @@
+//! Player physics systems: jump control, the fixed-step move, triggers, interpolation.
+
+use bevy_ecs::prelude::*;
+use glam::{DVec3, Vec3};
+
+use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity};
+use crate::game::input::{Input, Key};
+use crate::game::physics::aabb::Aabb;
+use crate::game::physics::colliders::Colliders;
+use crate::game::physics::controller::{Obstacles, push_out, slide_move};
+use crate::game::settings::Settings;
+use crate::game::systems::player::walk_direction;
+use crate::game::time::FixedTime;
+
+/// The player entered a trigger (a non-solid hitbox).
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TriggerEntered {
+    /// The trigger's entity.
+    pub trigger: Entity,
+}
+
+/// The player left a trigger.
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TriggerExited {
+    /// The trigger's entity.
+    pub trigger: Entity,
+}
+
+/// Triggers the player overlapped after the last step, sorted.
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct TriggerContacts(pub Vec<Entity>);
+
+/// Turns WASD into horizontal velocity and Space into a jump, with coyote time and a
+/// jump buffer (a press shortly before landing still jumps).
+pub fn control_player(
+    fixed: Res<FixedTime>,
+    input: Res<Input>,
+    settings: Res<Settings>,
+    mut players: Query<(&Look, &mut Velocity, &mut Body, &Grounded), With<Player>>,
+) {
+    let dt = fixed.step as f32;
+    for (look, mut velocity, mut body, grounded) in &mut players {
+        let walk = walk_direction(&input, look) * settings.walk_speed;
+        velocity.0.x = walk.x as f64;
+        velocity.0.z = walk.z as f64;
+        if input.fixed_just_pressed(Key::Space) {
+            body.jump_pending = Some(settings.jump_buffer);
+        }
+        let Some(wait) = body.jump_pending else {
+            continue;
+        };
+        if grounded.0 || body.since_grounded <= settings.coyote_time {
+            velocity.0.y = settings.jump_speed as f64;
+            body.jump_pending = None;
+            // No second jump from the same coyote window.
+            body.since_grounded = f32::INFINITY;
+        } else {
+            body.jump_pending = (wait - dt > 0.0).then_some(wait - dt);
+        }
+    }
+}
+
+/// Advances the player one fixed step: exact constant-acceleration motion
+/// (`x += v·dt + ½·a·dt²`, `v += a·dt`), swept and slid through the solids, then the
+/// ground probe, and a respawn below the kill height.
+pub fn step_player(
+    fixed: Res<FixedTime>,
+    settings: Res<Settings>,
+    mut colliders: ResMut<Colliders>,
+    mut players: Query<(&Player, &mut Body, &mut Velocity, &mut Grounded)>,
+) {
+    let dt = fixed.step;
+    let g = -settings.gravity as f64;
+    for (player, mut body, mut velocity, mut grounded) in &mut players {
+        if !velocity.0.is_finite() {
+            log::warn!("player velocity {} is not finite; stopping it", velocity.0);
+            velocity.0 = DVec3::ZERO;
+        }
+        body.previous = body.position;
+        let v = velocity.0;
+        let motion = DVec3::new(v.x * dt, v.y * dt + 0.5 * g * dt * dt, v.z * dt).as_vec3();
+        velocity.0.y += g * dt;
+        let me = body.local_box();
+        let obstacles = Obstacles::gather(&mut colliders, body.position, &me, motion);
+        let push = push_out(&obstacles, &me).unwrap_or(Vec3::ZERO);
+        if push != Vec3::ZERO && !body.warned_inside {
+            log::warn!(
+                "player started a step inside a solid at {}; pushed out by {push}",
+                body.position
+            );
+            body.warned_inside = true;
+        }
+        let start = Aabb {
+            min: me.min + push,
+            max: me.max + push,
+        };
+        let mut clipped = velocity.0.as_vec3();
+        let moved = slide_move(&obstacles, &start, motion, &mut clipped);
+        if moved.hits > 0 {
+            // Only a contact changes the velocity's direction; without one the f64
+            // value is kept as is.
+            velocity.0 = clipped.as_dvec3();
+        }
+        let offset = push + moved.offset;
+        body.position += offset.as_dvec3();
+        let here = Aabb {
+            min: me.min + offset,
+            max: me.max + offset,
+        };
+        grounded.0 = velocity.0.y <= 0.0 && obstacles.ground_below(&here);
+        if grounded.0 {
+            body.since_grounded = 0.0;
+        } else {
+            body.since_grounded += dt as f32;
+        }
+        if body.position.y < settings.kill_height as f64 {
+            respawn(player, &mut body, &mut velocity);
+        }
+    }
+}
+
+fn respawn(player: &Player, body: &mut Body, velocity: &mut Velocity) {
+    let spawn = player.spawn.as_dvec3();
+    log::info!("fell below the kill height; respawning at {spawn}");
+    *body = Body {
+        position: spawn,
+        previous: spawn,
+        ..Body::new(spawn)
+    };
+    velocity.0 = DVec3::ZERO;
+}
+
+/// Emits [`TriggerEntered`] / [`TriggerExited`] when the player's box starts or stops
+/// overlapping a non-solid hitbox.
+pub fn detect_triggers(
+    mut colliders: ResMut<Colliders>,
+    mut players: Query<(&Body, &mut TriggerContacts)>,
+    mut entered: MessageWriter<TriggerEntered>,
+    mut exited: MessageWriter<TriggerExited>,
+) {
+    for (body, mut contacts) in &mut players {
+        let me = body.local_box();
+        let world = Aabb {
+            min: (me.min.as_dvec3() + body.position).as_vec3(),
+            max: (me.max.as_dvec3() + body.position).as_vec3(),
+        };
+        let mut now = Vec::new();
+        colliders.for_each_near(body.position, &world.expanded(Vec3::splat(0.01)), |e, c| {
+            if !c.solid && c.aabb.overlaps(&me) {
+                now.push(e);
+            }
+        });
+        now.sort();
+        for &e in now.iter().filter(|e| contacts.0.binary_search(e).is_err()) {
+            entered.write(TriggerEntered { trigger: e });
+        }
+        for &e in contacts.0.iter().filter(|e| now.binary_search(e).is_err()) {
+            exited.write(TriggerExited { trigger: e });
+        }
+        if contacts.0 != now {
+            contacts.0 = now;
+        }
+    }
+}
+
+/// Places the drawable transform between the last two fixed states, so motion is
+/// smooth at any frame rate.
+pub fn interpolate_player(fixed: Res<FixedTime>, mut players: Query<(&Body, &mut Transform)>) {
+    let alpha = fixed.overstep_fraction() as f64;
+    for (body, mut transform) in &mut players {
+        let p: DVec3 = body.previous.lerp(body.position, alpha);
+        transform.translation = p.as_vec3();
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,442 @@
+//! System tests of the player physics on a full `Game` (World + schedules).
+
+use super::*;
+use crate::game::physics::controller::SKIN;
+use crate::game::{Game, Hitbox};
+use crate::scene::player_bundle;
+
+const G: f64 = 9.81;
+
+/// A game stepping at `hz` with one frame per fixed step.
+struct Sim {
+    game: Game,
+    player: Entity,
+    dt: f64,
+}
+
+impl Sim {
+    fn new(hz: f32, spawn: Vec3) -> Self {
+        let mut game = Game::new(Settings {
+            fixed_hz: hz,
+            ..Settings::default()
+        });
+        let player = game.world.spawn(player_bundle(spawn, 0.0, 0.0)).id();
+        Self {
+            game,
+            player,
+            dt: 1.0 / hz as f64,
+        }
+    }
+
+    fn solid(&mut self, min: Vec3, max: Vec3) -> Entity {
+        self.block(min, max, true)
+    }
+
+    fn block(&mut self, min: Vec3, max: Vec3, solid: bool) -> Entity {
+        let center = (min + max) * 0.5;
+        let t = Transform::from_translation(center).with_scale(max - min);
+        self.game
+            .world
+            .spawn((
+                t,
+                Hitbox {
+                    scale: Vec3::ONE,
+                    solid,
+                },
+            ))
+            .id()
+    }
+
+    fn step(&mut self) {
+        assert_eq!(
+            self.game.frame(self.dt).fixed_steps,
+            1,
+            "one frame, one step"
+        );
+    }
+
+    fn steps(&mut self, n: usize) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    fn body(&self) -> Body {
+        *self.game.world.get::<Body>(self.player).unwrap()
+    }
+
+    fn velocity(&self) -> DVec3 {
+        self.game.world.get::<Velocity>(self.player).unwrap().0
+    }
+
+    fn grounded(&self) -> bool {
+        self.game.world.get::<Grounded>(self.player).unwrap().0
+    }
+
+    fn press(&mut self, key: Key) {
+        let mut input = self.game.input_mut();
+        input.press(key);
+        input.release(key);
+    }
+
+    fn hold(&mut self, key: Key, down: bool) {
+        let mut input = self.game.input_mut();
+        if down {
+            input.press(key)
+        } else {
+            input.release(key)
+        }
+    }
+
+    fn set_yaw(&mut self, yaw: f32) {
+        self.game.world.get_mut::<Look>(self.player).unwrap().yaw = yaw;
+    }
+
+    fn settings(&mut self) -> Mut<'_, Settings> {
+        self.game.world.resource_mut::<Settings>()
+    }
+}
+
+fn floor() -> (Vec3, Vec3) {
+    (Vec3::new(-50.0, -1.0, -50.0), Vec3::new(50.0, 0.0, 50.0))
+}
+
+#[test]
+fn free_fall_matches_the_closed_form_at_any_rate() {
+    for hz in [30.0, 64.0, 240.0] {
+        let mut sim = Sim::new(hz, Vec3::new(0.0, 100.0, 0.0));
+        let n = (2.0 * hz) as usize;
+        sim.steps(n);
+        let t = n as f64 * sim.dt;
+        let exact = 100.0 - 0.5 * G * t * t;
+        let y = sim.body().position.y;
+        assert!(
+            (y - exact).abs() < 1e-5,
+            "{hz} Hz: y {y}, closed form {exact}"
+        );
+        assert!((sim.velocity().y + G * t).abs() < 1e-4, "{hz} Hz: v");
+    }
+}
+
+#[test]
+fn jump_follows_the_parabola_and_lands_on_time_at_any_rate() {
+    for hz in [30.0, 60.0, 64.0, 144.0, 240.0] {
+        let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, 0.0));
+        let (lo, hi) = floor();
+        sim.solid(lo, hi);
+        sim.steps(2);
+        assert!(sim.grounded(), "{hz} Hz: standing");
+        sim.press(Key::Space);
+        let v0 = 5.0f64;
+        let y0 = sim.body().position.y;
+        let airtime = 2.0 * v0 / G;
+        let mut t = 0.0;
+        let mut apex: f64 = 0.0;
+        loop {
+            let before = sim.body();
+            let vy = sim.velocity().y;
+            sim.step();
+            t += sim.dt;
+            if vy > 0.0 && vy - G * sim.dt <= 0.0 && t > sim.dt {
+                // The step that passes the top: its exact apex, from the state before it.
+                apex = before.position.y + vy * vy / (2.0 * G) - y0;
+            }
+            let exact = y0 + v0 * t - 0.5 * G * t * t;
+            if exact <= y0 {
+                // The step that reaches the ground: the closed form lands inside it.
+                break;
+            }
+            let y = sim.body().position.y;
+            assert!(
+                (y - exact).abs() < 1e-4,
+                "{hz} Hz at {t:.3}s: {y} vs {exact}"
+            );
+            assert!(t < 5.0, "{hz} Hz: never landed");
+        }
+        assert!(
+            (apex - v0 * v0 / (2.0 * G)).abs() < 1e-4,
+            "{hz} Hz: apex {apex}"
+        );
+        assert!(
+            t >= airtime - 1e-9 && t < airtime + sim.dt + 1e-9,
+            "{hz} Hz: landed at {t}, airtime {airtime}"
+        );
+        assert!(sim.grounded(), "{hz} Hz: grounded on landing");
+        assert!(
+            (sim.body().position.y - y0).abs() < 1e-5,
+            "{hz} Hz: back at the same height"
+        );
+    }
+}
+
+#[test]
+fn lands_on_a_box_and_bumps_a_ceiling() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 5.0, 0.0));
+    sim.solid(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 1.0, 1.0));
+    sim.steps(128);
+    assert!(sim.grounded());
+    assert!(
+        (sim.body().position.y - (1.0 + SKIN as f64)).abs() < 1e-4,
+        "{}",
+        sim.body().position
+    );
+    assert_eq!(sim.velocity().y, 0.0);
+    // A ceiling 2.2 m above the box top: the head (1.8 m) hits it on the way up.
+    sim.solid(Vec3::new(-1.0, 3.2, -1.0), Vec3::new(1.0, 3.5, 1.0));
+    sim.press(Key::Space);
+    let mut highest: f64 = 0.0;
+    for _ in 0..64 {
+        sim.step();
+        highest = highest.max(sim.body().position.y);
+    }
+    assert!(
+        highest + 1.8 <= 3.2 - SKIN as f64 + 1e-4,
+        "head stays under: {highest}"
+    );
+    assert!(sim.grounded(), "fell back onto the box");
+}
+
+#[test]
+fn slides_along_a_wall_at_45_degrees() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.solid(Vec3::new(-20.0, 0.0, -1.0), Vec3::new(20.0, 3.0, -0.5));
+    sim.set_yaw(std::f32::consts::FRAC_PI_4);
+    sim.hold(Key::W, true);
+    sim.steps(64);
+    let v = sim.velocity();
+    let along = 4.0 * std::f64::consts::FRAC_1_SQRT_2;
+    assert!(
+        (v.x + along).abs() < 1e-4 && v.z.abs() < 1e-6,
+        "slides at 4·cos 45°: {v}"
+    );
+    let z = sim.body().position.z;
+    assert!(
+        z >= -0.5 + 0.3 + SKIN as f64 - 1e-4,
+        "outside the wall: {z}"
+    );
+}
+
+#[test]
+fn walks_across_a_seam_without_bump_or_flicker() {
+    let mut sim = Sim::new(64.0, Vec3::new(-3.0, SKIN, 0.0));
+    sim.solid(Vec3::new(-10.0, -1.0, -5.0), Vec3::new(0.0, 0.0, 5.0));
+    sim.solid(Vec3::new(0.0, -1.0, -5.0), Vec3::new(10.0, 0.0, 5.0));
+    sim.steps(2);
+    sim.set_yaw(-std::f32::consts::FRAC_PI_2);
+    sim.hold(Key::W, true);
+    let y0 = sim.body().position.y;
+    for step in 0..128 {
+        sim.step();
+        assert!(sim.grounded(), "step {step}: grounded never flickers");
+        assert!(
+            (sim.body().position.y - y0).abs() < 1e-6,
+            "step {step}: no bump"
+        );
+    }
+    assert!(
+        (sim.body().position.x - 5.0).abs() < 1e-3,
+        "walked 8 m: {}",
+        sim.body().position
+    );
+}
+
+#[test]
+fn corner_stops_without_penetration() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.solid(Vec3::new(1.0, 0.0, -5.0), Vec3::new(2.0, 3.0, 5.0));
+    sim.solid(Vec3::new(-5.0, 0.0, -2.0), Vec3::new(5.0, 3.0, -1.0));
+    sim.set_yaw(-std::f32::consts::FRAC_PI_4);
+    sim.hold(Key::W, true);
+    sim.steps(128);
+    let p = sim.body().position;
+    assert!(
+        p.x <= 1.0 - 0.3 - SKIN as f64 + 1e-4 && p.z >= -1.0 + 0.3 + SKIN as f64 - 1e-4,
+        "{p}"
+    );
+    assert!(sim.grounded());
+}
+
+#[test]
+fn a_one_second_spike_does_not_tunnel() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.solid(Vec3::new(-5.0, 0.0, -0.6), Vec3::new(5.0, 3.0, -0.55));
+    sim.settings().walk_speed = 50.0;
+    sim.hold(Key::W, true);
+    assert_eq!(sim.game.frame(1.0).fixed_steps, 16, "backlog capped");
+    assert!(
+        sim.body().position.z >= -0.55 + 0.3 + SKIN as f64 - 1e-4,
+        "{}",
+        sim.body().position
+    );
+}
+
+#[test]
+fn bullet_speed_fall_onto_a_thin_floor_and_exact_touch() {
+    let mut sim = Sim::new(30.0, Vec3::new(0.0, 0.0, 0.0));
+    sim.solid(Vec3::new(-5.0, -0.05, -5.0), Vec3::new(5.0, 0.0, 5.0));
+    sim.steps(3);
+    assert!(sim.grounded(), "feet exactly on the top (distance 0) stand");
+    assert!(!sim.body().warned_inside, "touching is not inside");
+    sim.game
+        .world
+        .get_mut::<Body>(sim.player)
+        .unwrap()
+        .position
+        .y = 500.0;
+    sim.game.world.get_mut::<Velocity>(sim.player).unwrap().0.y = -2000.0;
+    sim.steps(30);
+    let y = sim.body().position.y;
+    assert!(
+        (-1e-4..0.02).contains(&y),
+        "caught by a 5 cm floor at 2000 m/s: {y}"
+    );
+}
+
+#[test]
+fn far_from_the_origin_walking_stays_smooth() {
+    let far = Vec3::new(1e5, 0.0, 1e5);
+    let mut sim = Sim::new(64.0, far + Vec3::new(0.0, SKIN, 0.0));
+    sim.solid(
+        far + Vec3::new(-20.0, -1.0, -20.0),
+        far + Vec3::new(0.0, 0.0, 20.0),
+    );
+    sim.solid(
+        far + Vec3::new(0.0, -1.0, -20.0),
+        far + Vec3::new(20.0, 0.0, 20.0),
+    );
+    sim.steps(2);
+    sim.set_yaw(-std::f32::consts::FRAC_PI_2);
+    sim.hold(Key::W, true);
+    let start = sim.body().position;
+    for _ in 0..64 {
+        sim.step();
+        assert!(sim.grounded());
+    }
+    let walked = sim.body().position - start;
+    assert!(
+        (walked.x - 4.0).abs() < 1e-3 && walked.y.abs() < 1e-3,
+        "{walked}"
+    );
+}
+
+#[test]
+fn trigger_enter_and_leave_are_sent_once_each() {
+    let mut sim = Sim::new(64.0, Vec3::new(-3.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    let zone = sim.block(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0), false);
+    sim.set_yaw(-std::f32::consts::FRAC_PI_2);
+    sim.hold(Key::W, true);
+    let mut cursor_in = sim
+        .game
+        .world
+        .resource::<Messages<TriggerEntered>>()
+        .get_cursor();
+    let mut cursor_out = sim
+        .game
+        .world
+        .resource::<Messages<TriggerExited>>()
+        .get_cursor();
+    let (mut entered, mut exited) = (Vec::new(), Vec::new());
+    for _ in 0..128 {
+        sim.step();
+        let w = &sim.game.world;
+        entered.extend(
+            cursor_in
+                .read(w.resource::<Messages<TriggerEntered>>())
+                .map(|m| m.trigger),
+        );
+        exited.extend(
+            cursor_out
+                .read(w.resource::<Messages<TriggerExited>>())
+                .map(|m| m.trigger),
+        );
+    }
+    assert_eq!(entered, vec![zone], "walked in once");
+    assert_eq!(exited, vec![zone], "walked out once");
+    assert!(sim.body().position.x > 1.5, "triggers do not block");
+}
+
+#[test]
+fn starting_inside_a_solid_pushes_out_the_short_way_and_warns_once() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, -0.3, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.step();
+    let body = sim.body();
+    assert!(body.warned_inside);
+    assert!(
+        body.position.y >= 0.0 && body.position.y < 0.05,
+        "pushed up: {}",
+        body.position
+    );
+    assert!(
+        body.position.x.abs() < 1e-9 && body.position.z.abs() < 1e-9,
+        "only up"
+    );
+}
+
+#[test]
+fn falling_below_the_kill_height_respawns() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 1.0, 0.0));
+    sim.settings().kill_height = -5.0;
+    let mut respawned = false;
+    for _ in 0..200 {
+        sim.step();
+        if sim.body().position.y > 0.5 && sim.velocity() == DVec3::ZERO {
+            respawned = true;
+        }
+    }
+    assert!(respawned, "came back to the spawn point");
+    assert!(sim.body().position.y > -5.0);
+}
+
+#[test]
+fn coyote_time_and_jump_buffer() {
+    // Walk off a ledge and jump 3 steps later (47 ms < 100 ms coyote time): it jumps.
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    sim.solid(Vec3::new(-5.0, -1.0, -5.0), Vec3::new(5.0, 0.0, 5.0));
+    sim.steps(2);
+    sim.set_yaw(-std::f32::consts::FRAC_PI_2);
+    sim.hold(Key::W, true);
+    while sim.grounded() {
+        sim.step();
+    }
+    sim.steps(2);
+    sim.press(Key::Space);
+    sim.step();
+    assert!(sim.velocity().y > 4.0, "coyote jump: {}", sim.velocity());
+    sim.press(Key::Space);
+    sim.step();
+    assert!(sim.velocity().y < 5.0 - 0.1, "no second jump in the air");
+
+    // Press Space 4 steps (62 ms < 100 ms buffer) before landing: jumps on landing.
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 1.0, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    let mut history = Vec::new();
+    for _ in 0..64 {
+        history.push(sim.body().position.y);
+        sim.step();
+        if sim.grounded() {
+            break;
+        }
+    }
+    let landing_steps = history.len();
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 1.0, 0.0));
+    sim.solid(lo, hi);
+    sim.steps(landing_steps - 4);
+    sim.press(Key::Space);
+    let mut jumped = false;
+    for _ in 0..8 {
+        sim.step();
+        jumped |= sim.velocity().y > 4.0;
+    }
+    assert!(jumped, "buffered press jumps on landing");
+}
