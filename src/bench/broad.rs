@@ -1,5 +1,20 @@
 //! Broad-phase benchmark: one player step's swept query against worlds of `n` static
 //! boxes, grid ([`BroadPhase`]) against brute force ([`brute_force_query`]).
+//!
+//! The alternatives measured when choosing the structure, same worlds and queries
+//! (µs per query, median of 7 × 4096; build ms in brackets; release build on a shared
+//! 2-core Xeon VM, ±30 % run to run; ≈ 2.9 hits per query):
+//!
+//! | boxes | grid 1 m     | grid 2 m    | grid 4 m    | grid 8 m    | BVH         | SAP on x   |
+//! |-------|--------------|-------------|-------------|-------------|-------------|------------|
+//! | 10k   | 0.84 (32)    | 0.49 (4.9)  | 0.54 (2.6)  | 0.97 (2.0)  | 0.77 (4.6)  | 3.0 (0.9)  |
+//! | 100k  | 1.23 (404)   | 0.74 (78)   | 0.67 (42)   | 1.10 (24)   | 1.18 (57)   | 9.4 (11)   |
+//! | 1M    | 1.47 (5 555) | 0.74 (1507) | 0.69 (655)  | 1.24 (417)  | 1.36 (513)  | 28 (136)   |
+//!
+//! BVH: median split on the longest axis, 4 boxes per leaf, static (no incremental
+//! update). SAP: boxes sorted by `min.x`, binary search then a scan of the strip, which
+//! holds ≈ √n boxes. Brute force is 135 / 1 430 / 14 600 µs. The grid's hand-written cell
+//! hasher against std's SipHash: queries within the noise, 1M builds 10–30 % faster.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -121,7 +136,9 @@ pub fn player_regions(count: usize, side: f32, seed: u64) -> Vec<Aabb> {
         .collect()
 }
 
-/// Measures a player-sized swept query (≈ 0.6×1.8×0.6 m box swept by one 64 Hz step at up to 10 m/s, plus skin) in a world of `n` random static boxes (sizes 0.3..3 m, density so a player sees a handful of neighbours; say boxes spread over a square area proportional to n, on a floor), for each n.
+/// For each `n` in `counts`: the grid and brute force answering player steps' swept
+/// queries ([`player_regions`]) in the world of [`random_world`]`(n)`, same seed every run.
+/// Brute force is timed over fewer queries at large `n` (see `BRUTE_BOX_TESTS`).
 pub fn measure(counts: &[usize]) -> Vec<BroadRow> {
     counts.iter().map(|&n| measure_one(n)).collect()
 }
@@ -264,218 +281,5 @@ mod tests {
             assert_eq!(v, b.range(-2.0, 3.0));
             assert!((-2.0..3.0).contains(&v));
         }
-    }
-}
-
-#[cfg(test)]
-mod scratch {
-    use super::*;
-
-    fn time_queries(regions: &[Aabb], mut q: impl FnMut(&Aabb) -> usize) -> (f64, f64) {
-        let mut total = 0usize;
-        let us = median(RUNS, || {
-            per_query_us(regions, |r| {
-                let n = q(r);
-                total += n;
-                n
-            })
-        });
-        (us, total as f64 / (regions.len() * RUNS) as f64)
-    }
-
-    /// Sweep and prune on x: sorted by min.x, binary search, scan.
-    struct Sap {
-        xs: Vec<f32>,
-        boxes: Vec<(u32, Aabb)>,
-        max_w: f32,
-        large: Vec<(u32, Aabb)>,
-    }
-    impl Sap {
-        fn new(input: &[(u32, Aabb)]) -> Self {
-            let (large, mut small): (Vec<_>, Vec<_>) = input
-                .iter()
-                .copied()
-                .partition(|(_, b)| b.size().x > 16.0 || b.size().z > 16.0);
-            small.sort_by(|a, b| a.1.min.x.total_cmp(&b.1.min.x));
-            let max_w = small.iter().map(|(_, b)| b.size().x).fold(0.0, f32::max);
-            Self {
-                xs: small.iter().map(|(_, b)| b.min.x).collect(),
-                boxes: small,
-                max_w,
-                large,
-            }
-        }
-        fn query(&self, r: &Aabb, out: &mut Vec<u32>) {
-            out.clear();
-            for (id, b) in &self.large {
-                if b.intersects_or_touches(r) {
-                    out.push(*id)
-                }
-            }
-            let start = self.xs.partition_point(|&x| x < r.min.x - self.max_w);
-            for (i, &x) in self.xs[start..].iter().enumerate() {
-                if x > r.max.x {
-                    break;
-                }
-                let (id, b) = &self.boxes[start + i];
-                if b.intersects_or_touches(r) {
-                    out.push(*id)
-                }
-            }
-            out.sort_unstable();
-        }
-    }
-
-    /// Static BVH, median split on the longest axis, 4 boxes per leaf.
-    struct Bvh {
-        nodes: Vec<(Aabb, u32, u32)>,
-        items: Vec<(u32, Aabb)>,
-    } // (bounds, first/left, count; count 0 = inner with left child at first, right = first+1)
-    impl Bvh {
-        fn new(input: &[(u32, Aabb)]) -> Self {
-            let mut s = Self {
-                nodes: Vec::new(),
-                items: input.to_vec(),
-            };
-            s.nodes.push((input[0].1, 0, 0));
-            s.build(0, 0, input.len());
-            s
-        }
-        fn build(&mut self, node: usize, lo: usize, hi: usize) {
-            let bounds = self.items[lo..hi]
-                .iter()
-                .fold(self.items[lo].1, |a, (_, b)| a.union(b));
-            if hi - lo <= 4 {
-                self.nodes[node] = (bounds, lo as u32, (hi - lo) as u32);
-                return;
-            }
-            let size = bounds.size();
-            let axis = if size.x >= size.y && size.x >= size.z {
-                0
-            } else if size.y >= size.z {
-                1
-            } else {
-                2
-            };
-            let mid = (lo + hi) / 2;
-            self.items[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
-                a.1.center()[axis].total_cmp(&b.1.center()[axis])
-            });
-            let left = self.nodes.len();
-            self.nodes.push((bounds, 0, 0));
-            self.nodes.push((bounds, 0, 0));
-            self.nodes[node] = (bounds, left as u32, 0);
-            self.build(left, lo, mid);
-            self.build(left + 1, mid, hi);
-        }
-        fn query(&self, r: &Aabb, out: &mut Vec<u32>) {
-            out.clear();
-            let mut stack = [0u32; 64];
-            let mut sp = 1;
-            while sp > 0 {
-                sp -= 1;
-                let (b, first, count) = self.nodes[stack[sp] as usize];
-                if !b.intersects_or_touches(r) {
-                    continue;
-                }
-                if count == 0 {
-                    stack[sp] = first;
-                    stack[sp + 1] = first + 1;
-                    sp += 2;
-                } else {
-                    for (id, bb) in &self.items[first as usize..(first + count) as usize] {
-                        if bb.intersects_or_touches(r) {
-                            out.push(*id)
-                        }
-                    }
-                }
-            }
-            out.sort_unstable();
-        }
-    }
-
-    #[test]
-    #[ignore]
-    fn table() {
-        let rows = measure(&DEFAULT_COUNTS);
-        print_table(&rows);
-    }
-
-    #[test]
-    #[ignore]
-    fn alternatives() {
-        for n in [10_000usize, 100_000, 1_000_000] {
-            let (boxes, side) = random_world(n, SEED);
-            let regions = player_regions(QUERIES, side, SEED);
-            let mut out = Vec::new();
-            for cell in [1.0f32, 2.0, 4.0, 8.0] {
-                let t = Instant::now();
-                let mut g = BroadPhase::new(cell);
-                for &(id, b) in &boxes {
-                    g.insert(id, b);
-                }
-                let build = t.elapsed().as_secs_f64() * 1e3;
-                let (us, c) = time_queries(&regions, |r| {
-                    g.query(r, &mut out);
-                    out.len()
-                });
-                println!(
-                    "n={n} grid cell={cell}: {us:.3} us/query, cand {c:.2}, build {build:.1} ms"
-                );
-            }
-            let t = Instant::now();
-            let sap = Sap::new(&boxes);
-            let build = t.elapsed().as_secs_f64() * 1e3;
-            let (us, c) = time_queries(&regions, |r| {
-                sap.query(r, &mut out);
-                out.len()
-            });
-            println!("n={n} sap-x: {us:.3} us/query, cand {c:.2}, build {build:.1} ms");
-            let t = Instant::now();
-            let bvh = Bvh::new(&boxes);
-            let build = t.elapsed().as_secs_f64() * 1e3;
-            let (us, c) = time_queries(&regions, |r| {
-                bvh.query(r, &mut out);
-                out.len()
-            });
-            println!("n={n} bvh: {us:.3} us/query, cand {c:.2}, build {build:.1} ms");
-        }
-    }
-}
-#[cfg(test)]
-mod dbg {
-    use super::*;
-    #[test]
-    #[ignore]
-    fn dbg() {
-        let (boxes, side) = random_world(10000, SEED);
-        let regions = player_regions(5, side, SEED);
-        println!("side {side} {:?}", &boxes[1..4]);
-        println!("{:?}", regions);
-        let mean: Vec3 = boxes[1..].iter().map(|(_, b)| b.size()).sum::<Vec3>() / 9999.0;
-        let c: Vec3 = boxes[1..].iter().map(|(_, b)| b.center()).sum::<Vec3>() / 9999.0;
-        println!("mean size {mean} center {c}");
-        let regions = player_regions(4096, side, SEED);
-        let mut fp = 0;
-        let mut full = 0;
-        for r in &regions {
-            for (_, b) in &boxes[1..] {
-                if b.min.x <= r.max.x
-                    && r.min.x <= b.max.x
-                    && b.min.z <= r.max.z
-                    && r.min.z <= b.max.z
-                {
-                    fp += 1;
-                    if b.intersects_or_touches(r) {
-                        full += 1;
-                    }
-                }
-            }
-        }
-        println!(
-            "footprint {} full {}",
-            fp as f64 / 4096.0,
-            full as f64 / 4096.0
-        );
     }
 }

@@ -440,3 +440,111 @@ fn coyote_time_and_jump_buffer() {
     }
     assert!(jumped, "buffered press jumps on landing");
 }
+
+mod random_worlds {
+    use super::*;
+    use crate::game::physics::colliders::to_local;
+    use proptest::prelude::*;
+
+    fn arb_box() -> impl Strategy<Value = Aabb> {
+        (
+            -8.0f32..8.0,
+            0.0f32..3.0,
+            -8.0f32..8.0,
+            0.05f32..3.0,
+            0.05f32..2.0,
+            0.05f32..3.0,
+        )
+            .prop_map(|(x, y, z, w, h, d)| {
+                Aabb::new(Vec3::new(x, y, z), Vec3::new(x + w, y + h, z + d))
+            })
+    }
+
+    /// One input change: held keys (W A S D), a jump tap, a yaw delta, for `steps` steps.
+    fn arb_input() -> impl Strategy<Value = ([bool; 4], bool, f32, usize)> {
+        (any::<[bool; 4]>(), any::<bool>(), -1.0f32..1.0, 1usize..20)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+        /// After any step the player overlaps no solid box by more than the skin, and
+        /// its state stays finite.
+        #[test]
+        fn never_sinks_deeper_than_the_skin(
+            boxes in proptest::collection::vec(arb_box(), 1..30),
+            inputs in proptest::collection::vec(arb_input(), 1..20),
+            speed in 1.0f32..50.0,
+            hz in prop_oneof![Just(30.0f32), Just(64.0), Just(240.0)],
+        ) {
+            let mut sim = Sim::new(hz, Vec3::new(0.0, 6.0, 0.0));
+            sim.settings().walk_speed = speed;
+            let mut solids = vec![Aabb::new(Vec3::new(-10.0, -1.0, -10.0), Vec3::new(10.0, 0.0, 10.0))];
+            // Keep the spawn column free so the test is about motion, not push-out.
+            solids.extend(boxes.into_iter().filter(|b| {
+                !b.intersects_or_touches(&Aabb::new(Vec3::new(-0.5, 0.0, -0.5), Vec3::new(0.5, 8.0, 0.5)))
+            }));
+            for b in &solids {
+                sim.solid(b.min, b.max);
+            }
+            for (keys, jump, yaw, steps) in inputs {
+                for (key, down) in [Key::W, Key::A, Key::S, Key::D].into_iter().zip(keys) {
+                    sim.hold(key, down);
+                }
+                if jump {
+                    sim.press(Key::Space);
+                }
+                let look = sim.game.world.get::<Look>(sim.player).unwrap().yaw;
+                sim.set_yaw(look + yaw);
+                for _ in 0..steps {
+                    sim.step();
+                    let body = sim.body();
+                    prop_assert!(body.position.is_finite() && sim.velocity().is_finite());
+                    let me = body.local_box();
+                    for s in &solids {
+                        if let Some(p) = me.penetration(&to_local(s, body.position)) {
+                            prop_assert!(p.length() <= SKIN, "sank {} into {s:?} at {}", p.length(), body.position);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn drawn_transform_is_interpolated_between_fixed_steps() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.hold(Key::W, true);
+    sim.steps(4);
+    // Half a step: no fixed step runs, the drawn position is halfway between states.
+    assert_eq!(sim.game.frame(0.5 / 64.0).fixed_steps, 0);
+    let body = sim.body();
+    let drawn = sim
+        .game
+        .world
+        .get::<Transform>(sim.player)
+        .unwrap()
+        .translation
+        .as_dvec3();
+    let halfway = body.previous.lerp(body.position, 0.5);
+    assert!(
+        (drawn - halfway).length() < 1e-5,
+        "drawn {drawn}, halfway {halfway}"
+    );
+}
+
+#[test]
+fn a_tap_between_fixed_steps_is_not_lost() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.steps(2);
+    sim.press(Key::Space);
+    // A short frame runs no fixed step; the tap must wait for the next one.
+    assert_eq!(sim.game.frame(0.2 / 64.0).fixed_steps, 0);
+    assert_eq!(sim.game.frame(0.8 / 64.0).fixed_steps, 1);
+    assert!(sim.velocity().y > 4.0, "jumped: {}", sim.velocity());
+}
