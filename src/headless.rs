@@ -7,6 +7,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::game::input::InputScript;
+use crate::game::settings::SettingValue;
 use crate::game::{Game, Settings};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::{Extractor, Gpu, GpuError, Renderer};
@@ -140,7 +141,7 @@ pub struct RenderReport {
     /// Final player state.
     pub player: PlayerReport,
     /// Every effective setting.
-    pub settings: BTreeMap<String, f32>,
+    pub settings: BTreeMap<String, SettingValue>,
 }
 
 fn ms(since: Instant) -> f64 {

@@ -30,6 +30,16 @@ pub struct Settings {
     pub jump_buffer: f32,
     /// Falling below this height respawns the player, m; default −50, range −1e6..=0.
     pub kill_height: f32,
+    /// Draw the skybox (off: a flat clear colour); default on.
+    pub skybox: bool,
+    /// Use normal maps (off: the mesh normal); default on.
+    pub normal_maps: bool,
+    /// Use specular maps (off: the material's specular colour everywhere); default on.
+    pub specular_maps: bool,
+    /// Parallax-occlusion mapping from height maps; default on.
+    pub parallax: bool,
+    /// Ambient-occlusion maps darken the ambient term; default on.
+    pub ao_maps: bool,
 }
 
 impl Default for Settings {
@@ -46,102 +56,150 @@ impl Default for Settings {
             coyote_time: 0.1,
             jump_buffer: 0.1,
             kill_height: -50.0,
+            skybox: true,
+            normal_maps: true,
+            specular_maps: true,
+            parallax: true,
+            ao_maps: true,
         }
     }
 }
 
-/// One named setting: its valid range and how to reach its field.
+/// What kind of value a setting holds, and how to reach its field.
+#[derive(Clone, Copy)]
+pub enum SettingKind {
+    /// A number in `min..=max`.
+    Number {
+        /// Smallest valid value.
+        min: f32,
+        /// Largest valid value.
+        max: f32,
+        /// The field.
+        field: fn(&mut Settings) -> &mut f32,
+    },
+    /// On or off (`true`/`false`, `on`/`off`, `1`/`0`).
+    Toggle {
+        /// The field.
+        field: fn(&mut Settings) -> &mut bool,
+    },
+}
+
+/// One named setting: what it does and its valid values.
 pub struct SettingInfo {
     /// The name used by `--set`.
     pub name: &'static str,
-    /// Smallest valid value.
-    pub min: f32,
-    /// Largest valid value.
-    pub max: f32,
     /// What it does, for error messages and `--help`.
     pub doc: &'static str,
+    /// Its kind and range.
+    pub kind: SettingKind,
+}
+
+/// A setting's effective value, as reports show it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum SettingValue {
+    /// A number.
+    Number(f32),
+    /// A toggle.
+    Toggle(bool),
+}
+
+const fn number(
+    name: &'static str,
+    min: f32,
+    max: f32,
+    doc: &'static str,
     field: fn(&mut Settings) -> &mut f32,
+) -> SettingInfo {
+    SettingInfo {
+        name,
+        doc,
+        kind: SettingKind::Number { min, max, field },
+    }
+}
+
+const fn toggle(
+    name: &'static str,
+    doc: &'static str,
+    field: fn(&mut Settings) -> &mut bool,
+) -> SettingInfo {
+    SettingInfo {
+        name,
+        doc,
+        kind: SettingKind::Toggle { field },
+    }
 }
 
 /// Every runtime setting, in the order they are listed to users.
 pub const SETTINGS: &[SettingInfo] = &[
-    SettingInfo {
-        name: "exposure",
-        min: 0.0,
-        max: 100.0,
-        doc: "tone-mapping exposure",
-        field: |s| &mut s.exposure,
-    },
-    SettingInfo {
-        name: "exposure_step",
-        min: 1.0,
-        max: 4.0,
-        doc: "exposure factor per Q/E press",
-        field: |s| &mut s.exposure_step,
-    },
-    SettingInfo {
-        name: "walk_speed",
-        min: 0.0,
-        max: 50.0,
-        doc: "walking speed, m/s",
-        field: |s| &mut s.walk_speed,
-    },
-    SettingInfo {
-        name: "mouse_sensitivity",
-        min: 0.0,
-        max: 0.1,
-        doc: "mouse look, radians per device unit",
-        field: |s| &mut s.mouse_sensitivity,
-    },
-    SettingInfo {
-        name: "fov",
-        min: 20.0,
-        max: 120.0,
-        doc: "vertical field of view, degrees",
-        field: |s| &mut s.fov_degrees,
-    },
-    SettingInfo {
-        name: "fixed_hz",
-        min: 1.0,
-        max: 1000.0,
-        doc: "fixed simulation rate, Hz",
-        field: |s| &mut s.fixed_hz,
-    },
-    SettingInfo {
-        name: "gravity",
-        min: 0.0,
-        max: 100.0,
-        doc: "downward acceleration, m/s²",
-        field: |s| &mut s.gravity,
-    },
-    SettingInfo {
-        name: "jump_speed",
-        min: 0.0,
-        max: 50.0,
-        doc: "upward speed a jump starts with, m/s",
-        field: |s| &mut s.jump_speed,
-    },
-    SettingInfo {
-        name: "coyote_time",
-        min: 0.0,
-        max: 1.0,
-        doc: "seconds after leaving the ground a jump still works",
-        field: |s| &mut s.coyote_time,
-    },
-    SettingInfo {
-        name: "jump_buffer",
-        min: 0.0,
-        max: 1.0,
-        doc: "seconds a jump press waits for the ground",
-        field: |s| &mut s.jump_buffer,
-    },
-    SettingInfo {
-        name: "kill_height",
-        min: -1.0e6,
-        max: 0.0,
-        doc: "falling below this height respawns, m",
-        field: |s| &mut s.kill_height,
-    },
+    number("exposure", 0.0, 100.0, "tone-mapping exposure", |s| {
+        &mut s.exposure
+    }),
+    number(
+        "exposure_step",
+        1.0,
+        4.0,
+        "exposure factor per Q/E press",
+        |s| &mut s.exposure_step,
+    ),
+    number("walk_speed", 0.0, 50.0, "walking speed, m/s", |s| {
+        &mut s.walk_speed
+    }),
+    number(
+        "mouse_sensitivity",
+        0.0,
+        0.1,
+        "mouse look, radians per device unit",
+        |s| &mut s.mouse_sensitivity,
+    ),
+    number("fov", 20.0, 120.0, "vertical field of view, degrees", |s| {
+        &mut s.fov_degrees
+    }),
+    number("fixed_hz", 1.0, 1000.0, "fixed simulation rate, Hz", |s| {
+        &mut s.fixed_hz
+    }),
+    number("gravity", 0.0, 100.0, "downward acceleration, m/s²", |s| {
+        &mut s.gravity
+    }),
+    number(
+        "jump_speed",
+        0.0,
+        50.0,
+        "upward speed a jump starts with, m/s",
+        |s| &mut s.jump_speed,
+    ),
+    number(
+        "coyote_time",
+        0.0,
+        1.0,
+        "seconds after leaving the ground a jump still works",
+        |s| &mut s.coyote_time,
+    ),
+    number(
+        "jump_buffer",
+        0.0,
+        1.0,
+        "seconds a jump press waits for the ground",
+        |s| &mut s.jump_buffer,
+    ),
+    number(
+        "kill_height",
+        -1.0e6,
+        0.0,
+        "falling below this height respawns, m",
+        |s| &mut s.kill_height,
+    ),
+    toggle("skybox", "draw the skybox", |s| &mut s.skybox),
+    toggle("normal_maps", "use normal maps", |s| &mut s.normal_maps),
+    toggle("specular_maps", "use specular maps", |s| {
+        &mut s.specular_maps
+    }),
+    toggle(
+        "parallax",
+        "parallax-occlusion mapping from height maps",
+        |s| &mut s.parallax,
+    ),
+    toggle("ao_maps", "ambient-occlusion maps", |s| &mut s.ao_maps),
 ];
 
 /// Why a `key=value` could not be applied.
@@ -173,11 +231,11 @@ impl fmt::Display for SettingError {
         }?;
         write!(f, "\nvalid settings:")?;
         for info in SETTINGS {
-            write!(
-                f,
-                "\n  {:<18} {} ({}..={})",
-                info.name, info.doc, info.min, info.max
-            )?;
+            let range = match info.kind {
+                SettingKind::Number { min, max, .. } => format!("{min}..={max}"),
+                SettingKind::Toggle { .. } => "true/false".to_string(),
+            };
+            write!(f, "\n  {:<18} {} ({range})", info.name, info.doc)?;
         }
         Ok(())
     }
@@ -197,14 +255,25 @@ impl Settings {
             value: value.to_string(),
             reason,
         };
-        let parsed: f32 = value
-            .trim()
-            .parse()
-            .map_err(|_| bad("not a number".to_string()))?;
-        if !(info.min..=info.max).contains(&parsed) {
-            return Err(bad(format!("must be in {}..={}", info.min, info.max)));
+        match info.kind {
+            SettingKind::Number { min, max, field } => {
+                let parsed: f32 = value
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad("not a number".to_string()))?;
+                if !(min..=max).contains(&parsed) {
+                    return Err(bad(format!("must be in {min}..={max}")));
+                }
+                *field(self) = parsed;
+            }
+            SettingKind::Toggle { field } => {
+                *field(self) = match value.trim() {
+                    "true" | "on" | "1" => true,
+                    "false" | "off" | "0" => false,
+                    _ => return Err(bad("must be true or false".to_string())),
+                };
+            }
         }
-        *(info.field)(self) = parsed;
         Ok(())
     }
 
@@ -217,12 +286,29 @@ impl Settings {
     }
 
     /// Every setting by name with its effective value (for reports).
-    pub fn to_map(&self) -> BTreeMap<&'static str, f32> {
+    pub fn to_map(&self) -> BTreeMap<&'static str, SettingValue> {
         let mut copy = self.clone();
         SETTINGS
             .iter()
-            .map(|info| (info.name, *(info.field)(&mut copy)))
+            .map(|info| {
+                let value = match info.kind {
+                    SettingKind::Number { field, .. } => SettingValue::Number(*field(&mut copy)),
+                    SettingKind::Toggle { field } => SettingValue::Toggle(*field(&mut copy)),
+                };
+                (info.name, value)
+            })
             .collect()
+    }
+
+    /// The range of the number setting `name` (`None` for unknown or toggle settings).
+    pub fn range_of(name: &str) -> Option<(f32, f32)> {
+        SETTINGS
+            .iter()
+            .find(|i| i.name == name)
+            .and_then(|i| match i.kind {
+                SettingKind::Number { min, max, .. } => Some((min, max)),
+                SettingKind::Toggle { .. } => None,
+            })
     }
 }
 
@@ -266,9 +352,21 @@ mod tests {
     }
 
     #[test]
+    fn toggles_take_words_and_digits() {
+        let mut s = Settings::default();
+        s.apply_assignment("skybox=false").expect("valid");
+        s.apply_assignment("parallax=off").expect("valid");
+        s.apply_assignment("ao_maps=0").expect("valid");
+        assert!(!s.skybox && !s.parallax && !s.ao_maps);
+        let err = s.apply_assignment("normal_maps=maybe").unwrap_err();
+        assert!(err.to_string().contains("true or false"), "{err}");
+    }
+
+    #[test]
     fn map_lists_every_setting() {
         let map = Settings::default().to_map();
         assert_eq!(map.len(), SETTINGS.len());
-        assert_eq!(map["exposure"], 1.0);
+        assert_eq!(map["exposure"], SettingValue::Number(1.0));
+        assert_eq!(map["skybox"], SettingValue::Toggle(true));
     }
 }

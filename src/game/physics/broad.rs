@@ -23,8 +23,8 @@ pub const MIN_CELL_SIZE: f32 = 0.01;
 pub const MAX_CELL_SIZE: f32 = 1.0e6;
 
 /// A box covering more cells than this goes to the "large" list that every query scans,
-/// instead of being written into each cell. 64 cells of 4 m hold a 28 × 4 × 28 m box;
-/// a 60 × 0.2 × 60 m floor (256 cells) or a 10 km floor is large.
+/// instead of being written into each cell. With 4 m cells a 0.3..3 m box covers 1–8
+/// cells, while a 60 × 0.2 × 60 m floor covers ≥ 225 and a 10 km floor millions: large.
 pub const LARGE_CELLS: u128 = 64;
 
 /// Integer coordinates of one grid cell, hashed as a single mixed word.

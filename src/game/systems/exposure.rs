@@ -3,7 +3,7 @@
 use bevy_ecs::prelude::*;
 
 use crate::game::input::{Input, Key};
-use crate::game::settings::{SETTINGS, Settings};
+use crate::game::settings::Settings;
 
 /// Smallest exposure E raises from, so E works again after Q reached (near) zero.
 const MIN_RAISED_EXPOSURE: f32 = 0.01;
@@ -15,10 +15,7 @@ pub fn adjust_exposure(input: Res<Input>, mut settings: ResMut<Settings>) {
     if down == up {
         return;
     }
-    let max = SETTINGS
-        .iter()
-        .find(|s| s.name == "exposure")
-        .map_or(100.0, |s| s.max);
+    let max = Settings::range_of("exposure").map_or(100.0, |(_, max)| max);
     let step = settings.exposure_step;
     let exposure = if up {
         (settings.exposure * step).max(MIN_RAISED_EXPOSURE)
