@@ -11,11 +11,12 @@ use super::narrow::{SweepHit, sweep};
 
 /// Gap kept between the player and solid surfaces, metres.
 pub const SKIN: f32 = 0.01;
-/// A side contact whose vertical overlap with the skin-grown box is less than this, and
-/// that the motion does not deepen vertically, is the lip of a face the player stands
-/// (or bumps its head) level with — the seam between two floor boxes. It is ignored so
-/// the player never snags on internal edges. Being below [`SKIN`], such an overlap
-/// never reaches the real box: ignoring it cannot let the player into a solid.
+/// A contact whose overlap with the skin-grown box, on an axis across the contact, is
+/// less than this — and that the motion does not deepen on that axis — only grazes the
+/// box's lip: the seam between two floor tiles or two blocks of a wall, or the edge of a
+/// box the player slides past. It is ignored so the player never snags on internal
+/// edges. Being below [`SKIN`], such an overlap never reaches the real box, so ignoring
+/// it cannot let the player into a solid.
 pub const EDGE_TOLERANCE: f32 = 0.5 * SKIN;
 /// Slide iterations per move: floor, wall and a second wall (a corner).
 pub const MAX_SLIDES: usize = 4;
@@ -74,7 +75,7 @@ impl Obstacles {
             let Some(hit) = sweep(body, motion, target) else {
                 continue;
             };
-            if hit.normal.y == 0.0 && is_lip(body, motion * hit.toi, motion, target) {
+            if is_lip(body, motion * hit.toi, motion, target, &hit) {
                 continue;
             }
             if best.is_none_or(|b| hit.toi < b.toi) {
@@ -91,18 +92,20 @@ impl Obstacles {
     }
 }
 
-/// Whether a side contact of `body` (moved by `at`) with `target` is only a level lip:
-/// a vertical overlap under [`EDGE_TOLERANCE`] that `motion` does not deepen.
-fn is_lip(body: &Aabb, at: Vec3, motion: Vec3, target: &Aabb) -> bool {
-    let (bottom, top) = (body.min.y + at.y, body.max.y + at.y);
-    let overlap = top.min(target.max.y) - bottom.max(target.min.y);
-    let target_below = target.center().y < (bottom + top) * 0.5;
-    let deepening = if target_below {
-        motion.y < -1e-7
-    } else {
-        motion.y > 1e-7
-    };
-    overlap < EDGE_TOLERANCE && !deepening
+/// Whether the contact of `body` (moved by `at`) with `target` only grazes its lip:
+/// on some axis across the contact the overlap is under [`EDGE_TOLERANCE`] and `motion`
+/// does not deepen it.
+fn is_lip(body: &Aabb, at: Vec3, motion: Vec3, target: &Aabb, hit: &SweepHit) -> bool {
+    (0..3).filter(|&axis| hit.normal[axis] == 0.0).any(|axis| {
+        let (lo, hi) = (body.min[axis] + at[axis], body.max[axis] + at[axis]);
+        let overlap = hi.min(target.max[axis]) - lo.max(target.min[axis]);
+        let toward = if target.center()[axis] < (lo + hi) * 0.5 {
+            -1.0
+        } else {
+            1.0
+        };
+        overlap < EDGE_TOLERANCE && motion[axis] * toward <= 1e-7
+    })
 }
 
 /// Moves `body` (local frame) by `motion`, sliding along what it hits; removes the

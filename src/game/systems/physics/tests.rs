@@ -243,6 +243,35 @@ fn walks_across_a_seam_without_bump_or_flicker() {
 }
 
 #[test]
+fn slides_along_a_wall_of_blocks_without_snagging() {
+    let mut sim = Sim::new(64.0, Vec3::new(-6.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    // Eight 1 m blocks side by side along x form the wall at z < −0.5.
+    for i in -8..0 {
+        let x = i as f32;
+        sim.solid(Vec3::new(x, 0.0, -1.5), Vec3::new(x + 1.0, 2.0, -0.5));
+    }
+    for i in 0..8 {
+        let x = i as f32;
+        sim.solid(Vec3::new(x, 0.0, -1.5), Vec3::new(x + 1.0, 2.0, -0.5));
+    }
+    // Walk diagonally into the wall: the x part slides along it across every seam.
+    sim.set_yaw(-std::f32::consts::FRAC_PI_4);
+    sim.hold(Key::W, true);
+    sim.steps(16);
+    let x0 = sim.body().position.x;
+    sim.steps(128);
+    let along = 4.0 * std::f64::consts::FRAC_1_SQRT_2 * 2.0;
+    let walked = sim.body().position.x - x0;
+    assert!(
+        (walked - along).abs() < 1e-3,
+        "slid {walked} m of {along} in 2 s"
+    );
+    assert!(sim.body().position.z >= -0.5 + 0.3 + SKIN as f64 - 1e-4);
+}
+
+#[test]
 fn corner_stops_without_penetration() {
     let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
     let (lo, hi) = floor();
