@@ -26,11 +26,27 @@ struct Material {
     base_color: vec4<f32>,
     specular_shininess: vec4<f32>,
     emissive_flags: vec4<f32>,
+    // x: metres per texture repeat (0: stretch over each face), y: parallax depth in
+    // texture units, z: which maps exist (bits: 1 diffuse, 2 specular, 4 normal,
+    // 8 height, 16 AO).
+    maps: vec4<f32>,
 };
+
+// Toggle bits in frame.counts.y.
+const USE_NORMAL_MAPS: u32 = 1u;
+const USE_SPECULAR_MAPS: u32 = 2u;
+const USE_PARALLAX: u32 = 4u;
+const USE_AO_MAPS: u32 = 8u;
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(1) @binding(0) var<uniform> material: Material;
+@group(2) @binding(0) var diffuse_map: texture_2d<f32>;
+@group(2) @binding(1) var specular_map: texture_2d<f32>;
+@group(2) @binding(2) var normal_map: texture_2d<f32>;
+@group(2) @binding(3) var height_map: texture_2d<f32>;
+@group(2) @binding(4) var ao_map: texture_2d<f32>;
+@group(2) @binding(5) var map_sampler: sampler;
 
 struct Instance {
     @location(4) m0: vec4<f32>,
@@ -91,7 +107,17 @@ fn spot_intensity(light: Light, to_light: vec3<f32>) -> f32 {
     return smoothstep(cos_outer, cos_inner, cos_theta);
 }
 
-fn shade_light(light: Light, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>, albedo: vec3<f32>) -> vec3<f32> {
+// The seed's per-light Blinn-Phong. `spec_mask` scales the highlight (specular map),
+// `ao` the ambient term (AO map).
+fn shade_light(
+    light: Light,
+    n: vec3<f32>,
+    v: vec3<f32>,
+    p: vec3<f32>,
+    albedo: vec3<f32>,
+    spec_mask: f32,
+    ao: f32,
+) -> vec3<f32> {
     let kind = u32(light.position_kind.w + 0.5);
     var l = -light.direction_cos_inner.xyz;
     var scale = 1.0;
@@ -105,12 +131,12 @@ fn shade_light(light: Light, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>, albedo: v
         }
     }
     let n_dot_l = max(dot(n, l), 0.0);
-    let ambient = light.ambient_cos_outer.rgb * albedo;
+    let ambient = light.ambient_cos_outer.rgb * albedo * ao;
     let diffuse = light.diffuse_constant.rgb * n_dot_l * albedo;
     let h = normalize(l + v);
     // No highlight on faces turned away from the light.
     let spec = pow(max(dot(n, h), 0.0), material.specular_shininess.w) * step(0.0, dot(n, l));
-    let specular = light.specular_linear.rgb * spec * material.specular_shininess.rgb;
+    let specular = light.specular_linear.rgb * spec * material.specular_shininess.rgb * spec_mask;
     return (ambient + diffuse + specular) * scale;
 }
 
@@ -124,7 +150,131 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let albedo = material.base_color.rgb * in.color.rgb;
     var color = material.emissive_flags.rgb;
     for (var i = 0u; i < frame.counts.x; i++) {
-        color += shade_light(lights[i], n, v, in.world_pos, albedo);
+        color += shade_light(lights[i], n, v, in.world_pos, albedo, 1.0, 1.0);
+    }
+    return vec4<f32>(color, 1.0);
+}
+
+// ---- Textured materials -------------------------------------------------------------
+
+struct TexturedOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world_pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+};
+
+// The object's size along the two axes a face spans, so a tile keeps its size on a long
+// box (the seed's scaleTexture); the face is chosen by the local normal's main axis.
+fn face_size(local_normal: vec3<f32>, scale: vec3<f32>) -> vec2<f32> {
+    let a = abs(local_normal);
+    if a.x >= a.y && a.x >= a.z {
+        return scale.zy;
+    }
+    if a.y >= a.z {
+        return scale.xz;
+    }
+    return scale.xy;
+}
+
+@vertex
+fn vs_textured(
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) tangent: vec4<f32>,
+    inst: Instance,
+) -> TexturedOut {
+    let model = mat4x4<f32>(inst.m0, inst.m1, inst.m2, inst.m3);
+    let world = model * vec4<f32>(position, 1.0);
+    var out: TexturedOut;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = (model * vec4<f32>(normal * inst.inv_scale_sq.xyz, 0.0)).xyz;
+    // Tangents lie in the surface: they transform with the model matrix itself.
+    out.tangent = vec4<f32>((model * vec4<f32>(tangent.xyz, 0.0)).xyz, tangent.w);
+    var scaled = uv;
+    if material.maps.x > 0.0 {
+        let scale = inverseSqrt(max(inst.inv_scale_sq.xyz, vec3<f32>(1e-12)));
+        scaled = uv * face_size(normal, scale) / material.maps.x;
+    }
+    out.uv = scaled;
+    return out;
+}
+
+fn has_map(bit: u32) -> bool {
+    return (u32(material.maps.z + 0.5) & bit) != 0u;
+}
+
+fn toggled(bit: u32) -> bool {
+    return (frame.counts.y & bit) != 0u;
+}
+
+// Parallax-occlusion mapping: march the view ray through the height field in layers
+// (more at grazing angles, at most 32), then interpolate between the last two layers.
+// `view_ts` is the unit view vector in tangent space (x along +u, y along −v, z out).
+fn parallax_uv(uv: vec2<f32>, view_ts: vec3<f32>, dx: vec2<f32>, dy: vec2<f32>) -> vec2<f32> {
+    let steps = mix(32.0, 8.0, clamp(view_ts.z, 0.0, 1.0));
+    let layer = 1.0 / steps;
+    // Clamped so the offset stays bounded when the view grazes the surface.
+    let slope = vec2<f32>(view_ts.x, -view_ts.y) / max(view_ts.z, 0.15);
+    let delta = slope * material.maps.y / steps;
+    var current_uv = uv;
+    var depth = 0.0;
+    var map_depth = 1.0 - textureSampleGrad(height_map, map_sampler, current_uv, dx, dy).r;
+    for (var i = 0; i < 32; i++) {
+        if depth >= map_depth || f32(i) >= steps {
+            break;
+        }
+        current_uv -= delta;
+        map_depth = 1.0 - textureSampleGrad(height_map, map_sampler, current_uv, dx, dy).r;
+        depth += layer;
+    }
+    let previous_uv = current_uv + delta;
+    let after = map_depth - depth;
+    let before = 1.0 - textureSampleGrad(height_map, map_sampler, previous_uv, dx, dy).r - depth + layer;
+    let denom = after - before;
+    let w = select(0.0, after / denom, abs(denom) > 1e-6);
+    return mix(current_uv, previous_uv, clamp(w, 0.0, 1.0));
+}
+
+@fragment
+fn fs_textured(in: TexturedOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    var n = normalize(in.normal);
+    var t = in.tangent.xyz - n * dot(n, in.tangent.xyz);
+    t = select(normalize(t), vec3<f32>(1.0, 0.0, 0.0), dot(t, t) < 1e-12);
+    if !front {
+        n = -n;
+    }
+    // MikkTSpace: the bitangent points towards decreasing v (up in the image).
+    let b = cross(n, t) * in.tangent.w;
+    let v = normalize(frame.camera_pos.xyz - in.world_pos);
+    let dx = dpdx(in.uv);
+    let dy = dpdy(in.uv);
+    var uv = in.uv;
+    if has_map(8u) && toggled(USE_PARALLAX) {
+        uv = parallax_uv(in.uv, vec3<f32>(dot(v, t), dot(v, b), dot(v, n)), dx, dy);
+    }
+    var albedo = material.base_color.rgb;
+    if has_map(1u) {
+        albedo *= textureSampleGrad(diffuse_map, map_sampler, uv, dx, dy).rgb;
+    }
+    var spec_mask = 1.0;
+    if has_map(2u) && toggled(USE_SPECULAR_MAPS) {
+        spec_mask = textureSampleGrad(specular_map, map_sampler, uv, dx, dy).r;
+    }
+    if has_map(4u) && toggled(USE_NORMAL_MAPS) {
+        let tn = textureSampleGrad(normal_map, map_sampler, uv, dx, dy).xyz * 2.0 - 1.0;
+        n = normalize(t * tn.x + b * tn.y + n * tn.z);
+    }
+    var ao = 1.0;
+    if has_map(16u) && toggled(USE_AO_MAPS) {
+        ao = textureSampleGrad(ao_map, map_sampler, uv, dx, dy).r;
+    }
+    var color = material.emissive_flags.rgb;
+    for (var i = 0u; i < frame.counts.x; i++) {
+        color += shade_light(lights[i], n, v, in.world_pos, albedo, spec_mask, ao);
     }
     return vec4<f32>(color, 1.0);
 }

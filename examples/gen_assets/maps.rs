@@ -58,8 +58,14 @@ pub struct Sampled {
 pub fn sample(size: usize, ss: usize, texel: impl Fn(f32, f32) -> Texel) -> Sampled {
     let n = size * size;
     let mut out = Sampled {
-        height: Grey { size, data: vec![0.0; n] },
-        specular: Grey { size, data: vec![0.0; n] },
+        height: Grey {
+            size,
+            data: vec![0.0; n],
+        },
+        specular: Grey {
+            size,
+            data: vec![0.0; n],
+        },
         colour: vec![[0.0; 3]; n],
     };
     let weight = 1.0 / (ss * ss) as f32;
@@ -124,54 +130,96 @@ const AO_DIRECTIONS: [(f32, f32); 8] = [
     (-1.0, 0.0),
     (0.0, 1.0),
     (0.0, -1.0),
-    (std::f32::consts::FRAC_1_SQRT_2, std::f32::consts::FRAC_1_SQRT_2),
-    (-std::f32::consts::FRAC_1_SQRT_2, std::f32::consts::FRAC_1_SQRT_2),
-    (std::f32::consts::FRAC_1_SQRT_2, -std::f32::consts::FRAC_1_SQRT_2),
-    (-std::f32::consts::FRAC_1_SQRT_2, -std::f32::consts::FRAC_1_SQRT_2),
+    (
+        std::f32::consts::FRAC_1_SQRT_2,
+        std::f32::consts::FRAC_1_SQRT_2,
+    ),
+    (
+        -std::f32::consts::FRAC_1_SQRT_2,
+        std::f32::consts::FRAC_1_SQRT_2,
+    ),
+    (
+        std::f32::consts::FRAC_1_SQRT_2,
+        -std::f32::consts::FRAC_1_SQRT_2,
+    ),
+    (
+        -std::f32::consts::FRAC_1_SQRT_2,
+        -std::f32::consts::FRAC_1_SQRT_2,
+    ),
 ];
 
-/// Ambient occlusion of a height field by horizon search: along each of 8 directions,
-/// up to `radius_px` texels, find the highest horizon elevation θ above the texel (with the
-/// same `depth_px` scale as the normal map); a slice then sees `cos²θ` of a cosine-weighted
-/// sky, and the texel's AO is the mean over the slices. Flat tops give exactly 1.
-///
-/// Measuring against the geometric horizontal (not the local tangent plane) keeps the
-/// bevel walls themselves unoccluded, which is what a viewer expects from "AO".
+/// Ambient occlusion of a height field by horizon search, with the surface
+/// `z = depth_px · h` in texel units. Along each of 8 directions, up to `radius_px` texels,
+/// find the highest horizon elevation and measure it from the local tangent's elevation
+/// in that direction, `θ = max(0, horizon − tangent)`; a slice then sees `cos²θ` of a
+/// cosine-weighted sky and the texel's AO is the mean over the slices. Flat tops and
+/// convex bevels (whose horizon is their own tangent) give exactly 1; grooves go dark.
 pub fn ao_map(height: &Grey, depth_px: f32, radius_px: usize) -> Grey {
     let n = height.size;
     let mut data = vec![0.0; n * n];
-    for y in 0..n {
-        for x in 0..n {
-            let h0 = height.data[y * n + x];
-            let mut visible = 0.0;
-            for (dx, dy) in AO_DIRECTIONS {
-                let mut max_tan: f32 = 0.0;
-                for s in 1..=radius_px {
-                    let sx = (x as f32 + dx * s as f32).round() as i64;
-                    let sy = (y as f32 + dy * s as f32).round() as i64;
-                    // Rounding moves the sample off the ray, so divide by the distance
-                    // to the texel actually read (a diagonal step of 1 reads one √2 away).
-                    let dist = (((sx - x as i64).pow(2) + (sy - y as i64).pow(2)) as f32).sqrt();
-                    let rise = (height.at(sx, sy) - h0) * depth_px;
-                    max_tan = max_tan.max(rise / dist);
-                }
-                // cos²θ = 1 / (1 + tan²θ).
-                visible += 1.0 / (1.0 + max_tan * max_tan);
-            }
-            data[y * n + x] = visible / AO_DIRECTIONS.len() as f32;
+    for y in 0..n as i64 {
+        for x in 0..n as i64 {
+            let visible: f32 = AO_DIRECTIONS
+                .iter()
+                .map(|&dir| {
+                    let theta = slice_occlusion(height, depth_px, radius_px, (x, y), dir);
+                    theta.cos().powi(2)
+                })
+                .sum();
+            data[y as usize * n + x as usize] = visible / AO_DIRECTIONS.len() as f32;
         }
     }
     Grey { size: n, data }
 }
 
+/// The angle by which the horizon along `dir` rises above the tangent at texel `p`
+/// (see [`ao_map`]); 0 where nothing rises above it.
+fn slice_occlusion(
+    h: &Grey,
+    depth_px: f32,
+    radius_px: usize,
+    p: (i64, i64),
+    dir: (f32, f32),
+) -> f32 {
+    // Rounding moves samples off the ray, so rises are divided by the distance to the
+    // texel actually read (a diagonal step of 1 reads one √2 away).
+    let texel_at = |s: f32| {
+        let sx = (p.0 as f32 + dir.0 * s).round() as i64;
+        let sy = (p.1 as f32 + dir.1 * s).round() as i64;
+        let dist = (((sx - p.0).pow(2) + (sy - p.1).pow(2)) as f32).sqrt();
+        (h.at(sx, sy), dist)
+    };
+    let h0 = h.at(p.0, p.1);
+    let ((ahead, d), (behind, _)) = (texel_at(1.0), texel_at(-1.0));
+    let tangent = ((ahead - behind) * depth_px / (2.0 * d)).atan();
+    let mut horizon = tangent;
+    for s in 1..=radius_px {
+        let (hs, dist) = texel_at(s as f32);
+        horizon = horizon.max(((hs - h0) * depth_px / dist).atan());
+    }
+    (horizon - tangent).max(0.0)
+}
+
 /// Writes an 8-bit greyscale PNG.
 pub fn write_l8(path: &Path, size: usize, pixels: &[u8]) -> image::ImageResult<()> {
-    image::save_buffer(path, pixels, size as u32, size as u32, image::ExtendedColorType::L8)
+    image::save_buffer(
+        path,
+        pixels,
+        size as u32,
+        size as u32,
+        image::ExtendedColorType::L8,
+    )
 }
 
 /// Writes an 8-bit RGB PNG.
 pub fn write_rgb8(path: &Path, size: usize, pixels: &[u8]) -> image::ImageResult<()> {
-    image::save_buffer(path, pixels, size as u32, size as u32, image::ExtendedColorType::Rgb8)
+    image::save_buffer(
+        path,
+        pixels,
+        size as u32,
+        size as u32,
+        image::ExtendedColorType::Rgb8,
+    )
 }
 
 #[cfg(test)]
@@ -201,25 +249,53 @@ mod tests {
 
     #[test]
     fn flat_height_has_flat_normals_and_full_ao() {
-        let flat = Grey { size: 8, data: vec![0.7; 64] };
+        let flat = Grey {
+            size: 8,
+            data: vec![0.7; 64],
+        };
         let map = normal_map(&flat, 8.0);
         assert_eq!(&map[..3], &[128, 128, 255]);
         let ao = ao_map(&flat, 8.0, 4);
-        assert!(ao.data.iter().all(|&a| a == 1.0), "nothing above the horizon");
+        assert!(
+            ao.data.iter().all(|&a| a == 1.0),
+            "nothing above the horizon"
+        );
     }
 
     #[test]
     fn a_groove_is_occluded() {
         // A one-texel-wide groove of depth 1 down column 4.
-        let mut g = Grey { size: 8, data: vec![1.0; 64] };
+        let mut g = Grey {
+            size: 8,
+            data: vec![1.0; 64],
+        };
         for y in 0..8 {
             g.data[y * 8 + 4] = 0.0;
         }
         let ao = ao_map(&g, 2.0, 3);
-        // Horizontal slices see tanθ = 2 (cos²θ = 0.2), the two vertical ones see open sky,
-        // the diagonals see tanθ = 2/√2 (cos²θ = 1/3): (2·0.2 + 2·1 + 4/3) / 8.
+        // The groove's floor is level across it (both neighbours are tile top), so the
+        // tangent is flat: horizontal slices see tanθ = 2 (cos²θ = 0.2), the two vertical
+        // ones open sky, the diagonals tanθ = 2/√2 (cos²θ = 1/3): (2·0.2 + 2·1 + 4/3) / 8.
         let expected = (2.0 * 0.2 + 2.0 + 4.0 / 3.0) / 8.0;
-        assert!((ao.at(4, 3) - expected).abs() < 1e-5, "{} vs {expected}", ao.at(4, 3));
+        assert!(
+            (ao.at(4, 3) - expected).abs() < 1e-5,
+            "{} vs {expected}",
+            ao.at(4, 3)
+        );
         assert_eq!(ao.at(1, 1), 1.0);
+    }
+
+    #[test]
+    fn a_convex_ridge_is_not_occluded_by_itself() {
+        // A tent: heights fall off linearly from column 8 in both directions.
+        let data = (0..256)
+            .map(|i| 1.0 - ((i % 16) as f32 - 8.0).abs() / 16.0)
+            .collect();
+        let ao = ao_map(&Grey { size: 16, data }, 4.0, 3);
+        assert!(
+            (ao.at(5, 5) - 1.0).abs() < 1e-5,
+            "a slope sees all of its sky: {}",
+            ao.at(5, 5)
+        );
     }
 }

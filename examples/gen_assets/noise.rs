@@ -41,7 +41,11 @@ fn fade(t: f32) -> f32 {
 
 /// Dot product of the lattice point's pseudo-random unit gradient with the offset `(dx, dy)`.
 fn grad(ix: i32, iy: i32, period: i32, seed: u32, dx: f32, dy: f32) -> f32 {
-    let h = hash3(ix.rem_euclid(period) as u32, iy.rem_euclid(period) as u32, seed);
+    let h = hash3(
+        ix.rem_euclid(period) as u32,
+        iy.rem_euclid(period) as u32,
+        seed,
+    );
     let angle = unit(h) * std::f32::consts::TAU;
     let (s, c) = angle.sin_cos();
     c * dx + s * dy
@@ -91,6 +95,11 @@ pub struct Cell {
     /// Distance from the point to the nearest cell border (the perpendicular bisector to
     /// the next-nearest feature point), in lattice units; 0 on the border.
     pub edge: f32,
+    /// `edge` with its ridge rounded: a soft minimum, `−k·ln Σ exp(−dᵢ/k)`, over the
+    /// distances to all bisectors. The hard minimum has a gradient that jumps along the
+    /// cell's medial axis, so a profile built on it shows a crease there; the soft one
+    /// is smooth, and lies below the hard one by at most `k·ln 24`.
+    pub rounded_edge: f32,
     /// Distance from the point to its own feature point, in lattice units.
     pub centre: f32,
 }
@@ -109,7 +118,8 @@ fn feature(ix: i32, iy: i32, period: i32, jitter: f32, seed: u32) -> (f32, f32) 
 /// first the nearest feature point over the 3×3 neighbourhood, then the distance to each
 /// bisector with points of the 5×5 neighbourhood around it. F2 − F1 would be cheaper but
 /// is not a distance, so mortar joints drawn with it would vary in width.
-pub fn voronoi(x: f32, y: f32, period: i32, jitter: f32, seed: u32) -> Cell {
+/// `k > 0` sets the rounding of [`Cell::rounded_edge`].
+pub fn voronoi(x: f32, y: f32, period: i32, jitter: f32, k: f32, seed: u32) -> Cell {
     let (cx, cy) = (x.floor() as i32, y.floor() as i32);
     let mut best = (f32::MAX, 0, 0, 0.0, 0.0);
     for j in -1..=1 {
@@ -123,6 +133,7 @@ pub fn voronoi(x: f32, y: f32, period: i32, jitter: f32, seed: u32) -> Cell {
     }
     let (d2, bx, by, rx, ry) = best;
     let mut edge = f32::MAX;
+    let mut soft_sum = 0.0;
     for j in -2..=2 {
         for i in -2..=2 {
             if i == 0 && j == 0 {
@@ -133,13 +144,16 @@ pub fn voronoi(x: f32, y: f32, period: i32, jitter: f32, seed: u32) -> Cell {
             let (dx, dy) = (ox - rx, oy - ry);
             let len = (dx * dx + dy * dy).sqrt();
             if len > 1e-6 {
-                edge = edge.min((0.5 * (rx + ox) * dx + 0.5 * (ry + oy) * dy) / len);
+                let d = (0.5 * (rx + ox) * dx + 0.5 * (ry + oy) * dy) / len;
+                edge = edge.min(d);
+                soft_sum += (-d / k).exp();
             }
         }
     }
     Cell {
         id: (bx.rem_euclid(period), by.rem_euclid(period)),
         edge: edge.max(0.0),
+        rounded_edge: -k * soft_sum.ln(),
         centre: d2.sqrt(),
     }
 }
@@ -154,7 +168,10 @@ mod tests {
             let (x, y) = (k as f32 * 0.37, k as f32 * 0.71);
             let a = gradient(x, y, 8, 3);
             let b = gradient(x + 8.0, y - 16.0, 8, 3);
-            assert!((a - b).abs() < 1e-4, "a texture spanning one period must tile: {a} vs {b}");
+            assert!(
+                (a - b).abs() < 1e-4,
+                "a texture spanning one period must tile: {a} vs {b}"
+            );
         }
     }
 
@@ -163,22 +180,26 @@ mod tests {
         for k in 0..50 {
             let v = k as f32 / 50.0;
             let (a, b) = (fbm(0.0, v, 4, 5, 9), fbm(1.0, v, 4, 5, 9));
-            assert!((a - b).abs() < 1e-4, "u = 0 and u = 1 are the same texel column");
+            assert!(
+                (a - b).abs() < 1e-4,
+                "u = 0 and u = 1 are the same texel column"
+            );
         }
     }
 
     #[test]
     fn voronoi_edge_is_zero_on_a_border_and_cells_repeat() {
-        let c = voronoi(2.3, 4.1, 6, 0.8, 1);
-        let d = voronoi(2.3 + 6.0, 4.1 - 6.0, 6, 0.8, 1);
+        let c = voronoi(2.3, 4.1, 6, 0.8, 0.05, 1);
+        let d = voronoi(2.3 + 6.0, 4.1 - 6.0, 6, 0.8, 0.05, 1);
         assert_eq!(c.id, d.id, "cell ids are wrapped into 0..period");
         assert!((c.edge - d.edge).abs() < 1e-4);
+        assert!(c.rounded_edge <= c.edge && c.rounded_edge > c.edge - 0.05 * 24f32.ln());
         // Walk from the feature point outwards: the edge distance must fall to ~0 at the
         // point where the cell id changes.
         let (fx, fy) = feature(2, 4, 6, 0.8, 1);
-        let mut last = voronoi(fx, fy, 6, 0.8, 1);
+        let mut last = voronoi(fx, fy, 6, 0.8, 0.05, 1);
         for s in 1..400 {
-            let here = voronoi(fx + s as f32 * 0.005, fy, 6, 0.8, 1);
+            let here = voronoi(fx + s as f32 * 0.005, fy, 6, 0.8, 0.05, 1);
             if here.id != last.id {
                 assert!(last.edge < 0.01 && here.edge < 0.01, "{last:?} → {here:?}");
                 return;

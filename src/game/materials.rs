@@ -21,6 +21,54 @@ pub struct MaterialDesc {
     pub shininess: f32,
     /// Light the surface emits itself, linear HDR RGB (unaffected by lights).
     pub emissive: Vec3,
+    /// Texture maps, each optional.
+    #[serde(default)]
+    pub maps: MaterialMaps,
+    /// Metres per texture repeat: UVs scale with each object's size so tiles keep
+    /// their size on a long wall; `None` stretches the texture over each face.
+    #[serde(default)]
+    pub tile_size: Option<f32>,
+    /// Parallax depth of the height map, in texture repeats (0.02–0.08 looks right).
+    #[serde(default)]
+    pub parallax_depth: f32,
+}
+
+/// Texture files (relative to the assets folder) of a material; any may be missing.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MaterialMaps {
+    /// Colour (sRGB), multiplies `base_color`.
+    pub diffuse: Option<String>,
+    /// Specular mask (linear grey), multiplies the specular term.
+    pub specular: Option<String>,
+    /// Tangent-space normal map (linear, +Y up in the image).
+    pub normal: Option<String>,
+    /// Height (linear grey, 1 = top) for parallax-occlusion mapping.
+    pub height: Option<String>,
+    /// Ambient occlusion (linear grey), multiplies the ambient term.
+    pub ao: Option<String>,
+}
+
+impl MaterialMaps {
+    /// The five maps of a generated set: `{dir}/diffuse.png`, `specular.png`, … .
+    pub fn set(dir: &str) -> Self {
+        let file = |name: &str| Some(format!("{dir}/{name}.png"));
+        Self {
+            diffuse: file("diffuse"),
+            specular: file("specular"),
+            normal: file("normal"),
+            height: file("height"),
+            ao: file("ao"),
+        }
+    }
+
+    /// Whether any map is set.
+    pub fn any(&self) -> bool {
+        self.diffuse.is_some()
+            || self.specular.is_some()
+            || self.normal.is_some()
+            || self.height.is_some()
+            || self.ao.is_some()
+    }
 }
 
 impl MaterialDesc {
@@ -33,7 +81,19 @@ impl MaterialDesc {
             specular: Vec3::splat(0.2),
             shininess: 16.0,
             emissive: Vec3::ZERO,
+            maps: MaterialMaps::default(),
+            tile_size: None,
+            parallax_depth: 0.0,
         }
+    }
+
+    /// Returns `self` textured with the map set in `dir`, one repeat per `tile_size`
+    /// metres (`None`: stretched), with the given parallax depth.
+    pub fn with_maps(mut self, dir: &str, tile_size: Option<f32>, parallax_depth: f32) -> Self {
+        self.maps = MaterialMaps::set(dir);
+        self.tile_size = tile_size;
+        self.parallax_depth = parallax_depth;
+        self
     }
 
     /// Returns `self` with the given specular colour and exponent.

@@ -37,6 +37,28 @@ impl InstanceRaw {
     }
 }
 
+/// What a material needs from a mesh: selects the pipeline and the vertex streams.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BatchKind {
+    /// Positions and normals.
+    Plain,
+    /// Plus vertex colours.
+    Colored,
+    /// Plus UVs and tangents, for texture maps.
+    Textured,
+}
+
+impl BatchKind {
+    /// The kind a material asks for.
+    pub fn of(material: Option<&MaterialDesc>) -> Self {
+        match material {
+            Some(m) if m.maps.any() => Self::Textured,
+            Some(m) if m.vertex_colors => Self::Colored,
+            _ => Self::Plain,
+        }
+    }
+}
+
 /// Instances of one mesh with one material: one draw call.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Batch {
@@ -44,8 +66,8 @@ pub struct Batch {
     pub shape: Shape,
     /// The material.
     pub material: MaterialId,
-    /// Whether the material reads vertex colours (selects the pipeline and streams).
-    pub vertex_colors: bool,
+    /// Which pipeline draws it, and so which vertex streams are uploaded.
+    pub kind: BatchKind,
     /// First instance in [`RenderScene::instances`].
     pub first_instance: u32,
     /// Number of instances.
@@ -83,6 +105,10 @@ pub struct RenderScene {
     pub camera: CameraView,
     /// Tone-mapping exposure.
     pub exposure: f32,
+    /// Map toggles for the shader (bits: 1 normal, 2 specular, 4 parallax, 8 AO maps).
+    pub toggles: u32,
+    /// Whether the skybox is drawn.
+    pub skybox: bool,
     /// Every light.
     pub lights: Vec<GpuLight>,
     /// Whether `lights` differ from the previous extract.
@@ -172,6 +198,17 @@ impl Extractor {
         };
         let scene = &mut self.scene;
         scene.exposure = settings.exposure;
+        scene.skybox = settings.skybox;
+        scene.toggles = [
+            settings.normal_maps,
+            settings.specular_maps,
+            settings.parallax,
+            settings.ao_maps,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(i, on)| (*on as u32) << i)
+        .sum();
         if let Some((t, look, player, camera)) = cameras.iter().next() {
             scene.camera = CameraView {
                 position: t.translation + Vec3::Y * player.eye_height,
@@ -240,7 +277,7 @@ fn rebuild_batches(
             _ => scene.batches.push(Batch {
                 shape: *shape,
                 material: *material,
-                vertex_colors: materials.get(*material).is_some_and(|m| m.vertex_colors),
+                kind: BatchKind::of(materials.get(*material)),
                 first_instance: i as u32,
                 count: 1,
             }),

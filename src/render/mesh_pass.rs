@@ -1,40 +1,13 @@
 //! The forward pass: lit, instanced meshes into the HDR target.
 
-use std::collections::HashMap;
-
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
-use super::extract::{InstanceRaw, RenderScene};
+use super::extract::{BatchKind, InstanceRaw, RenderScene};
 use super::lights::LightBuffer;
+use super::materials::MaterialBindings;
+use super::meshes::MeshCache;
 use super::targets::{DEPTH_FORMAT, HDR_FORMAT};
-use crate::game::{MaterialDesc, Shape};
-
-/// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct GpuMaterial {
-    /// Linear RGBA albedo.
-    pub base_color: [f32; 4],
-    /// rgb specular, a shininess.
-    pub specular_shininess: [f32; 4],
-    /// rgb emissive, a 1 if vertex colours are used.
-    pub emissive_flags: [f32; 4],
-    /// Pads the entry to the 256-byte dynamic-offset alignment.
-    pub _pad: [[f32; 4]; 13],
-}
-
-impl GpuMaterial {
-    /// Packs a material.
-    pub fn new(m: &MaterialDesc) -> Self {
-        Self {
-            base_color: m.base_color.to_array(),
-            specular_shininess: m.specular.extend(m.shininess).to_array(),
-            emissive_flags: m.emissive.extend(m.vertex_colors as u32 as f32).to_array(),
-            _pad: [[0.0; 4]; 13],
-        }
-    }
-}
 
 /// Per-frame uniform: camera and light count.
 #[repr(C)]
@@ -43,15 +16,6 @@ struct FrameUniform {
     view_proj: [[f32; 4]; 4],
     camera_pos: [f32; 4],
     counts: [u32; 4],
-}
-
-/// A mesh's GPU buffers; only the attribute streams some material uses are uploaded.
-struct GpuMesh {
-    positions: wgpu::Buffer,
-    normals: wgpu::Buffer,
-    colors: Option<wgpu::Buffer>,
-    indices: wgpu::Buffer,
-    index_count: u32,
 }
 
 /// Counts of what a frame drew.
@@ -67,16 +31,15 @@ pub struct DrawStats {
 pub struct MeshPass {
     plain: wgpu::RenderPipeline,
     colored: wgpu::RenderPipeline,
+    textured: wgpu::RenderPipeline,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
-    material_layout: wgpu::BindGroupLayout,
-    material_buffer: wgpu::Buffer,
-    material_group: wgpu::BindGroup,
-    material_capacity: usize,
+    /// Material uniforms and maps.
+    pub materials: MaterialBindings,
     instance_buffer: wgpu::Buffer,
     instance_capacity: usize,
-    meshes: HashMap<Shape, GpuMesh>,
+    meshes: MeshCache,
     /// Instance data writes so far (tests check static scenes are not re-sent).
     pub instance_uploads: u64,
 }
@@ -115,13 +78,15 @@ fn buffer(
 const POSITION_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
 const NORMAL_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
 const COLOR_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
+const UV_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x2];
+const TANGENT_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![3 => Float32x4];
 const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
     4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4, 8 => Float32x4
 ];
 
 impl MeshPass {
-    /// Builds both pipelines (plain and vertex-coloured) and empty buffers.
-    pub fn new(device: &wgpu::Device, lights: &LightBuffer) -> Self {
+    /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers.
+    pub fn new(device: &wgpu::Device, lights: &LightBuffer, materials: MaterialBindings) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("mesh.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/mesh.wgsl").into()),
@@ -142,17 +107,18 @@ impl MeshPass {
                 },
             ],
         });
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("material layout"),
-            entries: &[uniform_entry(0, true, wgpu::ShaderStages::FRAGMENT)],
-        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mesh pipeline layout"),
-            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&materials.uniform_layout),
+                Some(&materials.texture_layout),
+            ],
             immediate_size: 0,
         });
-        let plain = Self::pipeline(device, &layout, &shader, false);
-        let colored = Self::pipeline(device, &layout, &shader, true);
+        let plain = Self::pipeline(device, &layout, &shader, BatchKind::Plain);
+        let colored = Self::pipeline(device, &layout, &shader, BatchKind::Colored);
+        let textured = Self::pipeline(device, &layout, &shader, BatchKind::Textured);
         let frame_buffer = buffer(
             device,
             "frame uniform",
@@ -160,21 +126,17 @@ impl MeshPass {
             wgpu::BufferUsages::UNIFORM,
         );
         let frame_group = Self::frame_group(device, &frame_layout, &frame_buffer, lights);
-        let material_buffer = buffer(device, "materials", 256, wgpu::BufferUsages::UNIFORM);
-        let material_group = Self::material_group(device, &material_layout, &material_buffer);
         Self {
             plain,
             colored,
+            textured,
             frame_layout,
             frame_buffer,
             frame_group,
-            material_layout,
-            material_buffer,
-            material_group,
-            material_capacity: 1,
+            materials,
             instance_buffer: buffer(device, "instances", 0, wgpu::BufferUsages::VERTEX),
             instance_capacity: 0,
-            meshes: HashMap::new(),
+            meshes: MeshCache::default(),
             instance_uploads: 0,
         }
     }
@@ -183,38 +145,42 @@ impl MeshPass {
         device: &wgpu::Device,
         layout: &wgpu::PipelineLayout,
         shader: &wgpu::ShaderModule,
-        colored: bool,
+        kind: BatchKind,
     ) -> wgpu::RenderPipeline {
         let stream = |stride, attributes| wgpu::VertexBufferLayout {
             array_stride: stride,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes,
         };
-        let (position, normal, color) = (
+        let (position, normal) = (
             stream(12, &POSITION_ATTRIBUTE[..]),
             stream(12, &NORMAL_ATTRIBUTE[..]),
-            stream(16, &COLOR_ATTRIBUTE[..]),
         );
         let instance = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<InstanceRaw>() as u64,
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &INSTANCE_ATTRIBUTES,
         };
-        let buffers: Vec<Option<wgpu::VertexBufferLayout>> = if colored {
-            vec![Some(position), Some(normal), Some(color), Some(instance)]
-        } else {
-            vec![Some(position), Some(normal), Some(instance)]
+        let mut buffers = vec![Some(position), Some(normal)];
+        let (label, vs, fs) = match kind {
+            BatchKind::Plain => ("mesh plain", "vs_main", "fs_main"),
+            BatchKind::Colored => {
+                buffers.push(Some(stream(16, &COLOR_ATTRIBUTE[..])));
+                ("mesh colored", "vs_colored", "fs_main")
+            }
+            BatchKind::Textured => {
+                buffers.push(Some(stream(8, &UV_ATTRIBUTE[..])));
+                buffers.push(Some(stream(16, &TANGENT_ATTRIBUTE[..])));
+                ("mesh textured", "vs_textured", "fs_textured")
+            }
         };
+        buffers.push(Some(instance));
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(if colored {
-                "mesh colored"
-            } else {
-                "mesh plain"
-            }),
+            label: Some(label),
             layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: shader,
-                entry_point: Some(if colored { "vs_colored" } else { "vs_main" }),
+                entry_point: Some(vs),
                 compilation_options: Default::default(),
                 buffers: &buffers,
             },
@@ -233,7 +199,7 @@ impl MeshPass {
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: shader,
-                entry_point: Some("fs_main"),
+                entry_point: Some(fs),
                 compilation_options: Default::default(),
                 targets: &[Some(HDR_FORMAT.into())],
             }),
@@ -264,25 +230,6 @@ impl MeshPass {
         })
     }
 
-    fn material_group(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        materials: &wgpu::Buffer,
-    ) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("material group"),
-            layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: materials,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(48),
-                }),
-            }],
-        })
-    }
-
     /// Uploads what changed: camera always, lights/materials/instances on change,
     /// meshes the first time a batch needs them.
     pub fn prepare(
@@ -300,46 +247,17 @@ impl MeshPass {
         let uniform = FrameUniform {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: scene.camera.position.extend(1.0).to_array(),
-            counts: [lights.count(), 0, 0, 0],
+            counts: [lights.count(), scene.toggles, 0, 0],
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         if scene.materials_changed {
-            self.upload_materials(device, queue, scene);
+            self.materials.upload(device, queue, &scene.materials);
         }
         if scene.instances_changed {
             self.upload_instances(device, queue, &scene.instances);
         }
         for batch in &scene.batches {
-            let mesh = self
-                .meshes
-                .entry(batch.shape)
-                .or_insert_with(|| upload_mesh(device, batch.shape, false));
-            if batch.vertex_colors && mesh.colors.is_none() {
-                mesh.colors = upload_colors(device, batch.shape);
-            }
-        }
-    }
-
-    fn upload_materials(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &RenderScene,
-    ) {
-        let data: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
-        if data.len() > self.material_capacity {
-            self.material_capacity = data.len().next_power_of_two();
-            self.material_buffer = buffer(
-                device,
-                "materials",
-                self.material_capacity * std::mem::size_of::<GpuMaterial>(),
-                wgpu::BufferUsages::UNIFORM,
-            );
-            self.material_group =
-                Self::material_group(device, &self.material_layout, &self.material_buffer);
-        }
-        if !data.is_empty() {
-            queue.write_buffer(&self.material_buffer, 0, bytemuck::cast_slice(&data));
+            self.meshes.ensure(device, batch.shape, batch.kind);
         }
     }
 
@@ -369,21 +287,27 @@ impl MeshPass {
         let mut stats = DrawStats::default();
         pass.set_bind_group(0, &self.frame_group, &[]);
         for batch in &scene.batches {
-            let Some(mesh) = self.meshes.get(&batch.shape) else {
+            let Some(mesh) = self.meshes.get(batch.shape) else {
                 continue;
             };
-            let offset = batch.material.0 * std::mem::size_of::<GpuMaterial>() as u32;
-            if batch.material.0 as usize >= scene.materials.len() {
+            if !self.materials.bind(pass, batch.material) {
                 continue;
             }
-            pass.set_bind_group(1, &self.material_group, &[offset]);
             pass.set_vertex_buffer(0, mesh.positions.slice(..));
             pass.set_vertex_buffer(1, mesh.normals.slice(..));
-            let instance_slot = match (&mesh.colors, batch.vertex_colors) {
-                (Some(colors), true) => {
+            // A material may ask for a stream the mesh lacks (vertex colours on a cube):
+            // it is then drawn plain rather than not at all.
+            let instance_slot = match (batch.kind, &mesh.colors, &mesh.uvs_tangents) {
+                (BatchKind::Colored, Some(colors), _) => {
                     pass.set_pipeline(&self.colored);
                     pass.set_vertex_buffer(2, colors.slice(..));
                     3
+                }
+                (BatchKind::Textured, _, Some((uvs, tangents))) => {
+                    pass.set_pipeline(&self.textured);
+                    pass.set_vertex_buffer(2, uvs.slice(..));
+                    pass.set_vertex_buffer(3, tangents.slice(..));
+                    4
                 }
                 _ => {
                     pass.set_pipeline(&self.plain);
@@ -398,64 +322,5 @@ impl MeshPass {
             stats.triangles += (mesh.index_count / 3) as u64 * batch.count as u64;
         }
         stats
-    }
-}
-
-fn upload_mesh(device: &wgpu::Device, shape: Shape, with_colors: bool) -> GpuMesh {
-    use wgpu::util::DeviceExt;
-    let data = shape.build();
-    let init = |label, contents: &[u8], usage| {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents,
-            usage,
-        })
-    };
-    GpuMesh {
-        positions: init(
-            "positions",
-            bytemuck::cast_slice(&data.positions),
-            wgpu::BufferUsages::VERTEX,
-        ),
-        normals: init(
-            "normals",
-            bytemuck::cast_slice(&data.normals),
-            wgpu::BufferUsages::VERTEX,
-        ),
-        colors: if with_colors {
-            upload_colors(device, shape)
-        } else {
-            None
-        },
-        indices: init(
-            "indices",
-            bytemuck::cast_slice(&data.indices),
-            wgpu::BufferUsages::INDEX,
-        ),
-        index_count: data.indices.len() as u32,
-    }
-}
-
-fn upload_colors(device: &wgpu::Device, shape: Shape) -> Option<wgpu::Buffer> {
-    use wgpu::util::DeviceExt;
-    let colors = shape.build().colors?;
-    Some(
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("colors"),
-            contents: bytemuck::cast_slice(&colors),
-            usage: wgpu::BufferUsages::VERTEX,
-        }),
-    )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn material_entries_fill_the_dynamic_offset_alignment() {
-        assert_eq!(std::mem::size_of::<GpuMaterial>(), 256);
-        let m = GpuMaterial::new(&MaterialDesc::flat("x", glam::Vec3::ONE).with_vertex_colors());
-        assert_eq!(m.emissive_flags[3], 1.0, "vertex-colour flag packed");
     }
 }

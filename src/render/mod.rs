@@ -6,9 +6,12 @@
 pub mod extract;
 pub mod gpu;
 pub mod lights;
+pub mod materials;
 pub mod mesh_pass;
+pub mod meshes;
 pub mod offscreen;
 pub mod targets;
+pub mod texture;
 pub mod tonemap;
 
 pub use extract::{Extractor, RenderScene};
@@ -16,6 +19,7 @@ pub use gpu::{Gpu, GpuError};
 pub use mesh_pass::DrawStats;
 
 use lights::LightBuffer;
+use materials::MaterialBindings;
 use mesh_pass::MeshPass;
 use targets::SceneTargets;
 use tonemap::TonemapPass;
@@ -44,7 +48,18 @@ impl Renderer {
         let device = gpu.device.clone();
         let targets = SceneTargets::new(&device, width, height);
         let lights = LightBuffer::new(&device, 16);
-        let mesh_pass = MeshPass::new(&device, &lights);
+        let anisotropic = gpu
+            .adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::ANISOTROPIC_FILTERING);
+        let materials = MaterialBindings::new(
+            &device,
+            &gpu.queue,
+            anisotropic,
+            &crate::scene::assets_dir(),
+        );
+        let mesh_pass = MeshPass::new(&device, &lights, materials);
         let tonemap = TonemapPass::new(&device, format, &targets.hdr);
         Self {
             device,
@@ -124,6 +139,11 @@ impl Renderer {
     /// Submits recorded work.
     pub fn submit(&self, commands: wgpu::CommandBuffer) {
         self.queue.submit([commands]);
+    }
+
+    /// Every texture loaded so far, with its time and any fallback (for reports).
+    pub fn texture_loads(&self) -> &[texture::TextureLoad] {
+        &self.mesh_pass.materials.loads
     }
 
     /// How many times lights and instances have been uploaded (for tests and reports).

@@ -166,6 +166,19 @@ pub fn player_bundle(spawn: Vec3, yaw: f32, pitch: f32) -> impl Bundle {
     )
 }
 
+/// The folder textures and scenes are read from: `$VIDDA_ASSETS`, else `./assets` if it
+/// exists, else the `assets` folder of the source tree this binary was built from.
+pub fn assets_dir() -> std::path::PathBuf {
+    if let Some(dir) = std::env::var_os("VIDDA_ASSETS") {
+        return dir.into();
+    }
+    let local = std::path::PathBuf::from("assets");
+    if local.is_dir() {
+        return local;
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
 /// Picks a built-in scene by name: `default`, `stress` or `stress:N` (N cubes).
 pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
     match name.split_once(':') {
