@@ -10,6 +10,7 @@ use crate::game::input::InputScript;
 use crate::game::settings::SettingValue;
 use crate::game::{Game, Settings};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+use crate::render::texture::TextureLoad;
 use crate::render::{Extractor, Gpu, GpuError, Renderer};
 use crate::scene::{SceneDesc, spawn_scene};
 
@@ -142,6 +143,10 @@ pub struct RenderReport {
     pub player: PlayerReport,
     /// Every effective setting.
     pub settings: BTreeMap<String, SettingValue>,
+    /// Every texture loaded: file, decode + mip time, and the fallback used if it failed.
+    pub textures: Vec<TextureLoad>,
+    /// Wall time of loading all textures (two decoding threads), ms.
+    pub texture_load_ms: f64,
 }
 
 fn ms(since: Instant) -> f64 {
@@ -198,6 +203,8 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
 
     let (adapter, backend) = gpu.adapter_summary();
     (report.light_uploads, report.instance_uploads) = renderer.upload_counts();
+    report.textures = renderer.texture_loads();
+    report.texture_load_ms = renderer.texture_load_ms();
     report.frames = frames;
     report.size = [opts.width, opts.height];
     report.dt = opts.dt;

@@ -163,3 +163,47 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Mean absolute height step between column `x` and the next (wrapping) one.
+    fn column_step(h: &maps::Grey, x: i64) -> f32 {
+        let n = h.size as i64;
+        (0..n)
+            .map(|y| (h.at(x, y) - h.at(x + 1, y)).abs())
+            .sum::<f32>()
+            / n as f32
+    }
+
+    /// Mean absolute height step between row `y` and the next (wrapping) one.
+    fn row_step(h: &maps::Grey, y: i64) -> f32 {
+        let n = h.size as i64;
+        (0..n)
+            .map(|x| (h.at(x, y) - h.at(x, y + 1)).abs())
+            .sum::<f32>()
+            / n as f32
+    }
+
+    #[test]
+    fn materials_tile_seamlessly() {
+        for m in &MATERIALS {
+            let h = sample(SIZE, 1, m.texel).height;
+            let last = SIZE as i64 - 1;
+            let typical_col = (0..last).map(|x| column_step(&h, x)).sum::<f32>() / last as f32;
+            let typical_row = (0..last).map(|y| row_step(&h, y)).sum::<f32>() / last as f32;
+            // A seam would be a step far above what neighbouring columns show anywhere.
+            assert!(
+                column_step(&h, last) < 2.0 * typical_col,
+                "{}: the last column must continue into the first",
+                m.name
+            );
+            assert!(
+                row_step(&h, last) < 2.0 * typical_row,
+                "{}: the last row must continue into the first",
+                m.name
+            );
+        }
+    }
+}

@@ -3,7 +3,9 @@
 //!
 //! Everything here is periodic by construction: lattice coordinates are reduced modulo a
 //! period before hashing, so a texture that spans exactly one period tiles without a seam.
-//! No random-number crate is used, so the same bytes come out on every run and platform.
+//! No random-number crate and no global state is used, so the same bytes come out on every
+//! run. The hash is exact integer arithmetic; `sin`/`cos`/`exp`/`powf` come from the
+//! platform's maths library, so another OS could differ by one step in a rare texel.
 
 /// Mixes 32 bits so that neighbouring inputs give unrelated outputs ("lowbias32" by
 /// Chris Wellons: two multiply–xorshift rounds, bias ≈ 0.17 against an ideal permutation).

@@ -27,9 +27,9 @@ const ZENITH: Vec3 = Vec3::new(0.09, 0.24, 0.62);
 /// Sky at the horizon (linear).
 const HORIZON: Vec3 = Vec3::new(0.60, 0.73, 0.88);
 /// Ground just below the horizon, hazy (linear).
-const GROUND_NEAR: Vec3 = Vec3::new(0.24, 0.23, 0.21);
+const GROUND_NEAR: Vec3 = Vec3::new(0.13, 0.12, 0.10);
 /// Ground straight down (linear).
-const GROUND_FAR: Vec3 = Vec3::new(0.075, 0.07, 0.062);
+const GROUND_FAR: Vec3 = Vec3::new(0.045, 0.042, 0.037);
 /// Seed of the cirrus noise.
 const SEED: u32 = 0x5c1e_5000;
 
@@ -100,7 +100,9 @@ fn cirrus(d: Vec3) -> f32 {
         b *= 2.0;
         weight *= 0.5;
     }
-    smoothstep(0.08, 0.32, sum) * smoothstep(0.03, 0.3, d.y)
+    // Fade out toward the horizon, where the projected deck compresses the streaks below
+    // a texel and they would alias.
+    smoothstep(0.12, 0.4, sum) * smoothstep(0.1, 0.45, d.y)
 }
 
 /// Linear radiance of the sky in unit direction `d`.
@@ -113,7 +115,7 @@ pub fn radiance(d: Vec3) -> Vec3 {
     let ground = GROUND_NEAR.lerp(GROUND_FAR, (-up).max(0.0).powf(0.5));
     // A thin band where the hazy horizon fades into the ground.
     let mut colour = sky.lerp(ground, smoothstep(0.0, 0.04, -up));
-    colour = colour.lerp(Vec3::splat(0.92), 0.45 * cirrus(d));
+    colour = colour.lerp(Vec3::splat(0.9), 0.3 * cirrus(d));
 
     let sun = sun_direction();
     let angle = d.dot(sun).clamp(-1.0, 1.0).acos();

@@ -83,6 +83,8 @@ pub struct MaterialBindings {
     assets: PathBuf,
     /// Every texture loaded so far: time and fallbacks (for `--report`).
     pub loads: Vec<TextureLoad>,
+    /// Wall time spent loading them (decode, mips and upload), ms.
+    pub load_ms: f64,
 }
 
 fn uniform_buffer(device: &wgpu::Device, entries: usize) -> wgpu::Buffer {
@@ -159,6 +161,7 @@ impl MaterialBindings {
             sampler: texture::material_sampler(device, anisotropic),
             assets: assets.to_path_buf(),
             loads: Vec::new(),
+            load_ms: 0.0,
         }
     }
 
@@ -221,6 +224,7 @@ impl MaterialBindings {
         queue: &wgpu::Queue,
         materials: &[MaterialDesc],
     ) {
+        let start = std::time::Instant::now();
         let mut wanted: Vec<(String, ColorSpace)> = Vec::new();
         for m in materials {
             for (path, space) in Self::slots(m).into_iter().zip(SLOTS) {
@@ -256,6 +260,7 @@ impl MaterialBindings {
             self.cache.insert((path, space), view);
             self.loads.push(load);
         }
+        self.load_ms += start.elapsed().as_secs_f64() * 1e3;
     }
 
     fn texture_group(&self, device: &wgpu::Device, m: &MaterialDesc) -> wgpu::BindGroup {

@@ -10,6 +10,7 @@ pub mod materials;
 pub mod mesh_pass;
 pub mod meshes;
 pub mod offscreen;
+pub mod skybox;
 pub mod targets;
 pub mod texture;
 pub mod tonemap;
@@ -21,10 +22,11 @@ pub use mesh_pass::DrawStats;
 use lights::LightBuffer;
 use materials::MaterialBindings;
 use mesh_pass::MeshPass;
+use skybox::SkyboxPass;
 use targets::SceneTargets;
 use tonemap::TonemapPass;
 
-/// Colour behind everything until the skybox arrives: a clear daytime blue (linear HDR).
+/// Colour behind everything when the skybox is off: a clear daytime blue (linear HDR).
 pub const CLEAR_COLOR: wgpu::Color = wgpu::Color {
     r: 0.32,
     g: 0.52,
@@ -39,6 +41,7 @@ pub struct Renderer {
     targets: SceneTargets,
     lights: LightBuffer,
     mesh_pass: MeshPass,
+    skybox: SkyboxPass,
     tonemap: TonemapPass,
 }
 
@@ -60,6 +63,11 @@ impl Renderer {
             &crate::scene::assets_dir(),
         );
         let mesh_pass = MeshPass::new(&device, &lights, materials);
+        let skybox = SkyboxPass::new(
+            &device,
+            &gpu.queue,
+            &crate::scene::assets_dir().join("skybox"),
+        );
         let tonemap = TonemapPass::new(&device, format, &targets.hdr);
         Self {
             device,
@@ -67,6 +75,7 @@ impl Renderer {
             targets,
             lights,
             mesh_pass,
+            skybox,
             tonemap,
         }
     }
@@ -83,7 +92,9 @@ impl Renderer {
     /// Uploads this frame's data; only what the scene marks as changed is written.
     pub fn prepare(&mut self, scene: &RenderScene) {
         let (w, h) = self.targets.size;
-        let view_proj = extract::view_projection(&scene.camera, w as f32 / h as f32);
+        let aspect = w as f32 / h as f32;
+        let view_proj = extract::view_projection(&scene.camera, aspect);
+        self.skybox.prepare(&self.queue, &scene.camera, aspect);
         self.mesh_pass.prepare(
             &self.device,
             &self.queue,
@@ -130,7 +141,11 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.mesh_pass.draw(&mut pass, scene)
+            let stats = self.mesh_pass.draw(&mut pass, scene);
+            if scene.skybox {
+                self.skybox.draw(&mut pass);
+            }
+            stats
         };
         self.tonemap.draw(&mut encoder, output);
         (encoder.finish(), stats)
@@ -142,8 +157,17 @@ impl Renderer {
     }
 
     /// Every texture loaded so far, with its time and any fallback (for reports).
-    pub fn texture_loads(&self) -> &[texture::TextureLoad] {
-        &self.mesh_pass.materials.loads
+    pub fn texture_loads(&self) -> Vec<texture::TextureLoad> {
+        let mut loads = self.skybox.loads.clone();
+        loads.extend(self.mesh_pass.materials.loads.iter().cloned());
+        loads
+    }
+
+    /// Wall time spent loading textures so far (material maps on two threads, then
+    /// the six sky faces one after another), ms.
+    pub fn texture_load_ms(&self) -> f64 {
+        let sky: f64 = self.skybox.loads.iter().map(|l| l.ms).sum();
+        self.mesh_pass.materials.load_ms + sky
     }
 
     /// How many times lights and instances have been uploaded (for tests and reports).

@@ -75,14 +75,17 @@ fn bulb(at: Vec3, color: Vec3, bulb_material: u32) -> EntityDesc {
 
 fn materials() -> Vec<MaterialDesc> {
     vec![
-        MaterialDesc::flat("floor", Vec3::new(0.3, 0.3, 0.32))
-            .with_specular(Vec3::splat(0.15), 24.0),
+        // Tiles like the seed's floor: 2 m per texture (4 × 4 tiles of 0.5 m).
+        MaterialDesc::flat("floor", Vec3::ONE)
+            .with_specular(Vec3::splat(0.6), 48.0)
+            .with_maps("textures/tiles", Some(2.0), 0.03),
         MaterialDesc::flat("crate", Vec3::new(0.78, 0.46, 0.2))
             .with_specular(Vec3::splat(0.25), 32.0),
         MaterialDesc::flat("blue", Vec3::new(0.18, 0.32, 0.78))
             .with_specular(Vec3::splat(0.4), 48.0),
-        MaterialDesc::flat("stone", Vec3::new(0.66, 0.64, 0.6))
-            .with_specular(Vec3::splat(0.1), 12.0),
+        MaterialDesc::flat("stone", Vec3::ONE)
+            .with_specular(Vec3::splat(0.3), 16.0)
+            .with_maps("textures/stone", Some(2.0), 0.04),
         MaterialDesc::flat("red gloss", Vec3::new(0.75, 0.08, 0.08))
             .with_specular(Vec3::splat(0.9), 96.0),
         MaterialDesc::flat("diamond", Vec3::new(0.35, 0.85, 0.9)).with_specular(Vec3::ONE, 160.0),
