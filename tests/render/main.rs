@@ -5,4 +5,5 @@ mod cli;
 mod compare;
 mod gameplay;
 mod images;
+mod materials;
 mod shaders;
