@@ -51,11 +51,14 @@ impl Renderer {
         let device = gpu.device.clone();
         let targets = SceneTargets::new(&device, width, height);
         let lights = LightBuffer::new(&device, 16);
+        // Anisotropic filtering is nearly free on a GPU but costs a CPU rasterizer
+        // 6× the frame time (1089 vs 171 ms at 1280x720 on llvmpipe): trilinear there.
         let anisotropic = gpu
             .adapter
             .get_downlevel_capabilities()
             .flags
-            .contains(wgpu::DownlevelFlags::ANISOTROPIC_FILTERING);
+            .contains(wgpu::DownlevelFlags::ANISOTROPIC_FILTERING)
+            && gpu.adapter.get_info().device_type != wgpu::DeviceType::Cpu;
         let materials = MaterialBindings::new(
             &device,
             &gpu.queue,
