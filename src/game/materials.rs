@@ -14,37 +14,60 @@ pub struct MaterialDesc {
     /// Diffuse albedo, linear RGBA.
     pub base_color: Vec4,
     /// Multiply the albedo by the mesh's vertex colours (if it has them).
+    #[serde(default, skip_serializing_if = "is_false")]
     pub vertex_colors: bool,
     /// Specular reflectance, linear RGB.
     pub specular: Vec3,
     /// Blinn-Phong exponent, > 0.
     pub shininess: f32,
     /// Light the surface emits itself, linear HDR RGB (unaffected by lights).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub emissive: Vec3,
     /// Texture maps, each optional.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_unmapped")]
     pub maps: MaterialMaps,
     /// Metres per texture repeat: UVs scale with each object's size so tiles keep
     /// their size on a long wall; `None` stretches the texture over each face.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tile_size: Option<f32>,
     /// Parallax depth of the height map, in texture repeats (0.02–0.08 looks right).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero_f32")]
     pub parallax_depth: f32,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+fn is_zero(v: &Vec3) -> bool {
+    *v == Vec3::ZERO
+}
+
+fn is_zero_f32(v: &f32) -> bool {
+    *v == 0.0
+}
+
+fn is_unmapped(m: &MaterialMaps) -> bool {
+    !m.any()
 }
 
 /// Texture files (relative to the assets folder) of a material; any may be missing.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MaterialMaps {
     /// Colour (sRGB), multiplies `base_color`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diffuse: Option<String>,
     /// Specular mask (linear grey), multiplies the specular term.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub specular: Option<String>,
     /// Tangent-space normal map (linear, +Y up in the image).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub normal: Option<String>,
     /// Height (linear grey, 1 = top) for parallax-occlusion mapping.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub height: Option<String>,
     /// Ambient occlusion (linear grey), multiplies the ambient term.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ao: Option<String>,
 }
 

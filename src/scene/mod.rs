@@ -3,6 +3,7 @@
 //! The built-in scenes are made in code here; a RON scene file format follows.
 
 mod builtin;
+pub mod file;
 
 use bevy_ecs::prelude::*;
 use glam::Vec3;
@@ -182,7 +183,15 @@ pub fn assets_dir() -> std::path::PathBuf {
 /// Picks a built-in scene by name: `default`, `stress` or `stress:N` (N cubes).
 pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
     match name.split_once(':') {
-        None if name == "default" => Ok(default_scene()),
+        None if name == "default" => {
+            // The file on disk, so edits to it show; the compiled-in copy without one.
+            let path = assets_dir().join("scenes/default.ron");
+            if path.is_file() {
+                file::load_scene(&path, &assets_dir())
+            } else {
+                Ok(default_scene())
+            }
+        }
         None if name == "stress" => Ok(stress_scene(STRESS_DEFAULT_CUBES)),
         Some(("stress", n)) => {
             let n: usize = n
@@ -193,8 +202,12 @@ pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
             }
             Ok(stress_scene(n))
         }
+        _ if name.ends_with(".ron") || std::path::Path::new(name).is_file() => {
+            file::load_scene(std::path::Path::new(name), &assets_dir())
+        }
         _ => Err(format!(
-            "unknown scene '{name}' (built-in scenes: default, stress, stress:N)"
+            "unknown scene '{name}': not a .ron file, nor a built-in scene (default, \
+             stress, stress:N)"
         )),
     }
 }
