@@ -362,3 +362,146 @@ fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
         light,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{assets_dir, default_scene};
+
+    /// The example in docs/scene-format.md, extracted from the Markdown.
+    fn documented_example() -> String {
+        let doc = include_str!("../../docs/scene-format.md");
+        let start = doc.find("```ron\n").expect("an example") + 7;
+        let end = start + doc[start..].find("```").expect("closed");
+        doc[start..end].to_string()
+    }
+
+    fn load(text: &str) -> Result<SceneDesc, String> {
+        SceneFile::parse(text, "test.ron")?.to_desc(&assets_dir())
+    }
+
+    /// The documented example with `from` replaced by `to` (which must occur).
+    fn variant(from: &str, to: &str) -> String {
+        let text = documented_example();
+        assert!(text.contains(from), "the example has '{from}'");
+        text.replacen(from, to, 1)
+    }
+
+    #[test]
+    fn documented_example_loads() {
+        let scene = load(&documented_example()).expect("the documented example is valid");
+        assert_eq!(scene.materials.len(), 2);
+        assert_eq!(scene.entities.len(), 6, "the sun and five entities");
+        let spot = scene.entities.iter().find_map(|e| match e.light?.kind {
+            LightKind::Spot { inner_angle, .. } => Some(inner_angle),
+            _ => None,
+        });
+        assert!(
+            (spot.unwrap() - 14f32.to_radians()).abs() < 1e-6,
+            "degrees in the file"
+        );
+        assert!((scene.spawn_pitch - (-5f32).to_radians()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn syntax_errors_name_file_line_and_column() {
+        let broken = variant("shininess: 96.0,", "shininess: 96.0,,");
+        let err = load(&broken).unwrap_err();
+        let line = broken.lines().position(|l| l.contains(",,")).unwrap() + 1;
+        assert!(err.starts_with(&format!("test.ron:{line}:")), "{err}");
+        let err = load(&variant("scale: (2.0, 2.0, 2.0)", "scale: (2.0, 2.0)")).unwrap_err();
+        assert!(err.contains("test.ron:"), "{err}");
+    }
+
+    #[test]
+    fn every_semantic_error_is_rejected_by_name() {
+        let cases = [
+            (
+                variant("scale: (2.0, 2.0, 2.0)", "scale: (2.0, NaN, 2.0)"),
+                "scale",
+            ),
+            (
+                variant("scale: (2.0, 2.0, 2.0)", "scale: (2.0, 0.0, 2.0)"),
+                "scale",
+            ),
+            (
+                variant("scale: (2.0, 2.0, 2.0)", "scale: (2.0, -1.0, 2.0)"),
+                "scale",
+            ),
+            (
+                variant(r#"material: Some("red")"#, r#"material: Some("blue")"#),
+                "unknown material 'blue'",
+            ),
+            (
+                variant("textures/tiles/ao.png", "textures/tiles/nope.png"),
+                "unknown texture 'textures/tiles/nope.png'",
+            ),
+            (variant("outer: 20.0", "outer: 10.0"), "outer angle"),
+            (variant("linear: 0.09", "linear: -0.09"), "attenuation"),
+            (
+                variant(
+                    "hitbox: Some((scale: (1.5, 1.0, 1.5)",
+                    "hitbox: Some((scale: (0.0, 1.0, 1.5)",
+                ),
+                "hitbox",
+            ),
+            (
+                variant(r#"name: "red","#, r#"name: "tiles","#),
+                "defined twice",
+            ),
+            (
+                variant(
+                    "spawn: (position: (0.0, 0.0, 5.0), yaw: 0.0, pitch: -5.0),",
+                    "",
+                ),
+                "spawn",
+            ),
+        ];
+        for (text, needle) in cases {
+            let err = load(&text).expect_err(needle);
+            assert!(err.contains(needle), "'{err}' should mention '{needle}'");
+        }
+        let err = load(&variant(
+            r#"material: Some("red")"#,
+            r#"material: Some("blue")"#,
+        ))
+        .unwrap_err();
+        assert!(err.contains("'ball'"), "names the entity: {err}");
+    }
+
+    #[test]
+    fn default_scene_round_trips() {
+        let text = include_str!("../../assets/scenes/default.ron");
+        let file = SceneFile::parse(text, "default.ron").expect("parses");
+        let saved = file.to_ron().expect("saves");
+        assert_eq!(
+            SceneFile::parse(&saved, "saved.ron").expect("re-parses"),
+            file,
+            "file round trip"
+        );
+        // Through the world description: load, save (from the description), load.
+        let world = file.to_desc(&assets_dir()).expect("valid");
+        let again = SceneFile::parse(&SceneFile::from_desc(&world).to_ron().unwrap(), "again.ron")
+            .and_then(|f| f.to_desc(&assets_dir()))
+            .expect("saved world loads");
+        assert_eq!(again.materials, world.materials);
+        assert_eq!(again.entities.len(), world.entities.len());
+        for (a, b) in again.entities.iter().zip(&world.entities) {
+            assert_eq!(
+                (a.shape, a.material, a.hitbox, a.light),
+                (b.shape, b.material, b.hitbox, b.light)
+            );
+            let (ta, tb) = (a.transform, b.transform);
+            assert!(ta.translation == tb.translation && ta.scale == tb.scale);
+            assert!(
+                ta.rotation.dot(tb.rotation).abs() > 1.0 - 1e-6,
+                "{ta:?} vs {tb:?}"
+            );
+        }
+        assert_eq!(
+            default_scene().entities.len(),
+            world.entities.len(),
+            "compiled-in copy"
+        );
+    }
+}

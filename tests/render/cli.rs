@@ -119,3 +119,48 @@ fn no_adapter_fails_with_a_way_to_get_one() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
 }
+
+#[test]
+fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
+    let good = temp("scene_ok.ron");
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/default.ron"),
+        &good,
+    )
+    .expect("copy the default scene");
+    let out = vidda(&[
+        "render",
+        "--size",
+        "8x8",
+        "--out",
+        "/dev/null",
+        "--scene",
+        good.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bad = temp("scene_bad.ron");
+    std::fs::write(
+        &bad,
+        "(\n  materials: [\n    (name: \"x\", base_color: (1, 1, 1, 1),,\n",
+    )
+    .unwrap();
+    let out = vidda(&[
+        "render",
+        "--size",
+        "8x8",
+        "--out",
+        "/dev/null",
+        "--scene",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("scene_bad.ron:3:"),
+        "file and line: {stderr}"
+    );
+}
