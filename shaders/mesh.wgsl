@@ -7,7 +7,7 @@
 struct Frame {
     view_proj: mat4x4<f32>,
     camera_pos: vec4<f32>,
-    // x: number of lights.
+    // x: number of lights, y: map toggle bits, z: most parallax layers per pixel.
     counts: vec4<u32>,
 };
 
@@ -212,10 +212,12 @@ fn toggled(bit: u32) -> bool {
 }
 
 // Parallax-occlusion mapping: march the view ray through the height field in layers
-// (more at grazing angles, at most 32), then interpolate between the last two layers.
+// (`frame.counts.z` at grazing angles, a quarter of that head on), then interpolate
+// between the last two layers.
 // `view_ts` is the unit view vector in tangent space (x along +u, y along −v, z out).
 fn parallax_uv(uv: vec2<f32>, view_ts: vec3<f32>, dx: vec2<f32>, dy: vec2<f32>) -> vec2<f32> {
-    let steps = mix(32.0, 8.0, clamp(view_ts.z, 0.0, 1.0));
+    let most = f32(max(frame.counts.z, 1u));
+    let steps = max(1.0, round(mix(most, most * 0.25, clamp(view_ts.z, 0.0, 1.0))));
     let layer = 1.0 / steps;
     // Clamped so the offset stays bounded when the view grazes the surface.
     let slope = vec2<f32>(view_ts.x, -view_ts.y) / max(view_ts.z, 0.15);
@@ -223,7 +225,7 @@ fn parallax_uv(uv: vec2<f32>, view_ts: vec3<f32>, dx: vec2<f32>, dy: vec2<f32>) 
     var current_uv = uv;
     var depth = 0.0;
     var map_depth = 1.0 - textureSampleGrad(height_map, map_sampler, current_uv, dx, dy).r;
-    for (var i = 0; i < 32; i++) {
+    for (var i = 0; i < 256; i++) {
         if depth >= map_depth || f32(i) >= steps {
             break;
         }

@@ -74,6 +74,8 @@ enum BenchSuite {
     Scene(vidda::bench::scene::SceneBenchArgs),
     /// Integrators, step cost against world size, tunnelling trials, a random soak.
     Physics(vidda::bench::physics::PhysicsBenchArgs),
+    /// Parallax-occlusion mapping: cost per pixel and error against 256 steps.
+    Parallax(vidda::bench::parallax::ParallaxBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -161,6 +163,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             }
             BenchSuite::Scene(args) => vidda::bench::scene::run(&args),
             BenchSuite::Physics(args) => vidda::bench::physics::run(&args).map_err(RunError::Io),
+            BenchSuite::Parallax(args) => vidda::bench::parallax::run(&args),
         },
     }
 }

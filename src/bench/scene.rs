@@ -101,9 +101,14 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32, moving: bool) -> Result<SceneRow
     let mut draw_calls = 0;
     for frame in 0..frames + 5 {
         if moving {
-            let mut q = game.world.query::<&mut Transform>();
+            // Every cube bobs (not the floor, which would lift the player).
+            let mut q = game
+                .world
+                .query_filtered::<&mut Transform, bevy_ecs::query::With<crate::game::Mesh>>();
             for mut t in q.iter_mut(&mut game.world) {
-                t.translation.y += if frame % 2 == 0 { 1e-3 } else { -1e-3 };
+                if t.scale.x < 10.0 {
+                    t.translation.y += if frame % 2 == 0 { 1e-3 } else { -1e-3 };
+                }
             }
         }
         let start = Instant::now();

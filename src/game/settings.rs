@@ -38,6 +38,9 @@ pub struct Settings {
     pub specular_maps: bool,
     /// Parallax-occlusion mapping from height maps; default on.
     pub parallax: bool,
+    /// Most ray-march layers per pixel for parallax (a quarter of it when seen head
+    /// on); default 32, range 1..=256.
+    pub parallax_steps: f32,
     /// Ambient-occlusion maps darken the ambient term; default on.
     pub ao_maps: bool,
 }
@@ -60,6 +63,7 @@ impl Default for Settings {
             normal_maps: true,
             specular_maps: true,
             parallax: true,
+            parallax_steps: 32.0,
             ao_maps: true,
         }
     }
@@ -198,6 +202,13 @@ pub const SETTINGS: &[SettingInfo] = &[
         "parallax",
         "parallax-occlusion mapping from height maps",
         |s| &mut s.parallax,
+    ),
+    number(
+        "parallax_steps",
+        1.0,
+        256.0,
+        "most parallax ray-march layers per pixel",
+        |s| &mut s.parallax_steps,
     ),
     toggle("ao_maps", "ambient-occlusion maps", |s| &mut s.ao_maps),
 ];

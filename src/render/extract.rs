@@ -109,6 +109,8 @@ pub struct RenderScene {
     pub toggles: u32,
     /// Whether the skybox is drawn.
     pub skybox: bool,
+    /// Most parallax layers per pixel.
+    pub parallax_steps: u32,
     /// Every light.
     pub lights: Vec<GpuLight>,
     /// Whether `lights` differ from the previous extract.
@@ -199,6 +201,7 @@ impl Extractor {
         let scene = &mut self.scene;
         scene.exposure = settings.exposure;
         scene.skybox = settings.skybox;
+        scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
         scene.toggles = [
             settings.normal_maps,
             settings.specular_maps,

@@ -247,7 +247,7 @@ impl MeshPass {
         let uniform = FrameUniform {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: scene.camera.position.extend(1.0).to_array(),
-            counts: [lights.count(), scene.toggles, 0, 0],
+            counts: [lights.count(), scene.toggles, scene.parallax_steps, 0],
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         if scene.materials_changed {

@@ -59,7 +59,12 @@ pub fn stress_scene(cubes: usize) -> SceneDesc {
         let h = (i as u32).wrapping_mul(2_654_435_761) >> 16;
         let size = 0.4 + (h % 7) as f32 * 0.1;
         let material = 1 + h % 5;
-        let center = Vec3::new(gx * spacing - half, size * 0.5, gz * spacing - half - 8.0);
+        // The grid lies wholly in front of the spawn point, never around it.
+        let center = Vec3::new(
+            gx * spacing - half,
+            size * 0.5,
+            gz * spacing - 2.0 * half - 4.0,
+        );
         scene
             .entities
             .push(boxed(material, center, Vec3::splat(size), (h % 90) as f32));
