@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use bytemuck::{Pod, Zeroable};
 
 use super::texture::{self, ColorSpace, MipChain, TextureLoad};
+use super::util;
 use crate::game::{MaterialDesc, MaterialId};
 
 /// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
@@ -106,35 +107,16 @@ impl MaterialBindings {
     ) -> Self {
         let uniform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            entries: &[util::uniform_entry(
+                0,
+                true,
+                wgpu::ShaderStages::VERTEX_FRAGMENT,
+            )],
         });
         let mut entries: Vec<wgpu::BindGroupLayoutEntry> = (0..5)
-            .map(|binding| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            })
+            .map(|binding| util::texture_entry(binding, wgpu::TextureViewDimension::D2, true))
             .collect();
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 5,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            count: None,
-        });
+        entries.push(util::sampler_entry(5));
         let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material maps layout"),
             entries: &entries,

@@ -8,6 +8,7 @@ use super::lights::LightBuffer;
 use super::materials::MaterialBindings;
 use super::meshes::MeshCache;
 use super::targets::{DEPTH_FORMAT, HDR_FORMAT};
+use super::util;
 
 /// Per-frame uniform: camera and light count.
 #[repr(C)]
@@ -44,23 +45,6 @@ pub struct MeshPass {
     pub instance_uploads: u64,
 }
 
-fn uniform_entry(
-    binding: u32,
-    dynamic: bool,
-    visibility: wgpu::ShaderStages,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 fn buffer(
     device: &wgpu::Device,
     label: &str,
@@ -87,14 +71,11 @@ const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array!
 impl MeshPass {
     /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers.
     pub fn new(device: &wgpu::Device, lights: &LightBuffer, materials: MaterialBindings) -> Self {
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("mesh.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/mesh.wgsl").into()),
-        });
+        let shader = util::shader(device, "mesh.wgsl", include_str!("../../shaders/mesh.wgsl"));
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame layout"),
             entries: &[
-                uniform_entry(0, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                util::uniform_entry(0, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
                 wgpu::BindGroupLayoutEntry {
                     binding: 1,
                     visibility: wgpu::ShaderStages::FRAGMENT,

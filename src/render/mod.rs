@@ -14,6 +14,7 @@ pub mod skybox;
 pub mod targets;
 pub mod texture;
 pub mod tonemap;
+pub mod util;
 
 pub use extract::{Extractor, RenderScene};
 pub use gpu::{Gpu, GpuError};

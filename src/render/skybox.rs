@@ -8,6 +8,7 @@ use glam::{Mat4, Vec3};
 use super::extract::CameraView;
 use super::targets::{DEPTH_FORMAT, HDR_FORMAT};
 use super::texture::{self, ColorSpace, TextureLoad};
+use super::util;
 
 /// Face files in wgpu's layer order: +X, −X, +Y, −Y, +Z, −Z.
 pub const FACES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
@@ -96,74 +97,37 @@ fn load_cubemap(
 impl SkyboxPass {
     /// Builds the pipeline and loads the cubemap from `dir`.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, dir: &Path) -> Self {
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("skybox.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/skybox.wgsl").into()),
-        });
+        let shader = util::shader(
+            device,
+            "skybox.wgsl",
+            include_str!("../../shaders/skybox.wgsl"),
+        );
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("skybox layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::Cube,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                util::uniform_entry(0, false, wgpu::ShaderStages::FRAGMENT),
+                util::texture_entry(1, wgpu::TextureViewDimension::Cube, true),
+                util::sampler_entry(2),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("skybox pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("skybox"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_sky"),
-                compilation_options: Default::default(),
-                buffers: &[],
+        let pipeline = util::fullscreen_pipeline(
+            device,
+            &util::Fullscreen {
+                label: "skybox",
+                shader: &shader,
+                entry_points: ("vs_sky", "fs_sky"),
+                layout: &layout,
+                format: HDR_FORMAT,
+                depth: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(false),
+                    // Cleared depth is 0 (far); the sky at 0 passes only where it still is.
+                    depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
             },
-            primitive: Default::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                // Cleared depth is 0 (far); the sky at 0 passes only where it still is.
-                depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_sky"),
-                compilation_options: Default::default(),
-                targets: &[Some(HDR_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        );
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("skybox uniform"),
             size: std::mem::size_of::<SkyUniform>() as u64,

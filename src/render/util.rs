@@ -1,0 +1,102 @@
+//! Small builders shared by the passes: bind-group layout entries and the fullscreen
+//! triangle pipeline.
+
+/// A uniform buffer binding.
+pub fn uniform_entry(
+    binding: u32,
+    dynamic: bool,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A float texture binding seen by the fragment stage.
+pub fn texture_entry(
+    binding: u32,
+    dimension: wgpu::TextureViewDimension,
+    filterable: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+/// A filtering sampler binding seen by the fragment stage.
+pub fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+/// Compiles a WGSL source into a module.
+pub fn shader(device: &wgpu::Device, label: &str, source: &'static str) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    })
+}
+
+/// What a fullscreen pass draws with: one bind group, no vertex buffers.
+pub struct Fullscreen<'a> {
+    /// Pipeline label.
+    pub label: &'a str,
+    /// The shader module.
+    pub shader: &'a wgpu::ShaderModule,
+    /// Vertex and fragment entry points.
+    pub entry_points: (&'a str, &'a str),
+    /// The pass's only bind group layout.
+    pub layout: &'a wgpu::BindGroupLayout,
+    /// Colour target format.
+    pub format: wgpu::TextureFormat,
+    /// Depth test, if the pass draws into a depth-tested target.
+    pub depth: Option<wgpu::DepthStencilState>,
+}
+
+/// A pipeline drawing one screen-covering triangle (3 vertices, no buffers).
+pub fn fullscreen_pipeline(device: &wgpu::Device, desc: &Fullscreen<'_>) -> wgpu::RenderPipeline {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(desc.label),
+        bind_group_layouts: &[Some(desc.layout)],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(desc.label),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: desc.shader,
+            entry_point: Some(desc.entry_points.0),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: desc.depth.clone(),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: desc.shader,
+            entry_point: Some(desc.entry_points.1),
+            compilation_options: Default::default(),
+            targets: &[Some(desc.format.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
