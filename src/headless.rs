@@ -153,6 +153,105 @@ fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
+/// Per-frame timings, milliseconds, one entry per frame.
+#[derive(Default)]
+struct Samples {
+    simulation: Vec<f64>,
+    extract_upload: Vec<f64>,
+    encode_submit: Vec<f64>,
+    sim_extract_upload: Vec<f64>,
+    frame_total: Vec<f64>,
+}
+
+impl Samples {
+    fn summary(&self) -> CpuTimes {
+        CpuTimes {
+            simulation: Stat::of(&self.simulation),
+            extract_upload: Stat::of(&self.extract_upload),
+            encode_submit: Stat::of(&self.encode_submit),
+            sim_extract_upload: Stat::of(&self.sim_extract_upload),
+            frame_total: Stat::of(&self.frame_total),
+        }
+    }
+}
+
+/// The game and the renderer of one headless run.
+struct Session {
+    game: Game,
+    extractor: Extractor,
+    renderer: Renderer,
+    target: OffscreenTarget,
+}
+
+impl Session {
+    fn new(gpu: &Gpu, opts: &RenderOptions) -> Result<Self, RunError> {
+        let mut game = Game::new(opts.settings.clone());
+        spawn_scene(&mut game.world, &opts.scene).map_err(RunError::Usage)?;
+        // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
+        game.input_mut().cursor_grabbed = true;
+        let extractor = Extractor::new(&mut game.world);
+        Ok(Self {
+            game,
+            extractor,
+            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, opts.width, opts.height),
+            target: OffscreenTarget::new(&gpu.device, opts.width, opts.height),
+        })
+    }
+
+    /// Simulates and draws frame `frame`, waiting for the GPU so the total is real.
+    fn frame(
+        &mut self,
+        gpu: &Gpu,
+        opts: &RenderOptions,
+        frame: u32,
+        samples: &mut Samples,
+        report: &mut RenderReport,
+    ) -> Result<(), RunError> {
+        let start = Instant::now();
+        if let Some(script) = &opts.input {
+            script.apply(frame, &mut self.game.input_mut());
+        }
+        report.fixed_steps += self.game.frame(opts.dt).fixed_steps as u64;
+        samples.simulation.push(ms(start));
+
+        let t = Instant::now();
+        let scene = self.extractor.extract(&self.game.world);
+        self.renderer.prepare(scene);
+        samples.extract_upload.push(ms(t));
+        samples.sim_extract_upload.push(ms(start));
+
+        let t = Instant::now();
+        let (commands, stats) = self.renderer.encode(scene, &self.target.view);
+        self.renderer.submit(commands);
+        samples.encode_submit.push(ms(t));
+        (report.draw_calls, report.triangles) = (stats.draw_calls, stats.triangles);
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        samples.frame_total.push(ms(start));
+        Ok(())
+    }
+
+    /// Fills in what the run left behind: uploads, textures, the player, the settings.
+    fn describe(&mut self, report: &mut RenderReport) {
+        (report.light_uploads, report.instance_uploads) = self.renderer.upload_counts();
+        report.textures = self.renderer.texture_loads();
+        report.texture_load_ms = self.renderer.texture_load_ms();
+        if let Some((body, v, g, _)) = self.game.player_state() {
+            report.player = PlayerReport {
+                position: body.position.to_array(),
+                velocity: v.0.to_array(),
+                grounded: g.0,
+            };
+        }
+        let settings = self.game.world.resource::<Settings>().to_map();
+        report.settings = settings
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+    }
+}
+
 /// Runs the game headlessly and returns the report and the last frame.
 pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), RunError> {
     if opts.width == 0 || opts.height == 0 || opts.width > 8192 || opts.height > 8192 {
@@ -162,75 +261,23 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
         )));
     }
     let gpu = Gpu::headless().map_err(RunError::Gpu)?;
-    let mut game = Game::new(opts.settings.clone());
-    spawn_scene(&mut game.world, &opts.scene).map_err(RunError::Usage)?;
-    // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
-    game.input_mut().cursor_grabbed = true;
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, opts.width, opts.height);
-    let target = OffscreenTarget::new(&gpu.device, opts.width, opts.height);
-
+    let mut session = Session::new(&gpu, opts)?;
     let frames = opts.frames.max(1);
-    let mut samples: [Vec<f64>; 5] = Default::default();
+    let mut samples = Samples::default();
     let mut report = RenderReport::default();
     for frame in 0..frames {
-        let start = Instant::now();
-        if let Some(script) = &opts.input {
-            script.apply(frame, &mut game.input_mut());
-        }
-        report.fixed_steps += game.frame(opts.dt).fixed_steps as u64;
-        samples[0].push(ms(start));
-
-        let t = Instant::now();
-        let scene = extractor.extract(&game.world);
-        renderer.prepare(scene);
-        samples[1].push(ms(t));
-        samples[4].push(ms(start));
-
-        let t = Instant::now();
-        let (commands, stats) = renderer.encode(scene, &target.view);
-        renderer.submit(commands);
-        samples[2].push(ms(t));
-        report.draw_calls = stats.draw_calls;
-        report.triangles = stats.triangles;
-        // Wait for the GPU so frame_total is the real cost of a frame.
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
-        samples[3].push(ms(start));
+        session.frame(&gpu, opts, frame, &mut samples, &mut report)?;
     }
-    let image = target.read(&gpu.device, &gpu.queue).map_err(RunError::Io)?;
-
-    let (adapter, backend) = gpu.adapter_summary();
-    (report.light_uploads, report.instance_uploads) = renderer.upload_counts();
-    report.textures = renderer.texture_loads();
-    report.texture_load_ms = renderer.texture_load_ms();
+    let image = session
+        .target
+        .read(&gpu.device, &gpu.queue)
+        .map_err(RunError::Io)?;
+    session.describe(&mut report);
+    (report.adapter, report.backend) = gpu.adapter_summary();
     report.frames = frames;
     report.size = [opts.width, opts.height];
     report.dt = opts.dt;
-    report.adapter = adapter;
-    report.backend = backend;
-    report.cpu_ms = CpuTimes {
-        simulation: Stat::of(&samples[0]),
-        extract_upload: Stat::of(&samples[1]),
-        encode_submit: Stat::of(&samples[2]),
-        sim_extract_upload: Stat::of(&samples[4]),
-        frame_total: Stat::of(&samples[3]),
-    };
-    if let Some((body, v, g, _)) = game.player_state() {
-        report.player = PlayerReport {
-            position: body.position.to_array(),
-            velocity: v.0.to_array(),
-            grounded: g.0,
-        };
-    }
-    report.settings = game
-        .world
-        .resource::<Settings>()
-        .to_map()
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
+    report.cpu_ms = samples.summary();
     Ok((report, image))
 }
 

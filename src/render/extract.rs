@@ -199,19 +199,7 @@ impl Extractor {
             return &self.scene;
         };
         let scene = &mut self.scene;
-        scene.exposure = settings.exposure;
-        scene.skybox = settings.skybox;
-        scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
-        scene.toggles = [
-            settings.normal_maps,
-            settings.specular_maps,
-            settings.parallax,
-            settings.ao_maps,
-        ]
-        .iter()
-        .enumerate()
-        .map(|(i, on)| (*on as u32) << i)
-        .sum();
+        apply_settings(scene, &settings);
         if let Some((t, look, player, camera)) = cameras.iter().next() {
             scene.camera = CameraView {
                 position: t.translation + Vec3::Y * player.eye_height,
@@ -261,6 +249,24 @@ impl Extractor {
         self.first = false;
         &self.scene
     }
+}
+
+/// Copies the render settings: exposure, sky, map toggles and parallax steps.
+fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
+    scene.exposure = settings.exposure;
+    scene.skybox = settings.skybox;
+    scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
+    let toggles = [
+        settings.normal_maps,
+        settings.specular_maps,
+        settings.parallax,
+        settings.ao_maps,
+    ];
+    scene.toggles = toggles
+        .iter()
+        .enumerate()
+        .map(|(i, on)| (*on as u32) << i)
+        .sum();
 }
 
 fn rebuild_batches(
