@@ -30,6 +30,8 @@ pub struct Settings {
     pub jump_buffer: f32,
     /// Falling below this height respawns the player, m; default −50, range −1e6..=0.
     pub kill_height: f32,
+    /// Tallest ledge the player walks up without jumping, m; default 0.3, range 0..=1.
+    pub step_height: f32,
     /// Draw the skybox (off: a flat clear colour); default on.
     pub skybox: bool,
     /// Use normal maps (off: the mesh normal); default on.
@@ -59,6 +61,7 @@ impl Default for Settings {
             coyote_time: 0.1,
             jump_buffer: 0.1,
             kill_height: -50.0,
+            step_height: 0.3,
             skybox: true,
             normal_maps: true,
             specular_maps: true,
@@ -192,6 +195,13 @@ pub const SETTINGS: &[SettingInfo] = &[
         0.0,
         "falling below this height respawns, m",
         |s| &mut s.kill_height,
+    ),
+    number(
+        "step_height",
+        0.0,
+        1.0,
+        "tallest ledge walked up without jumping, m",
+        |s| &mut s.step_height,
     ),
     toggle("skybox", "draw the skybox", |s| &mut s.skybox),
     toggle("normal_maps", "use normal maps", |s| &mut s.normal_maps),

@@ -150,6 +150,61 @@ pub fn slide_move(
     result
 }
 
+/// A slide move that may climb a ledge up to `step_height` (a stair, a kerb): when the
+/// plain move is stopped by a wall while on the ground, it also tries up, across and
+/// back down, and keeps that if it gets further and ends standing on a top face.
+pub fn step_move(
+    obstacles: &Obstacles,
+    body: &Aabb,
+    motion: Vec3,
+    velocity: &mut Vec3,
+    step_height: f32,
+) -> MoveResult {
+    let mut plain_velocity = *velocity;
+    let plain = slide_move(obstacles, body, motion, &mut plain_velocity);
+    let blocked = plain.normals[..plain.hits].iter().any(|n| n.y == 0.0);
+    if !blocked || step_height <= 0.0 || !step_height.is_finite() {
+        *velocity = plain_velocity;
+        return plain;
+    }
+    let moved = |b: &Aabb, by: Vec3| Aabb {
+        min: b.min + by,
+        max: b.max + by,
+    };
+    let mut scratch = Vec3::ZERO;
+    let up = slide_move(obstacles, body, Vec3::Y * step_height, &mut scratch).offset;
+    let raised = moved(body, up);
+    let mut across_velocity = *velocity;
+    let across = slide_move(
+        obstacles,
+        &raised,
+        Vec3::new(motion.x, 0.0, motion.z),
+        &mut across_velocity,
+    );
+    let over = moved(&raised, across.offset);
+    let down = slide_move(
+        obstacles,
+        &over,
+        Vec3::new(0.0, -up.y - 2.0 * SKIN, 0.0),
+        &mut scratch,
+    );
+    let landed = moved(&over, down.offset);
+    let flat = |o: Vec3| Vec3::new(o.x, 0.0, o.z).length();
+    let stepped = up + across.offset + down.offset;
+    let further = flat(stepped) > flat(plain.offset) + 1e-4;
+    if further && stepped.y > 1e-4 && obstacles.ground_below(&landed) {
+        *velocity = Vec3::new(across_velocity.x, 0.0, across_velocity.z);
+        return MoveResult {
+            offset: stepped,
+            first_toi: plain.first_toi,
+            normals: plain.normals,
+            hits: plain.hits,
+        };
+    }
+    *velocity = plain_velocity;
+    plain
+}
+
 /// Removes the parts of `v` going into any of `planes`; with two planes the motion
 /// follows their crease, with three or more (a corner) it stops.
 fn clip(v: Vec3, planes: &[Vec3]) -> Vec3 {
@@ -312,6 +367,32 @@ mod tests {
             v.x.abs() < 1e-6 && v.z.abs() < 1e-6,
             "no speed into a corner: {v}"
         );
+    }
+
+    #[test]
+    fn steps_up_a_kerb_but_not_a_wall() {
+        let kerb = Aabb::new(Vec3::new(0.5, 0.0, -5.0), Vec3::new(5.0, 0.25, 5.0));
+        let obstacles = Obstacles::from_boxes([floor_tile(-5.0, 5.0), kerb]);
+        let start = player(Vec3::new(0.0, SKIN, 0.0));
+        let mut v = Vec3::new(4.0, 0.0, 0.0);
+        let r = step_move(&obstacles, &start, Vec3::new(0.5, -0.001, 0.0), &mut v, 0.3);
+        assert!(
+            (r.offset.y - 0.25).abs() < 1e-4,
+            "up onto the kerb: {}",
+            r.offset
+        );
+        assert!(r.offset.x > 0.4, "and across it: {}", r.offset);
+        assert_eq!(v.x, 4.0, "keeps walking speed");
+        let wall = Aabb::new(Vec3::new(0.5, 0.0, -5.0), Vec3::new(5.0, 0.5, 5.0));
+        let obstacles = Obstacles::from_boxes([floor_tile(-5.0, 5.0), wall]);
+        let mut v = Vec3::new(4.0, 0.0, 0.0);
+        let r = step_move(&obstacles, &start, Vec3::new(0.5, -0.001, 0.0), &mut v, 0.3);
+        assert!(
+            r.offset.y.abs() < 1e-4 && r.offset.x < 0.2 + 1e-4,
+            "0.5 m is a wall: {}",
+            r.offset
+        );
+        assert_eq!(v.x, 0.0);
     }
 
     #[test]

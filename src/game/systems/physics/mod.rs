@@ -7,7 +7,7 @@ use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity}
 use crate::game::input::{Input, Key};
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::colliders::Colliders;
-use crate::game::physics::controller::{Obstacles, push_out, slide_move};
+use crate::game::physics::controller::{Obstacles, push_out, slide_move, step_move};
 use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
 use crate::game::time::FixedTime;
@@ -95,7 +95,18 @@ pub fn step_player(
             max: me.max + push,
         };
         let mut clipped = velocity.0.as_vec3();
-        let moved = slide_move(&obstacles, &start, motion, &mut clipped);
+        // Ledges are climbed only from the ground, and not while rising from a jump.
+        let moved = if grounded.0 && velocity.0.y <= 0.0 {
+            step_move(
+                &obstacles,
+                &start,
+                motion,
+                &mut clipped,
+                settings.step_height,
+            )
+        } else {
+            slide_move(&obstacles, &start, motion, &mut clipped)
+        };
         if moved.hits > 0 {
             // Only a contact changes the velocity's direction; without one the f64
             // value is kept as is.

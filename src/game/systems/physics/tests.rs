@@ -272,6 +272,26 @@ fn slides_along_a_wall_of_blocks_without_snagging() {
 }
 
 #[test]
+fn walks_up_a_kerb_within_step_height_only() {
+    for (height, climbs) in [(0.25f32, true), (0.45, false)] {
+        let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+        let (lo, hi) = floor();
+        sim.solid(lo, hi);
+        sim.solid(Vec3::new(-5.0, 0.0, -6.0), Vec3::new(5.0, height, -1.0));
+        sim.steps(2);
+        sim.hold(Key::W, true);
+        sim.steps(64);
+        let p = sim.body().position;
+        if climbs {
+            assert!((p.y - (height + SKIN) as f64).abs() < 1e-3, "on the {height} m kerb: {p}");
+            assert!(p.z < -2.0 && sim.grounded(), "walked on: {p}");
+        } else {
+            assert!(p.y < 0.02 && p.z > -1.0, "a {height} m ledge blocks: {p}");
+        }
+    }
+}
+
+#[test]
 fn corner_stops_without_penetration() {
     let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
     let (lo, hi) = floor();
