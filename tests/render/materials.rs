@@ -301,3 +301,56 @@ fn default_scene_textures_all_load() {
     );
     assert!(report.texture_load_ms > 0.0);
 }
+
+/// Brightness at the centre of a rectangle facing the camera, textured with a uniform
+/// normal map of colour `rgb`, lit from `from` (the light travels towards −from).
+fn tilted(rgb: [u8; 3], from: Vec3, normal_maps: bool) -> f64 {
+    let dir = temp_dir("tilt");
+    let path = dir.join(format!("n{}_{}_{}.png", rgb[0], rgb[1], rgb[2]));
+    image::RgbImage::from_pixel(4, 4, image::Rgb(rgb))
+        .save(&path)
+        .expect("write map");
+    let mut m = MaterialDesc::flat("tilt", Vec3::splat(0.5)).with_specular(Vec3::ZERO, 1.0);
+    m.maps = MaterialMaps {
+        normal: Some(path.display().to_string()),
+        ..Default::default()
+    };
+    let wall = entity(
+        Some(Shape::Rectangle),
+        Some(0),
+        Transform::from_translation(Vec3::new(0.0, 1.7, -2.0)).with_scale(Vec3::splat(3.0)),
+        None,
+    );
+    let s = scene(
+        vec![m],
+        vec![wall, sun(-from, 0.0)],
+        Vec3::new(0.0, 1.7, 0.0),
+        0.0,
+        0.0,
+    );
+    let mut settings = no_sky();
+    settings.normal_maps = normal_maps;
+    let img = render(s, settings, 32, 18);
+    img.get_pixel(16, 9)[1] as f64
+}
+
+#[test]
+fn normal_map_axes_follow_the_tangent_frame() {
+    // Red tilts the normal 45° towards +u (world +X on this face), green towards the
+    // top of the image (world +Y). A light 45° off to that side then meets the surface
+    // head on (brighter than unmapped); from the other side it grazes it (darker).
+    for (rgb, side) in [([218, 128, 218], Vec3::X), ([128, 218, 218], Vec3::Y)] {
+        let flat = tilted(rgb, side + Vec3::Z, false);
+        let toward = tilted(rgb, side + Vec3::Z, true);
+        let away = tilted(rgb, -side + Vec3::Z, true);
+        assert!(
+            toward > flat + 10.0,
+            "{rgb:?}: lit from {side}: {toward} vs flat {flat}"
+        );
+        assert!(
+            away + 10.0 < flat,
+            "{rgb:?}: lit from {}: {away} vs flat {flat}",
+            -side
+        );
+    }
+}

@@ -283,7 +283,10 @@ fn walks_up_a_kerb_within_step_height_only() {
         sim.steps(64);
         let p = sim.body().position;
         if climbs {
-            assert!((p.y - (height + SKIN) as f64).abs() < 1e-3, "on the {height} m kerb: {p}");
+            assert!(
+                (p.y - (height + SKIN) as f64).abs() < 1e-3,
+                "on the {height} m kerb: {p}"
+            );
             assert!(p.z < -2.0 && sim.grounded(), "walked on: {p}");
         } else {
             assert!(p.y < 0.02 && p.z > -1.0, "a {height} m ledge blocks: {p}");
