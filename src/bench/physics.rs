@@ -228,7 +228,7 @@ fn step_cost(n: usize) -> StepRow {
     let broad_us = time(
         &mut |feet, motion| {
             step(
-                &Obstacles::gather(&mut colliders, feet, &body, motion),
+                &Obstacles::gather(&mut colliders, feet, &body, motion, 0.3),
                 motion,
             )
         },

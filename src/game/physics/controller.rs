@@ -42,9 +42,19 @@ pub struct Obstacles {
 
 impl Obstacles {
     /// Gathers the solids that a box `body` (local to `origin`) can reach moving by
-    /// `motion`, plus a margin for the ground probe.
-    pub fn gather(colliders: &mut Colliders, origin: DVec3, body: &Aabb, motion: Vec3) -> Self {
-        let reach = body.swept(motion).expanded(Vec3::splat(4.0 * SKIN));
+    /// `motion` or stepping up by `step_height`, plus a margin for the ground probe.
+    pub fn gather(
+        colliders: &mut Colliders,
+        origin: DVec3,
+        body: &Aabb,
+        motion: Vec3,
+        step_height: f32,
+    ) -> Self {
+        let climb = Vec3::Y * step_height.clamp(0.0, 10.0);
+        let reach = body
+            .swept(motion)
+            .swept(climb)
+            .expanded(Vec3::splat(4.0 * SKIN));
         let world = Aabb {
             min: (reach.min.as_dvec3() + origin).as_vec3() - Vec3::splat(1e-3),
             max: (reach.max.as_dvec3() + origin).as_vec3() + Vec3::splat(1e-3),

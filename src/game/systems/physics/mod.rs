@@ -7,7 +7,7 @@ use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity}
 use crate::game::input::{Input, Key};
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::colliders::Colliders;
-use crate::game::physics::controller::{Obstacles, push_out, slide_move, step_move};
+use crate::game::physics::controller::{Obstacles, push_out, step_move};
 use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
 use crate::game::time::FixedTime;
@@ -80,39 +80,15 @@ pub fn step_player(
         let v = velocity.0;
         let motion = DVec3::new(v.x * dt, v.y * dt + 0.5 * g * dt * dt, v.z * dt).as_vec3();
         velocity.0.y += g * dt;
-        let me = body.local_box();
-        let obstacles = Obstacles::gather(&mut colliders, body.position, &me, motion);
-        let push = push_out(&obstacles, &me).unwrap_or(Vec3::ZERO);
-        if push != Vec3::ZERO && !body.warned_inside {
-            log::warn!(
-                "player started a step inside a solid at {}; pushed out by {push}",
-                body.position
-            );
-            body.warned_inside = true;
-        }
-        let start = Aabb {
-            min: me.min + push,
-            max: me.max + push,
-        };
-        let mut clipped = velocity.0.as_vec3();
         // Ledges are climbed only from the ground, and not while rising from a jump.
-        let moved = if grounded.0 && velocity.0.y <= 0.0 {
-            step_move(
-                &obstacles,
-                &start,
-                motion,
-                &mut clipped,
-                settings.step_height,
-            )
+        let step_height = if grounded.0 && velocity.0.y <= 0.0 {
+            settings.step_height
         } else {
-            slide_move(&obstacles, &start, motion, &mut clipped)
+            0.0
         };
-        if moved.hits > 0 {
-            // Only a contact changes the velocity's direction; without one the f64
-            // value is kept as is.
-            velocity.0 = clipped.as_dvec3();
-        }
-        let offset = push + moved.offset;
+        let me = body.local_box();
+        let obstacles = Obstacles::gather(&mut colliders, body.position, &me, motion, step_height);
+        let offset = move_body(&obstacles, &mut body, &mut velocity, motion, step_height);
         body.position += offset.as_dvec3();
         let here = Aabb {
             min: me.min + offset,
@@ -130,14 +106,42 @@ pub fn step_player(
     }
 }
 
+/// Pushes the body out of any solid it starts in (warning once), then moves it by
+/// `motion`; returns the offset and leaves the velocity clipped by what it hit.
+fn move_body(
+    obstacles: &Obstacles,
+    body: &mut Body,
+    velocity: &mut Velocity,
+    motion: Vec3,
+    step_height: f32,
+) -> Vec3 {
+    let me = body.local_box();
+    let push = push_out(obstacles, &me).unwrap_or(Vec3::ZERO);
+    if push != Vec3::ZERO && !body.warned_inside {
+        log::warn!(
+            "player started a step inside a solid at {}; pushed out by {push}",
+            body.position
+        );
+        body.warned_inside = true;
+    }
+    let start = Aabb {
+        min: me.min + push,
+        max: me.max + push,
+    };
+    let mut clipped = velocity.0.as_vec3();
+    let moved = step_move(obstacles, &start, motion, &mut clipped, step_height);
+    if moved.hits > 0 {
+        // Only a contact changes the velocity's direction; without one the f64 value
+        // is kept as is.
+        velocity.0 = clipped.as_dvec3();
+    }
+    push + moved.offset
+}
+
 fn respawn(player: &Player, body: &mut Body, velocity: &mut Velocity) {
     let spawn = player.spawn.as_dvec3();
     log::info!("fell below the kill height; respawning at {spawn}");
-    *body = Body {
-        position: spawn,
-        previous: spawn,
-        ..Body::new(spawn)
-    };
+    *body = Body::new(spawn);
     velocity.0 = DVec3::ZERO;
 }
 

@@ -295,6 +295,28 @@ fn walks_up_a_kerb_within_step_height_only() {
 }
 
 #[test]
+fn no_step_up_into_a_low_ceiling() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.solid(Vec3::new(-5.0, 0.0, -6.0), Vec3::new(5.0, 0.25, -1.0));
+    // A ceiling 0.19 m above the head: too low to stand on the kerb under it.
+    sim.solid(Vec3::new(-5.0, 2.0, -6.0), Vec3::new(5.0, 2.5, 3.0));
+    sim.steps(2);
+    sim.hold(Key::W, true);
+    sim.steps(64);
+    let p = sim.body().position;
+    assert!(
+        p.y < 0.02 && p.z > -1.0,
+        "stays below, in front of the kerb: {p}"
+    );
+    assert!(
+        p.y + 1.8 <= 2.0 - SKIN as f64 + 1e-4,
+        "head under the ceiling: {p}"
+    );
+}
+
+#[test]
 fn corner_stops_without_penetration() {
     let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
     let (lo, hi) = floor();
