@@ -1,6 +1,6 @@
 //! Input state the systems read, the winit → [`Key`] mapping, and scripted input.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use bevy_ecs::prelude::*;
@@ -54,7 +54,8 @@ pub fn key_from_winit(code: KeyCode) -> Option<Key> {
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct Input {
     held: BTreeSet<Key>,
-    just_pressed: BTreeSet<Key>,
+    /// Presses this frame, counted: at a low frame rate two quick taps land in one frame.
+    just_pressed: BTreeMap<Key, u32>,
     /// Presses not yet seen by a fixed step: a tap between two steps is never lost.
     fixed_pressed: BTreeSet<Key>,
     /// Mouse movement this frame, in device units (right and down are positive).
@@ -73,7 +74,7 @@ impl Input {
     /// Records a key going down (repeats while held are ignored).
     pub fn press(&mut self, key: Key) {
         if self.held.insert(key) {
-            self.just_pressed.insert(key);
+            *self.just_pressed.entry(key).or_default() += 1;
             self.fixed_pressed.insert(key);
         }
     }
@@ -102,7 +103,12 @@ impl Input {
 
     /// Whether `key` went down this frame.
     pub fn just_pressed(&self, key: Key) -> bool {
-        self.just_pressed.contains(&key)
+        self.just_pressed.contains_key(&key)
+    }
+
+    /// How many times `key` went down this frame.
+    pub fn presses(&self, key: Key) -> u32 {
+        self.just_pressed.get(&key).copied().unwrap_or(0)
     }
 
     /// Whether `key` went down since the last fixed step consumed presses.
@@ -217,6 +223,15 @@ mod tests {
         input.release(Key::Space);
         input.clear_frame_events();
         assert!(!input.just_pressed(Key::Space), "a press lasts one frame");
+        for _ in 0..3 {
+            input.press(Key::Q);
+            input.release(Key::Q);
+        }
+        assert_eq!(
+            input.presses(Key::Q),
+            3,
+            "quick taps within one frame all count"
+        );
         assert!(
             input.fixed_just_pressed(Key::Space),
             "a fixed step that runs later still sees the tap"
