@@ -540,7 +540,12 @@ mod random_worlds {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        // No regression files written into the source tree; a failure prints its case.
+        #![proptest_config(ProptestConfig {
+            cases: 48,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
 
         /// After any step the player overlaps no solid box by more than the skin, and
         /// its state stays finite.
