@@ -186,12 +186,12 @@ fn vs_textured(
     @location(3) tangent: vec4<f32>,
     inst: Instance,
 ) -> TexturedOut {
+    let base = transform_vertex(position, normal, vec4<f32>(1.0), inst);
     let model = mat4x4<f32>(inst.m0, inst.m1, inst.m2, inst.m3);
-    let world = model * vec4<f32>(position, 1.0);
     var out: TexturedOut;
-    out.clip = frame.view_proj * world;
-    out.world_pos = world.xyz;
-    out.normal = (model * vec4<f32>(normal * inst.inv_scale_sq.xyz, 0.0)).xyz;
+    out.clip = base.clip;
+    out.world_pos = base.world_pos;
+    out.normal = base.normal;
     // Tangents lie in the surface: they transform with the model matrix itself.
     out.tangent = vec4<f32>((model * vec4<f32>(tangent.xyz, 0.0)).xyz, tangent.w);
     var scaled = uv;

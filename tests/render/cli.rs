@@ -128,15 +128,18 @@ fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
         &good,
     )
     .expect("copy the default scene");
-    let out = vidda(&[
-        "render",
-        "--size",
-        "8x8",
-        "--out",
-        "/dev/null",
-        "--scene",
-        good.to_str().unwrap(),
-    ]);
+    let render = |scene: &std::path::Path| {
+        vidda(&[
+            "render",
+            "--size",
+            "8x8",
+            "--out",
+            "/dev/null",
+            "--scene",
+            scene.to_str().unwrap(),
+        ])
+    };
+    let out = render(&good);
     assert!(
         out.status.success(),
         "{}",
@@ -148,15 +151,7 @@ fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
         "(\n  materials: [\n    (name: \"x\", base_color: (1, 1, 1, 1),,\n",
     )
     .unwrap();
-    let out = vidda(&[
-        "render",
-        "--size",
-        "8x8",
-        "--out",
-        "/dev/null",
-        "--scene",
-        bad.to_str().unwrap(),
-    ]);
+    let out = render(&bad);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
