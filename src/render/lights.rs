@@ -94,12 +94,8 @@ impl LightBuffer {
     }
 
     fn create(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
-        device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("lights"),
-            size: (capacity * std::mem::size_of::<GpuLight>()) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
+        let size = capacity * std::mem::size_of::<GpuLight>();
+        super::util::writable_buffer(device, "lights", size, wgpu::BufferUsages::STORAGE)
     }
 
     /// Writes `lights` if `changed`; returns true when the buffer was reallocated

@@ -89,12 +89,8 @@ pub struct MaterialBindings {
 }
 
 fn uniform_buffer(device: &wgpu::Device, entries: usize) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("materials"),
-        size: (entries.max(1) * std::mem::size_of::<GpuMaterial>()) as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
+    let size = entries.max(1) * std::mem::size_of::<GpuMaterial>();
+    util::writable_buffer(device, "materials", size, wgpu::BufferUsages::UNIFORM)
 }
 
 impl MaterialBindings {

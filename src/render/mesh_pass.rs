@@ -45,20 +45,6 @@ pub struct MeshPass {
     pub instance_uploads: u64,
 }
 
-fn buffer(
-    device: &wgpu::Device,
-    label: &str,
-    size: usize,
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size.max(16) as u64,
-        usage: usage | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
 const POSITION_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
 const NORMAL_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
 const COLOR_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
@@ -100,7 +86,7 @@ impl MeshPass {
         let plain = Self::pipeline(device, &layout, &shader, BatchKind::Plain);
         let colored = Self::pipeline(device, &layout, &shader, BatchKind::Colored);
         let textured = Self::pipeline(device, &layout, &shader, BatchKind::Textured);
-        let frame_buffer = buffer(
+        let frame_buffer = util::writable_buffer(
             device,
             "frame uniform",
             std::mem::size_of::<FrameUniform>(),
@@ -115,7 +101,12 @@ impl MeshPass {
             frame_buffer,
             frame_group,
             materials,
-            instance_buffer: buffer(device, "instances", 0, wgpu::BufferUsages::VERTEX),
+            instance_buffer: util::writable_buffer(
+                device,
+                "instances",
+                0,
+                wgpu::BufferUsages::VERTEX,
+            ),
             instance_capacity: 0,
             meshes: MeshCache::default(),
             instance_uploads: 0,
@@ -250,7 +241,7 @@ impl MeshPass {
     ) {
         if instances.len() > self.instance_capacity {
             self.instance_capacity = instances.len().next_power_of_two();
-            self.instance_buffer = buffer(
+            self.instance_buffer = util::writable_buffer(
                 device,
                 "instances",
                 self.instance_capacity * std::mem::size_of::<InstanceRaw>(),

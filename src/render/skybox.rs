@@ -128,12 +128,12 @@ impl SkyboxPass {
                 }),
             },
         );
-        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("skybox uniform"),
-            size: std::mem::size_of::<SkyUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let uniform = util::writable_buffer(
+            device,
+            "skybox uniform",
+            std::mem::size_of::<SkyUniform>(),
+            wgpu::BufferUsages::UNIFORM,
+        );
         let (view, loads) = load_cubemap(device, queue, dir);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("skybox sampler"),

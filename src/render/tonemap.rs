@@ -51,12 +51,12 @@ impl TonemapPass {
                 depth: None,
             },
         );
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("tonemap params"),
-            size: std::mem::size_of::<Params>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let params = util::writable_buffer(
+            device,
+            "tonemap params",
+            std::mem::size_of::<Params>(),
+            wgpu::BufferUsages::UNIFORM,
+        );
         let group = Self::group(device, &layout, hdr, &params);
         Self {
             pipeline,

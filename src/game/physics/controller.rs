@@ -227,29 +227,19 @@ fn clip(v: Vec3, planes: &[Vec3]) -> Vec3 {
         out = into(out, n);
     }
     // Clipping against a later plane can push back into an earlier one: follow the
-    // crease of the two, or stop in a corner.
-    let violated: Vec<Vec3> = planes
-        .iter()
-        .copied()
-        .filter(|n| out.dot(*n) < -1e-6)
-        .collect();
-    match violated.len() {
-        0 => out,
-        _ if planes.len() >= 2 => {
-            let (a, b) = (planes[planes.len() - 2], planes[planes.len() - 1]);
-            let crease = a.cross(b);
-            if crease.length_squared() < 1e-12 {
-                out
-            } else {
-                let crease = crease.normalize();
-                if planes.len() >= 3 {
-                    Vec3::ZERO
-                } else {
-                    crease * crease.dot(v)
-                }
-            }
-        }
-        _ => out,
+    // crease of the last two, or stop in a corner.
+    let violated = planes.iter().any(|n| out.dot(*n) < -1e-6);
+    if !violated || planes.len() < 2 {
+        return out;
+    }
+    let crease = planes[planes.len() - 2].cross(planes[planes.len() - 1]);
+    if crease.length_squared() < 1e-12 {
+        out
+    } else if planes.len() >= 3 {
+        Vec3::ZERO
+    } else {
+        let crease = crease.normalize();
+        crease * crease.dot(v)
     }
 }
 
