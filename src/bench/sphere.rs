@@ -165,9 +165,8 @@ mod tests {
 
     #[test]
     fn json_is_written_atomically_and_parses_back() {
-        let dir = std::env::temp_dir().join(format!("vidda-bench-sphere-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        let path = dir.join("sphere.json");
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("sphere.json");
         let rows = vec![seed_row(0, 1)];
         write_json(&path, &rows).expect("write");
         let text = std::fs::read_to_string(&path).expect("read back");
@@ -175,17 +174,15 @@ mod tests {
         assert_eq!(parsed[0]["scheme"], "octahedron-seed");
         assert_eq!(parsed[0]["triangles"], 8);
         assert!(
-            !dir.join(".sphere.json.tmp").exists(),
+            !dir.path().join(".sphere.json.tmp").exists(),
             "temporary file renamed away"
         );
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn json_to_a_missing_folder_is_an_error_not_a_panic() {
-        let path = std::env::temp_dir()
-            .join("vidda-no-such-dir-x9")
-            .join("out.json");
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("no-such-dir").join("out.json");
         assert!(write_json(&path, &[]).is_err());
     }
 }

@@ -393,8 +393,8 @@ mod tests {
             "{load:?}"
         );
         assert_eq!((chain.width, chain.height), (64, 64));
-        let dir = std::env::temp_dir().join(format!("vidda-tex-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         let good = dir.join("good.png");
         noise(16, 16).save(&good).unwrap();
         let bytes = std::fs::read(&good).unwrap();
@@ -407,7 +407,6 @@ mod tests {
         );
         let (chain, load) = load_or_fallback(&good, ColorSpace::Linear);
         assert_eq!((chain.width, load.fallback), (16, None));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

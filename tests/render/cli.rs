@@ -9,16 +9,15 @@ fn vidda(args: &[&str]) -> std::process::Output {
         .expect("run vidda")
 }
 
-fn temp(name: &str) -> std::path::PathBuf {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output");
-    std::fs::create_dir_all(&dir).expect("create target/test-output");
-    dir.join(name)
+/// This test's own folder, removed when it is dropped: tests write nowhere else.
+fn scratch() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temporary folder")
 }
 
 #[test]
 fn render_writes_png_and_report() {
-    let (png, json) = (temp("cli.png"), temp("cli.json"));
-    let _ = std::fs::remove_file(&png);
+    let dir = scratch();
+    let (png, json) = (dir.path().join("cli.png"), dir.path().join("cli.json"));
     let out = vidda(&[
         "render",
         "--size",
@@ -55,7 +54,34 @@ fn render_writes_png_and_report() {
 }
 
 #[test]
+#[cfg(unix)]
+fn output_to_a_pipe_is_written_in_place() {
+    use std::os::unix::fs::FileTypeExt;
+    // Like `--out /dev/null` run as root: a rename would replace the node with a file.
+    let dir = scratch();
+    let fifo = dir.path().join("out.pipe");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(fifo).expect("read the pipe"))
+    };
+    let out = vidda(&["render", "--size", "8x8", "--out", fifo.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let png = image::load_from_memory(&reader.join().unwrap()).expect("a PNG came through");
+    assert_eq!((png.width(), png.height()), (8, 8));
+    let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+    assert!(kind.is_fifo(), "the pipe is still a pipe");
+}
+
+#[test]
 fn bad_settings_exit_2_and_list_valid_keys() {
+    let dir = scratch();
+    let png = dir.path().join("never.png");
     for (arg, needle) in [
         ("exposur=1", "exposur"),
         ("exposure=nan", "exposure"),
@@ -66,7 +92,7 @@ fn bad_settings_exit_2_and_list_valid_keys() {
             "--size",
             "8x8",
             "--out",
-            "/dev/null",
+            png.to_str().unwrap(),
             "--set",
             arg,
         ]);
@@ -76,6 +102,7 @@ fn bad_settings_exit_2_and_list_valid_keys() {
             stderr.contains(needle) && stderr.contains("walk_speed"),
             "{stderr}"
         );
+        assert!(!png.exists(), "a rejected run writes nothing");
     }
 }
 
@@ -110,8 +137,10 @@ fn play_without_a_display_points_to_render() {
 #[cfg(target_os = "linux")]
 fn no_adapter_fails_with_a_way_to_get_one() {
     // No Metal on Linux: the instance finds no adapter at all.
+    let dir = scratch();
+    let png = dir.path().join("never.png");
     let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
-        .args(["render", "--size", "8x8", "--out", "/dev/null"])
+        .args(["render", "--size", "8x8", "--out", png.to_str().unwrap()])
         .env("WGPU_BACKEND", "metal")
         .output()
         .expect("run vidda");
@@ -122,7 +151,9 @@ fn no_adapter_fails_with_a_way_to_get_one() {
 
 #[test]
 fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
-    let good = temp("scene_ok.ron");
+    let dir = scratch();
+    let good = dir.path().join("scene_ok.ron");
+    let png = dir.path().join("scene.png");
     std::fs::copy(
         concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/default.ron"),
         &good,
@@ -134,7 +165,7 @@ fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
             "--size",
             "8x8",
             "--out",
-            "/dev/null",
+            png.to_str().unwrap(),
             "--scene",
             scene.to_str().unwrap(),
         ])
@@ -145,7 +176,7 @@ fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let bad = temp("scene_bad.ron");
+    let bad = dir.path().join("scene_bad.ron");
     std::fs::write(
         &bad,
         "(\n  materials: [\n    (name: \"x\", base_color: (1, 1, 1, 1),,\n",

@@ -1,7 +1,8 @@
 //! Image comparison against references in tests/reference/, with a tolerance.
 //!
 //! Set `VIDDA_UPDATE_REFERENCES=1` to (re)write references from the current output.
-//! On failure the actual and difference images are written to target/test-output/.
+//! On failure the actual and difference images are written to target/tmp/failures/
+//! (cargo's folder for integration-test files), for a person to look at.
 
 use std::path::PathBuf;
 
@@ -45,8 +46,8 @@ pub fn diff(a: &image::RgbaImage, b: &image::RgbaImage) -> Diff {
 }
 
 fn output_dir() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output");
-    std::fs::create_dir_all(&dir).expect("create target/test-output");
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("failures");
+    std::fs::create_dir_all(&dir).expect("create target/tmp/failures");
     dir
 }
 

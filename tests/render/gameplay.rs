@@ -51,8 +51,8 @@ fn walks_into_the_wall_jumps_on_and_falls_off() {
 
 #[test]
 fn the_cli_replays_the_same_script() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output");
-    std::fs::create_dir_all(&dir).expect("output folder");
+    let scratch = tempfile::tempdir().expect("temporary folder");
+    let dir = scratch.path();
     let report = dir.join("gameplay.json");
     let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
         .args([

@@ -13,12 +13,9 @@ use vidda::scene::{EntityDesc, SceneDesc, assets_dir, default_scene};
 
 use crate::compare::{assert_matches_reference, diff};
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("target/test-output")
-        .join(name);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+/// A folder of the calling test's own, removed when dropped.
+fn temp_dir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temporary folder")
 }
 
 fn render(scene: SceneDesc, settings: Settings, w: u32, h: u32) -> image::RgbaImage {
@@ -146,7 +143,8 @@ fn halves(path: &std::path::Path, left: u8, right: u8) {
 
 #[test]
 fn specular_map_keeps_highlights_on_shiny_texels_only() {
-    let dir = temp_dir("specular");
+    let scratch = temp_dir();
+    let dir = scratch.path();
     let mask = dir.join("mask.png");
     halves(&mask, 255, 0);
     let mut shiny_matte =
@@ -232,7 +230,8 @@ fn transitions(img: &image::RgbaImage, y: u32) -> usize {
 
 #[test]
 fn uv_scaling_keeps_tiles_their_size_on_a_long_box() {
-    let dir = temp_dir("uv");
+    let scratch = temp_dir();
+    let dir = scratch.path();
     let path = dir.join("checker.png");
     checker(&path);
     let mut tiled = MaterialDesc::flat("tiled", Vec3::ONE).with_specular(Vec3::ZERO, 1.0);
@@ -305,7 +304,8 @@ fn default_scene_textures_all_load() {
 /// Brightness at the centre of a rectangle facing the camera, textured with a uniform
 /// normal map of colour `rgb`, lit from `from` (the light travels towards −from).
 fn tilted(rgb: [u8; 3], from: Vec3, normal_maps: bool) -> f64 {
-    let dir = temp_dir("tilt");
+    let scratch = temp_dir();
+    let dir = scratch.path();
     let path = dir.join(format!("n{}_{}_{}.png", rgb[0], rgb[1], rgb[2]));
     image::RgbImage::from_pixel(4, 4, image::Rgb(rgb))
         .save(&path)
