@@ -1,10 +1,15 @@
-// HDR → display: 1 − exp(−hdr · exposure) (the seed's operator), then sRGB encoding.
+// HDR → display: exposure, one of three tone curves, sRGB encoding and dithering.
+//   0 exponential  1 − exp(−x), the seed's operator (the default)
+//   1 aces         Narkowicz's fit of the ACES RRT + ODT (2015)
+//   2 agx          AgX with Wrensch's 6th-order polynomial for the base contrast (2023)
 
 struct Params {
     exposure: f32,
     // 1: the target is a plain UNORM format, so encode sRGB here.
     encode_srgb: u32,
-    _pad: vec2<f32>,
+    tonemapper: u32,
+    // 1: add ±1 LSB triangular noise before the 8-bit write, against banding.
+    dither: u32,
 };
 
 @group(0) @binding(0) var hdr: texture_2d<f32>;
@@ -29,20 +34,86 @@ fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
     return select(high, low, c <= vec3<f32>(0.0031308));
 }
 
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let low = c / 12.92;
+    let high = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(high, low, c <= vec3<f32>(0.04045));
+}
+
+fn aces_fitted(x: vec3<f32>) -> vec3<f32> {
+    return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+fn agx_contrast(x: vec3<f32>) -> vec3<f32> {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    return 15.5 * x4 * x2 - 40.14 * x4 * x + 31.96 * x4 - 6.868 * x2 * x + 0.4298 * x2
+        + 0.1191 * x - 0.00232;
+}
+
+fn agx(c: vec3<f32>) -> vec3<f32> {
+    // Rows as WGSL columns: the inset matrix maps Rec.709 into AgX's working space.
+    let inset = mat3x3<f32>(
+        vec3<f32>(0.842479062253094, 0.0423282422610123, 0.0423756549057051),
+        vec3<f32>(0.0784335999999992, 0.878468636469772, 0.0784336),
+        vec3<f32>(0.0792237451477643, 0.0791661274605434, 0.879142973793104),
+    );
+    let outset = mat3x3<f32>(
+        vec3<f32>(1.19687900512017, -0.0528968517574562, -0.0529716355144438),
+        vec3<f32>(-0.0980208811401368, 1.15190312990417, -0.0980434501171241),
+        vec3<f32>(-0.0990297440797205, -0.0989611768448433, 1.15107367264116),
+    );
+    let min_ev = -12.47393;
+    let max_ev = 4.026069;
+    let encoded = clamp(
+        (log2(max(inset * c, vec3<f32>(1e-10))) - min_ev) / (max_ev - min_ev),
+        vec3<f32>(0.0),
+        vec3<f32>(1.0),
+    );
+    let shaped = outset * agx_contrast(encoded);
+    // The curve's output is display-encoded with a 2.2 power; undo it to linear.
+    return pow(clamp(shaped, vec3<f32>(0.0), vec3<f32>(1.0)), vec3<f32>(2.2));
+}
+
+fn tone_map(x: vec3<f32>) -> vec3<f32> {
+    switch params.tonemapper {
+        case 1u: {
+            return aces_fitted(x);
+        }
+        case 2u: {
+            return agx(x);
+        }
+        default: {
+            return vec3<f32>(1.0) - exp(-x);
+        }
+    }
+}
+
+// Interleaved gradient noise (Jimenez 2014) in [0, 1) from a pixel position.
+fn ign(p: vec2<f32>) -> f32 {
+    return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
+}
+
 @fragment
 fn fs_tonemap(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let hdr_color = textureLoad(hdr, vec2<i32>(pos.xy), 0).rgb;
-    var mapped: vec3<f32>;
     if is_nan(hdr_color.r) || is_nan(hdr_color.g) || is_nan(hdr_color.b) {
-        // A NaN pixel shows as magenta instead of passing silently; +inf saturates to white.
-        mapped = vec3<f32>(1.0, 0.0, 1.0);
-    } else {
-        // Clamp to the f16 range so +inf · 0 exposure cannot make a NaN.
-        let clamped = clamp(hdr_color, vec3<f32>(0.0), vec3<f32>(65504.0));
-        mapped = vec3<f32>(1.0) - exp(-clamped * params.exposure);
+        // A NaN pixel shows as magenta instead of passing silently; +inf saturates.
+        return vec4<f32>(1.0, 0.0, 1.0, 1.0);
+    }
+    // Clamp to the f16 range so +inf · 0 exposure cannot make a NaN.
+    let clamped = clamp(hdr_color, vec3<f32>(0.0), vec3<f32>(65504.0));
+    let mapped = clamp(tone_map(clamped * params.exposure), vec3<f32>(0.0), vec3<f32>(1.0));
+    var encoded = linear_to_srgb(mapped);
+    if params.dither == 1u {
+        // Triangular noise of ±1 LSB: two uniform samples, difference. Pure black and
+        // pure white stay exact.
+        let n = ign(pos.xy) - ign(pos.xy + vec2<f32>(17.0, 59.0));
+        let inside = encoded > vec3<f32>(0.0) & encoded < vec3<f32>(1.0);
+        encoded = select(encoded, clamp(encoded + n / 255.0, vec3<f32>(0.0), vec3<f32>(1.0)), inside);
     }
     if params.encode_srgb == 1u {
-        mapped = linear_to_srgb(mapped);
+        return vec4<f32>(encoded, 1.0);
     }
-    return vec4<f32>(mapped, 1.0);
+    return vec4<f32>(srgb_to_linear(encoded), 1.0);
 }

@@ -18,7 +18,7 @@ use crate::game::input::key_from_winit;
 use crate::game::{Game, Key, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
-use crate::render::{Extractor, Gpu, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Output, Renderer};
 use crate::scene::{SceneDesc, spawn_scene};
 
 /// A window event reduced to what the game needs, applied at the next frame.
@@ -155,15 +155,14 @@ impl Running {
         self.last_frame = now;
         self.game.frame(dt);
         let scene = self.extractor.extract(&self.game.world);
-        self.renderer.prepare(scene);
+        let inputs = FrameInputs { scene, ui: None };
+        self.renderer.prepare(&inputs);
         let frame = match self.surface.acquire(&self.gpu.device) {
             Acquired::Frame(frame) => frame,
             Acquired::Skip => return,
         };
-        let view = frame
-            .texture
-            .create_view(&wgpu::TextureViewDescriptor::default());
-        let (commands, _stats) = self.renderer.encode(scene, &view);
+        let output = Output::of(&frame.texture);
+        let (commands, _stats) = self.renderer.encode(&inputs, &output);
         self.renderer.submit(commands);
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);

@@ -11,7 +11,8 @@ use crate::game::settings::SettingValue;
 use crate::game::{Game, Settings};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::texture::TextureLoad;
-use crate::render::{Extractor, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer, UiFrame};
+use crate::ui::{HudStats, Overlay};
 use crate::scene::{SceneDesc, spawn_scene};
 
 /// What to render and how.
@@ -93,6 +94,8 @@ impl Stat {
 pub struct CpuTimes {
     /// Fixed steps and Update.
     pub simulation: Stat,
+    /// Building the overlay (panel and HUD) and tessellating it.
+    pub ui: Stat,
     /// World → RenderScene and buffer writes.
     pub extract_upload: Stat,
     /// Command recording and submission.
@@ -147,6 +150,10 @@ pub struct RenderReport {
     pub textures: Vec<TextureLoad>,
     /// Wall time of loading all textures (two decoding threads), ms.
     pub texture_load_ms: f64,
+    /// How GPU times were measured: "timestamp queries", or why there are none.
+    pub gpu_timing: String,
+    /// GPU milliseconds per pass (median and max over the frames that ran it).
+    pub gpu_ms: BTreeMap<String, Stat>,
 }
 
 fn ms(since: Instant) -> f64 {
@@ -157,6 +164,8 @@ fn ms(since: Instant) -> f64 {
 #[derive(Default)]
 struct Samples {
     simulation: Vec<f64>,
+    ui: Vec<f64>,
+    gpu: BTreeMap<&'static str, Vec<f64>>,
     extract_upload: Vec<f64>,
     encode_submit: Vec<f64>,
     sim_extract_upload: Vec<f64>,
@@ -167,6 +176,7 @@ impl Samples {
     fn summary(&self) -> CpuTimes {
         CpuTimes {
             simulation: Stat::of(&self.simulation),
+            ui: Stat::of(&self.ui),
             extract_upload: Stat::of(&self.extract_upload),
             encode_submit: Stat::of(&self.encode_submit),
             sim_extract_upload: Stat::of(&self.sim_extract_upload),
@@ -181,6 +191,11 @@ struct Session {
     extractor: Extractor,
     renderer: Renderer,
     target: OffscreenTarget,
+    overlay: Overlay,
+    hud: HudStats,
+    /// egui lays a new window out on its first pass without drawing it.
+    overlay_started: bool,
+    size: (u32, u32),
 }
 
 impl Session {
@@ -195,7 +210,39 @@ impl Session {
             extractor,
             renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, opts.width, opts.height),
             target: OffscreenTarget::new(&gpu.device, opts.width, opts.height),
+            overlay: Overlay::without_animations(),
+            hud: HudStats::default(),
+            overlay_started: false,
+            size: (opts.width, opts.height),
         })
+    }
+
+    /// Runs the overlay when the panel or HUD is on, as the window does, with a
+    /// still pointer outside the window.
+    fn overlay(&mut self, time: f64) -> Option<UiFrame> {
+        let settings = self.game.world.resource::<Settings>();
+        if !(settings.ui || settings.hud) {
+            return None;
+        }
+        self.hud.read_player(&mut self.game.world);
+        self.hud.gpu_ms = self.renderer.gpu_pass_ms();
+        let input = || egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(self.size.0 as f32, self.size.1 as f32),
+            )),
+            time: Some(time),
+            ..Default::default()
+        };
+        let mut textures = egui::TexturesDelta::default();
+        if !std::mem::replace(&mut self.overlay_started, true) {
+            let (first, _) = self.overlay.run(&mut self.game.world, input(), self.hud.clone());
+            textures = first.textures;
+        }
+        let (mut frame, _) = self.overlay.run(&mut self.game.world, input(), self.hud.clone());
+        textures.append(frame.textures);
+        frame.textures = textures;
+        Some(frame)
     }
 
     /// Simulates and draws frame `frame`, waiting for the GPU so the total is real.
@@ -215,13 +262,21 @@ impl Session {
         samples.simulation.push(ms(start));
 
         let t = Instant::now();
+        let ui = self.overlay(f64::from(frame) * opts.dt);
+        samples.ui.push(ms(t));
+
+        let t = Instant::now();
         let scene = self.extractor.extract(&self.game.world);
-        self.renderer.prepare(scene);
+        let inputs = FrameInputs {
+            scene,
+            ui: ui.as_ref(),
+        };
+        self.renderer.prepare(&inputs);
         samples.extract_upload.push(ms(t));
         samples.sim_extract_upload.push(ms(start));
 
         let t = Instant::now();
-        let (commands, stats) = self.renderer.encode(scene, &self.target.view);
+        let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
         self.renderer.submit(commands);
         samples.encode_submit.push(ms(t));
         (report.draw_calls, report.triangles) = (stats.draw_calls, stats.triangles);
@@ -229,6 +284,18 @@ impl Session {
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
         samples.frame_total.push(ms(start));
+        self.hud.push_frame(ms(start) as f32);
+        self.hud.cpu_ms = vec![
+            ("sim", samples.simulation.last().copied().unwrap_or(0.0)),
+            ("ui", samples.ui.last().copied().unwrap_or(0.0)),
+            ("upload", samples.extract_upload.last().copied().unwrap_or(0.0)),
+            ("encode", samples.encode_submit.last().copied().unwrap_or(0.0)),
+        ];
+        if let Some(passes) = self.renderer.gpu_pass_ms() {
+            for (name, ms) in passes {
+                samples.gpu.entry(name).or_default().push(ms);
+            }
+        }
         Ok(())
     }
 
@@ -278,6 +345,16 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
     report.size = [opts.width, opts.height];
     report.dt = opts.dt;
     report.cpu_ms = samples.summary();
+    report.gpu_timing = if session.renderer.gpu_pass_ms().is_some() {
+        "timestamp queries".to_string()
+    } else {
+        "unavailable: the adapter has no timestamp queries".to_string()
+    };
+    report.gpu_ms = samples
+        .gpu
+        .iter()
+        .map(|(name, ms)| (name.to_string(), Stat::of(ms)))
+        .collect();
     Ok((report, image))
 }
 

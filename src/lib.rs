@@ -12,3 +12,4 @@ pub mod headless;
 pub mod mesh;
 pub mod render;
 pub mod scene;
+pub mod ui;

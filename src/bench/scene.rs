@@ -114,10 +114,11 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32, moving: bool) -> Result<SceneRow
         let start = Instant::now();
         game.frame(1.0 / 60.0);
         let scene = extractor.extract(&game.world);
-        renderer.prepare(scene);
+        let inputs = crate::render::FrameInputs { scene, ui: None };
+        renderer.prepare(&inputs);
         let sim_upload = start.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
-        let (commands, stats) = renderer.encode(scene, &target.view);
+        let (commands, stats) = renderer.encode(&inputs, &target.output);
         renderer.submit(commands);
         let encode = t.elapsed().as_secs_f64() * 1e3;
         gpu.device

@@ -140,6 +140,50 @@ pub struct Light {
     pub colors: LightColors,
 }
 
+impl Light {
+    /// This light with every colour multiplied by `gain`.
+    pub fn scaled(&self, gain: f32) -> Self {
+        let c = &self.colors;
+        Self {
+            kind: self.kind,
+            colors: LightColors {
+                ambient: c.ambient * gain,
+                diffuse: c.diffuse * gain,
+                specular: c.specular * gain,
+            },
+        }
+    }
+}
+
+/// A light's switch and dimmer, as the settings panel sets them (absent: on, ×1).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct LightSwitch {
+    /// Whether the light shines.
+    pub on: bool,
+    /// Multiplies every colour of the light; ≥ 0.
+    pub intensity: f32,
+}
+
+impl Default for LightSwitch {
+    fn default() -> Self {
+        Self {
+            on: true,
+            intensity: 1.0,
+        }
+    }
+}
+
+impl LightSwitch {
+    /// The factor on the light's colours: 0 when off; NaN or negative dims to 0.
+    pub fn gain(&self) -> f32 {
+        if self.on && self.intensity.is_finite() {
+            self.intensity.max(0.0)
+        } else {
+            0.0
+        }
+    }
+}
+
 /// An axis-aligned box around an entity for collision; `scale` is relative to the
 /// object's size, so values above 1 make "interaction" zones larger than the object.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -40,7 +40,7 @@ pub enum UpdateSystems {
 /// Builds the three schedules with their set order declared.
 pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
     use super::physics::colliders::sync_colliders;
-    use super::systems::{exposure, physics, player};
+    use super::systems::{physics, player, setting_keys};
 
     let mut startup = Schedule::new(Startup);
     startup.add_systems(player::place_players_at_spawn);
@@ -74,7 +74,8 @@ pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
     update.add_systems((
         physics::interpolate_player.in_set(UpdateSystems::Interpolate),
         player::look_player.in_set(UpdateSystems::Input),
-        exposure::adjust_exposure.in_set(UpdateSystems::Settings),
+        (setting_keys::adjust_exposure, setting_keys::adjust_cloud_range)
+            .in_set(UpdateSystems::Settings),
     ));
     (startup, fixed, update)
 }

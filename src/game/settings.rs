@@ -45,6 +45,54 @@ pub struct Settings {
     pub parallax_steps: f32,
     /// Ambient-occlusion maps darken the ambient term; default on.
     pub ao_maps: bool,
+    /// The tone curve; default [`Tonemapper::Exponential`] (the seed's).
+    pub tonemapper: Tonemapper,
+    /// ±1 LSB noise before the 8-bit write, against banding in skies; default on.
+    pub dither: bool,
+    /// HDR bloom around bright light; default on.
+    pub bloom: bool,
+    /// Brightest-channel level where bloom starts; default 1.5, range 0..=100.
+    pub bloom_threshold: f32,
+    /// Width of the soft knee around the threshold, as a fraction of it; default 0.5,
+    /// range 0..=1.
+    pub bloom_knee: f32,
+    /// How much of the blurred light is added to the image (1: the light above the
+    /// threshold once more, spread out); default 1.0, range 0..=4.
+    pub bloom_intensity: f32,
+    /// How far the clouds are ray-marched, metres; default 4000, range 0..=50000.
+    pub cloud_range: f32,
+    /// Factor per 1/2 press on the cloud range; default 1.25, range 1..=4.
+    pub cloud_range_step: f32,
+    /// The settings panel is open (F1); default off.
+    pub ui: bool,
+    /// The HUD (frame times, player state) is shown (F3); default off.
+    pub hud: bool,
+}
+
+/// The tone curve that maps HDR light to the display's 0..1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Tonemapper {
+    /// `1 − exp(−x)`, the seed's operator.
+    #[default]
+    Exponential,
+    /// Narkowicz's fit of the ACES filmic curve.
+    Aces,
+    /// AgX (Sobotka), with Wrensch's polynomial fit; desaturates bright colours.
+    Agx,
+}
+
+impl Tonemapper {
+    /// Every curve, in the order menus list them.
+    pub const ALL: [Tonemapper; 3] = [Self::Exponential, Self::Aces, Self::Agx];
+
+    /// The name `--set tonemapper=` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exponential => "exponential",
+            Self::Aces => "aces",
+            Self::Agx => "agx",
+        }
+    }
 }
 
 impl Default for Settings {
@@ -68,6 +116,16 @@ impl Default for Settings {
             parallax: true,
             parallax_steps: 32.0,
             ao_maps: true,
+            tonemapper: Tonemapper::Exponential,
+            dither: true,
+            bloom: true,
+            bloom_threshold: 1.5,
+            bloom_knee: 0.5,
+            bloom_intensity: 1.0,
+            cloud_range: 4000.0,
+            cloud_range_step: 1.25,
+            ui: false,
+            hud: false,
         }
     }
 }
@@ -89,6 +147,15 @@ pub enum SettingKind {
         /// The field.
         field: fn(&mut Settings) -> &mut bool,
     },
+    /// One of a list of names.
+    Choice {
+        /// The valid names, in menu order.
+        names: &'static [&'static str],
+        /// The index of the current one.
+        get: fn(&Settings) -> usize,
+        /// Selects by index (always < `names.len()`).
+        set: fn(&mut Settings, usize),
+    },
 }
 
 /// One named setting: what it does and its valid values.
@@ -109,6 +176,18 @@ pub enum SettingValue {
     Number(f32),
     /// A toggle.
     Toggle(bool),
+    /// A choice, by name.
+    Choice(&'static str),
+}
+
+impl fmt::Display for SettingValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Number(v) => write!(f, "{v}"),
+            Self::Toggle(v) => write!(f, "{v}"),
+            Self::Choice(v) => f.write_str(v),
+        }
+    }
 }
 
 const fn number(
@@ -221,6 +300,54 @@ pub const SETTINGS: &[SettingInfo] = &[
         |s| &mut s.parallax_steps,
     ),
     toggle("ao_maps", "ambient-occlusion maps", |s| &mut s.ao_maps),
+    SettingInfo {
+        name: "tonemapper",
+        doc: "tone curve",
+        kind: SettingKind::Choice {
+            names: &["exponential", "aces", "agx"],
+            get: |s| s.tonemapper as usize,
+            set: |s, i| s.tonemapper = Tonemapper::ALL[i.min(Tonemapper::ALL.len() - 1)],
+        },
+    },
+    toggle("dither", "dither before the 8-bit write", |s| &mut s.dither),
+    toggle("bloom", "HDR bloom", |s| &mut s.bloom),
+    number(
+        "bloom_threshold",
+        0.0,
+        100.0,
+        "brightness where bloom starts",
+        |s| &mut s.bloom_threshold,
+    ),
+    number(
+        "bloom_knee",
+        0.0,
+        1.0,
+        "soft knee width, fraction of the threshold",
+        |s| &mut s.bloom_knee,
+    ),
+    number(
+        "bloom_intensity",
+        0.0,
+        4.0,
+        "how much bloom is added",
+        |s| &mut s.bloom_intensity,
+    ),
+    number(
+        "cloud_range",
+        0.0,
+        50000.0,
+        "how far clouds are ray-marched, m (keys 1/2)",
+        |s| &mut s.cloud_range,
+    ),
+    number(
+        "cloud_range_step",
+        1.0,
+        4.0,
+        "cloud range factor per 1/2 press",
+        |s| &mut s.cloud_range_step,
+    ),
+    toggle("ui", "settings panel (F1)", |s| &mut s.ui),
+    toggle("hud", "HUD: frame times, player (F3)", |s| &mut s.hud),
 ];
 
 /// Why a `key=value` could not be applied.
@@ -255,6 +382,7 @@ impl fmt::Display for SettingError {
             let range = match info.kind {
                 SettingKind::Number { min, max, .. } => format!("{min}..={max}"),
                 SettingKind::Toggle { .. } => "true/false".to_string(),
+                SettingKind::Choice { names, .. } => names.join("/"),
             };
             write!(f, "\n  {:<18} {} ({range})", info.name, info.doc)?;
         }
@@ -294,6 +422,13 @@ impl Settings {
                     _ => return Err(bad("must be true or false".to_string())),
                 };
             }
+            SettingKind::Choice { names, set, .. } => {
+                let index = names
+                    .iter()
+                    .position(|n| *n == value.trim())
+                    .ok_or_else(|| bad(format!("must be one of {}", names.join(", "))))?;
+                set(self, index);
+            }
         }
         Ok(())
     }
@@ -315,6 +450,9 @@ impl Settings {
                 let value = match info.kind {
                     SettingKind::Number { field, .. } => SettingValue::Number(*field(&mut copy)),
                     SettingKind::Toggle { field } => SettingValue::Toggle(*field(&mut copy)),
+                    SettingKind::Choice { names, get, .. } => {
+                        SettingValue::Choice(names[get(&copy).min(names.len() - 1)])
+                    }
                 };
                 (info.name, value)
             })
@@ -328,7 +466,7 @@ impl Settings {
             .find(|i| i.name == name)
             .and_then(|i| match i.kind {
                 SettingKind::Number { min, max, .. } => Some((min, max)),
-                SettingKind::Toggle { .. } => None,
+                SettingKind::Toggle { .. } | SettingKind::Choice { .. } => None,
             })
     }
 }
@@ -389,5 +527,23 @@ mod tests {
         assert_eq!(map.len(), SETTINGS.len());
         assert_eq!(map["exposure"], SettingValue::Number(1.0));
         assert_eq!(map["skybox"], SettingValue::Toggle(true));
+        assert_eq!(map["tonemapper"], SettingValue::Choice("exponential"));
+    }
+
+    #[test]
+    fn choices_take_their_names_only() {
+        let mut s = Settings::default();
+        s.apply_assignment("tonemapper=agx").expect("valid");
+        assert_eq!(s.tonemapper, Tonemapper::Agx);
+        let err = s.apply_assignment("tonemapper=filmic").unwrap_err();
+        assert!(err.to_string().contains("exponential, aces, agx"), "{err}");
+        assert_eq!(s.tonemapper, Tonemapper::Agx, "a bad name changes nothing");
+        let info = SETTINGS.iter().find(|i| i.name == "tonemapper");
+        let Some(SettingKind::Choice { names, .. }) = info.map(|i| i.kind) else {
+            panic!("tonemapper is a choice");
+        };
+        for (name, tm) in names.iter().zip(Tonemapper::ALL) {
+            assert_eq!(*name, tm.name(), "menu order matches the enum");
+        }
     }
 }

@@ -10,8 +10,9 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use super::lights::GpuLight;
+use crate::game::settings::Tonemapper;
 use crate::game::{
-    Camera, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player, Settings, Shape,
+    Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player, Settings, Shape,
     Transform,
 };
 
@@ -98,6 +99,19 @@ impl Default for CameraView {
     }
 }
 
+/// What the bloom pass does this frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BloomParams {
+    /// Whether bloom runs at all (off: the HDR image is untouched).
+    pub enabled: bool,
+    /// Brightest-channel level where bloom starts.
+    pub threshold: f32,
+    /// Soft knee width as a fraction of the threshold.
+    pub knee: f32,
+    /// Weight of the blurred light added to the image.
+    pub intensity: f32,
+}
+
 /// Everything the renderer needs for a frame, as plain data.
 #[derive(Clone, Debug, Default)]
 pub struct RenderScene {
@@ -105,6 +119,12 @@ pub struct RenderScene {
     pub camera: CameraView,
     /// Tone-mapping exposure.
     pub exposure: f32,
+    /// The tone curve.
+    pub tonemapper: Tonemapper,
+    /// Dither before the 8-bit write.
+    pub dither: bool,
+    /// Bloom settings.
+    pub bloom: BloomParams,
     /// Map toggles for the shader (bits: 1 normal, 2 specular, 4 parallax, 8 AO maps).
     pub toggles: u32,
     /// Whether the skybox is drawn.
@@ -136,8 +156,15 @@ type DrawQuery<'w, 's> = Query<
         Ref<'static, Material>,
     ),
 >;
-type LightQuery<'w, 's> =
-    Query<'w, 's, (Ref<'static, crate::game::Light>, Ref<'static, Transform>)>;
+type LightQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Ref<'static, crate::game::Light>,
+        Ref<'static, Transform>,
+        Option<Ref<'static, LightSwitch>>,
+    ),
+>;
 type CameraQuery<'w, 's> = Query<
     'w,
     's,
@@ -238,22 +265,34 @@ impl Extractor {
         scene.lights_changed = self.first
             || removed_lights
             || light_count != self.light_count
-            || lights.iter().any(|(l, t)| l.is_changed() || t.is_changed());
+            || lights.iter().any(|(l, t, s)| {
+                l.is_changed() || t.is_changed() || s.is_some_and(|s| s.is_changed())
+            });
         if scene.lights_changed {
             self.light_count = light_count;
             scene.lights.clear();
-            scene
-                .lights
-                .extend(lights.iter().map(|(l, t)| GpuLight::new(&l, t.translation)));
+            scene.lights.extend(lights.iter().map(|(l, t, s)| {
+                let gain = s.map_or(1.0, |s| s.gain());
+                GpuLight::new(&l.scaled(gain), t.translation)
+            }));
         }
         self.first = false;
         &self.scene
     }
 }
 
-/// Copies the render settings: exposure, sky, map toggles and parallax steps.
+/// Copies the render settings: exposure, tone curve, bloom, sky, map toggles and
+/// parallax steps.
 fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
     scene.exposure = settings.exposure;
+    scene.tonemapper = settings.tonemapper;
+    scene.dither = settings.dither;
+    scene.bloom = BloomParams {
+        enabled: settings.bloom,
+        threshold: settings.bloom_threshold,
+        knee: settings.bloom_knee,
+        intensity: settings.bloom_intensity,
+    };
     scene.skybox = settings.skybox;
     scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
     let toggles = [

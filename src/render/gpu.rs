@@ -62,7 +62,8 @@ impl Gpu {
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("vidda device"),
-            required_features: wgpu::Features::empty(),
+            // Timestamps give the per-pass GPU times where the adapter has them.
+            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
             required_limits: limits,
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
@@ -125,6 +126,11 @@ impl SurfaceTarget {
             config.format = *srgb;
         }
         config.present_mode = wgpu::PresentMode::AutoVsync;
+        // egui draws through a view without sRGB encoding (see `Output`).
+        let plain = config.format.remove_srgb_suffix();
+        if plain != config.format {
+            config.view_formats = vec![plain];
+        }
         let mut target = Self {
             surface,
             config,

@@ -1,57 +1,75 @@
 //! Everything GPU. The world reaches it only through [`extract::RenderScene`].
 //!
-//! Frame order: [`Renderer::prepare`] uploads what changed, then
-//! [`Renderer::encode`] records the scene pass (HDR) and the tonemap pass.
+//! A frame is [`Renderer::prepare`] (uploads what changed) then [`Renderer::encode`],
+//! which records the passes of [`Renderer::passes`] in order — scene, sky, bloom,
+//! tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod extract;
 pub mod gpu;
 pub mod lights;
 pub mod materials;
-pub mod mesh_pass;
 pub mod meshes;
 pub mod offscreen;
-pub mod skybox;
-pub mod targets;
+pub mod passes;
 pub mod texture;
-pub mod tonemap;
+pub mod timing;
 pub mod util;
 
 pub use extract::{Extractor, RenderScene};
 pub use gpu::{Gpu, GpuError};
-pub use mesh_pass::DrawStats;
+pub use passes::mesh::{CLEAR_COLOR, DrawStats};
+pub use passes::ui::UiFrame;
+pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
 
-use lights::LightBuffer;
 use materials::MaterialBindings;
-use mesh_pass::MeshPass;
-use skybox::SkyboxPass;
-use targets::SceneTargets;
-use tonemap::TonemapPass;
+use passes::Pass;
+use passes::bloom::BloomPass;
+use passes::mesh::MeshPass;
+use passes::skybox::SkyboxPass;
+use passes::tonemap::TonemapPass;
+use passes::ui::UiPass;
+use timing::GpuTimer;
 
-/// Colour behind everything when the skybox is off: a clear daytime blue (linear HDR).
-pub const CLEAR_COLOR: wgpu::Color = wgpu::Color {
-    r: 0.32,
-    g: 0.52,
-    b: 0.86,
-    a: 1.0,
-};
+/// The passes in frame order, by name (the HUD and reports list them so).
+pub const PASS_NAMES: [&str; 5] = ["scene", "sky", "bloom", "tonemap", "ui"];
+
+/// Every pass of the frame.
+struct Passes {
+    mesh: MeshPass,
+    sky: SkyboxPass,
+    bloom: BloomPass,
+    tonemap: TonemapPass,
+    ui: UiPass,
+}
+
+impl Passes {
+    /// The frame's passes, in the order they run. Adding an effect is a module under
+    /// `passes/`, a field above and one entry here (and in [`PASS_NAMES`]).
+    fn in_order(&mut self) -> [&mut dyn Pass; 5] {
+        [
+            &mut self.mesh,
+            &mut self.sky,
+            &mut self.bloom,
+            &mut self.tonemap,
+            &mut self.ui,
+        ]
+    }
+}
 
 /// The scene renderer for one output format.
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    targets: SceneTargets,
-    lights: LightBuffer,
-    mesh_pass: MeshPass,
-    skybox: SkyboxPass,
-    tonemap: TonemapPass,
+    frame: FrameResources,
+    passes: Passes,
+    timer: Option<GpuTimer>,
 }
 
 impl Renderer {
     /// Builds all passes for output in `format` at `width × height`.
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, width: u32, height: u32) -> Self {
         let device = gpu.device.clone();
-        let targets = SceneTargets::new(&device, width, height);
-        let lights = LightBuffer::new(&device, 16);
+        let frame = FrameResources::new(&device, width, height);
         // Anisotropic filtering is nearly free on a GPU but costs a CPU rasterizer
         // 6× the frame time (1089 vs 171 ms at 1280x720 on llvmpipe): trilinear there.
         let anisotropic = gpu
@@ -60,122 +78,123 @@ impl Renderer {
             .flags
             .contains(wgpu::DownlevelFlags::ANISOTROPIC_FILTERING)
             && gpu.adapter.get_info().device_type != wgpu::DeviceType::Cpu;
-        let materials = MaterialBindings::new(
-            &device,
-            &gpu.queue,
-            anisotropic,
-            &crate::scene::assets_dir(),
-        );
-        let mesh_pass = MeshPass::new(&device, &lights, materials);
-        let skybox = SkyboxPass::new(
-            &device,
-            &gpu.queue,
-            &crate::scene::assets_dir().join("skybox"),
-        );
-        let tonemap = TonemapPass::new(&device, format, &targets.hdr);
+        let assets = crate::scene::assets_dir();
+        let materials = MaterialBindings::new(&device, &gpu.queue, anisotropic, &assets);
+        let passes = Passes {
+            mesh: MeshPass::new(&device, materials),
+            sky: SkyboxPass::new(&device, &gpu.queue, &assets.join("skybox")),
+            bloom: BloomPass::new(&device, &frame),
+            tonemap: TonemapPass::new(&device, format, &frame),
+            ui: UiPass::new(&device, format.remove_srgb_suffix()),
+        };
         Self {
+            passes,
+            timer: GpuTimer::new(&device, &gpu.queue, &PASS_NAMES),
             device,
             queue: gpu.queue.clone(),
-            targets,
-            lights,
-            mesh_pass,
-            skybox,
-            tonemap,
+            frame,
         }
     }
 
-    /// Follows a new output size (clamped to ≥ 1×1).
+    /// Follows a new output size (clamped to ≥ 1×1): rebuilds the frame resources and
+    /// whatever each pass derived from them.
     pub fn resize(&mut self, width: u32, height: u32) {
-        if (width.max(1), height.max(1)) == self.targets.size {
+        if (width.max(1), height.max(1)) == self.frame.size {
             return;
         }
-        self.targets = SceneTargets::new(&self.device, width, height);
-        self.tonemap.set_input(&self.device, &self.targets.hdr);
+        self.frame = FrameResources::new(&self.device, width, height);
+        let gpu = passes::Gpu {
+            device: &self.device,
+            queue: &self.queue,
+        };
+        for pass in self.passes.in_order() {
+            pass.resize(&gpu, &self.frame);
+        }
     }
 
     /// Uploads this frame's data; only what the scene marks as changed is written.
-    pub fn prepare(&mut self, scene: &RenderScene) {
-        let (w, h) = self.targets.size;
-        let aspect = w as f32 / h as f32;
-        let view_proj = extract::view_projection(&scene.camera, aspect);
-        self.skybox.prepare(&self.queue, &scene.camera, aspect);
-        self.mesh_pass.prepare(
-            &self.device,
-            &self.queue,
-            scene,
-            &mut self.lights,
-            view_proj,
-        );
-        self.tonemap.prepare(&self.queue, scene.exposure);
+    pub fn prepare(&mut self, inputs: &FrameInputs<'_>) {
+        let gpu = passes::Gpu {
+            device: &self.device,
+            queue: &self.queue,
+        };
+        for pass in self.passes.in_order() {
+            pass.prepare(&gpu, &self.frame, inputs);
+        }
     }
 
-    /// Records the scene and tonemap passes, drawing into `output`.
+    /// Records every enabled pass, drawing into `output`.
     pub fn encode(
-        &self,
-        scene: &RenderScene,
-        output: &wgpu::TextureView,
+        &mut self,
+        inputs: &FrameInputs<'_>,
+        output: &Output,
     ) -> (wgpu::CommandBuffer, DrawStats) {
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        let stats = {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.targets.hdr,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(CLEAR_COLOR),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.targets.depth,
-                    // Reversed-Z: clear to the far plane, which is 0.
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(0.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            let stats = self.mesh_pass.draw(&mut pass, scene);
-            if scene.skybox {
-                self.skybox.draw(&mut pass);
+        let timing = self.timer.as_mut().is_some_and(GpuTimer::begin_frame);
+        {
+            let gpu = passes::Gpu {
+                device: &self.device,
+                queue: &self.queue,
+            };
+            let timer = self.timer.as_mut().filter(|_| timing);
+            let mut ctx = passes::Encode::new(&mut encoder, &self.frame, output, gpu, timer);
+            for (slot, pass) in self.passes.in_order().into_iter().enumerate() {
+                if pass.enabled(inputs) {
+                    ctx.set_slot(slot);
+                    pass.encode(&mut ctx, inputs);
+                }
             }
-            stats
-        };
-        self.tonemap.draw(&mut encoder, output);
-        (encoder.finish(), stats)
+        }
+        if let Some(timer) = self.timer.as_ref().filter(|_| timing) {
+            timer.resolve(&mut encoder);
+        }
+        (encoder.finish(), self.passes.mesh.stats)
     }
 
-    /// Submits recorded work.
+    /// Submits recorded work and starts reading its GPU times back.
     pub fn submit(&self, commands: wgpu::CommandBuffer) {
         self.queue.submit([commands]);
+        if let Some(timer) = &self.timer {
+            timer.after_submit();
+        }
+    }
+
+    /// GPU milliseconds per pass from the latest frame whose timestamps came back;
+    /// `None` when the adapter has no timestamp queries.
+    pub fn gpu_pass_ms(&mut self) -> Option<Vec<(&'static str, f64)>> {
+        self.timer.as_mut().map(GpuTimer::latest)
+    }
+
+    /// The named frame resources (for tests and benchmarks that inspect them).
+    pub fn frame_resources(&self) -> &FrameResources {
+        &self.frame
+    }
+
+    /// Mip levels of the bloom chain at the current size.
+    pub fn bloom_mips(&self) -> u32 {
+        self.passes.bloom.mip_count()
     }
 
     /// Every texture loaded so far, with its time and any fallback (for reports).
     pub fn texture_loads(&self) -> Vec<texture::TextureLoad> {
-        let mut loads = self.skybox.loads.clone();
-        loads.extend(self.mesh_pass.materials.loads.iter().cloned());
+        let mut loads = self.passes.sky.loads.clone();
+        loads.extend(self.passes.mesh.materials.loads.iter().cloned());
         loads
     }
 
     /// Wall time spent loading textures so far (material maps on two threads, then
     /// the six sky faces one after another), ms.
     pub fn texture_load_ms(&self) -> f64 {
-        let sky: f64 = self.skybox.loads.iter().map(|l| l.ms).sum();
-        self.mesh_pass.materials.load_ms + sky
+        let sky: f64 = self.passes.sky.loads.iter().map(|l| l.ms).sum();
+        self.passes.mesh.materials.load_ms + sky
     }
 
     /// How many times lights and instances have been uploaded (for tests and reports).
     pub fn upload_counts(&self) -> (u64, u64) {
-        (self.lights.uploads, self.mesh_pass.instance_uploads)
+        (self.passes.mesh.lights.uploads, self.passes.mesh.instance_uploads)
     }
 }

@@ -6,8 +6,8 @@ pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unor
 /// An output texture that can be copied back to the CPU.
 pub struct OffscreenTarget {
     texture: wgpu::Texture,
-    /// View to render into.
-    pub view: wgpu::TextureView,
+    /// Views to render into.
+    pub output: super::Output,
     readback: wgpu::Buffer,
     padded_row: u32,
     /// Size in pixels.
@@ -30,9 +30,9 @@ impl OffscreenTarget {
             dimension: wgpu::TextureDimension::D2,
             format: OFFSCREEN_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            view_formats: &[OFFSCREEN_FORMAT.remove_srgb_suffix()],
         });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let output = super::Output::of(&texture);
         let padded_row = (size.0 * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("offscreen readback"),
@@ -42,7 +42,7 @@ impl OffscreenTarget {
         });
         Self {
             texture,
-            view,
+            output,
             readback,
             padded_row,
             size,

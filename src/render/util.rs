@@ -85,6 +85,8 @@ pub struct Fullscreen<'a> {
     pub format: wgpu::TextureFormat,
     /// Depth test, if the pass draws into a depth-tested target.
     pub depth: Option<wgpu::DepthStencilState>,
+    /// Blending with what the target holds (`None`: replace).
+    pub blend: Option<wgpu::BlendState>,
 }
 
 /// A pipeline drawing one screen-covering triangle (3 vertices, no buffers).
@@ -110,7 +112,11 @@ pub fn fullscreen_pipeline(device: &wgpu::Device, desc: &Fullscreen<'_>) -> wgpu
             module: desc.shader,
             entry_point: Some(desc.entry_points.1),
             compilation_options: Default::default(),
-            targets: &[Some(desc.format.into())],
+            targets: &[Some(wgpu::ColorTargetState {
+                format: desc.format,
+                blend: desc.blend,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
         }),
         multiview_mask: None,
         cache: None,

@@ -1,14 +1,21 @@
 //! The forward pass: lit, instanced meshes into the HDR target.
 
 use bytemuck::{Pod, Zeroable};
-use glam::Mat4;
 
-use super::extract::{BatchKind, InstanceRaw, RenderScene};
-use super::lights::LightBuffer;
-use super::materials::MaterialBindings;
-use super::meshes::MeshCache;
-use super::targets::{DEPTH_FORMAT, HDR_FORMAT};
-use super::util;
+use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use crate::render::extract::{self, BatchKind, InstanceRaw, RenderScene};
+use crate::render::lights::LightBuffer;
+use crate::render::materials::MaterialBindings;
+use crate::render::meshes::MeshCache;
+use crate::render::util;
+
+/// Colour behind everything when the skybox is off: a clear daytime blue (linear HDR).
+pub const CLEAR_COLOR: wgpu::Color = wgpu::Color {
+    r: 0.32,
+    g: 0.52,
+    b: 0.86,
+    a: 1.0,
+};
 
 /// Per-frame uniform: camera and light count.
 #[repr(C)]
@@ -41,8 +48,12 @@ pub struct MeshPass {
     instance_buffer: wgpu::Buffer,
     instance_capacity: usize,
     meshes: MeshCache,
+    /// The lights every pipeline reads.
+    pub lights: LightBuffer,
     /// Instance data writes so far (tests check static scenes are not re-sent).
     pub instance_uploads: u64,
+    /// What the last encoded frame drew.
+    pub stats: DrawStats,
 }
 
 const POSITION_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
@@ -56,8 +67,9 @@ const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array!
 
 impl MeshPass {
     /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers.
-    pub fn new(device: &wgpu::Device, lights: &LightBuffer, materials: MaterialBindings) -> Self {
-        let shader = util::shader(device, "mesh.wgsl", include_str!("../../shaders/mesh.wgsl"));
+    pub fn new(device: &wgpu::Device, materials: MaterialBindings) -> Self {
+        let lights = LightBuffer::new(device, 16);
+        let shader = util::shader(device, "mesh.wgsl", include_str!("../../../shaders/mesh.wgsl"));
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame layout"),
             entries: &[
@@ -92,7 +104,7 @@ impl MeshPass {
             std::mem::size_of::<FrameUniform>(),
             wgpu::BufferUsages::UNIFORM,
         );
-        let frame_group = Self::frame_group(device, &frame_layout, &frame_buffer, lights);
+        let frame_group = Self::frame_group(device, &frame_layout, &frame_buffer, &lights);
         Self {
             plain,
             colored,
@@ -109,7 +121,9 @@ impl MeshPass {
             ),
             instance_capacity: 0,
             meshes: MeshCache::default(),
+            lights,
             instance_uploads: 0,
+            stats: DrawStats::default(),
         }
     }
 
@@ -202,37 +216,6 @@ impl MeshPass {
         })
     }
 
-    /// Uploads what changed: camera always, lights/materials/instances on change,
-    /// meshes the first time a batch needs them.
-    pub fn prepare(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &RenderScene,
-        lights: &mut LightBuffer,
-        view_proj: Mat4,
-    ) {
-        if lights.upload(device, queue, &scene.lights, scene.lights_changed) {
-            self.frame_group =
-                Self::frame_group(device, &self.frame_layout, &self.frame_buffer, lights);
-        }
-        let uniform = FrameUniform {
-            view_proj: view_proj.to_cols_array_2d(),
-            camera_pos: scene.camera.position.extend(1.0).to_array(),
-            counts: [lights.count(), scene.toggles, scene.parallax_steps, 0],
-        };
-        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
-        if scene.materials_changed {
-            self.materials.upload(device, queue, &scene.materials);
-        }
-        if scene.instances_changed {
-            self.upload_instances(device, queue, &scene.instances);
-        }
-        for batch in &scene.batches {
-            self.meshes.ensure(device, batch.shape, batch.kind);
-        }
-    }
-
     fn upload_instances(
         &mut self,
         device: &wgpu::Device,
@@ -255,8 +238,7 @@ impl MeshPass {
     }
 
     /// Records one instanced draw per batch.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {
-        let mut stats = DrawStats::default();
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {        let mut stats = DrawStats::default();
         pass.set_bind_group(0, &self.frame_group, &[]);
         for batch in &scene.batches {
             let Some(mesh) = self.meshes.get(batch.shape) else {
@@ -294,5 +276,56 @@ impl MeshPass {
             stats.triangles += (mesh.index_count / 3) as u64 * batch.count as u64;
         }
         stats
+    }
+}
+
+impl Pass for MeshPass {
+    fn name(&self) -> &'static str {
+        "scene"
+    }
+
+    /// Uploads what changed: camera always, lights/materials/instances on change,
+    /// meshes the first time a batch needs them.
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
+        let (device, queue, scene) = (gpu.device, gpu.queue, inputs.scene);
+        if self
+            .lights
+            .upload(device, queue, &scene.lights, scene.lights_changed)
+        {
+            self.frame_group =
+                Self::frame_group(device, &self.frame_layout, &self.frame_buffer, &self.lights);
+        }
+        let view_proj = extract::view_projection(&scene.camera, frame.aspect());
+        let uniform = FrameUniform {
+            view_proj: view_proj.to_cols_array_2d(),
+            camera_pos: scene.camera.position.extend(1.0).to_array(),
+            counts: [self.lights.count(), scene.toggles, scene.parallax_steps, 0],
+        };
+        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
+        if scene.materials_changed {
+            self.materials.upload(device, queue, &scene.materials);
+        }
+        if scene.instances_changed {
+            self.upload_instances(device, queue, &scene.instances);
+        }
+        for batch in &scene.batches {
+            self.meshes.ensure(device, batch.shape, batch.kind);
+        }
+    }
+
+    fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>) {
+        let frame = ctx.frame;
+        let depth = wgpu::RenderPassDepthStencilAttachment {
+            view: &frame.depth.view,
+            // Reversed-Z: clear to the far plane, which is 0; kept for later passes.
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(0.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        };
+        let color = super::color_attachment(&frame.hdr.view, Some(CLEAR_COLOR));
+        let mut pass = ctx.render_pass("scene pass", color, Some(depth), (true, true));
+        self.stats = self.draw(&mut pass, inputs.scene);
     }
 }

@@ -5,10 +5,10 @@ use std::path::Path;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
-use super::extract::CameraView;
-use super::targets::{DEPTH_FORMAT, HDR_FORMAT};
-use super::texture::{self, ColorSpace, TextureLoad};
-use super::util;
+use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use crate::render::extract::CameraView;
+use crate::render::texture::{self, ColorSpace, TextureLoad};
+use crate::render::util;
 
 /// Face files in wgpu's layer order: +X, −X, +Y, −Y, +Z, −Z.
 pub const FACES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
@@ -100,7 +100,7 @@ impl SkyboxPass {
         let shader = util::shader(
             device,
             "skybox.wgsl",
-            include_str!("../../shaders/skybox.wgsl"),
+            include_str!("../../../shaders/skybox.wgsl"),
         );
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("skybox layout"),
@@ -126,6 +126,7 @@ impl SkyboxPass {
                     stencil: Default::default(),
                     bias: Default::default(),
                 }),
+                blend: None,
             },
         );
         let uniform = util::writable_buffer(
@@ -166,23 +167,45 @@ impl SkyboxPass {
             loads,
         }
     }
+}
+
+impl Pass for SkyboxPass {
+    fn name(&self) -> &'static str {
+        "sky"
+    }
+
+    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+        inputs.scene.skybox
+    }
 
     /// Writes this frame's camera rotation and projection.
-    pub fn prepare(&self, queue: &wgpu::Queue, camera: &CameraView, aspect: f32) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
         let at_origin = CameraView {
             position: Vec3::ZERO,
-            ..*camera
+            ..inputs.scene.camera
         };
-        let inv: Mat4 = super::extract::view_projection(&at_origin, aspect).inverse();
+        let inv: Mat4 = crate::render::extract::view_projection(&at_origin, frame.aspect()).inverse();
         let uniform = SkyUniform {
             inv_view_proj: inv.to_cols_array_2d(),
             params: [SKY_RADIANCE, 0.0, 0.0, 0.0],
         };
-        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
+        gpu.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// Draws the sky into the current pass (after the opaque geometry).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+    /// Draws the sky where the scene pass left the far plane (depth is loaded).
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+        let frame = ctx.frame;
+        let depth = wgpu::RenderPassDepthStencilAttachment {
+            view: &frame.depth.view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        };
+        let color = super::color_attachment(&frame.hdr.view, None);
+        let mut pass = ctx.render_pass("sky pass", color, Some(depth), (true, true));
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.group, &[]);
         pass.draw(0..3, 0..1);

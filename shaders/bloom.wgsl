@@ -1,0 +1,157 @@
+// Bloom as a mip chain (Jimenez, "Next Generation Post Processing in Call of Duty:
+// Advanced Warfare", SIGGRAPH 2014): a 13-tap downsample from the HDR image into
+// mip 0 (with sanitising, a Karis average against fireflies and the soft-knee bright
+// pass), 13-tap downsamples mip by mip, then 3×3 tent upsamples added back up the
+// chain, and mip 0 added onto the HDR image. Every filter's weights sum to 1, so each
+// mip level holds the same energy; mip 0 ends as the sum of all levels and the
+// composite divides by their count.
+
+struct Params {
+    // Bright pass: colour below `threshold` (by its brightest channel) is dropped,
+    // with a quadratic knee `knee · threshold` wide around it.
+    threshold: f32,
+    knee: f32,
+    // bloom_intensity / mip count: the composite's weight.
+    weight: f32,
+    // 1: the prefilter uses the Karis average (firefly reduction).
+    karis: u32,
+};
+
+@group(0) @binding(0) var source: texture_2d<f32>;
+@group(0) @binding(1) var linear_clamp: sampler;
+@group(0) @binding(2) var<uniform> params: Params;
+
+struct Fullscreen {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+};
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) index: u32) -> Fullscreen {
+    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(index & 2u) * 2.0 - 1.0;
+    var out: Fullscreen;
+    out.clip = vec4<f32>(x, y, 0.0, 1.0);
+    out.uv = vec2<f32>(0.5 * x + 0.5, 0.5 - 0.5 * y);
+    return out;
+}
+
+fn tap(uv: vec2<f32>) -> vec3<f32> {
+    return textureSampleLevel(source, linear_clamp, uv, 0.0).rgb;
+}
+
+fn is_finite3(c: vec3<f32>) -> bool {
+    // Bit test: NaN and inf have an all-ones exponent; `x != x` may be folded away.
+    let e = vec3<u32>(0x7f800000u);
+    return all((bitcast<vec3<u32>>(c) & e) != e);
+}
+
+// A NaN or inf texel contributes nothing; negatives are clamped to 0 and the rest to
+// the f16 range, so one broken pixel can neither spread nor poison the chain.
+fn sanitise(c: vec3<f32>) -> vec3<f32> {
+    return select(vec3<f32>(0.0), clamp(c, vec3<f32>(0.0), vec3<f32>(65504.0)), is_finite3(c));
+}
+
+fn luma(c: vec3<f32>) -> f32 {
+    return dot(c, vec3<f32>(0.2126, 0.7152, 0.0722));
+}
+
+// Soft-knee bright pass on the brightest channel b: 0 below t − k, (b − t + k)² / 4k
+// across the knee, b − t above t + k; the colour keeps its hue.
+fn bright_pass(c: vec3<f32>) -> vec3<f32> {
+    let b = max(c.r, max(c.g, c.b));
+    let k = max(params.knee * params.threshold, 1e-5);
+    let soft = clamp(b - params.threshold + k, 0.0, 2.0 * k);
+    let kept = max(soft * soft / (4.0 * k), b - params.threshold);
+    return c * (max(kept, 0.0) / max(b, 1e-5));
+}
+
+struct Taps {
+    // The 13 taps as five overlapping 2×2 boxes: the centre box (weight 1/2) and four
+    // corner boxes (1/8 each), each the mean of its four taps.
+    boxes: array<vec3<f32>, 5>,
+};
+
+fn thirteen_taps(uv: vec2<f32>, sane: bool) -> Taps {
+    let t = 1.0 / vec2<f32>(textureDimensions(source));
+    var s: array<vec3<f32>, 13>;
+    s[0] = tap(uv + t * vec2<f32>(-2.0, -2.0));
+    s[1] = tap(uv + t * vec2<f32>(0.0, -2.0));
+    s[2] = tap(uv + t * vec2<f32>(2.0, -2.0));
+    s[3] = tap(uv + t * vec2<f32>(-2.0, 0.0));
+    s[4] = tap(uv);
+    s[5] = tap(uv + t * vec2<f32>(2.0, 0.0));
+    s[6] = tap(uv + t * vec2<f32>(-2.0, 2.0));
+    s[7] = tap(uv + t * vec2<f32>(0.0, 2.0));
+    s[8] = tap(uv + t * vec2<f32>(2.0, 2.0));
+    s[9] = tap(uv + t * vec2<f32>(-1.0, -1.0));
+    s[10] = tap(uv + t * vec2<f32>(1.0, -1.0));
+    s[11] = tap(uv + t * vec2<f32>(-1.0, 1.0));
+    s[12] = tap(uv + t * vec2<f32>(1.0, 1.0));
+    if sane {
+        for (var i = 0; i < 13; i++) {
+            s[i] = sanitise(s[i]);
+        }
+    }
+    var out: Taps;
+    out.boxes[0] = 0.25 * (s[9] + s[10] + s[11] + s[12]);
+    out.boxes[1] = 0.25 * (s[0] + s[1] + s[3] + s[4]);
+    out.boxes[2] = 0.25 * (s[1] + s[2] + s[4] + s[5]);
+    out.boxes[3] = 0.25 * (s[3] + s[4] + s[6] + s[7]);
+    out.boxes[4] = 0.25 * (s[4] + s[5] + s[7] + s[8]);
+    return out;
+}
+
+const BOX_WEIGHTS = array<f32, 5>(0.5, 0.125, 0.125, 0.125, 0.125);
+
+@fragment
+fn fs_prefilter(in: Fullscreen) -> @location(0) vec4<f32> {
+    let taps = thirteen_taps(in.uv, true);
+    var sum = vec3<f32>(0.0);
+    var total = 0.0;
+    for (var i = 0; i < 5; i++) {
+        // Karis average: a box's weight falls with its brightness, so a single
+        // super-bright texel cannot turn into a flickering blob.
+        var w = BOX_WEIGHTS[i];
+        if params.karis == 1u {
+            w = w / (1.0 + luma(taps.boxes[i]));
+        }
+        sum += w * taps.boxes[i];
+        total += w;
+    }
+    return vec4<f32>(bright_pass(sum / total), 1.0);
+}
+
+@fragment
+fn fs_downsample(in: Fullscreen) -> @location(0) vec4<f32> {
+    let taps = thirteen_taps(in.uv, false);
+    var sum = vec3<f32>(0.0);
+    for (var i = 0; i < 5; i++) {
+        sum += BOX_WEIGHTS[i] * taps.boxes[i];
+    }
+    return vec4<f32>(sum, 1.0);
+}
+
+// 3×3 tent (1 2 1 / 2 4 2 / 1 2 1, sum 16) one source texel wide.
+fn tent(uv: vec2<f32>) -> vec3<f32> {
+    let t = 1.0 / vec2<f32>(textureDimensions(source));
+    var c = 4.0 * tap(uv);
+    c += 2.0 * (tap(uv + vec2<f32>(t.x, 0.0)) + tap(uv - vec2<f32>(t.x, 0.0)));
+    c += 2.0 * (tap(uv + vec2<f32>(0.0, t.y)) + tap(uv - vec2<f32>(0.0, t.y)));
+    c += tap(uv + t) + tap(uv - t);
+    c += tap(uv + vec2<f32>(t.x, -t.y)) + tap(uv + vec2<f32>(-t.x, t.y));
+    return c / 16.0;
+}
+
+// Drawn with additive blending onto the next larger mip.
+@fragment
+fn fs_upsample(in: Fullscreen) -> @location(0) vec4<f32> {
+    return vec4<f32>(tent(in.uv), 1.0);
+}
+
+// Drawn with additive blending onto the HDR image. Mip 0 is already tent-smoothed,
+// so one bilinear tap per output pixel is enough (and 9× cheaper at full size).
+@fragment
+fn fs_composite(in: Fullscreen) -> @location(0) vec4<f32> {
+    return vec4<f32>(params.weight * tap(in.uv), 0.0);
+}

@@ -1,0 +1,327 @@
+//! HDR bloom: a mip chain of 13-tap downsamples and tent upsamples (see
+//! `shaders/bloom.wgsl`), added onto the HDR image before tone mapping.
+//!
+//! Mip 0 is [`MIP0_HEIGHT`] texels high whatever the output size, so the glow reaches
+//! the same fraction of the screen at 320×180 and at 4K.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use crate::render::util;
+
+/// Format of the bloom chain.
+pub const BLOOM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Height of mip 0 of the chain, texels. Bloom is low-frequency light: 256 texels
+/// resolve it, and the whole chain then costs the same at any output size.
+pub const MIP0_HEIGHT: u32 = 256;
+/// Most mip levels (256 → 4 texels): the coarsest level spans the screen.
+pub const MAX_MIPS: u32 = 7;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct Params {
+    threshold: f32,
+    knee: f32,
+    weight: f32,
+    karis: u32,
+}
+
+/// Size of mip 0 and the mip count for an output of `size`, keeping the output's
+/// aspect within `max_dim` (the adapter's texture limit); every mip is ≥ 1×1.
+pub fn chain_size(size: (u32, u32), max_dim: u32) -> ((u32, u32), u32) {
+    let scale = f64::from(MIP0_HEIGHT) / f64::from(size.1.max(1));
+    let mut w = (f64::from(size.0.max(1)) * scale).round().max(1.0);
+    let mut h = f64::from(MIP0_HEIGHT);
+    let limit = f64::from(max_dim.max(1));
+    if w > limit {
+        h = (h * limit / w).round().max(1.0);
+        w = limit;
+    }
+    let (w, h) = (w as u32, h as u32);
+    let mips = (w.min(h).ilog2() + 1).min(MAX_MIPS);
+    ((w, h), mips)
+}
+
+/// The chain texture, a view per mip, and the bind groups that read each level.
+struct Chain {
+    mips: Vec<wgpu::TextureView>,
+    /// Reads the HDR image (prefilter into mip 0).
+    prefilter: wgpu::BindGroup,
+    /// `down[i]` reads mip i: the downsample into mip i + 1 and the upsample onto
+    /// mip i − 1 both use it.
+    down: Vec<wgpu::BindGroup>,
+    composite: wgpu::BindGroup,
+}
+
+/// Pipelines, the chain and the parameters of the bloom pass.
+pub struct BloomPass {
+    prefilter: wgpu::RenderPipeline,
+    downsample: wgpu::RenderPipeline,
+    upsample: wgpu::RenderPipeline,
+    composite: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    params: wgpu::Buffer,
+    chain: Chain,
+    max_dim: u32,
+    /// Firefly reduction (Karis average) on the first downsample; on by default.
+    pub karis: bool,
+}
+
+const ADDITIVE: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+impl BloomPass {
+    /// Builds the four pipelines and a chain for `frame`.
+    pub fn new(device: &wgpu::Device, frame: &FrameResources) -> Self {
+        let shader = util::shader(
+            device,
+            "bloom.wgsl",
+            include_str!("../../../shaders/bloom.wgsl"),
+        );
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("bloom layout"),
+            entries: &[
+                util::texture_entry(0, wgpu::TextureViewDimension::D2, true),
+                util::sampler_entry(1),
+                util::uniform_entry(2, false, wgpu::ShaderStages::FRAGMENT),
+            ],
+        });
+        let pipeline = |label, entry, format, blend| {
+            util::fullscreen_pipeline(
+                device,
+                &util::Fullscreen {
+                    label,
+                    shader: &shader,
+                    entry_points: ("vs_fullscreen", entry),
+                    layout: &layout,
+                    format,
+                    depth: None,
+                    blend,
+                },
+            )
+        };
+        let prefilter = pipeline("bloom prefilter", "fs_prefilter", BLOOM_FORMAT, None);
+        let downsample = pipeline("bloom downsample", "fs_downsample", BLOOM_FORMAT, None);
+        let upsample = pipeline("bloom upsample", "fs_upsample", BLOOM_FORMAT, Some(ADDITIVE));
+        let composite = pipeline("bloom composite", "fs_composite", HDR_FORMAT, Some(ADDITIVE));
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("bloom sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let params = util::writable_buffer(
+            device,
+            "bloom params",
+            std::mem::size_of::<Params>(),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let max_dim = device.limits().max_texture_dimension_2d;
+        let chain = build_chain(device, &layout, &sampler, &params, frame, max_dim);
+        Self {
+            prefilter,
+            downsample,
+            upsample,
+            composite,
+            layout,
+            sampler,
+            params,
+            chain,
+            max_dim,
+            karis: true,
+        }
+    }
+
+    /// Mip levels in the current chain.
+    pub fn mip_count(&self) -> u32 {
+        self.chain.mips.len() as u32
+    }
+
+    fn draw(
+        ctx: &mut Encode<'_>,
+        label: &str,
+        target: &wgpu::TextureView,
+        pipeline: &wgpu::RenderPipeline,
+        group: &wgpu::BindGroup,
+        (clear, times): (bool, (bool, bool)),
+    ) {
+        let clear = clear.then_some(wgpu::Color::TRANSPARENT);
+        let color = super::color_attachment(target, clear);
+        let mut pass = ctx.render_pass(label, color, None, times);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+fn build_chain(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    sampler: &wgpu::Sampler,
+    params: &wgpu::Buffer,
+    frame: &FrameResources,
+    max_dim: u32,
+) -> Chain {
+    let ((w, h), mips) = chain_size(frame.size, max_dim);
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("bloom chain"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: mips,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: BLOOM_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let views: Vec<_> = (0..mips)
+        .map(|level| {
+            texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("bloom mip"),
+                base_mip_level: level,
+                mip_level_count: Some(1),
+                ..Default::default()
+            })
+        })
+        .collect();
+    let group = |source: &wgpu::TextureView| {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("bloom group"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(source),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: params.as_entire_binding(),
+                },
+            ],
+        })
+    };
+    Chain {
+        prefilter: group(&frame.hdr.view),
+        down: views.iter().map(group).collect(),
+        composite: group(&views[0]),
+        mips: views,
+    }
+}
+
+impl Pass for BloomPass {
+    fn name(&self) -> &'static str {
+        "bloom"
+    }
+
+    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+        let bloom = &inputs.scene.bloom;
+        bloom.enabled && bloom.intensity > 0.0 && bloom.intensity.is_finite()
+    }
+
+    fn resize(&mut self, gpu: &Gpu<'_>, frame: &FrameResources) {
+        self.chain = build_chain(
+            gpu.device,
+            &self.layout,
+            &self.sampler,
+            &self.params,
+            frame,
+            self.max_dim,
+        );
+    }
+
+    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &FrameInputs<'_>) {
+        let bloom = &inputs.scene.bloom;
+        let finite_or = |v: f32, fallback: f32| if v.is_finite() { v } else { fallback };
+        let params = Params {
+            threshold: finite_or(bloom.threshold, 1.0).max(0.0),
+            knee: finite_or(bloom.knee, 0.5).clamp(0.0, 1.0),
+            // Each level holds the image's energy once; mip 0 ends as their sum.
+            weight: finite_or(bloom.intensity, 0.0).max(0.0) / self.mip_count() as f32,
+            karis: self.karis as u32,
+        };
+        gpu.queue
+            .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+    }
+
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+        let chain = &self.chain;
+        let last = chain.mips.len() - 1;
+        let mip0 = &chain.mips[0];
+        Self::draw(
+            ctx,
+            "bloom prefilter",
+            mip0,
+            &self.prefilter,
+            &chain.prefilter,
+            (true, (true, false)),
+        );
+        for level in 1..=last {
+            Self::draw(
+                ctx,
+                "bloom downsample",
+                &chain.mips[level],
+                &self.downsample,
+                &chain.down[level - 1],
+                (true, (false, false)),
+            );
+        }
+        for level in (0..last).rev() {
+            Self::draw(
+                ctx,
+                "bloom upsample",
+                &chain.mips[level],
+                &self.upsample,
+                &chain.down[level + 1],
+                (false, (false, false)),
+            );
+        }
+        let frame = ctx.frame;
+        let hdr = &frame.hdr.view;
+        Self::draw(
+            ctx,
+            "bloom composite",
+            hdr,
+            &self.composite,
+            &chain.composite,
+            (false, (false, true)),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chain_keeps_mip0_height_and_adapts_its_mip_count() {
+        assert_eq!(chain_size((1280, 720), 8192), ((455, 256), 7));
+        assert_eq!(chain_size((320, 180), 8192), ((455, 256), 7), "same reach at any size");
+        assert_eq!(chain_size((1, 1), 8192), ((256, 256), 7));
+        // Very wide: the width hits the texture limit, the height shrinks with it.
+        let ((w, h), mips) = chain_size((8192, 1), 8192);
+        assert_eq!((w, h, mips), (8192, 1, 1));
+        let ((w, h), mips) = chain_size((4000, 3), 8192);
+        assert!(w <= 8192 && h >= 1 && mips >= 1 && (w.min(h) >> (mips - 1)) >= 1);
+        assert_eq!(chain_size((0, 0), 8192).1, 7, "a 0×0 size is treated as 1×1");
+    }
+}

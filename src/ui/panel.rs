@@ -1,0 +1,150 @@
+//! The settings panel: every setting of [`SETTINGS`], grouped, plus the light list.
+
+use crate::game::Settings;
+use crate::game::settings::{SETTINGS, SettingInfo, SettingKind};
+
+use super::OverlayState;
+
+/// Panel sections and the settings each holds, in order. A setting not listed here
+/// lands in "Other", so a new setting is never missing from the panel.
+const GROUPS: &[(&str, &[&str])] = &[
+    (
+        "Image",
+        &["exposure", "exposure_step", "tonemapper", "dither", "fov"],
+    ),
+    (
+        "Bloom",
+        &["bloom", "bloom_threshold", "bloom_knee", "bloom_intensity"],
+    ),
+    ("Clouds", &["cloud_range", "cloud_range_step"]),
+    (
+        "Materials",
+        &[
+            "skybox",
+            "normal_maps",
+            "specular_maps",
+            "parallax",
+            "parallax_steps",
+            "ao_maps",
+        ],
+    ),
+    (
+        "Physics",
+        &[
+            "walk_speed",
+            "mouse_sensitivity",
+            "fixed_hz",
+            "gravity",
+            "jump_speed",
+            "coyote_time",
+            "jump_buffer",
+            "kill_height",
+            "step_height",
+        ],
+    ),
+    ("Overlay", &["ui", "hud"]),
+];
+
+/// Draws the panel window.
+pub fn show(ctx: &egui::Context, state: &mut OverlayState) {
+    egui::Window::new("Settings")
+        .anchor(egui::Align2::RIGHT_TOP, [-8.0, 8.0])
+        .default_width(300.0)
+        .resizable(false)
+        .collapsible(false)
+        .show(ctx, |ui| {
+            ui.label("F1 closes this panel · F3 toggles the HUD");
+            egui::ScrollArea::vertical()
+                .max_height(ctx.content_rect().height() - 80.0)
+                .show(ui, |ui| contents(ui, state));
+        });
+}
+
+fn contents(ui: &mut egui::Ui, state: &mut OverlayState) {
+    for (title, names) in GROUPS {
+        let open = matches!(*title, "Image" | "Bloom" | "Clouds");
+        egui::CollapsingHeader::new(*title)
+            .default_open(open)
+            .show(ui, |ui| {
+                for name in *names {
+                    if let Some(info) = SETTINGS.iter().find(|i| i.name == *name) {
+                        setting(ui, &mut state.settings, info);
+                    }
+                }
+            });
+    }
+    let others: Vec<&SettingInfo> = SETTINGS
+        .iter()
+        .filter(|i| !GROUPS.iter().any(|(_, names)| names.contains(&i.name)))
+        .collect();
+    if !others.is_empty() {
+        egui::CollapsingHeader::new("Other").show(ui, |ui| {
+            for info in others {
+                setting(ui, &mut state.settings, info);
+            }
+        });
+    }
+    egui::CollapsingHeader::new("Lights")
+        .default_open(true)
+        .show(ui, |ui| lights(ui, state));
+    ui.separator();
+    if ui.button("Reset to defaults").clicked() {
+        // The panel stays open: it was the panel that asked.
+        state.settings = Settings {
+            ui: true,
+            ..Settings::default()
+        };
+    }
+}
+
+/// One control for one setting: a slider, a checkbox or a menu, labelled by name.
+fn setting(ui: &mut egui::Ui, settings: &mut Settings, info: &SettingInfo) {
+    match info.kind {
+        SettingKind::Number { min, max, field } => {
+            let value = field(settings);
+            // Wide ranges that start at 0 (exposure, cloud range) need a log scale.
+            let log = min >= 0.0 && max / min.max(1e-3) > 1000.0;
+            ui.add(
+                egui::Slider::new(value, min..=max)
+                    .text(info.name)
+                    .logarithmic(log)
+                    .clamping(egui::SliderClamping::Always),
+            )
+            .on_hover_text(info.doc);
+        }
+        SettingKind::Toggle { field } => {
+            ui.checkbox(field(settings), info.name)
+                .on_hover_text(info.doc);
+        }
+        SettingKind::Choice { names, get, set } => {
+            let mut index = get(settings).min(names.len() - 1);
+            egui::ComboBox::from_label(info.name)
+                .selected_text(names[index])
+                .show_ui(ui, |ui| {
+                    for (i, name) in names.iter().enumerate() {
+                        ui.selectable_value(&mut index, i, *name);
+                    }
+                });
+            if index != get(settings) {
+                set(settings, index);
+            }
+        }
+    }
+}
+
+fn lights(ui: &mut egui::Ui, state: &mut OverlayState) {
+    if state.lights.is_empty() {
+        ui.label("no lights in this scene");
+    }
+    for row in &mut state.lights {
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut row.on, &row.label);
+            ui.color_edit_button_rgb(&mut row.color);
+            ui.add(
+                egui::Slider::new(&mut row.intensity, 0.0..=4.0)
+                    .text("×")
+                    .clamping(egui::SliderClamping::Always),
+            );
+        });
+    }
+}
