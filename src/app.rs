@@ -18,7 +18,8 @@ use crate::game::input::key_from_winit;
 use crate::game::{Game, Key, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, Output, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Output, Renderer, UiFrame};
+use crate::ui::{HudStats, Overlay};
 use crate::scene::{SceneDesc, spawn_scene};
 
 /// A window event reduced to what the game needs, applied at the next frame.
@@ -38,6 +39,12 @@ struct Running {
     renderer: Renderer,
     game: Game,
     extractor: Extractor,
+    overlay: Overlay,
+    egui_input: egui_winit::State,
+    hud: HudStats,
+    /// Whether the panel was open last frame (opening frees the cursor, closing
+    /// grabs it again).
+    panel_open: bool,
     last_frame: Instant,
     grabbed: bool,
     title_timer: (Instant, u32),
@@ -98,6 +105,16 @@ impl App {
         let mut game = Game::new(self.settings.clone());
         spawn_scene(&mut game.world, &self.scene).map_err(RunError::Usage)?;
         let extractor = Extractor::new(&mut game.world);
+        let overlay = Overlay::new();
+        let egui_input = egui_winit::State::new(
+            overlay.context().clone(),
+            egui::ViewportId::ROOT,
+            event_loop,
+            Some(window.scale_factor() as f32),
+            window.theme(),
+            Some(gpu.device.limits().max_texture_dimension_2d as usize),
+        );
+        let panel_open = game.world.resource::<Settings>().ui;
         let (adapter, backend) = gpu.adapter_summary();
         log::info!("rendering on {adapter} ({backend}); click to grab the mouse, Esc releases");
         let mut running = Running {
@@ -107,11 +124,15 @@ impl App {
             renderer,
             game,
             extractor,
+            overlay,
+            egui_input,
+            hud: HudStats::default(),
+            panel_open,
             last_frame: Instant::now(),
             grabbed: false,
             title_timer: (Instant::now(), 0),
         };
-        running.set_grab(true);
+        running.set_grab(!panel_open);
         Ok(running)
     }
 }
@@ -148,15 +169,47 @@ impl Running {
         }
     }
 
+    /// Runs the overlay (its keys work whether or not it is shown) and follows the
+    /// panel opening or closing with the cursor.
+    fn overlay(&mut self) -> Option<UiFrame> {
+        self.hud.read_player(&mut self.game.world);
+        self.hud.gpu_ms = self.renderer.gpu_pass_ms();
+        let input = self.egui_input.take_egui_input(&self.window);
+        let (frame, output) = self
+            .overlay
+            .run(&mut self.game.world, input, self.hud.clone());
+        self.egui_input
+            .handle_platform_output(&self.window, output);
+        let settings = self.game.world.resource::<Settings>();
+        let (open, shown) = (settings.ui, settings.ui || settings.hud);
+        if open != self.panel_open {
+            self.panel_open = open;
+            self.set_grab(!open);
+        }
+        // Texture changes (the font atlas) must reach the GPU even on hidden frames.
+        (shown || !frame.textures.is_empty()).then_some(frame)
+    }
+
     fn frame(&mut self, events: &mut Vec<Buffered>) {
         self.apply_events(events);
         let now = Instant::now();
         let dt = (now - self.last_frame).as_secs_f64();
         self.last_frame = now;
         self.game.frame(dt);
+        let sim_ms = now.elapsed().as_secs_f64() * 1e3;
+        let t = Instant::now();
+        let ui = self.overlay();
+        let ui_ms = t.elapsed().as_secs_f64() * 1e3;
+        let t = Instant::now();
         let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs { scene, ui: None };
+        let inputs = FrameInputs {
+            scene,
+            ui: ui.as_ref(),
+        };
         self.renderer.prepare(&inputs);
+        let upload_ms = t.elapsed().as_secs_f64() * 1e3;
+        self.hud.push_frame((dt * 1e3) as f32);
+        self.hud.cpu_ms = vec![("sim", sim_ms), ("ui", ui_ms), ("upload", upload_ms)];
         let frame = match self.surface.acquire(&self.gpu.device) {
             Acquired::Frame(frame) => frame,
             Acquired::Skip => return,
@@ -206,6 +259,12 @@ impl ApplicationHandler for App {
         let Some(running) = self.running.as_mut() else {
             return;
         };
+        // egui sees every event first; what it consumes (a click on the panel, typing
+        // into a field) never reaches the game.
+        let consumed = running
+            .egui_input
+            .on_window_event(&running.window, &event)
+            .consumed;
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => running.resize(size.width, size.height),
@@ -217,7 +276,8 @@ impl ApplicationHandler for App {
                 state: ElementState::Pressed,
                 button: MouseButton::Left,
                 ..
-            } if !running.grabbed => running.set_grab(true),
+            } if !running.grabbed && !consumed && !running.panel_open => running.set_grab(true),
+            WindowEvent::KeyboardInput { .. } if consumed => {}
             WindowEvent::KeyboardInput { event, .. } => {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;

@@ -156,10 +156,12 @@ impl Renderer {
     }
 
     /// Submits recorded work and starts reading its GPU times back.
-    pub fn submit(&self, commands: wgpu::CommandBuffer) {
+    pub fn submit(&mut self, commands: wgpu::CommandBuffer) {
         self.queue.submit([commands]);
-        if let Some(timer) = &self.timer {
+        if let Some(timer) = &mut self.timer {
             timer.after_submit();
+            // Lets finished map callbacks run without waiting for the GPU.
+            let _ = self.device.poll(wgpu::PollType::Poll);
         }
     }
 

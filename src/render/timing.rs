@@ -24,6 +24,8 @@ pub struct GpuTimer {
     capacity: u32,
     /// Which pass slots wrote timestamps in the frame being read back.
     written: Vec<bool>,
+    /// Whether the frame being encoded records timestamps (the readback was free).
+    recording: bool,
     /// Names of the slots, in order.
     names: Vec<&'static str>,
     /// Latest GPU milliseconds per pass (`None`: the pass did not run that frame).
@@ -66,6 +68,7 @@ impl GpuTimer {
             period_ns: queue.get_timestamp_period(),
             capacity,
             written: vec![false; names.len()],
+            recording: false,
             names: names.to_vec(),
             latest: vec![None; names.len()],
         })
@@ -76,11 +79,11 @@ impl GpuTimer {
         if self.state.load(Ordering::Acquire) == READY {
             self.take_results();
         }
-        let free = self.state.load(Ordering::Acquire) == IDLE;
-        if free {
+        self.recording = self.state.load(Ordering::Acquire) == IDLE;
+        if self.recording {
             self.written.iter_mut().for_each(|w| *w = false);
         }
-        free
+        self.recording
     }
 
     /// Timestamp writes for pass `slot`: `begin` on its first render pass, `end` on
@@ -120,8 +123,8 @@ impl GpuTimer {
     }
 
     /// Starts reading this frame's timestamps back (after its submit).
-    pub fn after_submit(&self) {
-        if !self.written.iter().any(|w| *w) {
+    pub fn after_submit(&mut self) {
+        if !std::mem::take(&mut self.recording) || !self.written.iter().any(|w| *w) {
             return;
         }
         self.state.store(PENDING, Ordering::Release);
