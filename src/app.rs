@@ -19,8 +19,8 @@ use crate::game::{Game, Key, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, Output, Renderer, UiFrame};
-use crate::ui::{HudStats, Overlay};
 use crate::scene::{SceneDesc, spawn_scene};
+use crate::ui::{HudStats, Overlay};
 
 /// A window event reduced to what the game needs, applied at the next frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -178,8 +178,7 @@ impl Running {
         let (frame, output) = self
             .overlay
             .run(&mut self.game.world, input, self.hud.clone());
-        self.egui_input
-            .handle_platform_output(&self.window, output);
+        self.egui_input.handle_platform_output(&self.window, output);
         let settings = self.game.world.resource::<Settings>();
         let (open, shown) = (settings.ui, settings.ui || settings.hud);
         if open != self.panel_open {

@@ -12,8 +12,8 @@ use crate::game::{Game, Settings};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::texture::TextureLoad;
 use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer, UiFrame};
-use crate::ui::{HudStats, Overlay};
 use crate::scene::{SceneDesc, spawn_scene};
+use crate::ui::{HudStats, Overlay};
 
 /// What to render and how.
 #[derive(Clone, Debug)]
@@ -236,10 +236,14 @@ impl Session {
         };
         let mut textures = egui::TexturesDelta::default();
         if !std::mem::replace(&mut self.overlay_started, true) {
-            let (first, _) = self.overlay.run(&mut self.game.world, input(), self.hud.clone());
+            let (first, _) = self
+                .overlay
+                .run(&mut self.game.world, input(), self.hud.clone());
             textures = first.textures;
         }
-        let (mut frame, _) = self.overlay.run(&mut self.game.world, input(), self.hud.clone());
+        let (mut frame, _) = self
+            .overlay
+            .run(&mut self.game.world, input(), self.hud.clone());
         textures.append(frame.textures);
         frame.textures = textures;
         Some(frame)
@@ -288,8 +292,14 @@ impl Session {
         self.hud.cpu_ms = vec![
             ("sim", samples.simulation.last().copied().unwrap_or(0.0)),
             ("ui", samples.ui.last().copied().unwrap_or(0.0)),
-            ("upload", samples.extract_upload.last().copied().unwrap_or(0.0)),
-            ("encode", samples.encode_submit.last().copied().unwrap_or(0.0)),
+            (
+                "upload",
+                samples.extract_upload.last().copied().unwrap_or(0.0),
+            ),
+            (
+                "encode",
+                samples.encode_submit.last().copied().unwrap_or(0.0),
+            ),
         ];
         if let Some(passes) = self.renderer.gpu_pass_ms() {
             for (name, ms) in passes {

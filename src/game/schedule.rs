@@ -74,7 +74,10 @@ pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
     update.add_systems((
         physics::interpolate_player.in_set(UpdateSystems::Interpolate),
         player::look_player.in_set(UpdateSystems::Input),
-        (setting_keys::adjust_exposure, setting_keys::adjust_cloud_range)
+        (
+            setting_keys::adjust_exposure,
+            setting_keys::adjust_cloud_range,
+        )
             .in_set(UpdateSystems::Settings),
     ));
     (startup, fixed, update)

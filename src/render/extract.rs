@@ -12,8 +12,8 @@ use glam::Vec3;
 use super::lights::GpuLight;
 use crate::game::settings::Tonemapper;
 use crate::game::{
-    Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player, Settings, Shape,
-    Transform,
+    Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player,
+    Settings, Shape, Transform,
 };
 
 /// Per-instance data: the model matrix and the normal correction for its scale.

@@ -197,6 +197,9 @@ impl Renderer {
 
     /// How many times lights and instances have been uploaded (for tests and reports).
     pub fn upload_counts(&self) -> (u64, u64) {
-        (self.passes.mesh.lights.uploads, self.passes.mesh.instance_uploads)
+        (
+            self.passes.mesh.lights.uploads,
+            self.passes.mesh.instance_uploads,
+        )
     }
 }

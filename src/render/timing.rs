@@ -129,9 +129,10 @@ impl GpuTimer {
         }
         self.state.store(PENDING, Ordering::Release);
         let state = self.state.clone();
-        self.readback.map_async(wgpu::MapMode::Read, .., move |result| {
-            state.store(if result.is_ok() { READY } else { IDLE }, Ordering::Release);
-        });
+        self.readback
+            .map_async(wgpu::MapMode::Read, .., move |result| {
+                state.store(if result.is_ok() { READY } else { IDLE }, Ordering::Release);
+            });
     }
 
     fn take_results(&mut self) {

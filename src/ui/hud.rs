@@ -89,8 +89,10 @@ pub fn show(ctx: &egui::Context, stats: &HudStats, settings: &Settings) {
             ui.monospace(format!("CPU ms: {}", cpu.join("  ")));
             match &stats.gpu_ms {
                 Some(passes) => {
-                    let gpu: Vec<String> =
-                        passes.iter().map(|(n, ms)| format!("{n} {ms:.2}")).collect();
+                    let gpu: Vec<String> = passes
+                        .iter()
+                        .map(|(n, ms)| format!("{n} {ms:.2}"))
+                        .collect();
                     ui.monospace(format!("GPU ms: {}", gpu.join("  ")));
                 }
                 None => {
@@ -99,13 +101,19 @@ pub fn show(ctx: &egui::Context, stats: &HudStats, settings: &Settings) {
             }
             let [x, y, z] = stats.position;
             let [vx, vy, vz] = stats.velocity;
-            ui.monospace(format!("pos ({x:.2}, {y:.2}, {z:.2})  vel ({vx:.2}, {vy:.2}, {vz:.2})"));
+            ui.monospace(format!(
+                "pos ({x:.2}, {y:.2}, {z:.2})  vel ({vx:.2}, {vy:.2}, {vz:.2})"
+            ));
             let zone = if stats.zones.is_empty() {
                 "none".to_string()
             } else {
                 stats.zones.join(", ")
             };
-            let ground = if stats.grounded { "grounded" } else { "airborne" };
+            let ground = if stats.grounded {
+                "grounded"
+            } else {
+                "airborne"
+            };
             ui.monospace(format!("{ground}  zone: {zone}"));
             ui.monospace(format!(
                 "exposure {:.2} (Q/E)  cloud range {:.0} m (1/2)",
@@ -161,7 +169,11 @@ mod tests {
         stats.push_frame(-1.0);
         assert_eq!(stats.frame_ms.len(), 500);
         stats.push_frame(60_000.0);
-        assert_eq!(stats.frame_ms.len(), 1, "a 1 minute stall keeps just itself");
+        assert_eq!(
+            stats.frame_ms.len(),
+            1,
+            "a 1 minute stall keeps just itself"
+        );
         assert_eq!(HudStats::default().fps(), 0.0);
     }
 }

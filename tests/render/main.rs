@@ -6,4 +6,5 @@ mod compare;
 mod gameplay;
 mod images;
 mod materials;
+mod post;
 mod shaders;

@@ -2,8 +2,6 @@
 //! UV scaling. Test textures are written to a temporary folder and referenced by
 //! absolute path (a path joined to the assets folder replaces it when absolute).
 
-use std::path::PathBuf;
-
 use glam::Vec3;
 use vidda::game::{
     Light, LightColors, LightKind, MaterialDesc, MaterialMaps, Settings, Shape, Transform,
@@ -197,7 +195,12 @@ fn skybox_is_drawn_behind_everything_and_can_be_switched_off() {
     );
     let sky = render(s.clone(), Settings::default(), 96, 54);
     assert_matches_reference("skybox", &sky);
-    let plain = render(s, no_sky(), 96, 54);
+    // Without dithering, so "one colour" means every pixel alike.
+    let undithered = Settings {
+        dither: false,
+        ..no_sky()
+    };
+    let plain = render(s, undithered, 96, 54);
     let first = *plain.get_pixel(0, 0);
     assert!(
         plain.pixels().all(|p| *p == first),

@@ -1,5 +1,5 @@
 //! The game's systems, grouped by what they act on.
 
-pub mod setting_keys;
 pub mod physics;
 pub mod player;
+pub mod setting_keys;

@@ -69,13 +69,24 @@ mod tests {
         assert!((range(&world) - 5000.0).abs() < 1e-2, "4000 · 1.25");
         press(&mut world, Key::Digit1);
         assert!((range(&world) - 4000.0).abs() < 1e-2);
-        assert_eq!(world.resource::<Settings>().exposure, 1.0, "exposure untouched");
+        assert_eq!(
+            world.resource::<Settings>().exposure,
+            1.0,
+            "exposure untouched"
+        );
         for _ in 0..500 {
             press(&mut world, Key::Digit1);
         }
-        assert!(range(&world) >= 0.0 && range(&world) < 1e-3, "down to no clouds");
+        assert!(
+            range(&world) >= 0.0 && range(&world) < 1e-3,
+            "down to no clouds"
+        );
         press(&mut world, Key::Digit2);
-        assert_eq!(range(&world), MIN_RAISED_CLOUD_RANGE, "2 recovers from zero");
+        assert_eq!(
+            range(&world),
+            MIN_RAISED_CLOUD_RANGE,
+            "2 recovers from zero"
+        );
         for _ in 0..500 {
             press(&mut world, Key::Digit2);
         }

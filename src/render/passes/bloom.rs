@@ -113,8 +113,18 @@ impl BloomPass {
         };
         let prefilter = pipeline("bloom prefilter", "fs_prefilter", BLOOM_FORMAT, None);
         let downsample = pipeline("bloom downsample", "fs_downsample", BLOOM_FORMAT, None);
-        let upsample = pipeline("bloom upsample", "fs_upsample", BLOOM_FORMAT, Some(ADDITIVE));
-        let composite = pipeline("bloom composite", "fs_composite", HDR_FORMAT, Some(ADDITIVE));
+        let upsample = pipeline(
+            "bloom upsample",
+            "fs_upsample",
+            BLOOM_FORMAT,
+            Some(ADDITIVE),
+        );
+        let composite = pipeline(
+            "bloom composite",
+            "fs_composite",
+            HDR_FORMAT,
+            Some(ADDITIVE),
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("bloom sampler"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -315,13 +325,21 @@ mod tests {
     #[test]
     fn chain_keeps_mip0_height_and_adapts_its_mip_count() {
         assert_eq!(chain_size((1280, 720), 8192), ((455, 256), 7));
-        assert_eq!(chain_size((320, 180), 8192), ((455, 256), 7), "same reach at any size");
+        assert_eq!(
+            chain_size((320, 180), 8192),
+            ((455, 256), 7),
+            "same reach at any size"
+        );
         assert_eq!(chain_size((1, 1), 8192), ((256, 256), 7));
         // Very wide: the width hits the texture limit, the height shrinks with it.
         let ((w, h), mips) = chain_size((8192, 1), 8192);
         assert_eq!((w, h, mips), (8192, 1, 1));
         let ((w, h), mips) = chain_size((4000, 3), 8192);
         assert!(w <= 8192 && h >= 1 && mips >= 1 && (w.min(h) >> (mips - 1)) >= 1);
-        assert_eq!(chain_size((0, 0), 8192).1, 7, "a 0×0 size is treated as 1×1");
+        assert_eq!(
+            chain_size((0, 0), 8192).1,
+            7,
+            "a 0×0 size is treated as 1×1"
+        );
     }
 }

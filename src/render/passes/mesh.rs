@@ -69,7 +69,11 @@ impl MeshPass {
     /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers.
     pub fn new(device: &wgpu::Device, materials: MaterialBindings) -> Self {
         let lights = LightBuffer::new(device, 16);
-        let shader = util::shader(device, "mesh.wgsl", include_str!("../../../shaders/mesh.wgsl"));
+        let shader = util::shader(
+            device,
+            "mesh.wgsl",
+            include_str!("../../../shaders/mesh.wgsl"),
+        );
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame layout"),
             entries: &[
@@ -238,7 +242,8 @@ impl MeshPass {
     }
 
     /// Records one instanced draw per batch.
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {        let mut stats = DrawStats::default();
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {
+        let mut stats = DrawStats::default();
         pass.set_bind_group(0, &self.frame_group, &[]);
         for batch in &scene.batches {
             let Some(mesh) = self.meshes.get(batch.shape) else {

@@ -184,7 +184,8 @@ impl Pass for SkyboxPass {
             position: Vec3::ZERO,
             ..inputs.scene.camera
         };
-        let inv: Mat4 = crate::render::extract::view_projection(&at_origin, frame.aspect()).inverse();
+        let inv: Mat4 =
+            crate::render::extract::view_projection(&at_origin, frame.aspect()).inverse();
         let uniform = SkyUniform {
             inv_view_proj: inv.to_cols_array_2d(),
             params: [SKY_RADIANCE, 0.0, 0.0, 0.0],

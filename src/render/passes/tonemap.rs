@@ -38,8 +38,7 @@ pub fn curve(tonemapper: Tonemapper, x: f64) -> f64 {
         Tonemapper::Agx => {
             let (min_ev, max_ev) = (-12.47393, 4.026069);
             let e = ((x.max(1e-10).log2() - min_ev) / (max_ev - min_ev)).clamp(0.0, 1.0);
-            let p = 15.5 * e.powi(6) - 40.14 * e.powi(5) + 31.96 * e.powi(4)
-                - 6.868 * e.powi(3)
+            let p = 15.5 * e.powi(6) - 40.14 * e.powi(5) + 31.96 * e.powi(4) - 6.868 * e.powi(3)
                 + 0.4298 * e * e
                 + 0.1191 * e
                 - 0.00232;
@@ -162,7 +161,11 @@ mod tests {
     #[test]
     fn every_curve_is_black_at_zero_white_at_huge_and_monotonic() {
         for tm in Tonemapper::ALL {
-            assert!(curve(tm, 0.0) < 0.5 / 255.0, "{tm:?} at 0: {}", curve(tm, 0.0));
+            assert!(
+                curve(tm, 0.0) < 0.5 / 255.0,
+                "{tm:?} at 0: {}",
+                curve(tm, 0.0)
+            );
             assert!(curve(tm, 1e6) > 0.995, "{tm:?} at 1e6: {}", curve(tm, 1e6));
             assert!(curve(tm, f64::INFINITY).is_finite());
             let mut last = -1.0;
