@@ -14,6 +14,7 @@ use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::keyboard::PhysicalKey;
 use winit::window::{CursorGrabMode, Window, WindowId};
 
+use crate::config::Persisted;
 use crate::game::input::key_from_winit;
 use crate::game::{Game, Key, Settings};
 use crate::headless::RunError;
@@ -53,13 +54,21 @@ struct Running {
 struct App {
     scene: SceneDesc,
     settings: Settings,
+    /// The settings file and what it holds; saved when the settings change.
+    persisted: Option<Persisted>,
+    last_save: Instant,
     running: Option<Running>,
     events: Vec<Buffered>,
     error: Option<RunError>,
 }
 
-/// Opens the window and plays `scene` until it is closed.
-pub fn play(scene: SceneDesc, settings: Settings) -> Result<(), RunError> {
+/// Opens the window and plays `scene` until it is closed; changed settings are saved
+/// to `persisted`'s file (at most twice a second, and on exit).
+pub fn play(
+    scene: SceneDesc,
+    settings: Settings,
+    persisted: Option<Persisted>,
+) -> Result<(), RunError> {
     let event_loop = EventLoop::new().map_err(|e| {
         RunError::Usage(format!(
             "cannot open a window ({e}): no display found.\n  Set DISPLAY or \
@@ -70,6 +79,8 @@ pub fn play(scene: SceneDesc, settings: Settings) -> Result<(), RunError> {
     let mut app = App {
         scene,
         settings,
+        persisted,
+        last_save: Instant::now(),
         running: None,
         events: Vec::new(),
         error: None,
@@ -81,6 +92,23 @@ pub fn play(scene: SceneDesc, settings: Settings) -> Result<(), RunError> {
 }
 
 impl App {
+    /// Saves the settings if they changed (a failure is logged, never fatal).
+    fn save_settings(&mut self) {
+        let (Some(persisted), Some(running)) = (self.persisted.as_mut(), self.running.as_ref())
+        else {
+            return;
+        };
+        let current = running.game.world.resource::<Settings>();
+        match persisted.save_if_changed(current) {
+            Ok(true) => log::debug!("saved settings to {}", persisted.path().display()),
+            Ok(false) => {}
+            Err(e) => {
+                log::warn!("{e}; settings are no longer saved this run");
+                self.persisted = None;
+            }
+        }
+    }
+
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Running, RunError> {
         let attributes = Window::default_attributes()
             .with_title("vidda")
@@ -292,7 +320,13 @@ impl ApplicationHandler for App {
                     ElementState::Released => Buffered::Release(key),
                 });
             }
-            WindowEvent::RedrawRequested => running.frame(&mut self.events),
+            WindowEvent::RedrawRequested => {
+                running.frame(&mut self.events);
+                if self.last_save.elapsed().as_secs_f32() >= 0.5 {
+                    self.last_save = Instant::now();
+                    self.save_settings();
+                }
+            }
             _ => {}
         }
     }
@@ -304,6 +338,10 @@ impl ApplicationHandler for App {
             self.events
                 .push(Buffered::Mouse(Vec2::new(delta.0 as f32, delta.1 as f32)));
         }
+    }
+
+    fn exiting(&mut self, _: &ActiveEventLoop) {
+        self.save_settings();
     }
 
     fn about_to_wait(&mut self, _: &ActiveEventLoop) {

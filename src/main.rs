@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use vidda::config;
 use vidda::game::Settings;
 use vidda::game::input::InputScript;
 use vidda::headless::{self, RenderOptions, RunError};
@@ -102,7 +103,10 @@ fn parse_dt(text: &str) -> Result<f64, String> {
 }
 
 fn settings_from(sets: &[String]) -> Result<Settings, RunError> {
-    let mut settings = Settings::default();
+    with_overrides(Settings::default(), sets)
+}
+
+fn with_overrides(mut settings: Settings, sets: &[String]) -> Result<Settings, RunError> {
     for assignment in sets {
         settings
             .apply_assignment(assignment)
@@ -152,9 +156,20 @@ fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError
 fn run(cli: Cli) -> Result<(), RunError> {
     match cli.command {
         None | Some(Command::Play) => {
-            let settings = settings_from(&cli.sets)?;
+            // The window starts from the saved settings; `--set` overrides them for
+            // this run only.
+            let path = config::default_settings_path();
+            let (file, warnings) = path
+                .as_deref()
+                .map_or_else(|| (Settings::default(), Vec::new()), config::load);
+            for warning in warnings {
+                log::warn!("{warning}");
+            }
+            let settings = with_overrides(file.clone(), &cli.sets)?;
             let scene = scene_from(&cli.scene)?;
-            vidda::app::play(scene, settings)
+            let persisted =
+                path.map(|p| config::Persisted::new(p, file, settings.clone(), &cli.sets));
+            vidda::app::play(scene, settings, persisted)
         }
         Some(Command::Render(args)) => render(args, &cli.scene, &cli.sets),
         Some(Command::Bench { suite }) => match suite {
