@@ -77,6 +77,8 @@ enum BenchSuite {
     Physics(vidda::bench::physics::PhysicsBenchArgs),
     /// Parallax-occlusion mapping: cost per pixel and error against 256 steps.
     Parallax(vidda::bench::parallax::ParallaxBenchArgs),
+    /// Bloom: the mip chain against the seed's Gaussian, radius and frame share.
+    Bloom(vidda::bench::bloom::BloomBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -179,6 +181,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             BenchSuite::Scene(args) => vidda::bench::scene::run(&args),
             BenchSuite::Physics(args) => vidda::bench::physics::run(&args).map_err(RunError::Io),
             BenchSuite::Parallax(args) => vidda::bench::parallax::run(&args),
+            BenchSuite::Bloom(args) => vidda::bench::bloom::run(&args),
         },
     }
 }

@@ -1,7 +1,9 @@
 //! `vidda bench …` suites: a table for people, JSON for scripts.
 
+pub mod bloom;
 pub mod broad;
 pub mod parallax;
 pub mod physics;
 pub mod scene;
+pub mod seed_bloom;
 pub mod sphere;

@@ -106,3 +106,79 @@ impl OffscreenTarget {
             .ok_or_else(|| "readback has the wrong size".to_string())
     }
 }
+
+/// Uploads RGB pixels (row-major, alpha 1) into an `Rgba16Float` texture of their size.
+pub fn write_hdr(queue: &wgpu::Queue, texture: &wgpu::Texture, pixels: &[[f32; 3]]) {
+    let (w, h) = (texture.width(), texture.height());
+    let bytes: Vec<u8> = pixels
+        .iter()
+        .take((w * h) as usize)
+        .flat_map(|p| [p[0], p[1], p[2], 1.0])
+        .flat_map(|v| half::f16::from_f32(v).to_le_bytes())
+        .collect();
+    queue.write_texture(
+        texture.as_image_copy(),
+        &bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(w * 8),
+            rows_per_image: Some(h),
+        },
+        texture.size(),
+    );
+}
+
+/// Reads an `Rgba16Float` texture back as RGB pixels, row-major.
+pub fn read_hdr(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<Vec<[f32; 3]>, String> {
+    if texture.format() != wgpu::TextureFormat::Rgba16Float {
+        return Err(format!(
+            "read_hdr needs Rgba16Float, not {:?}",
+            texture.format()
+        ));
+    }
+    let (w, h) = (texture.width(), texture.height());
+    let row = (w * 8).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("hdr readback"),
+        size: u64::from(row) * u64::from(h),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
+        },
+        texture.size(),
+    );
+    queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    buffer.map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| format!("GPU poll failed: {e}"))?;
+    rx.recv()
+        .map_err(|e| format!("readback never completed: {e}"))?
+        .map_err(|e| format!("readback failed: {e}"))?;
+    let view = buffer
+        .get_mapped_range(..)
+        .map_err(|e| format!("readback mapping: {e:?}"))?;
+    let mut pixels = Vec::with_capacity((w * h) as usize);
+    for line in view.chunks(row as usize) {
+        for px in line[..w as usize * 8].chunks(8) {
+            let c = |i: usize| half::f16::from_le_bytes([px[i], px[i + 1]]).to_f32();
+            pixels.push([c(0), c(2), c(4)]);
+        }
+    }
+    Ok(pixels)
+}

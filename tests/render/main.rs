@@ -6,5 +6,6 @@ mod compare;
 mod gameplay;
 mod images;
 mod materials;
+mod overlay;
 mod post;
 mod shaders;

@@ -2,12 +2,12 @@
 //! symmetry, the bright pass and each tone curve.
 
 use vidda::game::settings::Tonemapper;
+use vidda::render::Gpu;
 use vidda::render::extract::{BloomParams, RenderScene};
-use vidda::render::offscreen::OffscreenTarget;
+use vidda::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use vidda::render::passes::bloom::BloomPass;
 use vidda::render::passes::tonemap::{TonemapPass, curve};
 use vidda::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
-use vidda::render::{Gpu, HDR_FORMAT};
 
 /// One GPU, frame resources of one size, and the two post passes.
 struct Post {
@@ -43,26 +43,7 @@ impl Post {
     fn run(&mut self, hdr: &[[f32; 3]], scene: &RenderScene) -> (Vec<[f32; 3]>, image::RgbaImage) {
         let (w, h) = self.frame.size;
         assert_eq!(hdr.len(), (w * h) as usize);
-        let bytes: Vec<u8> = hdr
-            .iter()
-            .flat_map(|p| [p[0], p[1], p[2], 1.0])
-            .flat_map(|v| half::f16::from_f32(v).to_le_bytes())
-            .collect();
-        let extent = wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        };
-        self.gpu.queue.write_texture(
-            self.frame.hdr.texture.as_image_copy(),
-            &bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(w * 8),
-                rows_per_image: Some(h),
-            },
-            extent,
-        );
+        write_hdr(&self.gpu.queue, &self.frame.hdr.texture, hdr);
         let inputs = FrameInputs { scene, ui: None };
         let gpu = PassGpu {
             device: &self.gpu.device,
@@ -95,48 +76,7 @@ impl Post {
     }
 
     fn read_hdr(&self) -> Vec<[f32; 3]> {
-        let (w, h) = self.frame.size;
-        assert_eq!(self.frame.hdr.texture.format(), HDR_FORMAT);
-        let row = (w * 8).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        let buffer = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size: u64::from(row * h),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
-        encoder.copy_texture_to_buffer(
-            self.frame.hdr.texture.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-        self.gpu.queue.submit([encoder.finish()]);
-        buffer.map_async(wgpu::MapMode::Read, .., |r| r.expect("map"));
-        self.gpu
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .expect("poll");
-        let view = buffer.get_mapped_range(..).expect("mapped");
-        let mut pixels = Vec::with_capacity((w * h) as usize);
-        for y in 0..h as usize {
-            let line = &view[y * row as usize..][..w as usize * 8];
-            for px in line.chunks(8) {
-                let c = |i: usize| half::f16::from_le_bytes([px[i], px[i + 1]]).to_f32();
-                pixels.push([c(0), c(2), c(4)]);
-            }
-        }
-        pixels
+        read_hdr(&self.gpu.device, &self.gpu.queue, &self.frame.hdr.texture).expect("read HDR")
     }
 }
 
