@@ -240,6 +240,22 @@ mod tests {
     }
 
     #[test]
+    fn sliders_work_on_a_hidpi_screen() {
+        let mut harness = harness(open_panel());
+        harness.set_pixels_per_point(2.0);
+        harness.run();
+        slider(&harness, "exposure").set_value_accesskit(0.5);
+        harness.run();
+        assert_eq!(harness.state().settings.exposure, 0.5);
+        harness.get_by_label("dither").click();
+        harness.run();
+        assert!(
+            !harness.state().settings.dither,
+            "clicks land at scale 2 too"
+        );
+    }
+
+    #[test]
     fn f1_toggles_the_panel_and_f3_the_hud() {
         let mut harness = harness(open_panel());
         assert!(

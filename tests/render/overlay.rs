@@ -96,6 +96,10 @@ fn the_panel_draws_over_the_scene_and_hides_with_ui_false() {
             .filter(|&(x, y)| img.get_pixel(x, y)[2] < 60)
             .count()
     };
-    assert!(dark(&open) > 10_000, "panel drawn: {} dark pixels", dark(&open));
+    assert!(
+        dark(&open) > 10_000,
+        "panel drawn: {} dark pixels",
+        dark(&open)
+    );
     assert_eq!(dark(&closed), 0, "no panel with ui=false");
 }

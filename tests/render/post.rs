@@ -295,3 +295,45 @@ fn each_tone_curve_matches_its_formula_on_the_gpu() {
         );
     }
 }
+
+#[test]
+fn bloom_off_leaves_the_hdr_image_untouched() {
+    let (w, h) = (64, 36);
+    let mut post = Post::new(w, h);
+    let input = blob(w, h, 50.0, 6.0);
+    for off in [
+        BloomParams {
+            enabled: false,
+            ..bloom(1.0, 0.5, 1.0)
+        },
+        bloom(1.0, 0.5, 0.0),
+    ] {
+        let (after, _) = post.run(&input, &scene(off, Tonemapper::Exponential, 1.0));
+        for (a, b) in after.iter().zip(&input) {
+            for c in 0..3 {
+                // Exact up to the f16 storage of the input.
+                let stored = half::f16::from_f32(b[c]).to_f32();
+                assert_eq!(a[c], stored, "{off:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn tiny_odd_and_very_wide_outputs_bloom_without_error() {
+    for (w, h) in [(1, 1), (7, 3), (2000, 3), (3, 700)] {
+        let mut post = Post::new(w, h);
+        let input = vec![[30.0f32, 10.0, 5.0]; (w * h) as usize];
+        let (after, _) = post.run(
+            &input,
+            &scene(bloom(1.0, 0.5, 1.0), Tonemapper::Exponential, 1.0),
+        );
+        let added = f64::from(after[0][0]) - 30.0;
+        // Uniform light above the threshold: bloom adds intensity · (30 − 1) everywhere.
+        assert!((added - 29.0).abs() < 0.5, "{w}x{h}: added {added}");
+        assert!(
+            after.iter().all(|p| p.iter().all(|v| v.is_finite())),
+            "{w}x{h}"
+        );
+    }
+}
