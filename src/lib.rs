@@ -7,6 +7,7 @@
 
 pub mod app;
 pub mod bench;
+pub mod clouds;
 pub mod config;
 pub mod game;
 pub mod headless;

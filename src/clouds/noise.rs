@@ -1,0 +1,355 @@
+//! Tileable 3D noise for the clouds, generated in the program (the seed shipped a file
+//! that took minutes to make): Perlin and Worley (cellular) noise with a period, summed
+//! as fractal Brownian motion, on all cores, deterministic from a seed.
+//!
+//! - base, 128³ RGBA8: R Perlin-Worley (Perlin FBM eroded by Worley FBM: billowy
+//!   blobs), G/B/A Worley FBM at 4, 8 and 16 cells per tile (the cloud shapes);
+//! - detail, 32³ RGBA8: R/G/B Worley FBM at 2, 4 and 8 cells (the edges' wisps).
+
+/// What a noise volume is made from; the cache is keyed by all of it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct NoiseParams {
+    /// Seed of every feature point and gradient.
+    pub seed: u32,
+    /// Edge of the base volume, voxels.
+    pub base_size: u32,
+    /// Edge of the detail volume, voxels.
+    pub detail_size: u32,
+}
+
+impl Default for NoiseParams {
+    fn default() -> Self {
+        Self {
+            seed: 0x5eed_c10d,
+            base_size: 128,
+            detail_size: 32,
+        }
+    }
+}
+
+/// An RGBA8 volume, x fastest, then y, then z.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Volume {
+    /// Edge length, voxels.
+    pub size: u32,
+    /// `size³ · 4` bytes.
+    pub texels: Vec<u8>,
+}
+
+impl Volume {
+    /// The 4 channels at integer voxel `(x, y, z)`, wrapping around (the volume tiles).
+    pub fn texel(&self, x: i64, y: i64, z: i64) -> [u8; 4] {
+        let n = i64::from(self.size);
+        let (x, y, z) = (x.rem_euclid(n), y.rem_euclid(n), z.rem_euclid(n));
+        let i = (((z * n + y) * n + x) * 4) as usize;
+        [
+            self.texels[i],
+            self.texels[i + 1],
+            self.texels[i + 2],
+            self.texels[i + 3],
+        ]
+    }
+
+    /// Trilinear sample at `p` in texture space (1 = one tile), channels in 0..1,
+    /// with the GPU's convention that texel centres sit at (i + 0.5) / size.
+    pub fn sample(&self, p: [f64; 3]) -> [f64; 4] {
+        let n = f64::from(self.size);
+        let q = p.map(|c| c * n - 0.5);
+        let base = q.map(f64::floor);
+        let f = [q[0] - base[0], q[1] - base[1], q[2] - base[2]];
+        let (bx, by, bz) = (base[0] as i64, base[1] as i64, base[2] as i64);
+        let mut out = [0.0; 4];
+        for corner in 0..8 {
+            let (dx, dy, dz) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+            let w = [dx, dy, dz]
+                .iter()
+                .zip(f)
+                .map(|(d, f)| if *d == 1 { f } else { 1.0 - f })
+                .product::<f64>();
+            let t = self.texel(bx + dx, by + dy, bz + dz);
+            for c in 0..4 {
+                out[c] += w * f64::from(t[c]) / 255.0;
+            }
+        }
+        out
+    }
+}
+
+/// Both cloud volumes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CloudNoise {
+    /// What they were made from.
+    pub params: NoiseParams,
+    /// The shapes.
+    pub base: Volume,
+    /// The edges' detail.
+    pub detail: Volume,
+}
+
+/// A 32-bit integer hash (lowbias32), the only source of randomness here.
+fn hash(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
+}
+
+fn hash3(x: i32, y: i32, z: i32, seed: u32) -> u32 {
+    hash((x as u32) ^ hash((y as u32) ^ hash((z as u32) ^ seed)))
+}
+
+fn unit(h: u32) -> f32 {
+    (h >> 8) as f32 / (1u32 << 24) as f32
+}
+
+/// Feature points of a `cells³` grid, one per cell, in cell units.
+struct Worley {
+    cells: i32,
+    points: Vec<[f32; 3]>,
+}
+
+impl Worley {
+    fn new(cells: u32, seed: u32) -> Self {
+        let n = cells as i32;
+        let points = (0..n * n * n)
+            .map(|i| {
+                let (x, y, z) = (i % n, (i / n) % n, i / (n * n));
+                let h = hash3(x, y, z, seed);
+                [unit(h), unit(hash(h ^ 0x9e37)), unit(hash(h ^ 0x79b9))]
+            })
+            .collect();
+        Self { cells: n, points }
+    }
+
+    /// 1 − distance to the nearest feature point (in cells, wrapped), at `p` in 0..1.
+    fn inverted(&self, p: [f32; 3]) -> f32 {
+        let n = self.cells;
+        let q = p.map(|c| c * n as f32);
+        let cell = q.map(|c| c.floor() as i32);
+        let mut best = f32::MAX;
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let c = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
+                    let w = c.map(|v| v.rem_euclid(n));
+                    let fp = self.points[((w[2] * n + w[1]) * n + w[0]) as usize];
+                    let d = [0, 1, 2].map(|k| c[k] as f32 + fp[k] - q[k]);
+                    best = best.min(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                }
+            }
+        }
+        (1.0 - best.sqrt()).clamp(0.0, 1.0)
+    }
+}
+
+/// Worley FBM over three octaves (cells, 2·cells, 4·cells), weights 0.625/0.25/0.125.
+struct WorleyFbm([Worley; 3]);
+
+impl WorleyFbm {
+    fn new(cells: u32, seed: u32) -> Self {
+        Self([
+            Worley::new(cells, seed),
+            Worley::new(cells * 2, hash(seed ^ 1)),
+            Worley::new(cells * 4, hash(seed ^ 2)),
+        ])
+    }
+
+    fn at(&self, p: [f32; 3]) -> f32 {
+        0.625 * self.0[0].inverted(p) + 0.25 * self.0[1].inverted(p) + 0.125 * self.0[2].inverted(p)
+    }
+}
+
+/// Perlin gradient noise with period `period` cells, about −1..1.
+fn perlin(p: [f32; 3], period: i32, seed: u32) -> f32 {
+    let q = p.map(|c| c * period as f32);
+    let cell = q.map(|c| c.floor() as i32);
+    let f = [0, 1, 2].map(|k| q[k] - cell[k] as f32);
+    let fade = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
+    let mut total = 0.0;
+    for corner in 0..8 {
+        let d = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+        let c = [0, 1, 2].map(|k| (cell[k] + d[k]).rem_euclid(period));
+        let h = hash3(c[0], c[1], c[2], seed);
+        // One of 12 edge directions of a cube, as in improved Perlin noise.
+        let g: [f32; 3] = match h % 12 {
+            0 => [1.0, 1.0, 0.0],
+            1 => [-1.0, 1.0, 0.0],
+            2 => [1.0, -1.0, 0.0],
+            3 => [-1.0, -1.0, 0.0],
+            4 => [1.0, 0.0, 1.0],
+            5 => [-1.0, 0.0, 1.0],
+            6 => [1.0, 0.0, -1.0],
+            7 => [-1.0, 0.0, -1.0],
+            8 => [0.0, 1.0, 1.0],
+            9 => [0.0, -1.0, 1.0],
+            10 => [0.0, 1.0, -1.0],
+            _ => [0.0, -1.0, -1.0],
+        };
+        let v = [0, 1, 2].map(|k| f[k] - d[k] as f32);
+        let w = [0, 1, 2]
+            .map(|k| if d[k] == 1 { fade[k] } else { 1.0 - fade[k] })
+            .iter()
+            .product::<f32>();
+        total += w * (g[0] * v[0] + g[1] * v[1] + g[2] * v[2]);
+    }
+    total
+}
+
+fn perlin_fbm(p: [f32; 3], period: i32, seed: u32) -> f32 {
+    let (mut sum, mut amp, mut norm) = (0.0, 1.0, 0.0);
+    for octave in 0..4 {
+        sum += amp * perlin(p, period << octave, hash(seed ^ octave as u32));
+        norm += amp;
+        amp *= 0.5;
+    }
+    (sum / norm * 0.5 + 0.5).clamp(0.0, 1.0)
+}
+
+fn to_byte(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// Fills a `size³` volume by evaluating `voxel(p)` at every voxel centre, one z-slab
+/// per thread in turn.
+fn fill(size: u32, voxel: impl Fn([f32; 3]) -> [u8; 4] + Sync) -> Volume {
+    let n = size as usize;
+    let mut texels = vec![0u8; n * n * n * 4];
+    let threads = std::thread::available_parallelism()
+        .map_or(2, |t| t.get())
+        .min(n.max(1));
+    let slab = n * n * 4;
+    let per_thread = n.div_ceil(threads);
+    std::thread::scope(|scope| {
+        for (t, chunk) in texels.chunks_mut(slab * per_thread).enumerate() {
+            let voxel = &voxel;
+            scope.spawn(move || {
+                for (dz, plane) in chunk.chunks_mut(slab).enumerate() {
+                    let z = t * per_thread + dz;
+                    for (i, texel) in plane.chunks_mut(4).enumerate() {
+                        let (x, y) = (i % n, i / n);
+                        let p = [x, y, z].map(|c| (c as f32 + 0.5) / size as f32);
+                        texel.copy_from_slice(&voxel(p));
+                    }
+                }
+            });
+        }
+    });
+    Volume { size, texels }
+}
+
+/// Generates both volumes from `params`.
+pub fn generate(params: NoiseParams) -> CloudNoise {
+    let seed = params.seed;
+    let shapes = [4, 8, 16].map(|cells| WorleyFbm::new(cells, hash(seed ^ cells)));
+    let base = fill(params.base_size, |p| {
+        let w = [0, 1, 2].map(|i| shapes[i].at(p));
+        let perlin = perlin_fbm(p, 4, seed);
+        // Perlin-Worley (Schneider, Nubis): Perlin's soft field lifted by Worley's
+        // cells, so the shapes billow like cumulus instead of smearing.
+        let perlin_worley = w[0] + perlin * (1.0 - w[0]);
+        [
+            to_byte(perlin_worley),
+            to_byte(w[0]),
+            to_byte(w[1]),
+            to_byte(w[2]),
+        ]
+    });
+    let wisps = [2, 4, 8].map(|cells| WorleyFbm::new(cells, hash(seed ^ 0xd00d ^ cells)));
+    let detail = fill(params.detail_size, |p| {
+        let w = [0, 1, 2].map(|i| wisps[i].at(p));
+        [to_byte(w[0]), to_byte(w[1]), to_byte(w[2]), 255]
+    });
+    CloudNoise {
+        params,
+        base,
+        detail,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> NoiseParams {
+        NoiseParams {
+            seed: 7,
+            base_size: 32,
+            detail_size: 16,
+        }
+    }
+
+    #[test]
+    fn generation_is_deterministic_and_seeded() {
+        let a = generate(small());
+        assert_eq!(a, generate(small()), "same seed, same bytes");
+        let b = generate(NoiseParams { seed: 8, ..small() });
+        assert_ne!(a.base.texels, b.base.texels, "another seed, other noise");
+    }
+
+    #[test]
+    fn opposite_faces_continue_each_other_seamlessly() {
+        // Tiling means the step across the wrap (last voxel → first) is no bigger than
+        // a step inside the volume.
+        let noise = generate(small());
+        for volume in [&noise.base, &noise.detail] {
+            let n = i64::from(volume.size);
+            let step = |a: [u8; 4], b: [u8; 4]| {
+                (0..4)
+                    .map(|c| (i32::from(a[c]) - i32::from(b[c])).abs())
+                    .max()
+                    .unwrap_or(0)
+            };
+            let (mut inside, mut across) = (0i64, 0i64);
+            for u in 0..n {
+                for v in 0..n {
+                    across += i64::from(step(volume.texel(n - 1, u, v), volume.texel(n, u, v)));
+                    across += i64::from(step(volume.texel(u, n - 1, v), volume.texel(u, n, v)));
+                    across += i64::from(step(volume.texel(u, v, n - 1), volume.texel(u, v, n)));
+                    inside += i64::from(step(
+                        volume.texel(n / 2, u, v),
+                        volume.texel(n / 2 + 1, u, v),
+                    ));
+                    inside += i64::from(step(
+                        volume.texel(u, n / 2, v),
+                        volume.texel(u, n / 2 + 1, v),
+                    ));
+                    inside += i64::from(step(
+                        volume.texel(u, v, n / 2),
+                        volume.texel(u, v, n / 2 + 1),
+                    ));
+                }
+            }
+            assert!(
+                (across as f64) < 1.3 * inside as f64,
+                "size {n}: mean step across the wrap {across} vs inside {inside}"
+            );
+        }
+    }
+
+    #[test]
+    fn channels_use_their_range_and_sampling_wraps() {
+        let noise = generate(small());
+        for c in 0..4 {
+            let values: Vec<u8> = noise
+                .base
+                .texels
+                .iter()
+                .skip(c)
+                .step_by(4)
+                .copied()
+                .collect();
+            let lo = values.iter().min().copied().unwrap_or(0);
+            let hi = values.iter().max().copied().unwrap_or(0);
+            assert!(hi - lo > 100, "channel {c} spans {lo}..{hi}");
+        }
+        let a = noise.base.sample([0.25, 0.5, 0.75]);
+        let b = noise.base.sample([1.25, -0.5, 2.75]);
+        for c in 0..4 {
+            assert!(
+                (a[c] - b[c]).abs() < 1e-12,
+                "a tile further is the same noise"
+            );
+        }
+    }
+}
