@@ -275,9 +275,11 @@ fn measure(size: (u32, u32), runs: u32) -> Result<Vec<BloomRow>, RunError> {
 
 /// The default scene at 1280×720 with bloom, panel and HUD, as `vidda render` runs it.
 fn frame_share(frames: u32) -> Result<FrameShare, RunError> {
-    let mut settings = Settings::default();
-    settings.ui = true;
-    settings.hud = true;
+    let settings = Settings {
+        ui: true,
+        hud: true,
+        ..Settings::default()
+    };
     let opts = RenderOptions {
         width: 1280,
         height: 720,

@@ -47,10 +47,10 @@ impl Default for CloudParams {
         Self {
             bottom: 900.0,
             top: 2000.0,
-            coverage: 0.5,
-            extinction: 0.02,
+            coverage: 0.45,
+            extinction: 0.01,
             wind: DVec2::ZERO,
-            base_scale: 4000.0,
+            base_scale: 3000.0,
             detail_scale: 500.0,
             detail_strength: 0.35,
             g_forward: 0.6,
@@ -58,7 +58,7 @@ impl Default for CloudParams {
             back_weight: 0.3,
             sun_dir: DVec3::new(-0.8, 0.9, 0.5).normalize(),
             sun_color: DVec3::new(1.6, 1.5, 1.3),
-            ambient: DVec3::new(0.32, 0.52, 0.86) * 0.6,
+            ambient: DVec3::new(0.32, 0.52, 0.86) * 0.7,
             range: 4000.0,
         }
     }
@@ -103,8 +103,9 @@ pub fn density(noise: &CloudNoise, p: &CloudParams, x: DVec3) -> f64 {
     }
     let q = DVec3::new(x.x + p.wind.x, x.y, x.z + p.wind.y);
     let b = noise.base.sample((q / p.base_scale).to_array());
+    // Perlin-Worley blobs, their edges eaten by the Worley FBM's cells.
     let worley = 0.625 * b[1] + 0.25 * b[2] + 0.125 * b[3];
-    let shape = remap(b[0], worley - 1.0, 1.0) * profile;
+    let shape = remap(b[0], 0.3 * (1.0 - worley), 1.0) * profile;
     let covered = remap(shape, 1.0 - p.coverage, 1.0) * p.coverage;
     if covered <= 0.0 {
         return 0.0;
@@ -155,6 +156,35 @@ pub fn sun_optical_depth(
         .sum()
 }
 
+/// Octaves of the multiple-scattering approximation (Wrenninge 2013, as in Hillaire
+/// 2016): octave i scatters aⁱ as much, sees bⁱ of the optical depth and a phase of
+/// cⁱ·g, standing in for light that bounced inside the cloud before leaving it.
+pub const SCATTER_OCTAVES: u32 = 3;
+const OCTAVE_A: f64 = 0.5;
+const OCTAVE_B: f64 = 0.5;
+const OCTAVE_C: f64 = 0.5;
+
+/// Sun light scattered towards the eye per unit σ: single scattering plus the
+/// multiple-scattering octaves, given the optical depth towards the sun.
+pub fn sun_scattering(p: &CloudParams, optical_depth: f64, cos_theta: f64) -> f64 {
+    let w = p.back_weight.clamp(0.0, 1.0);
+    (0..SCATTER_OCTAVES)
+        .map(|i| {
+            let k = f64::from(i);
+            let (a, b, c) = (OCTAVE_A.powf(k), OCTAVE_B.powf(k), OCTAVE_C.powf(k));
+            let lobes = (1.0 - w) * henyey_greenstein(c * p.g_forward, cos_theta)
+                + w * henyey_greenstein(c * p.g_back, cos_theta);
+            a * (-b * optical_depth).exp() * lobes
+        })
+        .sum()
+}
+
+/// The density's fade over the last quarter of `range`: the layer ends softly where
+/// the march stops instead of in a visible ring.
+pub fn range_fade(t: f64, range: f64) -> f64 {
+    ((range - t) / (0.25 * range).max(1e-6)).clamp(0.0, 1.0)
+}
+
 /// Metres of the light march: longer than the layer is thick is never needed, and the
 /// GPU uses the same bound.
 pub fn light_march_length(p: &CloudParams) -> f64 {
@@ -180,20 +210,22 @@ pub fn march(
         return result;
     };
     let t1 = t1.min(p.range).min(scene_t);
-    if !(t1 > t0) || steps == 0 {
+    if t1.is_nan() || t1 <= t0 || steps == 0 {
         return result;
     }
     let dt = (t1 - t0) / f64::from(steps);
-    let sun_phase = phase(p, dir.dot(p.sun_dir));
-    let ambient_phase = 1.0 / (4.0 * std::f64::consts::PI);
+    let cos_theta = dir.dot(p.sun_dir);
     for i in 0..steps {
-        let x = origin + dir * (t0 + (f64::from(i) + jitter) * dt);
-        let sigma = density(noise, p, x) * p.extinction;
+        let t = t0 + (f64::from(i) + jitter) * dt;
+        let x = origin + dir * t;
+        let sigma = density(noise, p, x) * p.extinction * range_fade(t, p.range);
         if sigma <= 0.0 {
             continue;
         }
-        let sun_t = (-sun_optical_depth(noise, p, x, light_steps, light_march_length(p))).exp();
-        let scattered = (p.sun_color * sun_t * sun_phase + p.ambient * ambient_phase) * sigma;
+        let depth = sun_optical_depth(noise, p, x, light_steps, light_march_length(p));
+        let sun = p.sun_color * sun_scattering(p, depth, cos_theta);
+        // Sky light arrives from every direction: ∫ L·p dω = L for any phase p.
+        let scattered = (sun + p.ambient) * sigma;
         let step_t = (-sigma * dt).exp();
         // ∫₀^dt S·e^(−σs) ds = S·(1 − e^(−σ·dt))/σ: exact for a constant step.
         result.light += result.transmittance * scattered * (1.0 - step_t) / sigma;
@@ -268,7 +300,7 @@ mod tests {
     fn transmittance_falls_along_a_ray_and_stays_in_zero_one() {
         let noise = noise();
         let p = CloudParams {
-            coverage: 0.9,
+            coverage: 1.0,
             extinction: 0.05,
             ..CloudParams::default()
         };

@@ -238,11 +238,35 @@ fn fill(size: u32, voxel: impl Fn([f32; 3]) -> [u8; 4] + Sync) -> Volume {
     Volume { size, texels }
 }
 
+/// Remaps every channel of `volume` to a uniform histogram (by rank), so a density
+/// threshold t keeps about 1 − t of the volume: "coverage 0.4" then means 40 % of the
+/// sky at the layer's densest height, whatever the noise's own distribution.
+fn equalise(volume: &mut Volume) {
+    for c in 0..4 {
+        let mut counts = [0u64; 256];
+        for t in volume.texels.chunks(4) {
+            counts[usize::from(t[c])] += 1;
+        }
+        let total: u64 = counts.iter().sum();
+        let mut below = 0u64;
+        let mut map = [0u8; 256];
+        for (value, count) in counts.iter().enumerate() {
+            // The middle of this value's rank range, scaled to 0..255.
+            let mid = below as f64 + *count as f64 / 2.0;
+            map[value] = (mid / total.max(1) as f64 * 255.0).round() as u8;
+            below += count;
+        }
+        for t in volume.texels.chunks_mut(4) {
+            t[c] = map[usize::from(t[c])];
+        }
+    }
+}
+
 /// Generates both volumes from `params`.
 pub fn generate(params: NoiseParams) -> CloudNoise {
     let seed = params.seed;
     let shapes = [4, 8, 16].map(|cells| WorleyFbm::new(cells, hash(seed ^ cells)));
-    let base = fill(params.base_size, |p| {
+    let mut base = fill(params.base_size, |p| {
         let w = [0, 1, 2].map(|i| shapes[i].at(p));
         let perlin = perlin_fbm(p, 4, seed);
         // Perlin-Worley (Schneider, Nubis): Perlin's soft field lifted by Worley's
@@ -256,10 +280,12 @@ pub fn generate(params: NoiseParams) -> CloudNoise {
         ]
     });
     let wisps = [2, 4, 8].map(|cells| WorleyFbm::new(cells, hash(seed ^ 0xd00d ^ cells)));
-    let detail = fill(params.detail_size, |p| {
+    let mut detail = fill(params.detail_size, |p| {
         let w = [0, 1, 2].map(|i| wisps[i].at(p));
         [to_byte(w[0]), to_byte(w[1]), to_byte(w[2]), 255]
     });
+    equalise(&mut base);
+    equalise(&mut detail);
     CloudNoise {
         params,
         base,

@@ -63,10 +63,56 @@ pub struct Settings {
     pub cloud_range: f32,
     /// Factor per 1/2 press on the cloud range; default 1.25, range 1..=4.
     pub cloud_range_step: f32,
+    /// Volumetric clouds; default on.
+    pub clouds: bool,
+    /// Primary ray-march steps through the layer; default 32, range 1..=256.
+    pub cloud_steps: f32,
+    /// Steps of each march towards the sun; default 6, range 0..=16.
+    pub cloud_light_steps: f32,
+    /// Resolution of the cloud march; default [`CloudResolution::Quarter`].
+    pub cloud_resolution: CloudResolution,
+    /// Share of the sky the clouds cover; default 0.45, range 0..=1.
+    pub cloud_coverage: f32,
+    /// Extinction per metre inside a full cloud; default 0.01, range 0..=0.2.
+    pub cloud_density: f32,
+    /// Altitude of the layer's bottom, m; default 900, range 0..=10000.
+    pub cloud_bottom: f32,
+    /// Altitude of the layer's top, m (above the bottom); default 2000, range 1..=20000.
+    pub cloud_top: f32,
+    /// Wind speed moving the clouds, m/s; default 10, range 0..=100.
+    pub wind_speed: f32,
+    /// Direction the wind blows towards, degrees from +X towards +Z; default 45.
+    pub wind_direction: f32,
     /// The settings panel is open (F1); default off.
     pub ui: bool,
     /// The HUD (frame times, player state) is shown (F3); default off.
     pub hud: bool,
+}
+
+/// How many pixels share one cloud ray (the rest is upsampled with depth awareness).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CloudResolution {
+    /// One ray per pixel.
+    Full,
+    /// One ray per 2×2 pixels.
+    Half,
+    /// One ray per 4×4 pixels.
+    #[default]
+    Quarter,
+}
+
+impl CloudResolution {
+    /// Every choice, in menu order.
+    pub const ALL: [CloudResolution; 3] = [Self::Full, Self::Half, Self::Quarter];
+
+    /// Pixels per ray along each axis.
+    pub fn divisor(self) -> u32 {
+        match self {
+            Self::Full => 1,
+            Self::Half => 2,
+            Self::Quarter => 4,
+        }
+    }
 }
 
 /// The tone curve that maps HDR light to the display's 0..1.
@@ -124,6 +170,16 @@ impl Default for Settings {
             bloom_intensity: 1.0,
             cloud_range: 4000.0,
             cloud_range_step: 1.25,
+            clouds: true,
+            cloud_steps: 32.0,
+            cloud_light_steps: 6.0,
+            cloud_resolution: CloudResolution::Quarter,
+            cloud_coverage: 0.45,
+            cloud_density: 0.01,
+            cloud_bottom: 900.0,
+            cloud_top: 2000.0,
+            wind_speed: 10.0,
+            wind_direction: 45.0,
             ui: false,
             hud: false,
         }
@@ -345,6 +401,66 @@ pub const SETTINGS: &[SettingInfo] = &[
         4.0,
         "cloud range factor per 1/2 press",
         |s| &mut s.cloud_range_step,
+    ),
+    toggle("clouds", "volumetric clouds", |s| &mut s.clouds),
+    number("cloud_steps", 1.0, 256.0, "cloud ray-march steps", |s| {
+        &mut s.cloud_steps
+    }),
+    number(
+        "cloud_light_steps",
+        0.0,
+        16.0,
+        "cloud steps towards the sun",
+        |s| &mut s.cloud_light_steps,
+    ),
+    SettingInfo {
+        name: "cloud_resolution",
+        doc: "pixels per cloud ray",
+        kind: SettingKind::Choice {
+            names: &["full", "half", "quarter"],
+            get: |s| s.cloud_resolution as usize,
+            set: |s, i| {
+                s.cloud_resolution = CloudResolution::ALL[i.min(CloudResolution::ALL.len() - 1)]
+            },
+        },
+    },
+    number(
+        "cloud_coverage",
+        0.0,
+        1.0,
+        "share of the sky covered",
+        |s| &mut s.cloud_coverage,
+    ),
+    number(
+        "cloud_density",
+        0.0,
+        0.2,
+        "extinction per metre in a cloud",
+        |s| &mut s.cloud_density,
+    ),
+    number(
+        "cloud_bottom",
+        0.0,
+        10000.0,
+        "altitude of the cloud layer's bottom, m",
+        |s| &mut s.cloud_bottom,
+    ),
+    number(
+        "cloud_top",
+        1.0,
+        20000.0,
+        "altitude of the cloud layer's top, m",
+        |s| &mut s.cloud_top,
+    ),
+    number("wind_speed", 0.0, 100.0, "wind speed, m/s", |s| {
+        &mut s.wind_speed
+    }),
+    number(
+        "wind_direction",
+        0.0,
+        360.0,
+        "wind direction, degrees",
+        |s| &mut s.wind_direction,
     ),
     toggle("ui", "settings panel (F1)", |s| &mut s.ui),
     toggle("hud", "HUD: frame times, player (F3)", |s| &mut s.hud),

@@ -10,6 +10,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use super::lights::GpuLight;
+use crate::clouds::model::CloudParams;
 use crate::game::settings::Tonemapper;
 use crate::game::{
     Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player,
@@ -112,6 +113,23 @@ pub struct BloomParams {
     pub intensity: f32,
 }
 
+/// What the cloud pass does this frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CloudFrame {
+    /// Whether clouds are drawn.
+    pub enabled: bool,
+    /// Primary march steps.
+    pub steps: u32,
+    /// Steps towards the sun.
+    pub light_steps: u32,
+    /// Pixels per ray along each axis (1, 2 or 4).
+    pub divisor: u32,
+    /// The layer, its light and the wind.
+    pub params: CloudParams,
+    /// Frames drawn so far (varies the march's jitter).
+    pub frame: u32,
+}
+
 /// Everything the renderer needs for a frame, as plain data.
 #[derive(Clone, Debug, Default)]
 pub struct RenderScene {
@@ -125,6 +143,8 @@ pub struct RenderScene {
     pub dither: bool,
     /// Bloom settings.
     pub bloom: BloomParams,
+    /// Cloud settings.
+    pub clouds: CloudFrame,
     /// Map toggles for the shader (bits: 1 normal, 2 specular, 4 parallax, 8 AO maps).
     pub toggles: u32,
     /// Whether the skybox is drawn.
@@ -184,6 +204,7 @@ type ExtractParams = (
     RemovedComponents<'static, 'static, crate::game::Light>,
     Res<'static, Settings>,
     Res<'static, Materials>,
+    Option<Res<'static, crate::game::Time>>,
 );
 
 /// Keeps change-detection state between frames and the last [`RenderScene`].
@@ -194,6 +215,8 @@ pub struct Extractor {
     light_count: usize,
     first: bool,
     keyed: Vec<((Shape, MaterialId), InstanceRaw)>,
+    /// Direction to the sun and its colour, from the first directional light.
+    sun: Option<(Vec3, Vec3)>,
 }
 
 impl Extractor {
@@ -206,6 +229,7 @@ impl Extractor {
             light_count: 0,
             first: true,
             keyed: Vec::new(),
+            sun: None,
         }
     }
 
@@ -220,6 +244,7 @@ impl Extractor {
             mut rm_light,
             settings,
             materials,
+            time,
         )) = self.state.get(world)
         else {
             // Missing resources: keep the last frame rather than draw a wrong one.
@@ -275,7 +300,24 @@ impl Extractor {
                 let gain = s.map_or(1.0, |s| s.gain());
                 GpuLight::new(&l.scaled(gain), t.translation)
             }));
+            // The first directional light is the sun the clouds are lit by.
+            self.sun = lights.iter().find_map(|(l, _, s)| match l.kind {
+                crate::game::LightKind::Directional { direction } => {
+                    let gain = s.map_or(1.0, |s| s.gain());
+                    Some((-direction, l.colors.diffuse * gain))
+                }
+                _ => None,
+            });
         }
+        let elapsed = time.map_or(0.0, |t| t.elapsed);
+        scene.clouds = CloudFrame {
+            enabled: settings.clouds,
+            steps: settings.cloud_steps.clamp(1.0, 256.0) as u32,
+            light_steps: settings.cloud_light_steps.clamp(0.0, 16.0) as u32,
+            divisor: settings.cloud_resolution.divisor(),
+            params: crate::clouds::cloud_params(&settings, self.sun, elapsed),
+            frame: scene.clouds.frame.wrapping_add(1),
+        };
         self.first = false;
         &self.scene
     }

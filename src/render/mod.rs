@@ -1,7 +1,7 @@
 //! Everything GPU. The world reaches it only through [`extract::RenderScene`].
 //!
 //! A frame is [`Renderer::prepare`] (uploads what changed) then [`Renderer::encode`],
-//! which records the passes of [`Renderer::passes`] in order — scene, sky, bloom,
+//! which records the passes of `Passes::in_order` — scene, sky, clouds, bloom,
 //! tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod extract;
@@ -24,6 +24,7 @@ pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
 use materials::MaterialBindings;
 use passes::Pass;
 use passes::bloom::BloomPass;
+use passes::clouds::CloudPass;
 use passes::mesh::MeshPass;
 use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
@@ -31,12 +32,13 @@ use passes::ui::UiPass;
 use timing::GpuTimer;
 
 /// The passes in frame order, by name (the HUD and reports list them so).
-pub const PASS_NAMES: [&str; 5] = ["scene", "sky", "bloom", "tonemap", "ui"];
+pub const PASS_NAMES: [&str; 6] = ["scene", "sky", "clouds", "bloom", "tonemap", "ui"];
 
 /// Every pass of the frame.
 struct Passes {
     mesh: MeshPass,
     sky: SkyboxPass,
+    clouds: CloudPass,
     bloom: BloomPass,
     tonemap: TonemapPass,
     ui: UiPass,
@@ -45,10 +47,11 @@ struct Passes {
 impl Passes {
     /// The frame's passes, in the order they run. Adding an effect is a module under
     /// `passes/`, a field above and one entry here (and in [`PASS_NAMES`]).
-    fn in_order(&mut self) -> [&mut dyn Pass; 5] {
+    fn in_order(&mut self) -> [&mut dyn Pass; 6] {
         [
             &mut self.mesh,
             &mut self.sky,
+            &mut self.clouds,
             &mut self.bloom,
             &mut self.tonemap,
             &mut self.ui,
@@ -83,6 +86,10 @@ impl Renderer {
         let passes = Passes {
             mesh: MeshPass::new(&device, materials),
             sky: SkyboxPass::new(&device, &gpu.queue, &assets.join("skybox")),
+            clouds: {
+                let (noise, load) = crate::clouds::shared_noise();
+                CloudPass::new(&device, &gpu.queue, &frame, (&noise, load))
+            },
             bloom: BloomPass::new(&device, &frame),
             tonemap: TonemapPass::new(&device, format, &frame),
             ui: UiPass::new(&device, format.remove_srgb_suffix()),
@@ -174,6 +181,16 @@ impl Renderer {
     /// The named frame resources (for tests and benchmarks that inspect them).
     pub fn frame_resources(&self) -> &FrameResources {
         &self.frame
+    }
+
+    /// How the cloud noise was obtained this run (cache, generated, shared).
+    pub fn cloud_noise_load(&self) -> &crate::clouds::cache::NoiseLoad {
+        &self.passes.clouds.noise_load
+    }
+
+    /// The cloud march's output (light, transmittance), for tests and benchmarks.
+    pub fn cloud_texture(&self) -> &wgpu::Texture {
+        self.passes.clouds.cloud_texture()
     }
 
     /// Mip levels of the bloom chain at the current size.

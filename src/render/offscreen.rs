@@ -134,6 +134,18 @@ pub fn read_hdr(
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
 ) -> Result<Vec<[f32; 3]>, String> {
+    Ok(read_rgba16f(device, queue, texture)?
+        .into_iter()
+        .map(|p| [p[0], p[1], p[2]])
+        .collect())
+}
+
+/// Reads an `Rgba16Float` texture back as RGBA pixels, row-major.
+pub fn read_rgba16f(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<Vec<[f32; 4]>, String> {
     if texture.format() != wgpu::TextureFormat::Rgba16Float {
         return Err(format!(
             "read_hdr needs Rgba16Float, not {:?}",
@@ -177,7 +189,7 @@ pub fn read_hdr(
     for line in view.chunks(row as usize) {
         for px in line[..w as usize * 8].chunks(8) {
             let c = |i: usize| half::f16::from_le_bytes([px[i], px[i + 1]]).to_f32();
-            pixels.push([c(0), c(2), c(4)]);
+            pixels.push([c(0), c(2), c(4), c(6)]);
         }
     }
     Ok(pixels)

@@ -16,7 +16,23 @@ const GROUPS: &[(&str, &[&str])] = &[
         "Bloom",
         &["bloom", "bloom_threshold", "bloom_knee", "bloom_intensity"],
     ),
-    ("Clouds", &["cloud_range", "cloud_range_step"]),
+    (
+        "Clouds",
+        &[
+            "clouds",
+            "cloud_range",
+            "cloud_range_step",
+            "cloud_coverage",
+            "cloud_density",
+            "cloud_bottom",
+            "cloud_top",
+            "wind_speed",
+            "wind_direction",
+            "cloud_steps",
+            "cloud_light_steps",
+            "cloud_resolution",
+        ],
+    ),
     (
         "Materials",
         &[

@@ -2,6 +2,7 @@
 //! One binary for all of them: each file in tests/ links all of wgpu.
 
 mod cli;
+mod clouds;
 mod compare;
 mod gameplay;
 mod images;

@@ -193,11 +193,21 @@ fn skybox_is_drawn_behind_everything_and_can_be_switched_off() {
         2.13,
         0.5,
     );
-    let sky = render(s.clone(), Settings::default(), 96, 54);
+    // Clouds off: this test is about the sky behind them.
+    let sky = render(
+        s.clone(),
+        Settings {
+            clouds: false,
+            ..Settings::default()
+        },
+        96,
+        54,
+    );
     assert_matches_reference("skybox", &sky);
-    // Without dithering, so "one colour" means every pixel alike.
+    // Without dithering or clouds, so "one colour" means every pixel alike.
     let undithered = Settings {
         dither: false,
+        clouds: false,
         ..no_sky()
     };
     let plain = render(s, undithered, 96, 54);

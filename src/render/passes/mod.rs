@@ -2,6 +2,7 @@
 //! inputs, and the [`Pass`] interface the ordered list in [`super::Renderer`] drives.
 
 pub mod bloom;
+pub mod clouds;
 pub mod mesh;
 pub mod skybox;
 pub mod tonemap;
@@ -171,6 +172,17 @@ impl<'a> Encode<'a> {
         label: &str,
         color: wgpu::RenderPassColorAttachment<'_>,
         depth: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
+        times: (bool, bool),
+    ) -> wgpu::RenderPass<'_> {
+        self.render_pass_into(label, &[Some(color)], depth, times)
+    }
+
+    /// [`Encode::render_pass`] with several colour attachments.
+    pub fn render_pass_into(
+        &mut self,
+        label: &str,
+        colors: &[Option<wgpu::RenderPassColorAttachment<'_>>],
+        depth: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
         (first, last): (bool, bool),
     ) -> wgpu::RenderPass<'_> {
         let timestamp_writes = match self.timer.as_deref_mut() {
@@ -179,7 +191,7 @@ impl<'a> Encode<'a> {
         };
         self.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
-            color_attachments: &[Some(color)],
+            color_attachments: colors,
             depth_stencil_attachment: depth,
             timestamp_writes,
             occlusion_query_set: None,

@@ -1,0 +1,247 @@
+// Volumetric clouds: a ray march through a slab of Perlin-Worley noise shaped by the
+// seed's height profile, lit by a short march towards the sun, at full, half or
+// quarter resolution; then a depth-aware composite onto the HDR image.
+// The model is the one in src/clouds/model.rs (the f64 reference), step for step.
+
+struct Clouds {
+    // Clip space → world directions (camera at the origin).
+    inv_view_proj: mat4x4<f32>,
+    // xyz camera position, w near plane (m).
+    camera: vec4<f32>,
+    // xyz unit view direction, w frame index (for the jitter).
+    forward: vec4<f32>,
+    // xyz unit direction to the sun, w HG g of the forward lobe.
+    sun_dir: vec4<f32>,
+    // rgb sun radiance, w HG g of the backward lobe.
+    sun_color: vec4<f32>,
+    // rgb ambient sky light, w weight of the backward lobe.
+    ambient: vec4<f32>,
+    // bottom, top (m), coverage, extinction per m.
+    layer: vec4<f32>,
+    // base tile (m), detail tile (m), detail strength, range (m).
+    shape: vec4<f32>,
+    // wind offset x, z (m), light march length (m), unused.
+    wind: vec4<f32>,
+    // primary steps, light steps, resolution divisor, unused.
+    counts: vec4<u32>,
+};
+
+@group(0) @binding(0) var<uniform> u: Clouds;
+@group(0) @binding(1) var scene_depth: texture_depth_2d;
+@group(0) @binding(2) var base_noise: texture_3d<f32>;
+@group(0) @binding(3) var detail_noise: texture_3d<f32>;
+@group(0) @binding(4) var repeat: sampler;
+// The march's output, read by the composite (not bound while marching).
+@group(0) @binding(5) var cloud_color: texture_2d<f32>;
+@group(0) @binding(6) var cloud_depth: texture_2d<f32>;
+
+const PI: f32 = 3.14159265;
+const HEIGHT_PEAK: f32 = 0.7518817;
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(index & 2u) * 2.0 - 1.0;
+    return vec4<f32>(x, y, 0.0, 1.0);
+}
+
+fn remap(v: f32, lo: f32, hi: f32) -> f32 {
+    return clamp((v - lo) / max(hi - lo, 1e-6), 0.0, 1.0);
+}
+
+fn height_profile(h: f32) -> f32 {
+    if h < 0.0 || h > 1.0 {
+        return 0.0;
+    }
+    return (1.0 - exp(-50.0 * h)) * exp(-4.0 * h) / HEIGHT_PEAK;
+}
+
+fn henyey_greenstein(g: f32, cos_theta: f32) -> f32 {
+    let gg = clamp(g, -0.9999, 0.9999);
+    let denom = max(1.0 + gg * gg - 2.0 * gg * clamp(cos_theta, -1.0, 1.0), 1e-12);
+    return (1.0 - gg * gg) / (4.0 * PI * denom * sqrt(denom));
+}
+
+fn noise_point(x: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(x.x + u.wind.x, x.y, x.z + u.wind.y);
+}
+
+// The coverage-shaped density before detail erosion: 0 means empty for sure, so the
+// march skips the detail sample and the light march there.
+fn coarse_density(q: vec3<f32>) -> f32 {
+    let h = (q.y - u.layer.x) / (u.layer.y - u.layer.x);
+    let profile = height_profile(h);
+    if profile <= 0.0 {
+        return 0.0;
+    }
+    let b = textureSampleLevel(base_noise, repeat, q / u.shape.x, 0.0);
+    // Perlin-Worley blobs, their edges eaten by the Worley FBM's cells.
+    let worley = 0.625 * b.g + 0.25 * b.b + 0.125 * b.a;
+    let shaped = remap(b.r, 0.3 * (1.0 - worley), 1.0) * profile;
+    return remap(shaped, 1.0 - u.layer.z, 1.0) * u.layer.z;
+}
+
+fn density(x: vec3<f32>) -> f32 {
+    let q = noise_point(x);
+    let covered = coarse_density(q);
+    if covered <= 0.0 {
+        return 0.0;
+    }
+    let d = textureSampleLevel(detail_noise, repeat, q / u.shape.y, 0.0);
+    let wisps = 0.625 * d.r + 0.25 * d.g + 0.125 * d.b;
+    return remap(covered, wisps * u.shape.z, 1.0);
+}
+
+// [near, far] of t ≥ 0 inside the slab, far < near when the ray misses it.
+fn slab_interval(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
+    if abs(dir.y) < 1e-7 {
+        if origin.y >= u.layer.x && origin.y <= u.layer.y {
+            return vec2<f32>(0.0, 1e30);
+        }
+        return vec2<f32>(1.0, 0.0);
+    }
+    let a = (u.layer.x - origin.y) / dir.y;
+    let b = (u.layer.y - origin.y) / dir.y;
+    return vec2<f32>(max(min(a, b), 0.0), max(a, b));
+}
+
+fn sun_optical_depth(x: vec3<f32>) -> f32 {
+    let steps = u.counts.y;
+    if steps == 0u {
+        return 0.0;
+    }
+    let exit = slab_interval(x, u.sun_dir.xyz).y;
+    let ds = min(exit, u.wind.z) / f32(steps);
+    var depth = 0.0;
+    for (var j = 0u; j < steps; j++) {
+        depth += density(x + u.sun_dir.xyz * ((f32(j) + 0.5) * ds));
+    }
+    return depth * u.layer.w * ds;
+}
+
+// Single scattering plus two octaves standing in for multiple scattering (Wrenninge
+// 2013): octave i scatters 0.5^i as much, sees 0.5^i of the optical depth and a
+// phase of 0.5^i · g.
+fn sun_scattering(optical_depth: f32, cos_theta: f32) -> f32 {
+    let w = clamp(u.ambient.w, 0.0, 1.0);
+    var total = 0.0;
+    var k = 1.0;
+    for (var i = 0; i < 3; i++) {
+        let lobes = (1.0 - w) * henyey_greenstein(k * u.sun_dir.w, cos_theta)
+            + w * henyey_greenstein(k * u.sun_color.w, cos_theta);
+        total += k * exp(-k * optical_depth) * lobes;
+        k *= 0.5;
+    }
+    return total;
+}
+
+// Interleaved gradient noise (Jimenez 2014), a different pattern each frame.
+fn jitter(p: vec2<f32>) -> f32 {
+    let q = p + 5.588238 * f32(u32(u.forward.w) % 64u);
+    return fract(52.9829189 * fract(dot(q, vec2<f32>(0.06711056, 0.00583715))));
+}
+
+// Distance along `dir` to the opaque scene at full-resolution pixel `pixel`
+// (reversed-Z, infinite far: depth = near / view z; 0 is the sky).
+fn scene_distance(pixel: vec2<i32>, dir: vec3<f32>) -> f32 {
+    let d = textureLoad(scene_depth, pixel, 0);
+    if d <= 0.0 {
+        return 1e30;
+    }
+    return u.camera.w / d / max(dot(dir, u.forward.xyz), 1e-4);
+}
+
+struct MarchOut {
+    // rgb in-scattered light, a transmittance.
+    @location(0) color: vec4<f32>,
+    // The scene distance this texel's ray stopped at (for the upsampling).
+    @location(1) depth: vec4<f32>,
+};
+
+@fragment
+fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
+    let full = vec2<f32>(textureDimensions(scene_depth));
+    let uv = pos.xy / size_from_counts(full);
+    let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
+    let far_point = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    let dir = normalize(far_point.xyz / far_point.w);
+    let origin = u.camera.xyz;
+    let pixel = clamp(vec2<i32>(uv * full), vec2<i32>(0), vec2<i32>(full) - vec2<i32>(1));
+    let scene_t = scene_distance(pixel, dir);
+
+    var out: MarchOut;
+    out.color = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    out.depth = vec4<f32>(scene_t, 0.0, 0.0, 0.0);
+    let slab = slab_interval(origin, dir);
+    let t0 = slab.x;
+    let t1 = min(min(slab.y, u.shape.w), scene_t);
+    if !(t1 > t0) || u.counts.x == 0u {
+        return out;
+    }
+    let steps = u.counts.x;
+    let dt = (t1 - t0) / f32(steps);
+    let cos_theta = dot(dir, u.sun_dir.xyz);
+    let fade_len = max(0.25 * u.shape.w, 1e-6);
+    let start = jitter(pos.xy);
+    var light = vec3<f32>(0.0);
+    var transmittance = 1.0;
+    for (var i = 0u; i < steps; i++) {
+        let t = t0 + (f32(i) + start) * dt;
+        let x = origin + dir * t;
+        // The layer fades over the last quarter of the range (no ring where it ends).
+        let fade = clamp((u.shape.w - t) / fade_len, 0.0, 1.0);
+        let sigma = density(x) * u.layer.w * fade;
+        if sigma > 0.0 {
+            let sun = u.sun_color.rgb * sun_scattering(sun_optical_depth(x), cos_theta);
+            // Sky light arrives from every direction: ∫ L·p dω = L for any phase p.
+            let scattered = (sun + u.ambient.rgb) * sigma;
+            let step_t = exp(-sigma * dt);
+            // Energy-conserving step (Hillaire 2016): ∫ S·e^(−σs) ds over the step.
+            light += transmittance * scattered * (1.0 - step_t) / sigma;
+            transmittance *= step_t;
+            // What lies further would add less than 1 % of the light: stop.
+            if transmittance < 0.01 {
+                break;
+            }
+        }
+    }
+    out.color = vec4<f32>(light, transmittance);
+    return out;
+}
+
+fn size_from_counts(full: vec2<f32>) -> vec2<f32> {
+    let divisor = f32(max(u.counts.z, 1u));
+    return max(ceil(full / divisor), vec2<f32>(1.0));
+}
+
+// Depth-aware upsampling: of the 2×2 low-resolution texels around a pixel, those whose
+// ray stopped at about this pixel's distance count (bilinear weights × a depth
+// similarity), so a cloud never bleeds over the edge of an object in front of it.
+@fragment
+fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    let full = vec2<f32>(textureDimensions(scene_depth));
+    let low = vec2<f32>(textureDimensions(cloud_color));
+    let scale = low / full;
+    let p = pos.xy * scale - 0.5;
+    let base = floor(p);
+    let f = p - base;
+    let pixel = vec2<i32>(pos.xy);
+    let near_point = u.inv_view_proj * vec4<f32>((pos.x / full.x) * 2.0 - 1.0, 1.0 - (pos.y / full.y) * 2.0, 1.0, 1.0);
+    let dir = normalize(near_point.xyz / near_point.w);
+    let here = min(scene_distance(pixel, dir), 1e6);
+    var sum = vec4<f32>(0.0);
+    var total = 0.0;
+    for (var k = 0; k < 4; k++) {
+        let o = vec2<i32>(k & 1, k >> 1);
+        let q = clamp(vec2<i32>(base) + o, vec2<i32>(0), vec2<i32>(low) - vec2<i32>(1));
+        let bilinear = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
+        let there = min(textureLoad(cloud_depth, q, 0).r, 1e6);
+        let similar = 1.0 / (1.0 + 50.0 * abs(there - here) / max(min(there, here), 1.0));
+        let w = bilinear * similar + 1e-5;
+        sum += w * textureLoad(cloud_color, q, 0);
+        total += w;
+    }
+    let c = sum / total;
+    // Blended as hdr · a + rgb: the scene behind, dimmed by the cloud, plus its light.
+    return vec4<f32>(c.rgb, c.a);
+}

@@ -1,0 +1,438 @@
+//! Volumetric clouds (`shaders/clouds.wgsl`): a ray march into a low-resolution
+//! target, stopped by the scene's depth, then a depth-aware composite onto HDR.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass, Target};
+use crate::clouds::cache::NoiseLoad;
+use crate::clouds::model::light_march_length;
+use crate::clouds::noise::{CloudNoise, Volume};
+use crate::render::extract::{self, CameraView, CloudFrame};
+use crate::render::util;
+
+/// Format of the march's light (rgb) and transmittance (a).
+pub const CLOUD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Format of the distance each low-resolution ray stopped at.
+pub const CLOUD_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct Uniform {
+    inv_view_proj: [[f32; 4]; 4],
+    camera: [f32; 4],
+    forward: [f32; 4],
+    sun_dir: [f32; 4],
+    sun_color: [f32; 4],
+    ambient: [f32; 4],
+    layer: [f32; 4],
+    shape: [f32; 4],
+    wind: [f32; 4],
+    counts: [u32; 4],
+}
+
+/// The low-resolution targets and the bind groups that use them.
+struct Targets {
+    color: Target,
+    depth: Target,
+    divisor: u32,
+    march: wgpu::BindGroup,
+    composite: wgpu::BindGroup,
+}
+
+/// Pipelines, noise volumes and targets of the cloud pass.
+pub struct CloudPass {
+    march: wgpu::RenderPipeline,
+    composite: wgpu::RenderPipeline,
+    march_layout: wgpu::BindGroupLayout,
+    composite_layout: wgpu::BindGroupLayout,
+    uniform: wgpu::Buffer,
+    sampler: wgpu::Sampler,
+    base: wgpu::TextureView,
+    detail: wgpu::TextureView,
+    targets: Targets,
+    /// How the noise was obtained (cache or generated) and how long it took.
+    pub noise_load: NoiseLoad,
+}
+
+fn upload_volume(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    volume: &Volume,
+    label: &str,
+) -> wgpu::TextureView {
+    let size = wgpu::Extent3d {
+        width: volume.size,
+        height: volume.size,
+        depth_or_array_layers: volume.size,
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D3,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        texture.as_image_copy(),
+        &volume.texels,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(volume.size * 4),
+            rows_per_image: Some(volume.size),
+        },
+        size,
+    );
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
+fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty,
+        count: None,
+    }
+}
+
+fn texture(
+    dimension: wgpu::TextureViewDimension,
+    sample_type: wgpu::TextureSampleType,
+) -> wgpu::BindingType {
+    wgpu::BindingType::Texture {
+        sample_type,
+        view_dimension: dimension,
+        multisampled: false,
+    }
+}
+
+const UNFILTERED: wgpu::TextureSampleType = wgpu::TextureSampleType::Float { filterable: false };
+
+impl CloudPass {
+    /// Builds the pipelines, uploads `noise` and makes targets for `frame`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &FrameResources,
+        (noise, noise_load): (&CloudNoise, NoiseLoad),
+    ) -> Self {
+        let shader = util::shader(
+            device,
+            "clouds.wgsl",
+            include_str!("../../../shaders/clouds.wgsl"),
+        );
+        let uniform_entry = util::uniform_entry(0, false, wgpu::ShaderStages::FRAGMENT);
+        let depth_entry = entry(
+            1,
+            texture(
+                wgpu::TextureViewDimension::D2,
+                wgpu::TextureSampleType::Depth,
+            ),
+        );
+        let march_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("cloud march layout"),
+            entries: &[
+                uniform_entry,
+                depth_entry,
+                util::texture_entry(2, wgpu::TextureViewDimension::D3, true),
+                util::texture_entry(3, wgpu::TextureViewDimension::D3, true),
+                util::sampler_entry(4),
+            ],
+        });
+        let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("cloud composite layout"),
+            entries: &[
+                uniform_entry,
+                depth_entry,
+                entry(5, texture(wgpu::TextureViewDimension::D2, UNFILTERED)),
+                entry(6, texture(wgpu::TextureViewDimension::D2, UNFILTERED)),
+            ],
+        });
+        let layout = |l: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("clouds"),
+                bind_group_layouts: &[Some(l)],
+                immediate_size: 0,
+            })
+        };
+        let pipeline = |label,
+                        l: &wgpu::PipelineLayout,
+                        entry_point,
+                        targets: &[Option<wgpu::ColorTargetState>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(l),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_fullscreen"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(entry_point),
+                    compilation_options: Default::default(),
+                    targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let march = pipeline(
+            "cloud march",
+            &layout(&march_layout),
+            "fs_march",
+            &[Some(CLOUD_FORMAT.into()), Some(CLOUD_DEPTH_FORMAT.into())],
+        );
+        // hdr' = cloud light + hdr · transmittance; the HDR alpha is kept.
+        let over = wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::SrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            },
+        };
+        let composite = pipeline(
+            "cloud composite",
+            &layout(&composite_layout),
+            "fs_composite",
+            &[Some(wgpu::ColorTargetState {
+                format: HDR_FORMAT,
+                blend: Some(over),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        );
+        let uniform = util::writable_buffer(
+            device,
+            "cloud uniform",
+            std::mem::size_of::<Uniform>(),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("cloud noise sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            address_mode_w: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let base = upload_volume(device, queue, &noise.base, "cloud base noise");
+        let detail = upload_volume(device, queue, &noise.detail, "cloud detail noise");
+        let mut pass = Self {
+            targets: Targets::placeholder(device),
+            march,
+            composite,
+            march_layout,
+            composite_layout,
+            uniform,
+            sampler,
+            base,
+            detail,
+            noise_load,
+        };
+        pass.targets = pass.build_targets(device, frame, 4);
+        pass
+    }
+
+    fn build_targets(
+        &self,
+        device: &wgpu::Device,
+        frame: &FrameResources,
+        divisor: u32,
+    ) -> Targets {
+        let divisor = divisor.clamp(1, 8);
+        let size = (
+            frame.size.0.div_ceil(divisor),
+            frame.size.1.div_ceil(divisor),
+        );
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC;
+        let color = Target::new(device, "cloud light", size, CLOUD_FORMAT, usage);
+        let depth = Target::new(
+            device,
+            "cloud ray distance",
+            size,
+            CLOUD_DEPTH_FORMAT,
+            usage,
+        );
+        let bind = |binding, resource| wgpu::BindGroupEntry { binding, resource };
+        let march = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("cloud march group"),
+            layout: &self.march_layout,
+            entries: &[
+                bind(0, self.uniform.as_entire_binding()),
+                bind(1, wgpu::BindingResource::TextureView(&frame.depth.view)),
+                bind(2, wgpu::BindingResource::TextureView(&self.base)),
+                bind(3, wgpu::BindingResource::TextureView(&self.detail)),
+                bind(4, wgpu::BindingResource::Sampler(&self.sampler)),
+            ],
+        });
+        let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("cloud composite group"),
+            layout: &self.composite_layout,
+            entries: &[
+                bind(0, self.uniform.as_entire_binding()),
+                bind(1, wgpu::BindingResource::TextureView(&frame.depth.view)),
+                bind(5, wgpu::BindingResource::TextureView(&color.view)),
+                bind(6, wgpu::BindingResource::TextureView(&depth.view)),
+            ],
+        });
+        Targets {
+            color,
+            depth,
+            divisor,
+            march,
+            composite,
+        }
+    }
+
+    /// The march's output texture (light and transmittance), for tests and benches.
+    pub fn cloud_texture(&self) -> &wgpu::Texture {
+        &self.targets.color.texture
+    }
+}
+
+impl Targets {
+    /// A 1×1 stand-in until the real targets are built (bind groups need a layout).
+    fn placeholder(device: &wgpu::Device) -> Self {
+        let usage = wgpu::TextureUsages::TEXTURE_BINDING;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: None,
+            entries: &[],
+        });
+        let empty = || {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &layout,
+                entries: &[],
+            })
+        };
+        Self {
+            color: Target::new(device, "cloud light", (1, 1), CLOUD_FORMAT, usage),
+            depth: Target::new(
+                device,
+                "cloud ray distance",
+                (1, 1),
+                CLOUD_DEPTH_FORMAT,
+                usage,
+            ),
+            divisor: 0,
+            march: empty(),
+            composite: empty(),
+        }
+    }
+}
+
+/// The uniform for `clouds` seen from `camera` at `aspect`.
+fn uniform(clouds: &CloudFrame, camera: &CameraView, aspect: f32) -> Uniform {
+    let p = &clouds.params;
+    let at_origin = CameraView {
+        position: glam::Vec3::ZERO,
+        ..*camera
+    };
+    let inv = extract::view_projection(&at_origin, aspect).inverse();
+    let v4 = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+    Uniform {
+        inv_view_proj: inv.to_cols_array_2d(),
+        camera: camera.position.extend(camera.near).to_array(),
+        forward: camera
+            .forward
+            .normalize_or(glam::Vec3::NEG_Z)
+            .extend(clouds.frame as f32)
+            .to_array(),
+        sun_dir: v4(p.sun_dir, p.g_forward),
+        sun_color: v4(p.sun_color, p.g_back),
+        ambient: v4(p.ambient, p.back_weight),
+        layer: [
+            p.bottom as f32,
+            p.top as f32,
+            p.coverage as f32,
+            p.extinction as f32,
+        ],
+        shape: [
+            p.base_scale as f32,
+            p.detail_scale as f32,
+            p.detail_strength as f32,
+            p.range as f32,
+        ],
+        wind: [
+            p.wind.x as f32,
+            p.wind.y as f32,
+            light_march_length(p) as f32,
+            0.0,
+        ],
+        counts: [clouds.steps, clouds.light_steps, clouds.divisor.max(1), 0],
+    }
+}
+
+impl Pass for CloudPass {
+    fn name(&self) -> &'static str {
+        "clouds"
+    }
+
+    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+        let c = &inputs.scene.clouds;
+        let p = &c.params;
+        let finite = [p.bottom, p.top, p.range, p.extinction, p.coverage]
+            .iter()
+            .all(|v| v.is_finite());
+        c.enabled
+            && finite
+            && p.range > 0.0
+            && p.top > p.bottom
+            && p.coverage > 0.0
+            && p.extinction > 0.0
+    }
+
+    fn resize(&mut self, gpu: &Gpu<'_>, frame: &FrameResources) {
+        self.targets = self.build_targets(gpu.device, frame, self.targets.divisor.max(1));
+    }
+
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
+        let clouds = &inputs.scene.clouds;
+        if clouds.divisor.clamp(1, 8) != self.targets.divisor {
+            self.targets = self.build_targets(gpu.device, frame, clouds.divisor);
+        }
+        let u = uniform(clouds, &inputs.scene.camera, frame.aspect());
+        gpu.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+    }
+
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+        let targets = &self.targets;
+        {
+            let colors = [
+                Some(super::color_attachment(
+                    &targets.color.view,
+                    Some(wgpu::Color::BLACK),
+                )),
+                Some(super::color_attachment(
+                    &targets.depth.view,
+                    Some(wgpu::Color::BLACK),
+                )),
+            ];
+            let mut pass = ctx.render_pass_into("cloud march", &colors, None, (true, false));
+            pass.set_pipeline(&self.march);
+            pass.set_bind_group(0, &targets.march, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        let frame = ctx.frame;
+        let color = super::color_attachment(&frame.hdr.view, None);
+        let mut pass = ctx.render_pass("cloud composite", color, None, (false, true));
+        pass.set_pipeline(&self.composite);
+        pass.set_bind_group(0, &targets.composite, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

@@ -1,0 +1,222 @@
+//! Clouds on the GPU against the f64 CPU model, and against the scene's depth.
+
+use glam::{DVec3, DVec4, Vec3};
+use vidda::clouds::model::march;
+use vidda::clouds::shared_noise;
+use vidda::game::settings::CloudResolution;
+use vidda::game::{Game, Settings, Shape, Transform};
+use vidda::headless::{RenderOptions, run};
+use vidda::render::extract::{CloudFrame, view_projection};
+use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_rgba16f};
+use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
+use vidda::scene::{EntityDesc, SceneDesc, default_scene, spawn_scene};
+
+/// The default scene's sun and sky with nothing else in it, looking up at `pitch`.
+fn open_sky(pitch_degrees: f32) -> SceneDesc {
+    let mut scene = default_scene();
+    scene
+        .entities
+        .retain(|e| e.light.is_some() && e.shape.is_none());
+    scene.spawn_pitch = pitch_degrees.to_radians();
+    scene
+}
+
+/// Renders `scene` with `settings`; returns the march's texels (light, transmittance),
+/// the cloud frame it used and the camera.
+fn march_texels(
+    scene: &SceneDesc,
+    settings: Settings,
+    (w, h): (u32, u32),
+) -> (
+    Vec<[f32; 4]>,
+    CloudFrame,
+    vidda::render::extract::CameraView,
+) {
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let mut game = Game::new(settings);
+    spawn_scene(&mut game.world, scene).expect("scene");
+    let mut extractor = Extractor::new(&mut game.world);
+    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h);
+    let target = OffscreenTarget::new(&gpu.device, w, h);
+    game.frame(1.0 / 60.0);
+    let scene = extractor.extract(&game.world);
+    let inputs = FrameInputs { scene, ui: None };
+    renderer.prepare(&inputs);
+    let (commands, _) = renderer.encode(&inputs, &target.output);
+    renderer.submit(commands);
+    let texels = read_rgba16f(&gpu.device, &gpu.queue, renderer.cloud_texture()).expect("read");
+    (texels, scene.clouds, scene.camera)
+}
+
+fn luminance(c: DVec3) -> f64 {
+    c.dot(DVec3::new(0.2126, 0.7152, 0.0722))
+}
+
+#[test]
+fn gpu_clouds_match_the_f64_reference() {
+    let (w, h) = (160, 90);
+    let settings = Settings {
+        cloud_resolution: CloudResolution::Full,
+        cloud_steps: 64.0,
+        cloud_coverage: 0.6,
+        ..Settings::default()
+    };
+    let (texels, clouds, camera) = march_texels(&open_sky(35.0), settings, (w, h));
+    let (noise, _) = shared_noise();
+    let at_origin = vidda::render::extract::CameraView {
+        position: Vec3::ZERO,
+        ..camera
+    };
+    let inv = view_projection(&at_origin, w as f32 / h as f32)
+        .inverse()
+        .as_dmat4();
+    let (mut err2, mut lum, mut n, mut t_err) = (0.0, 0.0, 0, 0.0f64);
+    for j in (3..h).step_by(7) {
+        for i in (5..w).step_by(11) {
+            let ndc = [
+                (f64::from(i) + 0.5) / f64::from(w) * 2.0 - 1.0,
+                1.0 - (f64::from(j) + 0.5) / f64::from(h) * 2.0,
+            ];
+            let p = inv * DVec4::new(ndc[0], ndc[1], 1.0, 1.0);
+            let dir = (p.truncate() / p.w).normalize();
+            let reference = march(
+                &noise,
+                &clouds.params,
+                camera.position.as_dvec3(),
+                dir,
+                f64::INFINITY,
+                (2048, clouds.light_steps, 0.5),
+            );
+            let gpu = texels[(j * w + i) as usize];
+            let gpu_light = DVec3::new(gpu[0].into(), gpu[1].into(), gpu[2].into());
+            err2 += (luminance(gpu_light) - luminance(reference.light)).powi(2);
+            lum += luminance(reference.light);
+            t_err = t_err.max((f64::from(gpu[3]) - reference.transmittance).abs());
+            n += 1;
+        }
+    }
+    let (rmse, mean) = ((err2 / f64::from(n)).sqrt(), lum / f64::from(n));
+    assert!(
+        mean > 0.02,
+        "the test sky has clouds: mean luminance {mean}"
+    );
+    assert!(
+        rmse < 0.05 * mean,
+        "RMSE {rmse:.4} is {:.1} % of the mean {mean:.4}",
+        100.0 * rmse / mean
+    );
+    assert!(t_err < 0.08, "largest transmittance difference {t_err}");
+}
+
+fn tall_box(at: Vec3, size: Vec3) -> EntityDesc {
+    EntityDesc {
+        transform: Transform::from_translation(at).with_scale(size),
+        shape: Some(Shape::Cube),
+        material: Some(0),
+        hitbox: None,
+        light: None,
+    }
+}
+
+fn render(scene: SceneDesc, settings: Settings, (w, h): (u32, u32)) -> image::RgbaImage {
+    let opts = RenderOptions {
+        width: w,
+        height: h,
+        frames: 1,
+        dt: 1.0 / 60.0,
+        scene,
+        input: None,
+        settings: Settings {
+            dither: false,
+            bloom: false,
+            ..settings
+        },
+    };
+    run(&opts).expect("render").1
+}
+
+#[test]
+fn an_object_in_front_of_the_clouds_is_untouched_by_them() {
+    // A box 20 m away filling the middle of a view full of cloud.
+    let mut scene = open_sky(35.0);
+    scene.entities.push(tall_box(
+        Vec3::new(0.0, 14.0, -14.0),
+        Vec3::new(6.0, 6.0, 2.0),
+    ));
+    let dense = Settings {
+        cloud_coverage: 0.8,
+        ..Settings::default()
+    };
+    let with = render(scene.clone(), dense.clone(), (96, 54));
+    let without = render(
+        scene,
+        Settings {
+            clouds: false,
+            ..dense
+        },
+        (96, 54),
+    );
+    let centre = |img: &image::RgbaImage| *img.get_pixel(48, 27);
+    assert_eq!(
+        centre(&with),
+        centre(&without),
+        "the box's pixels are the same"
+    );
+    let sky_differs = (0..96).any(|x| with.get_pixel(x, 2) != without.get_pixel(x, 2));
+    assert!(sky_differs, "clouds are drawn around the box");
+}
+
+#[test]
+fn a_tall_box_through_the_layer_is_hidden_by_the_cloud_in_front_of_it() {
+    // A 3 km tower 3 km away: its top half is inside and above the layer, seen
+    // through cloud; its foot is in front of the layer and not.
+    let mut scene = open_sky(20.0);
+    scene.entities.push(tall_box(
+        Vec3::new(0.0, 1500.0, -3000.0),
+        Vec3::new(400.0, 3000.0, 400.0),
+    ));
+    let settings = Settings {
+        cloud_coverage: 1.0,
+        cloud_density: 0.05,
+        cloud_range: 8000.0,
+        cloud_resolution: CloudResolution::Full,
+        ..Settings::default()
+    };
+    let with = render(scene.clone(), settings.clone(), (96, 54));
+    let without = render(
+        scene,
+        Settings {
+            clouds: false,
+            ..settings
+        },
+        (96, 54),
+    );
+    let changed = |y: u32| with.get_pixel(48, y) != without.get_pixel(48, y);
+    assert!(changed(13), "the part inside and above the layer is veiled");
+    assert!(!changed(35), "the part below the layer is not");
+}
+
+#[test]
+fn no_range_means_no_clouds() {
+    let scene = open_sky(35.0);
+    let none = render(
+        scene.clone(),
+        Settings {
+            cloud_range: 0.0,
+            ..Settings::default()
+        },
+        (64, 36),
+    );
+    let off = render(
+        scene,
+        Settings {
+            clouds: false,
+            ..Settings::default()
+        },
+        (64, 36),
+    );
+    assert_eq!(
+        none, off,
+        "cloud_range 0 draws exactly what clouds=false does"
+    );
+}
