@@ -45,7 +45,7 @@ impl Game {
         world.insert_resource(Time::default());
         world.insert_resource(Input::default());
         world.insert_resource(Materials::default());
-        world.init_resource::<physics::colliders::Colliders>();
+        physics::colliders::init_colliders(&mut world);
         world.init_resource::<Messages<systems::physics::TriggerEntered>>();
         world.init_resource::<Messages<systems::physics::TriggerExited>>();
         let (startup, fixed, update) = schedule::build_schedules();
@@ -61,7 +61,9 @@ impl Game {
     /// Runs one frame of `dt` seconds: `Startup` once, then the due `FixedUpdate`
     /// steps, then `Update`. Input must already be in the [`Input`] resource.
     pub fn frame(&mut self, dt: f64) -> FrameSim {
-        // Last frame's removals have been extracted by now.
+        // Last frame's removals have been extracted by now. Removal messages survive two
+        // of these calls, fewer than the frames between two fixed steps can be, so the
+        // physics does not read them: it observes `Hitbox` removal as it happens.
         self.world.clear_trackers();
         // Messages live two frames, so readers in either schedule see each once.
         self.world

@@ -129,15 +129,12 @@ type ChangedHitboxes<'w, 's> = Query<
     Or<(Changed<Transform>, Changed<Hitbox>, Changed<Mesh>)>,
 >;
 
-/// Keeps [`Colliders`] in step with hitboxes that were added, moved, resized or removed.
-pub fn sync_colliders(
-    mut colliders: ResMut<Colliders>,
-    changed: ChangedHitboxes,
-    mut removed: RemovedComponents<Hitbox>,
-) {
-    for entity in removed.read() {
-        colliders.remove(entity);
-    }
+/// Keeps [`Colliders`] in step with hitboxes that were added, moved or resized; removed
+/// ones are taken out at once by [`remove_collider`].
+///
+/// Change detection compares each component's change tick with this system's last run,
+/// so a move made on a frame that runs no fixed step is still seen by the next step.
+pub fn sync_colliders(mut colliders: ResMut<Colliders>, changed: ChangedHitboxes) {
     for (entity, transform, hitbox, mesh) in &changed {
         let aabb = hitbox_aabb(transform, hitbox, mesh);
         colliders.insert(
@@ -148,6 +145,23 @@ pub fn sync_colliders(
             },
         );
     }
+}
+
+/// Observer: takes a hitbox out of the broad phase the moment it is removed or its
+/// entity despawned.
+///
+/// Not a `RemovedComponents` reader in [`sync_colliders`]: removal messages live only
+/// two `World::clear_trackers` calls (one per frame), and at 144 fps with 64 Hz physics
+/// two frames often pass without a fixed step, so such a reader would miss the removal
+/// and leave a ghost collider that blocks and triggers for good.
+pub fn remove_collider(removed: On<Remove<Hitbox>>, mut colliders: ResMut<Colliders>) {
+    colliders.remove(removed.entity);
+}
+
+/// Adds [`Colliders`] and the observer that keeps removals out of it to `world`.
+pub fn init_colliders(world: &mut World) {
+    world.init_resource::<Colliders>();
+    world.add_observer(remove_collider);
 }
 
 #[cfg(test)]
@@ -187,7 +201,7 @@ mod tests {
     #[test]
     fn sync_follows_adds_moves_and_removals() {
         let mut world = World::default();
-        world.init_resource::<Colliders>();
+        init_colliders(&mut world);
         let mut schedule = Schedule::default();
         schedule.add_systems(sync_colliders);
         let solid = Hitbox {

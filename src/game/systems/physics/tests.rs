@@ -61,6 +61,26 @@ impl Sim {
         }
     }
 
+    /// Runs frames of `dt` (shorter than a fixed step) until each of the next `quiet`
+    /// frames will run no fixed step, so a change made now is first seen by a fixed step
+    /// `quiet + 1` frames later.
+    fn until_quiet_frames(&mut self, dt: f64, quiet: u32) {
+        for _ in 0..1000 {
+            let clock = *self.game.world.resource::<FixedTime>();
+            // `FixedTime::advance` counts a step from `step − 1e-9` on.
+            if clock.accumulator + quiet as f64 * dt + 2e-9 < clock.step {
+                return;
+            }
+            self.game.frame(dt);
+        }
+        panic!("{quiet} frames of {dt} s never fit between two fixed steps");
+    }
+
+    /// `frames` frames of `dt`; returns the fixed steps they ran.
+    fn frames(&mut self, dt: f64, frames: usize) -> u32 {
+        (0..frames).map(|_| self.game.frame(dt).fixed_steps).sum()
+    }
+
     fn body(&self) -> Body {
         *self.game.world.get::<Body>(self.player).unwrap()
     }
@@ -626,4 +646,132 @@ fn a_tap_between_fixed_steps_is_not_lost() {
     assert_eq!(sim.game.frame(0.2 / 64.0).fixed_steps, 0);
     assert_eq!(sim.game.frame(0.8 / 64.0).fixed_steps, 1);
     assert!(sim.velocity().y > 4.0, "jumped: {}", sim.velocity());
+}
+
+/// A display frame at 144 Hz: shorter than a fixed step, so most frames run none.
+const DISPLAY_DT: f64 = 1.0 / 144.0;
+
+/// Fixed rates with the run of step-free 144 Hz frames each can have: two at the default
+/// 64 Hz (enough to outlive removal messages), four at 30 Hz.
+const QUIET_RUNS: [(f32, u32); 2] = [(64.0, 2), (30.0, 4)];
+
+#[test]
+fn solids_despawned_between_fixed_steps_stop_blocking() {
+    for (hz, quiet) in QUIET_RUNS {
+        let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, 0.0));
+        let ledge = sim.solid(Vec3::new(-20.0, -1.0, -20.0), Vec3::new(20.0, 0.0, 20.0));
+        let wall = sim.solid(Vec3::new(-5.0, 0.0, -1.0), Vec3::new(5.0, 3.0, -0.5));
+        // Far below, so the fall ends somewhere the test can see.
+        sim.solid(Vec3::new(-50.0, -11.0, -50.0), Vec3::new(50.0, -10.0, 50.0));
+        sim.hold(Key::W, true);
+        sim.frames(DISPLAY_DT, 72);
+        let p = sim.body().position;
+        assert!(sim.grounded(), "{hz} Hz: stands on the ledge: {p}");
+        assert!(p.z > -0.5, "{hz} Hz: the wall stops the walk: {p}");
+
+        sim.until_quiet_frames(DISPLAY_DT, quiet);
+        sim.game.world.despawn(ledge);
+        sim.game.world.despawn(wall);
+        assert_eq!(
+            sim.frames(DISPLAY_DT, quiet as usize),
+            0,
+            "{hz} Hz: the despawn is followed by {quiet} frames without a fixed step"
+        );
+        sim.frames(DISPLAY_DT, 144);
+        let p = sim.body().position;
+        assert!(p.y < -1.0, "{hz} Hz: fell through where the ledge was: {p}");
+        assert!(
+            p.z < -1.0,
+            "{hz} Hz: walked through where the wall was: {p}"
+        );
+        assert_eq!(
+            sim.game.world.resource::<Colliders>().len(),
+            1,
+            "{hz} Hz: only the low floor is left in the broad phase"
+        );
+    }
+}
+
+#[test]
+fn triggers_despawned_between_fixed_steps_send_exited_and_stop_firing() {
+    for (hz, quiet) in QUIET_RUNS {
+        let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, 0.0));
+        let (lo, hi) = floor();
+        sim.solid(lo, hi);
+        let zone = sim.block(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0), false);
+        let mut cursor_in = sim
+            .game
+            .world
+            .resource::<Messages<TriggerEntered>>()
+            .get_cursor();
+        let mut cursor_out = sim
+            .game
+            .world
+            .resource::<Messages<TriggerExited>>()
+            .get_cursor();
+        let (mut entered, mut exited) = (Vec::new(), Vec::new());
+        let mut run = |sim: &mut Sim, frames: usize| {
+            let mut steps = 0;
+            for _ in 0..frames {
+                steps += sim.game.frame(DISPLAY_DT).fixed_steps;
+                let w = &sim.game.world;
+                entered.extend(
+                    cursor_in
+                        .read(w.resource::<Messages<TriggerEntered>>())
+                        .map(|m| m.trigger),
+                );
+                exited.extend(
+                    cursor_out
+                        .read(w.resource::<Messages<TriggerExited>>())
+                        .map(|m| m.trigger),
+                );
+            }
+            steps
+        };
+        run(&mut sim, 36);
+        sim.until_quiet_frames(DISPLAY_DT, quiet);
+        sim.game.world.despawn(zone);
+        assert_eq!(run(&mut sim, quiet as usize), 0, "{hz} Hz: no step yet");
+        run(&mut sim, 72);
+        assert_eq!(entered, vec![zone], "{hz} Hz: entered once, never again");
+        assert_eq!(exited, vec![zone], "{hz} Hz: the despawn is an exit");
+        let contacts = sim.game.world.get::<TriggerContacts>(sim.player).unwrap();
+        assert!(contacts.0.is_empty(), "{hz} Hz: {contacts:?}");
+    }
+}
+
+#[test]
+fn solids_moved_between_fixed_steps_move_in_the_broad_phase() {
+    for (hz, quiet) in QUIET_RUNS {
+        let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, 0.0));
+        let ledge = sim.solid(Vec3::new(-5.0, -1.0, -5.0), Vec3::new(5.0, 0.0, 5.0));
+        sim.frames(DISPLAY_DT, 36);
+        assert!(sim.grounded(), "{hz} Hz: stands on the ledge");
+        sim.until_quiet_frames(DISPLAY_DT, quiet);
+        let moved_to = Vec3::new(100.0, -0.5, 0.0);
+        sim.game
+            .world
+            .get_mut::<Transform>(ledge)
+            .unwrap()
+            .translation = moved_to;
+        assert_eq!(sim.frames(DISPLAY_DT, quiet as usize), 0, "{hz} Hz");
+        sim.frames(DISPLAY_DT, 108);
+        let mut at = |center: Vec3| {
+            let mut found = Vec::new();
+            let region = Aabb::from_center_half_extents(center, Vec3::splat(0.1));
+            sim.game.world.resource_mut::<Colliders>().for_each_near(
+                DVec3::ZERO,
+                &region,
+                |e, _| found.push(e),
+            );
+            found
+        };
+        assert_eq!(at(moved_to), vec![ledge], "{hz} Hz: found where it went");
+        assert!(
+            at(Vec3::new(0.0, -0.5, 0.0)).is_empty(),
+            "{hz} Hz: not where it was"
+        );
+        let p = sim.body().position;
+        assert!(p.y < -1.0, "{hz} Hz: the player fell: {p}");
+    }
 }
