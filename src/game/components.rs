@@ -72,6 +72,7 @@ pub struct Material(pub MaterialId);
 
 /// The ambient, diffuse and specular colours of a light (linear RGB, HDR allowed).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LightColors {
     /// Added regardless of the surface's orientation (the seed's constant fill light).
     pub ambient: Vec3,
@@ -83,6 +84,7 @@ pub struct LightColors {
 
 /// Distance fall-off `1 / (constant + linear·d + quadratic·d²)`, as in the seed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Attenuation {
     /// Constant term; with the others ≥ 0 it must be > 0 so the light is finite at d = 0.
     pub constant: f32,
@@ -187,6 +189,7 @@ impl LightSwitch {
 /// An axis-aligned box around an entity for collision; `scale` is relative to the
 /// object's size, so values above 1 make "interaction" zones larger than the object.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Hitbox {
     /// Size of the box relative to the object's bounds, per axis.
     pub scale: Vec3,

@@ -8,6 +8,7 @@ use super::components::MaterialId;
 
 /// How a surface responds to light (Blinn-Phong); colours are linear RGB.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MaterialDesc {
     /// Name the scene refers to it by.
     pub name: String,
@@ -53,6 +54,7 @@ fn is_unmapped(m: &MaterialMaps) -> bool {
 
 /// Texture files (relative to the assets folder) of a material; any may be missing.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MaterialMaps {
     /// Colour (sRGB), multiplies `base_color`.
     #[serde(default, skip_serializing_if = "Option::is_none")]

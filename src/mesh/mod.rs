@@ -18,7 +18,8 @@ use glam::Vec3;
 pub use sphere::octahedron_sphere_seed;
 pub use tangents::compute_tangents;
 
-/// Largest sphere subdivision level generated; larger requests are clamped to it.
+/// Largest sphere subdivision level: scenes asking for more are rejected, and
+/// [`Shape::build`] clamps larger requests to it.
 ///
 /// Level 7 is 327 680 triangles and 164 233 vertices (48 bytes each, 7.9 MB) whose flat
 /// faces sag at most 8.9e-6 inside the radius of 0.5: a sphere filling a 2160-pixel-high
@@ -70,8 +71,10 @@ impl MeshData {
     }
 }
 
-/// The mesh kinds a scene can ask for. Serializable (it appears in RON scene files).
+/// The mesh kinds a scene can ask for. Serializable (it appears in RON scene files,
+/// which reject unknown fields).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Shape {
     /// Triangle in the XY plane facing +Z with red, green and blue corners.
     Triangle,
@@ -81,7 +84,8 @@ pub enum Shape {
     Cube,
     /// Flat-shaded octahedron with vertices at ±0.5 on each axis.
     Diamond,
-    /// Sphere of radius 0.5; `subdivisions` above [`MAX_SPHERE_SUBDIVISIONS`] are clamped.
+    /// Sphere of radius 0.5. A scene with `subdivisions` above
+    /// [`MAX_SPHERE_SUBDIVISIONS`] is rejected; [`Shape::build`] clamps them.
     Sphere {
         /// Times each base triangle is split into 4 (0 = the bare icosahedron).
         subdivisions: u32,

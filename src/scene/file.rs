@@ -14,6 +14,7 @@ use crate::game::{
 
 /// Where the player starts.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SpawnFile {
     /// Feet position, metres.
     pub position: Vec3,
@@ -27,6 +28,7 @@ pub struct SpawnFile {
 
 /// The sun: a directional light.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SunFile {
     /// Direction the sunlight travels (need not be normalized).
     pub direction: Vec3,
@@ -36,6 +38,7 @@ pub struct SunFile {
 
 /// A light in the file; cone angles in degrees.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum LightFile {
     /// Radiates in all directions from the entity.
     Point {
@@ -84,6 +87,7 @@ fn is_one(v: &Vec3) -> bool {
 
 /// One entity of the file: everything optional but its position.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EntityFile {
     /// Named for error messages.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -110,8 +114,10 @@ pub struct EntityFile {
     pub light: Option<LightFile>,
 }
 
-/// A whole scene file.
+/// A whole scene file. Every struct in it rejects fields it does not know, so a typo
+/// (`colour:`, `sacle:`) is an error rather than a silently ignored line.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SceneFile {
     /// Materials, referred to by `name`.
     pub materials: Vec<MaterialDesc>,
@@ -126,11 +132,14 @@ pub struct SceneFile {
 
 impl SceneFile {
     /// Parses RON text; `origin` names the file in errors ("file:line:column: problem").
+    /// An unknown field or variant is an error that suggests the closest valid name.
     pub fn parse(text: &str, origin: &str) -> Result<Self, String> {
         ron::from_str(text).map_err(|e| {
             format!(
                 "{origin}:{}:{}: {}",
-                e.span.start.line, e.span.start.col, e.code
+                e.span.start.line,
+                e.span.start.col,
+                describe(&e.code)
             )
         })
     }
@@ -144,20 +153,22 @@ impl SceneFile {
     /// Resolves names and degrees into a validated [`SceneDesc`]; `assets` is where
     /// texture paths are checked to exist. Errors name the entity or material.
     pub fn to_desc(&self, assets: &Path) -> Result<SceneDesc, String> {
+        let desc = self.resolve()?;
         for m in &self.materials {
-            check_textures(m, assets)?;
+            check_textures_exist(m, assets)?;
         }
-        self.resolve()
+        Ok(desc)
     }
 
-    /// Like [`SceneFile::to_desc`] without checking that texture files exist (a missing
-    /// one then shows as the checker).
+    /// Like [`SceneFile::to_desc`] without checking that texture files exist. Texture
+    /// paths must still be relative and stay inside the assets folder.
     pub fn resolve(&self) -> Result<SceneDesc, String> {
         let mut index = HashMap::new();
         for (i, m) in self.materials.iter().enumerate() {
             if index.insert(m.name.as_str(), i as u32).is_some() {
                 return Err(format!("material '{}' is defined twice", m.name));
             }
+            check_texture_paths(m)?;
         }
         let mut entities = Vec::with_capacity(self.entities.len() + 1);
         if let Some(sun) = &self.sun {
@@ -174,7 +185,12 @@ impl SceneFile {
                 Some(name) => format!("entity {i} ('{name}')"),
                 None => format!("entity {i}"),
             };
-            entities.push(entity_desc(e, &index).map_err(|msg| format!("{who}: {msg}"))?);
+            // Checked here, not only by `desc.validate()` below, so the error names the
+            // file's entity: the sun shifts every index in the description by one.
+            let desc = entity_desc(e, &index)
+                .and_then(|d| super::validate_entity(&d, self.materials.len()).map(|()| d))
+                .map_err(|msg| format!("{who}: {msg}"))?;
+            entities.push(desc);
         }
         let desc = SceneDesc {
             materials: self.materials.clone(),
@@ -188,15 +204,54 @@ impl SceneFile {
     }
 }
 
-fn check_textures(m: &MaterialDesc, assets: &Path) -> Result<(), String> {
-    let maps = [
+/// The texture paths a material names.
+fn texture_paths(m: &MaterialDesc) -> impl Iterator<Item = &String> {
+    [
         &m.maps.diffuse,
         &m.maps.specular,
         &m.maps.normal,
         &m.maps.height,
         &m.maps.ao,
-    ];
-    for path in maps.into_iter().flatten() {
+    ]
+    .into_iter()
+    .flatten()
+}
+
+/// Rejects texture paths that are absolute or climb out of the assets folder: a scene
+/// someone else wrote must not read arbitrary files. (Materials built in code may name
+/// any file; this rule is the file format's.)
+fn check_texture_paths(m: &MaterialDesc) -> Result<(), String> {
+    for path in texture_paths(m) {
+        if let Some(problem) = texture_path_problem(path) {
+            return Err(format!(
+                "material '{}': texture '{path}' {problem}; texture paths are relative \
+                 to the assets folder and stay inside it",
+                m.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What is wrong with `path` as a scene file's texture path, if anything. Both `/` and
+/// `\` count as separators and drive or scheme prefixes (`C:`, `file:`) as absolute on
+/// every platform, so a scene is judged the same wherever it is opened.
+fn texture_path_problem(path: &str) -> Option<&'static str> {
+    let mut parts = path.split(['/', '\\']);
+    let first = parts.clone().next().unwrap_or_default();
+    if path.is_empty() {
+        Some("is empty")
+    } else if first.is_empty() || first.contains(':') || Path::new(path).is_absolute() {
+        Some("is an absolute path")
+    } else if parts.any(|part| part == "..") {
+        Some("climbs out of the assets folder")
+    } else {
+        None
+    }
+}
+
+fn check_textures_exist(m: &MaterialDesc, assets: &Path) -> Result<(), String> {
+    for path in texture_paths(m) {
         if !assets.join(path).is_file() {
             return Err(format!(
                 "material '{}': unknown texture '{path}' (no such file under {})",
@@ -274,6 +329,103 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
         hitbox: e.hitbox,
         light,
     })
+}
+
+/// How a scene file names the struct `outer` in error messages.
+fn file_term(outer: &str) -> &str {
+    match outer {
+        "SceneFile" => "the scene",
+        "SpawnFile" => "spawn",
+        "SunFile" => "sun",
+        "EntityFile" => "an entity",
+        "MaterialDesc" => "a material",
+        "MaterialMaps" => "maps",
+        "Hitbox" => "a hitbox",
+        "LightColors" => "colors",
+        "Attenuation" => "attenuation",
+        "LightFile" => "light",
+        "Shape" => "mesh",
+        other => other,
+    }
+}
+
+/// A RON error in the file's terms; unknown fields and variants get the closest valid
+/// name and the list of valid ones.
+fn describe(error: &ron::Error) -> String {
+    let (kind, expected, found, outer) = match error {
+        ron::Error::NoSuchStructField {
+            expected,
+            found,
+            outer,
+        } => ("field", *expected, found, outer),
+        ron::Error::NoSuchEnumVariant {
+            expected,
+            found,
+            outer,
+        } => ("variant", *expected, found, outer),
+        other => return other.to_string(),
+    };
+    let mut text = format!("unknown {kind} '{found}'");
+    if let Some(outer) = outer {
+        text += &format!(" in {}", file_term(outer));
+    }
+    if let Some(near) = closest_name(found, expected) {
+        text += &format!("; did you mean '{near}'?");
+    }
+    let names: Vec<_> = expected.iter().map(|n| format!("'{n}'")).collect();
+    text += &format!(" (valid: {})", names.join(", "));
+    text
+}
+
+/// The name in `valid` closest to `typo`, if one is close enough to be a likely typo.
+///
+/// Closeness is the edit distance (with swapped neighbours as one edit) to the whole
+/// name or to one of its `_`-separated words, so `colour` finds `base_color`.
+fn closest_name(typo: &str, valid: &[&'static str]) -> Option<&'static str> {
+    let typo = typo.to_lowercase();
+    let score = |name: &str| {
+        let name = name.to_lowercase();
+        let whole = edit_distance(&typo, &name);
+        let word = name
+            .split('_')
+            .map(|w| edit_distance(&typo, w))
+            .min()
+            .unwrap_or(whole);
+        whole.min(word)
+    };
+    let (best, distance) = valid
+        .iter()
+        .map(|&name| (name, score(name)))
+        .min_by_key(|&(_, d)| d)?;
+    // Beyond about a third of the word it is another word, not a typo.
+    (distance <= 2.max(typo.chars().count() / 3)).then_some(best)
+}
+
+/// Optimal-string-alignment distance: insertions, deletions, substitutions and swaps of
+/// two neighbouring characters each count one.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    // d[i][j]: distance between the first i characters of a and the first j of b.
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = best;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 /// Loads and validates a scene file; nothing is returned half-loaded.
@@ -467,6 +619,177 @@ mod tests {
         ))
         .unwrap_err();
         assert!(err.contains("'ball'"), "names the entity: {err}");
+    }
+
+    /// Line and column (1-based) of the first occurrence of `needle` in `text`.
+    fn position_of(text: &str, needle: &str) -> (usize, usize) {
+        let at = text.find(needle).expect("present");
+        let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+        (text[..at].matches('\n').count() + 1, at - line_start + 1)
+    }
+
+    #[test]
+    fn unknown_fields_name_line_column_and_the_closest_field() {
+        let cases = [
+            // (text replaced, typo, what it is, suggestion)
+            (
+                "base_color: (0.8, 0.1, 0.1, 1.0)",
+                "colour: (0.8, 0.1, 0.1, 1.0)",
+                "unknown field 'colour' in a material",
+                "base_color",
+            ),
+            (
+                "scale: (2.0, 2.0, 2.0)",
+                "sacle: (2.0, 2.0, 2.0)",
+                "unknown field 'sacle' in an entity",
+                "scale",
+            ),
+            ("ao: Some(", "a0: Some(", "unknown field 'a0' in maps", "ao"),
+            (
+                "solid: false",
+                "soild: false",
+                "unknown field 'soild' in a hitbox",
+                "solid",
+            ),
+            (
+                "yaw: 0.0, pitch",
+                "yaww: 0.0, pitch",
+                "unknown field 'yaww' in spawn",
+                "yaw",
+            ),
+            (
+                "quadratic: 0.032",
+                "quadratric: 0.032",
+                "unknown field 'quadratric' in attenuation",
+                "quadratic",
+            ),
+            (
+                "Sphere(subdivisions: 4)",
+                "Sphere(subdivision: 4)",
+                "unknown field 'subdivision'",
+                "subdivisions",
+            ),
+            (
+                "Sphere(subdivisions: 4)",
+                "Spehre(subdivisions: 4)",
+                "unknown variant 'Spehre'",
+                "Sphere",
+            ),
+            ("inner: 14.0", "iner: 14.0", "unknown field 'iner'", "inner"),
+        ];
+        for (from, to, what, near) in cases {
+            let text = variant(from, to);
+            let err = load(&text).expect_err(to);
+            let typo = what.split('\'').nth(1).expect("the typo is quoted");
+            let (line, col) = position_of(&text, typo);
+            let at = format!("test.ron:{line}:");
+            assert!(err.starts_with(&at), "'{err}' should start with '{at}'");
+            let reported: usize = err[at.len()..]
+                .split(':')
+                .next()
+                .and_then(|c| c.parse().ok())
+                .expect("a column");
+            assert!(
+                (col..=col + typo.len()).contains(&reported),
+                "'{err}': column {reported}, the typo spans {col}..{}",
+                col + typo.len()
+            );
+            assert!(err.contains(what), "'{err}' should say '{what}'");
+            assert!(
+                err.contains(&format!("did you mean '{near}'?")),
+                "'{err}' should suggest '{near}'"
+            );
+        }
+    }
+
+    #[test]
+    fn far_off_names_get_the_list_but_no_guess() {
+        let err = load(&variant(
+            "scale: (2.0, 2.0, 2.0)",
+            "wobble: (2.0, 2.0, 2.0)",
+        ))
+        .unwrap_err();
+        assert!(!err.contains("did you mean"), "{err}");
+        assert!(
+            err.contains("'position'") && err.contains("'scale'"),
+            "{err}"
+        );
+        assert_eq!(edit_distance("sacle", "scale"), 1, "a swap is one edit");
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(
+            closest_name("COLOUR", &["name", "base_color"]),
+            Some("base_color")
+        );
+        assert_eq!(closest_name("x", &[]), None);
+    }
+
+    #[test]
+    fn sphere_subdivisions_above_the_maximum_are_rejected_by_name() {
+        let max = crate::mesh::MAX_SPHERE_SUBDIVISIONS;
+        let ok = variant(
+            "Sphere(subdivisions: 4)",
+            &format!("Sphere(subdivisions: {max})"),
+        );
+        load(&ok).expect("the maximum itself is fine");
+        for n in [max + 1, 200, u32::MAX] {
+            let text = variant(
+                "Sphere(subdivisions: 4)",
+                &format!("Sphere(subdivisions: {n})"),
+            );
+            let err = load(&text).expect_err("too fine");
+            assert!(
+                err.contains(&format!("sphere subdivisions {n}")) && err.contains(&max.to_string()),
+                "{err}"
+            );
+            assert!(
+                err.contains("entity 1 ('ball')"),
+                "names the file's entity: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn texture_paths_must_stay_inside_the_assets_folder() {
+        let cases = [
+            ("../../etc/passwd", "climbs out of the assets folder"),
+            (
+                "textures/../../secret.png",
+                "climbs out of the assets folder",
+            ),
+            ("..\\..\\secret.png", "climbs out of the assets folder"),
+            ("/etc/passwd", "is an absolute path"),
+            ("\\\\server\\share\\x.png", "is an absolute path"),
+            ("C:\\Windows\\x.png", "is an absolute path"),
+            ("C:x.png", "is an absolute path"),
+            ("file:///etc/passwd", "is an absolute path"),
+            ("", "is empty"),
+        ];
+        for (path, problem) in cases {
+            let text = variant("textures/tiles/ao.png", &path.replace('\\', "\\\\"));
+            let file = SceneFile::parse(&text, "test.ron").expect("parses");
+            for err in [
+                file.resolve().expect_err(path),
+                file.to_desc(&assets_dir()).expect_err(path),
+            ] {
+                assert!(
+                    err.contains(&format!("material 'tiles': texture '{path}' {problem}")),
+                    "'{err}' should name the material, '{path}' and '{problem}'"
+                );
+            }
+        }
+        // Paths inside the folder, in any spelling, are fine.
+        for path in ["textures/tiles/ao.png", "./textures/tiles/ao.png"] {
+            load(&variant("textures/tiles/ao.png", path)).expect(path);
+        }
+    }
+
+    #[test]
+    fn materials_built_in_code_may_name_any_file() {
+        // The path rule is the file format's: code (tests, tools) may point anywhere.
+        let mut scene = default_scene();
+        scene.materials[0].maps.diffuse = Some("/tmp/elsewhere/diffuse.png".into());
+        scene.validate().expect("not a scene file");
     }
 
     #[test]

@@ -71,6 +71,7 @@ impl SceneDesc {
     }
 }
 
+/// Checks one entity of a scene with `materials` materials; the error names the field.
 fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
     let t = &e.transform;
     if !t.translation.is_finite() || !t.rotation.is_finite() {
@@ -78,6 +79,15 @@ fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
     }
     if !(t.scale.is_finite() && t.scale.min_element() > 0.0) {
         return Err(format!("scale {} must be finite and > 0", t.scale));
+    }
+    if let Some(Shape::Sphere { subdivisions }) = e.shape
+        && subdivisions > crate::mesh::MAX_SPHERE_SUBDIVISIONS
+    {
+        // Rejected, not clamped: the file would not show what it asks for.
+        return Err(format!(
+            "sphere subdivisions {subdivisions} is more than the maximum of {}",
+            crate::mesh::MAX_SPHERE_SUBDIVISIONS
+        ));
     }
     if let Some(m) = e.material
         && m as usize >= materials
@@ -340,6 +350,9 @@ mod tests {
             solid: true,
         });
         rejects(e, "hitbox");
+        let mut e = light(LightKind::Point { attenuation: att });
+        (e.shape, e.material) = (Some(Shape::Sphere { subdivisions: 200 }), Some(0));
+        rejects(e, "sphere subdivisions 200");
     }
 
     #[test]
