@@ -74,6 +74,14 @@ impl Aabb {
         }
     }
 
+    /// The box moved by `offset` (same size; non-finite when `offset` is).
+    pub fn translated(&self, offset: Vec3) -> Self {
+        Self {
+            min: self.min + offset,
+            max: self.max + offset,
+        }
+    }
+
     /// The smallest box containing both boxes (non-finite when either is).
     pub fn union(&self, other: &Aabb) -> Self {
         Self {
@@ -85,10 +93,7 @@ impl Aabb {
     /// The region the box covers while moving by `motion`: the union of the box at its
     /// start and at its end (exact for a box translating along a straight line).
     pub fn swept(&self, motion: Vec3) -> Self {
-        self.union(&Self {
-            min: self.min + motion,
-            max: self.max + motion,
-        })
+        self.union(&self.translated(motion))
     }
 
     /// True when every coordinate is finite (no NaN, no ±∞).
@@ -230,7 +235,7 @@ mod tests {
             .penetration(&floor)
             .expect("sunk 0.1 m into the floor");
         assert!(close(push, Vec3::new(0.0, 0.1, 0.0), 1e-6), "{push}");
-        let moved = Aabb::new(player.min + push, player.max + push);
+        let moved = player.translated(push);
         assert!(!moved.overlaps(&floor) && moved.intersects_or_touches(&floor));
         // From the other side the push is negative.
         let wall = Aabb::new(Vec3::new(1.0, -5.0, -5.0), Vec3::new(2.0, 5.0, 5.0));
@@ -264,6 +269,17 @@ mod tests {
             zone,
             Aabb::new(Vec3::new(-0.5, 0.0, 0.5), Vec3::new(1.5, 1.0, 0.5))
         );
+    }
+
+    #[test]
+    fn translated_moves_both_corners_and_keeps_the_size() {
+        let by = Vec3::new(-2.0, 0.5, 1e5);
+        let moved = unit().translated(by);
+        assert_eq!(moved, Aabb::new(by, Vec3::ONE + by));
+        assert_eq!(unit().translated(Vec3::ZERO), unit());
+        assert!((moved.size() - unit().size()).abs().max_element() < 0.01);
+        assert_eq!(moved.translated(-by).min, Vec3::ZERO);
+        assert!(!unit().translated(Vec3::new(0.0, f32::NAN, 0.0)).is_finite());
     }
 
     #[test]
@@ -347,7 +363,7 @@ mod tests {
         let player = Aabb::from_center_half_extents(base + Vec3::splat(0.3), Vec3::splat(0.3));
         assert!(small.overlaps(&player) && small.intersects_or_touches(&player));
         let push = small.penetration(&player).expect("overlap");
-        let moved = Aabb::new(small.min + push, small.max + push);
+        let moved = small.translated(push);
         assert!(!moved.overlaps(&player));
         let rotated = Aabb::from_local_bounds(
             Vec3::splat(-0.5),

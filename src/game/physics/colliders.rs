@@ -116,6 +116,15 @@ pub fn to_local(aabb: &Aabb, origin: DVec3) -> Aabb {
     }
 }
 
+/// The world box of `local`, a box relative to `origin` (the inverse of [`to_local`]);
+/// the addition is done in f64 and rounded once.
+pub fn to_world(local: &Aabb, origin: DVec3) -> Aabb {
+    Aabb {
+        min: (local.min.as_dvec3() + origin).as_vec3(),
+        max: (local.max.as_dvec3() + origin).as_vec3(),
+    }
+}
+
 /// Hitboxes whose box may have changed since the system last ran.
 type ChangedHitboxes<'w, 's> = Query<
     'w,
@@ -196,6 +205,21 @@ mod tests {
             (aabb.size().x - 2.0 * std::f32::consts::SQRT_2).abs() < 1e-4,
             "{aabb:?}"
         );
+    }
+
+    #[test]
+    fn to_world_undoes_to_local_far_from_the_origin() {
+        let origin = DVec3::new(1e5, 2.0, -1e5);
+        let local = Aabb::new(Vec3::new(-0.3, 0.0, -0.3), Vec3::new(0.3, 1.8, 0.3));
+        let world = to_world(&local, origin);
+        assert!((world.center().as_dvec3() - (origin + DVec3::Y * 0.9)).length() < 0.01);
+        let back = to_local(&world, origin);
+        assert!(
+            (back.min - local.min).abs().max_element() < 0.01
+                && (back.max - local.max).abs().max_element() < 0.01,
+            "{back:?}"
+        );
+        assert_eq!(to_world(&local, DVec3::ZERO), local);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 use glam::{DVec3, Vec3};
 
 use super::aabb::Aabb;
-use super::colliders::{Collider, Colliders};
+use super::colliders::{Collider, Colliders, to_world};
 use super::narrow::{SweepHit, sweep};
 
 /// Gap kept between the player and solid surfaces, metres.
@@ -55,10 +55,7 @@ impl Obstacles {
             .swept(motion)
             .swept(climb)
             .expanded(Vec3::splat(4.0 * SKIN));
-        let world = Aabb {
-            min: (reach.min.as_dvec3() + origin).as_vec3() - Vec3::splat(1e-3),
-            max: (reach.max.as_dvec3() + origin).as_vec3() + Vec3::splat(1e-3),
-        };
+        let world = to_world(&reach, origin).expanded(Vec3::splat(1e-3));
         let mut boxes = Vec::new();
         colliders.for_each_near(origin, &world, |_, c: Collider| {
             if c.solid {
@@ -138,10 +135,7 @@ pub fn slide_move(
         if remaining.length_squared() < 1e-14 {
             break;
         }
-        let moved = Aabb {
-            min: body.min + result.offset,
-            max: body.max + result.offset,
-        };
+        let moved = body.translated(result.offset);
         let Some(hit) = obstacles.first_hit(&moved, remaining) else {
             result.offset += remaining;
             break;
@@ -177,13 +171,9 @@ pub fn step_move(
         *velocity = plain_velocity;
         return plain;
     }
-    let moved = |b: &Aabb, by: Vec3| Aabb {
-        min: b.min + by,
-        max: b.max + by,
-    };
     let mut scratch = Vec3::ZERO;
     let up = slide_move(obstacles, body, Vec3::Y * step_height, &mut scratch).offset;
-    let raised = moved(body, up);
+    let raised = body.translated(up);
     let mut across_velocity = *velocity;
     let across = slide_move(
         obstacles,
@@ -191,14 +181,14 @@ pub fn step_move(
         Vec3::new(motion.x, 0.0, motion.z),
         &mut across_velocity,
     );
-    let over = moved(&raised, across.offset);
+    let over = raised.translated(across.offset);
     let down = slide_move(
         obstacles,
         &over,
         Vec3::new(0.0, -up.y - 2.0 * SKIN, 0.0),
         &mut scratch,
     );
-    let landed = moved(&over, down.offset);
+    let landed = over.translated(down.offset);
     let flat = |o: Vec3| Vec3::new(o.x, 0.0, o.z).length();
     let stepped = up + across.offset + down.offset;
     let further = flat(stepped) > flat(plain.offset) + 1e-4;
@@ -264,10 +254,7 @@ pub fn push_out(obstacles: &Obstacles, body: &Aabb) -> Option<Vec3> {
         };
         let push = p + p.normalize_or_zero() * SKIN;
         total += push;
-        moved = Aabb {
-            min: moved.min + push,
-            max: moved.max + push,
-        };
+        moved = moved.translated(push);
     }
     (total != Vec3::ZERO).then_some(total)
 }
@@ -304,10 +291,7 @@ mod tests {
             r.offset.y
         );
         assert_eq!(v.y, 0.0, "landing removes the downward speed");
-        assert!(obstacles.ground_below(&Aabb {
-            min: player(Vec3::ZERO).min + r.offset + Vec3::Y,
-            max: player(Vec3::ZERO).max + r.offset + Vec3::Y
-        }));
+        assert!(obstacles.ground_below(&player(Vec3::Y).translated(r.offset)));
     }
 
     #[test]

@@ -5,8 +5,7 @@ use glam::{DVec3, Vec3};
 
 use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity};
 use crate::game::input::{Input, Key};
-use crate::game::physics::aabb::Aabb;
-use crate::game::physics::colliders::Colliders;
+use crate::game::physics::colliders::{Colliders, to_world};
 use crate::game::physics::controller::{Obstacles, push_out, step_move};
 use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
@@ -90,10 +89,7 @@ pub fn step_player(
         let obstacles = Obstacles::gather(&mut colliders, body.position, &me, motion, step_height);
         let offset = move_body(&obstacles, &mut body, &mut velocity, motion, step_height);
         body.position += offset.as_dvec3();
-        let here = Aabb {
-            min: me.min + offset,
-            max: me.max + offset,
-        };
+        let here = me.translated(offset);
         grounded.0 = velocity.0.y <= 0.0 && obstacles.ground_below(&here);
         if grounded.0 {
             body.since_grounded = 0.0;
@@ -124,10 +120,7 @@ fn move_body(
         );
         body.warned_inside = true;
     }
-    let start = Aabb {
-        min: me.min + push,
-        max: me.max + push,
-    };
+    let start = me.translated(push);
     let mut clipped = velocity.0.as_vec3();
     let moved = step_move(obstacles, &start, motion, &mut clipped, step_height);
     if moved.hits > 0 {
@@ -155,10 +148,7 @@ pub fn detect_triggers(
 ) {
     for (body, mut contacts) in &mut players {
         let me = body.local_box();
-        let world = Aabb {
-            min: (me.min.as_dvec3() + body.position).as_vec3(),
-            max: (me.max.as_dvec3() + body.position).as_vec3(),
-        };
+        let world = to_world(&me, body.position);
         let mut now = Vec::new();
         colliders.for_each_near(body.position, &world.expanded(Vec3::splat(0.01)), |e, c| {
             if !c.solid && c.aabb.overlaps(&me) {

@@ -1,6 +1,7 @@
 //! System tests of the player physics on a full `Game` (World + schedules).
 
 use super::*;
+use crate::game::physics::aabb::Aabb;
 use crate::game::physics::controller::SKIN;
 use crate::game::{Game, Hitbox};
 use crate::scene::player_bundle;
