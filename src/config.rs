@@ -209,11 +209,13 @@ mod tests {
 
     #[test]
     fn text_round_trips_every_setting() {
-        let mut s = Settings::default();
-        s.exposure = 2.5;
-        s.cloud_range = 1234.5;
-        s.bloom = false;
-        s.tonemapper = Tonemapper::Agx;
+        let s = Settings {
+            exposure: 2.5,
+            cloud_range: 1234.5,
+            bloom: false,
+            tonemapper: Tonemapper::Agx,
+            ..Settings::default()
+        };
         let (back, warnings) = parse(&to_text(&s));
         assert!(warnings.is_empty(), "{warnings:?}");
         assert_eq!(back, s);
@@ -293,8 +295,10 @@ mod tests {
     fn saving_keeps_set_overrides_out_unless_the_user_changed_them() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("sub").join(FILE_NAME);
-        let mut file = Settings::default();
-        file.exposure = 2.0;
+        let file = Settings {
+            exposure: 2.0,
+            ..Settings::default()
+        };
         let sets = ["exposure=5".to_string(), "fov=90".to_string()];
         let mut started = file.clone();
         for s in &sets {
