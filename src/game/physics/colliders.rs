@@ -116,6 +116,15 @@ pub fn to_local(aabb: &Aabb, origin: DVec3) -> Aabb {
     }
 }
 
+/// The world box of `local`, a box relative to `origin` (the inverse of [`to_local`]);
+/// the addition is done in f64 and rounded once.
+pub fn to_world(local: &Aabb, origin: DVec3) -> Aabb {
+    Aabb {
+        min: (local.min.as_dvec3() + origin).as_vec3(),
+        max: (local.max.as_dvec3() + origin).as_vec3(),
+    }
+}
+
 /// Hitboxes whose box may have changed since the system last ran.
 type ChangedHitboxes<'w, 's> = Query<
     'w,
@@ -129,15 +138,12 @@ type ChangedHitboxes<'w, 's> = Query<
     Or<(Changed<Transform>, Changed<Hitbox>, Changed<Mesh>)>,
 >;
 
-/// Keeps [`Colliders`] in step with hitboxes that were added, moved, resized or removed.
-pub fn sync_colliders(
-    mut colliders: ResMut<Colliders>,
-    changed: ChangedHitboxes,
-    mut removed: RemovedComponents<Hitbox>,
-) {
-    for entity in removed.read() {
-        colliders.remove(entity);
-    }
+/// Keeps [`Colliders`] in step with hitboxes that were added, moved or resized; removed
+/// ones are taken out at once by [`remove_collider`].
+///
+/// Change detection compares each component's change tick with this system's last run,
+/// so a move made on a frame that runs no fixed step is still seen by the next step.
+pub fn sync_colliders(mut colliders: ResMut<Colliders>, changed: ChangedHitboxes) {
     for (entity, transform, hitbox, mesh) in &changed {
         let aabb = hitbox_aabb(transform, hitbox, mesh);
         colliders.insert(
@@ -148,6 +154,23 @@ pub fn sync_colliders(
             },
         );
     }
+}
+
+/// Observer: takes a hitbox out of the broad phase the moment it is removed or its
+/// entity despawned.
+///
+/// Not a `RemovedComponents` reader in [`sync_colliders`]: removal messages live only
+/// two `World::clear_trackers` calls (one per frame), and at 144 fps with 64 Hz physics
+/// two frames often pass without a fixed step, so such a reader would miss the removal
+/// and leave a ghost collider that blocks and triggers for good.
+pub fn remove_collider(removed: On<Remove<Hitbox>>, mut colliders: ResMut<Colliders>) {
+    colliders.remove(removed.entity);
+}
+
+/// Adds [`Colliders`] and the observer that keeps removals out of it to `world`.
+pub fn init_colliders(world: &mut World) {
+    world.init_resource::<Colliders>();
+    world.add_observer(remove_collider);
 }
 
 #[cfg(test)]
@@ -185,9 +208,24 @@ mod tests {
     }
 
     #[test]
+    fn to_world_undoes_to_local_far_from_the_origin() {
+        let origin = DVec3::new(1e5, 2.0, -1e5);
+        let local = Aabb::new(Vec3::new(-0.3, 0.0, -0.3), Vec3::new(0.3, 1.8, 0.3));
+        let world = to_world(&local, origin);
+        assert!((world.center().as_dvec3() - (origin + DVec3::Y * 0.9)).length() < 0.01);
+        let back = to_local(&world, origin);
+        assert!(
+            (back.min - local.min).abs().max_element() < 0.01
+                && (back.max - local.max).abs().max_element() < 0.01,
+            "{back:?}"
+        );
+        assert_eq!(to_world(&local, DVec3::ZERO), local);
+    }
+
+    #[test]
     fn sync_follows_adds_moves_and_removals() {
         let mut world = World::default();
-        world.init_resource::<Colliders>();
+        init_colliders(&mut world);
         let mut schedule = Schedule::default();
         schedule.add_systems(sync_colliders);
         let solid = Hitbox {
