@@ -150,6 +150,8 @@ pub struct RenderReport {
     pub textures: Vec<TextureLoad>,
     /// Wall time of loading all textures (two decoding threads), ms.
     pub texture_load_ms: f64,
+    /// How the cloud noise was obtained (generated, cache, shared) and its time.
+    pub cloud_noise: crate::clouds::cache::NoiseLoad,
     /// How GPU times were measured: "timestamp queries", or why there are none.
     pub gpu_timing: String,
     /// GPU milliseconds per pass (median and max over the frames that ran it).
@@ -314,6 +316,7 @@ impl Session {
         (report.light_uploads, report.instance_uploads) = self.renderer.upload_counts();
         report.textures = self.renderer.texture_loads();
         report.texture_load_ms = self.renderer.texture_load_ms();
+        report.cloud_noise = self.renderer.cloud_noise_load().clone();
         if let Some((body, v, g, _)) = self.game.player_state() {
             report.player = PlayerReport {
                 position: body.position.to_array(),

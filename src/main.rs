@@ -169,6 +169,10 @@ fn run(cli: Cli) -> Result<(), RunError> {
             }
             let settings = with_overrides(file.clone(), &cli.sets)?;
             let scene = scene_from(&cli.scene)?;
+            // The window keeps the cloud noise on disk so a second start loads it.
+            vidda::clouds::use_cache_dir(vidda::clouds::cache::cache_dir(|k| {
+                std::env::var(k).ok()
+            }));
             let persisted =
                 path.map(|p| config::Persisted::new(p, file, settings.clone(), &cli.sets));
             vidda::app::play(scene, settings, persisted)

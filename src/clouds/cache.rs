@@ -13,7 +13,7 @@ use super::noise::{CloudNoise, NoiseParams, Volume, generate};
 const MAGIC: &[u8; 8] = b"VIDDANZ1";
 
 /// How the noise was obtained, for reports.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct NoiseLoad {
     /// "cache", "generated" or "generated (cache …)" with the reason.
     pub source: String,
