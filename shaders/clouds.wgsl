@@ -105,18 +105,22 @@ fn slab_interval(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(max(min(a, b), 0.0), max(a, b));
 }
 
+// Optical depth of the coarse density towards the sun, in steps whose lengths grow
+// linearly (step j spans len·(j/n)² to len·((j+1)/n)²): the nearest cloud shades most.
 fn sun_optical_depth(x: vec3<f32>) -> f32 {
     let steps = u.counts.y;
     if steps == 0u {
         return 0.0;
     }
-    let exit = slab_interval(x, u.sun_dir.xyz).y;
-    let ds = min(exit, u.wind.z) / f32(steps);
+    let len = min(slab_interval(x, u.sun_dir.xyz).y, u.wind.z);
+    let n = f32(steps);
     var depth = 0.0;
     for (var j = 0u; j < steps; j++) {
-        depth += density(x + u.sun_dir.xyz * ((f32(j) + 0.5) * ds));
+        let a = len * (f32(j) / n) * (f32(j) / n);
+        let b = len * (f32(j + 1u) / n) * (f32(j + 1u) / n);
+        depth += coarse_density(noise_point(x + u.sun_dir.xyz * (0.5 * (a + b)))) * (b - a);
     }
-    return depth * u.layer.w * ds;
+    return depth * u.layer.w;
 }
 
 // Single scattering plus two octaves standing in for multiple scattering (Wrenninge
@@ -178,20 +182,38 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
     if !(t1 > t0) || u.counts.x == 0u {
         return out;
     }
+    // Two speeds (the sample budget goes where the cloud is): inside cloud, steps of
+    // dt = L / (2·steps); through empty space, steps 4·dt long on the coarse density
+    // alone. Meeting cloud on a long step backs up and walks that stretch finely; 6
+    // empty fine steps in a row switch back to long ones.
     let steps = u.counts.x;
-    let dt = (t1 - t0) / f32(steps);
+    let dt = (t1 - t0) / f32(2u * steps);
+    let long_dt = 4.0 * dt;
     let cos_theta = dot(dir, u.sun_dir.xyz);
     let fade_len = max(0.25 * u.shape.w, 1e-6);
-    let start = jitter(pos.xy);
+    var t = t0 + jitter(pos.xy) * long_dt;
+    var fine = false;
+    var empty = 0u;
     var light = vec3<f32>(0.0);
     var transmittance = 1.0;
-    for (var i = 0u; i < steps; i++) {
-        let t = t0 + (f32(i) + start) * dt;
+    for (var i = 0u; i < 8u * steps && t < t1; i++) {
         let x = origin + dir * t;
+        if !fine {
+            if coarse_density(noise_point(x)) <= 0.0 {
+                t += long_dt;
+                continue;
+            }
+            // Cloud somewhere in the last long step: walk it again, finely.
+            fine = true;
+            empty = 0u;
+            t = max(t - long_dt + dt, t0 + 0.5 * dt);
+            continue;
+        }
         // The layer fades over the last quarter of the range (no ring where it ends).
         let fade = clamp((u.shape.w - t) / fade_len, 0.0, 1.0);
         let sigma = density(x) * u.layer.w * fade;
         if sigma > 0.0 {
+            empty = 0u;
             let sun = u.sun_color.rgb * sun_scattering(sun_optical_depth(x), cos_theta);
             // Sky light arrives from every direction: ∫ L·p dω = L for any phase p.
             let scattered = (sun + u.ambient.rgb) * sigma;
@@ -203,7 +225,11 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
             if transmittance < 0.01 {
                 break;
             }
+        } else {
+            empty += 1u;
+            fine = empty < 6u;
         }
+        t += dt;
     }
     out.color = vec4<f32>(light, transmittance);
     return out;

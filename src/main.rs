@@ -79,6 +79,8 @@ enum BenchSuite {
     Parallax(vidda::bench::parallax::ParallaxBenchArgs),
     /// Bloom: the mip chain against the seed's Gaussian, radius and frame share.
     Bloom(vidda::bench::bloom::BloomBenchArgs),
+    /// Clouds: pass time against error per step count and resolution, noise times.
+    Clouds(vidda::bench::clouds::CloudBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -186,6 +188,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             BenchSuite::Physics(args) => vidda::bench::physics::run(&args).map_err(RunError::Io),
             BenchSuite::Parallax(args) => vidda::bench::parallax::run(&args),
             BenchSuite::Bloom(args) => vidda::bench::bloom::run(&args),
+            BenchSuite::Clouds(args) => vidda::bench::clouds::run(&args),
         },
     }
 }

@@ -2,6 +2,7 @@
 
 pub mod bloom;
 pub mod broad;
+pub mod clouds;
 pub mod parallax;
 pub mod physics;
 pub mod scene;

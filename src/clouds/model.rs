@@ -94,8 +94,10 @@ fn remap(v: f64, lo: f64, hi: f64) -> f64 {
     ((v - lo) / (hi - lo).max(1e-9)).clamp(0.0, 1.0)
 }
 
-/// The density field in 0..1 at world point `x` (0 outside the layer).
-pub fn density(noise: &CloudNoise, p: &CloudParams, x: DVec3) -> f64 {
+/// The density field without the detail erosion, in 0..1: the cloud's shape. The
+/// march towards the sun uses it (light sees the bulk, not the wisps), and 0 here
+/// means 0 in [`density`].
+pub fn coarse_density(noise: &CloudNoise, p: &CloudParams, x: DVec3) -> f64 {
     let h = (x.y - p.bottom) / (p.top - p.bottom);
     let profile = height_profile(h);
     if profile <= 0.0 {
@@ -106,10 +108,16 @@ pub fn density(noise: &CloudNoise, p: &CloudParams, x: DVec3) -> f64 {
     // Perlin-Worley blobs, their edges eaten by the Worley FBM's cells.
     let worley = 0.625 * b[1] + 0.25 * b[2] + 0.125 * b[3];
     let shape = remap(b[0], 0.3 * (1.0 - worley), 1.0) * profile;
-    let covered = remap(shape, 1.0 - p.coverage, 1.0) * p.coverage;
+    remap(shape, 1.0 - p.coverage, 1.0) * p.coverage
+}
+
+/// The density field in 0..1 at world point `x` (0 outside the layer).
+pub fn density(noise: &CloudNoise, p: &CloudParams, x: DVec3) -> f64 {
+    let covered = coarse_density(noise, p, x);
     if covered <= 0.0 {
         return 0.0;
     }
+    let q = DVec3::new(x.x + p.wind.x, x.y, x.z + p.wind.y);
     let d = noise.detail.sample((q / p.detail_scale).to_array());
     let wisps = 0.625 * d[0] + 0.25 * d[1] + 0.125 * d[2];
     remap(covered, wisps * p.detail_strength, 1.0)
@@ -137,8 +145,9 @@ pub struct RayResult {
     pub transmittance: f64,
 }
 
-/// Optical depth from `x` towards the sun through the layer, with `steps` midpoint
-/// steps over at most `max_len` metres.
+/// Optical depth of the coarse density from `x` towards the sun through the layer,
+/// over at most `max_len` metres, in `steps` steps whose lengths grow linearly (step
+/// j spans `len·(j/n)²` to `len·((j+1)/n)²`): the nearest cloud shades the most.
 pub fn sun_optical_depth(
     noise: &CloudNoise,
     p: &CloudParams,
@@ -150,9 +159,13 @@ pub fn sun_optical_depth(
         return 0.0;
     };
     let len = exit.min(max_len);
-    let ds = len / f64::from(steps.max(1));
+    let n = f64::from(steps.max(1));
     (0..steps.max(1))
-        .map(|j| density(noise, p, x + p.sun_dir * ((f64::from(j) + 0.5) * ds)) * p.extinction * ds)
+        .map(|j| {
+            let (a, b) = (f64::from(j) / n, f64::from(j + 1) / n);
+            let (a, b) = (len * a * a, len * b * b);
+            coarse_density(noise, p, x + p.sun_dir * (0.5 * (a + b))) * p.extinction * (b - a)
+        })
         .sum()
 }
 

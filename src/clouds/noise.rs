@@ -103,107 +103,190 @@ fn unit(h: u32) -> f32 {
     (h >> 8) as f32 / (1u32 << 24) as f32
 }
 
+/// The 27 cells around a point, own cell first so the pruning below starts tight.
+const NEIGHBOURS: [(i32, i32, i32); 27] = {
+    let mut out = [(0, 0, 0); 27];
+    let mut i = 1;
+    let mut z = -1;
+    while z <= 1 {
+        let mut y = -1;
+        while y <= 1 {
+            let mut x = -1;
+            while x <= 1 {
+                if !(x == 0 && y == 0 && z == 0) {
+                    out[i] = (z, y, x);
+                    i += 1;
+                }
+                x += 1;
+            }
+            y += 1;
+        }
+        z += 1;
+    }
+    out
+};
+
 /// Feature points of a `cells³` grid, one per cell, in cell units.
 struct Worley {
     cells: i32,
-    points: Vec<[f32; 3]>,
+    /// Feature points of cells −1 ..= cells along each axis (the border cells are
+    /// the wrapped copies, so a lookup needs no modulo), relative to the cell's corner.
+    padded: Vec<[f32; 3]>,
 }
 
 impl Worley {
     fn new(cells: u32, seed: u32) -> Self {
         let n = cells as i32;
-        let points = (0..n * n * n)
+        let m = n + 2;
+        let padded = (0..m * m * m)
             .map(|i| {
-                let (x, y, z) = (i % n, (i / n) % n, i / (n * n));
-                let h = hash3(x, y, z, seed);
+                let (x, y, z) = (i % m - 1, (i / m) % m - 1, i / (m * m) - 1);
+                let h = hash3(x.rem_euclid(n), y.rem_euclid(n), z.rem_euclid(n), seed);
                 [unit(h), unit(hash(h ^ 0x9e37)), unit(hash(h ^ 0x79b9))]
             })
             .collect();
-        Self { cells: n, points }
+        Self { cells: n, padded }
     }
 
     /// 1 − distance to the nearest feature point (in cells, wrapped), at `p` in 0..1.
     fn inverted(&self, p: [f32; 3]) -> f32 {
         let n = self.cells;
+        let m = n + 2;
         let q = p.map(|c| c * n as f32);
-        let cell = q.map(|c| c.floor() as i32);
+        let cell = q.map(|c| (c.floor() as i32).clamp(0, n - 1));
+        let f = [0, 1, 2].map(|k| q[k] - cell[k] as f32);
+        // Squared distance from p to the neighbour cell's nearest face, per axis and
+        // offset: a cell farther than the best point so far cannot hold a closer one.
+        let gap = |k: usize, d: i32| match d {
+            -1 => f[k] * f[k],
+            1 => (1.0 - f[k]) * (1.0 - f[k]),
+            _ => 0.0,
+        };
         let mut best = f32::MAX;
-        for dz in -1..=1 {
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let c = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
-                    let w = c.map(|v| v.rem_euclid(n));
-                    let fp = self.points[((w[2] * n + w[1]) * n + w[0]) as usize];
-                    let d = [0, 1, 2].map(|k| c[k] as f32 + fp[k] - q[k]);
-                    best = best.min(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                }
+        for (dz, dy, dx) in NEIGHBOURS {
+            if gap(0, dx) + gap(1, dy) + gap(2, dz) >= best {
+                continue;
             }
+            let index = ((cell[2] + dz + 1) * m + cell[1] + dy + 1) * m + cell[0] + dx + 1;
+            let fp = self.padded[index as usize];
+            let d = [
+                dx as f32 + fp[0] - f[0],
+                dy as f32 + fp[1] - f[1],
+                dz as f32 + fp[2] - f[2],
+            ];
+            best = best.min(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         }
         (1.0 - best.sqrt()).clamp(0.0, 1.0)
     }
 }
 
-/// Worley FBM over three octaves (cells, 2·cells, 4·cells), weights 0.625/0.25/0.125.
-struct WorleyFbm([Worley; 3]);
+/// Worley noise at the frequencies `cells · 2^k`, each evaluated once per voxel and
+/// shared by every FBM that uses it (the three shape FBMs need 5 frequencies, not 9).
+struct WorleyOctaves {
+    base_cells: u32,
+    octaves: Vec<Worley>,
+}
 
-impl WorleyFbm {
-    fn new(cells: u32, seed: u32) -> Self {
-        Self([
-            Worley::new(cells, seed),
-            Worley::new(cells * 2, hash(seed ^ 1)),
-            Worley::new(cells * 4, hash(seed ^ 2)),
-        ])
+impl WorleyOctaves {
+    fn new(base_cells: u32, count: u32, seed: u32) -> Self {
+        let octaves = (0..count)
+            .map(|k| Worley::new(base_cells << k, hash(seed ^ (base_cells << k))))
+            .collect();
+        Self {
+            base_cells,
+            octaves,
+        }
+    }
+
+    /// Every octave at `p`.
+    fn eval(&self, p: [f32; 3]) -> Vec<f32> {
+        self.octaves.iter().map(|w| w.inverted(p)).collect()
+    }
+
+    /// FBM over three octaves from `cells` (weights 0.625 / 0.25 / 0.125), given the
+    /// octave values from [`WorleyOctaves::eval`].
+    fn fbm(&self, values: &[f32], cells: u32) -> f32 {
+        let k = (cells / self.base_cells).trailing_zeros() as usize;
+        0.625 * values[k] + 0.25 * values[k + 1] + 0.125 * values[k + 2]
+    }
+}
+
+/// The 12 edge directions of a cube, as in improved Perlin noise.
+const GRADIENTS: [[f32; 3]; 12] = [
+    [1.0, 1.0, 0.0],
+    [-1.0, 1.0, 0.0],
+    [1.0, -1.0, 0.0],
+    [-1.0, -1.0, 0.0],
+    [1.0, 0.0, 1.0],
+    [-1.0, 0.0, 1.0],
+    [1.0, 0.0, -1.0],
+    [-1.0, 0.0, -1.0],
+    [0.0, 1.0, 1.0],
+    [0.0, -1.0, 1.0],
+    [0.0, 1.0, -1.0],
+    [0.0, -1.0, -1.0],
+];
+
+/// Perlin gradient noise with a period, its lattice gradients hashed once into a
+/// padded table (lattice points 0 ..= period, the last the wrapped first).
+struct Perlin {
+    period: i32,
+    gradients: Vec<[f32; 3]>,
+}
+
+impl Perlin {
+    fn new(period: i32, seed: u32) -> Self {
+        let m = period + 1;
+        let gradients = (0..m * m * m)
+            .map(|i| {
+                let (x, y, z) = (i % m, (i / m) % m, i / (m * m));
+                let h = hash3(x % period, y % period, z % period, seed);
+                GRADIENTS[(h % 12) as usize]
+            })
+            .collect();
+        Self { period, gradients }
+    }
+
+    /// About −1..1 at `p` in 0..1.
+    fn at(&self, p: [f32; 3]) -> f32 {
+        let (n, m) = (self.period, self.period + 1);
+        let q = p.map(|c| c * n as f32);
+        let cell = q.map(|c| (c.floor() as i32).clamp(0, n - 1));
+        let f = [0, 1, 2].map(|k| q[k] - cell[k] as f32);
+        let fade = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
+        let mut total = 0.0;
+        for corner in 0..8 {
+            let d = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+            let index = ((cell[2] + d[2]) * m + cell[1] + d[1]) * m + cell[0] + d[0];
+            let g = self.gradients[index as usize];
+            let v = [0, 1, 2].map(|k| f[k] - d[k] as f32);
+            let w = [0, 1, 2]
+                .map(|k| if d[k] == 1 { fade[k] } else { 1.0 - fade[k] })
+                .iter()
+                .product::<f32>();
+            total += w * (g[0] * v[0] + g[1] * v[1] + g[2] * v[2]);
+        }
+        total
+    }
+}
+
+/// Four octaves of Perlin noise from `period` cells, mapped to 0..1.
+struct PerlinFbm([Perlin; 4]);
+
+impl PerlinFbm {
+    fn new(period: i32, seed: u32) -> Self {
+        Self([0, 1, 2, 3].map(|k| Perlin::new(period << k, hash(seed ^ k as u32))))
     }
 
     fn at(&self, p: [f32; 3]) -> f32 {
-        0.625 * self.0[0].inverted(p) + 0.25 * self.0[1].inverted(p) + 0.125 * self.0[2].inverted(p)
+        let (mut sum, mut amp, mut norm) = (0.0, 1.0, 0.0);
+        for octave in &self.0 {
+            sum += amp * octave.at(p);
+            norm += amp;
+            amp *= 0.5;
+        }
+        (sum / norm * 0.5 + 0.5).clamp(0.0, 1.0)
     }
-}
-
-/// Perlin gradient noise with period `period` cells, about −1..1.
-fn perlin(p: [f32; 3], period: i32, seed: u32) -> f32 {
-    let q = p.map(|c| c * period as f32);
-    let cell = q.map(|c| c.floor() as i32);
-    let f = [0, 1, 2].map(|k| q[k] - cell[k] as f32);
-    let fade = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
-    let mut total = 0.0;
-    for corner in 0..8 {
-        let d = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
-        let c = [0, 1, 2].map(|k| (cell[k] + d[k]).rem_euclid(period));
-        let h = hash3(c[0], c[1], c[2], seed);
-        // One of 12 edge directions of a cube, as in improved Perlin noise.
-        let g: [f32; 3] = match h % 12 {
-            0 => [1.0, 1.0, 0.0],
-            1 => [-1.0, 1.0, 0.0],
-            2 => [1.0, -1.0, 0.0],
-            3 => [-1.0, -1.0, 0.0],
-            4 => [1.0, 0.0, 1.0],
-            5 => [-1.0, 0.0, 1.0],
-            6 => [1.0, 0.0, -1.0],
-            7 => [-1.0, 0.0, -1.0],
-            8 => [0.0, 1.0, 1.0],
-            9 => [0.0, -1.0, 1.0],
-            10 => [0.0, 1.0, -1.0],
-            _ => [0.0, -1.0, -1.0],
-        };
-        let v = [0, 1, 2].map(|k| f[k] - d[k] as f32);
-        let w = [0, 1, 2]
-            .map(|k| if d[k] == 1 { fade[k] } else { 1.0 - fade[k] })
-            .iter()
-            .product::<f32>();
-        total += w * (g[0] * v[0] + g[1] * v[1] + g[2] * v[2]);
-    }
-    total
-}
-
-fn perlin_fbm(p: [f32; 3], period: i32, seed: u32) -> f32 {
-    let (mut sum, mut amp, mut norm) = (0.0, 1.0, 0.0);
-    for octave in 0..4 {
-        sum += amp * perlin(p, period << octave, hash(seed ^ octave as u32));
-        norm += amp;
-        amp *= 0.5;
-    }
-    (sum / norm * 0.5 + 0.5).clamp(0.0, 1.0)
 }
 
 fn to_byte(v: f32) -> u8 {
@@ -265,10 +348,13 @@ fn equalise(volume: &mut Volume) {
 /// Generates both volumes from `params`.
 pub fn generate(params: NoiseParams) -> CloudNoise {
     let seed = params.seed;
-    let shapes = [4, 8, 16].map(|cells| WorleyFbm::new(cells, hash(seed ^ cells)));
+    // Shapes: Worley FBM from 4, 8 and 16 cells (octaves 4 … 64 cells).
+    let shapes = WorleyOctaves::new(4, 5, seed);
+    let perlin_fbm = PerlinFbm::new(4, seed);
     let mut base = fill(params.base_size, |p| {
-        let w = [0, 1, 2].map(|i| shapes[i].at(p));
-        let perlin = perlin_fbm(p, 4, seed);
+        let octaves = shapes.eval(p);
+        let w = [4, 8, 16].map(|cells| shapes.fbm(&octaves, cells));
+        let perlin = perlin_fbm.at(p);
         // Perlin-Worley (Schneider, Nubis): Perlin's soft field lifted by Worley's
         // cells, so the shapes billow like cumulus instead of smearing.
         let perlin_worley = w[0] + perlin * (1.0 - w[0]);
@@ -279,9 +365,11 @@ pub fn generate(params: NoiseParams) -> CloudNoise {
             to_byte(w[2]),
         ]
     });
-    let wisps = [2, 4, 8].map(|cells| WorleyFbm::new(cells, hash(seed ^ 0xd00d ^ cells)));
+    // Wisps: Worley FBM from 2, 4 and 8 cells (octaves 2 … 32 cells).
+    let wisps = WorleyOctaves::new(2, 5, hash(seed ^ 0xd00d));
     let mut detail = fill(params.detail_size, |p| {
-        let w = [0, 1, 2].map(|i| wisps[i].at(p));
+        let octaves = wisps.eval(p);
+        let w = [2, 4, 8].map(|cells| wisps.fbm(&octaves, cells));
         [to_byte(w[0]), to_byte(w[1]), to_byte(w[2]), 255]
     });
     equalise(&mut base);
