@@ -7,8 +7,13 @@
 struct Frame {
     view_proj: mat4x4<f32>,
     camera_pos: vec4<f32>,
-    // x: number of lights, y: map toggle bits, z: most parallax layers per pixel.
+    // x: number of lights, y: map toggle bits, z: most parallax layers per pixel,
+    // w: index of the sun among the lights when cloud shadows apply (else u32 max).
     counts: vec4<u32>,
+    // Cloud shadow map: centre x, z on y = 0, 1 / extent, 1 when in use.
+    shadow: vec4<f32>,
+    // xy: sun.x / sun.y, sun.z / sun.y (projects a point along the sun onto y = 0).
+    sun_slope: vec4<f32>,
 };
 
 struct Light {
@@ -40,6 +45,8 @@ const USE_AO_MAPS: u32 = 8u;
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
+@group(0) @binding(2) var cloud_shadow_map: texture_2d<f32>;
+@group(0) @binding(3) var cloud_shadow_sampler: sampler;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(2) @binding(0) var diffuse_map: texture_2d<f32>;
 @group(2) @binding(1) var specular_map: texture_2d<f32>;
@@ -90,6 +97,25 @@ fn vs_colored(
     return transform_vertex(position, normal, color, inst);
 }
 
+// Sunlight the clouds let through to `p` (see shaders/cloud_shadow.wgsl): the map is
+// indexed by where the sun ray through p meets y = 0.
+fn cloud_shadow(p: vec3<f32>) -> f32 {
+    let p0 = p.xz - frame.sun_slope.xy * p.y;
+    let uv = (p0 - frame.shadow.xy) * frame.shadow.z + 0.5;
+    if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) {
+        return 1.0;
+    }
+    return textureSampleLevel(cloud_shadow_map, cloud_shadow_sampler, uv, 0.0).r;
+}
+
+// The cloud shadow on light `i` at `p`: only the sun is shaded.
+fn light_shadow(i: u32, p: vec3<f32>) -> f32 {
+    if i != frame.counts.w {
+        return 1.0;
+    }
+    return cloud_shadow(p);
+}
+
 fn attenuation(light: Light, distance: f32) -> f32 {
     let denom = light.diffuse_constant.w + light.specular_linear.w * distance
         + light.quadratic.x * distance * distance;
@@ -117,6 +143,7 @@ fn shade_light(
     albedo: vec3<f32>,
     spec_mask: f32,
     ao: f32,
+    shadow: f32,
 ) -> vec3<f32> {
     let kind = u32(light.position_kind.w + 0.5);
     var l = -light.direction_cos_inner.xyz;
@@ -137,7 +164,7 @@ fn shade_light(
     // No highlight on faces turned away from the light.
     let spec = pow(max(dot(n, h), 0.0), material.specular_shininess.w) * step(0.0, dot(n, l));
     let specular = light.specular_linear.rgb * spec * material.specular_shininess.rgb * spec_mask;
-    return (ambient + diffuse + specular) * scale;
+    return (ambient + (diffuse + specular) * shadow) * scale;
 }
 
 @fragment
@@ -150,7 +177,8 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let albedo = material.base_color.rgb * in.color.rgb;
     var color = material.emissive_flags.rgb;
     for (var i = 0u; i < frame.counts.x; i++) {
-        color += shade_light(lights[i], n, v, in.world_pos, albedo, 1.0, 1.0);
+        let shadow = light_shadow(i, in.world_pos);
+        color += shade_light(lights[i], n, v, in.world_pos, albedo, 1.0, 1.0, shadow);
     }
     return vec4<f32>(color, 1.0);
 }
@@ -276,7 +304,8 @@ fn fs_textured(in: TexturedOut, @builtin(front_facing) front: bool) -> @location
     }
     var color = material.emissive_flags.rgb;
     for (var i = 0u; i < frame.counts.x; i++) {
-        color += shade_light(lights[i], n, v, in.world_pos, albedo, spec_mask, ao);
+        let shadow = light_shadow(i, in.world_pos);
+        color += shade_light(lights[i], n, v, in.world_pos, albedo, spec_mask, ao, shadow);
     }
     return vec4<f32>(color, 1.0);
 }

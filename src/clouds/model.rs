@@ -169,6 +169,22 @@ pub fn sun_optical_depth(
         .sum()
 }
 
+/// Sunlight the layer lets through to the point `p0` on the plane y = 0 (and to
+/// everything below the layer on the sun ray through it): Beer-Lambert over the coarse
+/// density, `steps` midpoint steps across the layer. 1 with the sun below 0.01 rad.
+pub fn shadow_transmittance(noise: &CloudNoise, p: &CloudParams, p0: DVec3, steps: u32) -> f64 {
+    let sun = p.sun_dir;
+    if sun.y < 0.01 {
+        return 1.0;
+    }
+    let (t0, t1) = ((p.bottom - p0.y) / sun.y, (p.top - p0.y) / sun.y);
+    let dt = (t1 - t0) / f64::from(steps.max(1));
+    let depth: f64 = (0..steps.max(1))
+        .map(|i| coarse_density(noise, p, p0 + sun * (t0 + (f64::from(i) + 0.5) * dt)))
+        .sum();
+    (-depth * dt * p.extinction).exp()
+}
+
 /// Octaves of the multiple-scattering approximation (Wrenninge 2013, as in Hillaire
 /// 2016): octave i scatters aⁱ as much, sees bⁱ of the optical depth and a phase of
 /// cⁱ·g, standing in for light that bounced inside the cloud before leaving it.

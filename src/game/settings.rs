@@ -65,6 +65,8 @@ pub struct Settings {
     pub cloud_range_step: f32,
     /// Volumetric clouds; default on.
     pub clouds: bool,
+    /// Clouds darken the sun's light on the ground and objects; default on.
+    pub cloud_shadows: bool,
     /// Primary ray-march steps through the layer; default 32, range 1..=256.
     pub cloud_steps: f32,
     /// Steps of each march towards the sun; default 6, range 0..=16.
@@ -171,6 +173,7 @@ impl Default for Settings {
             cloud_range: 4000.0,
             cloud_range_step: 1.25,
             clouds: true,
+            cloud_shadows: true,
             cloud_steps: 32.0,
             cloud_light_steps: 6.0,
             cloud_resolution: CloudResolution::Quarter,
@@ -403,6 +406,9 @@ pub const SETTINGS: &[SettingInfo] = &[
         |s| &mut s.cloud_range_step,
     ),
     toggle("clouds", "volumetric clouds", |s| &mut s.clouds),
+    toggle("cloud_shadows", "clouds shade the sun's light", |s| {
+        &mut s.cloud_shadows
+    }),
     number("cloud_steps", 1.0, 256.0, "cloud ray-march steps", |s| {
         &mut s.cloud_steps
     }),

@@ -145,6 +145,10 @@ pub struct RenderScene {
     pub bloom: BloomParams,
     /// Cloud settings.
     pub clouds: CloudFrame,
+    /// Clouds darken the sun's light on the scene.
+    pub cloud_shadows: bool,
+    /// Index in `lights` of the sun (the first directional light), if any.
+    pub sun_index: Option<u32>,
     /// Map toggles for the shader (bits: 1 normal, 2 specular, 4 parallax, 8 AO maps).
     pub toggles: u32,
     /// Whether the skybox is drawn.
@@ -301,6 +305,10 @@ impl Extractor {
                 GpuLight::new(&l.scaled(gain), t.translation)
             }));
             // The first directional light is the sun the clouds are lit by.
+            scene.sun_index = lights
+                .iter()
+                .position(|(l, ..)| matches!(l.kind, crate::game::LightKind::Directional { .. }))
+                .map(|i| i as u32);
             self.sun = lights.iter().find_map(|(l, _, s)| match l.kind {
                 crate::game::LightKind::Directional { direction } => {
                     let gain = s.map_or(1.0, |s| s.gain());
@@ -310,6 +318,7 @@ impl Extractor {
             });
         }
         let elapsed = time.map_or(0.0, |t| t.elapsed);
+        scene.cloud_shadows = settings.cloud_shadows;
         scene.clouds = CloudFrame {
             enabled: settings.clouds,
             steps: settings.cloud_steps.clamp(1.0, 256.0) as u32,

@@ -1,8 +1,8 @@
 //! Everything GPU. The world reaches it only through [`extract::RenderScene`].
 //!
 //! A frame is [`Renderer::prepare`] (uploads what changed) then [`Renderer::encode`],
-//! which records the passes of `Passes::in_order` — scene, sky, clouds, bloom,
-//! tonemap, ui — each reading and writing the named [`FrameResources`].
+//! which records the passes of `Passes::in_order` — cloud shadows, scene, sky,
+//! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod extract;
 pub mod gpu;
@@ -24,6 +24,7 @@ pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
 use materials::MaterialBindings;
 use passes::Pass;
 use passes::bloom::BloomPass;
+use passes::cloud_shadow::CloudShadowPass;
 use passes::clouds::CloudPass;
 use passes::mesh::MeshPass;
 use passes::skybox::SkyboxPass;
@@ -32,10 +33,19 @@ use passes::ui::UiPass;
 use timing::GpuTimer;
 
 /// The passes in frame order, by name (the HUD and reports list them so).
-pub const PASS_NAMES: [&str; 6] = ["scene", "sky", "clouds", "bloom", "tonemap", "ui"];
+pub const PASS_NAMES: [&str; 7] = [
+    "cloud shadows",
+    "scene",
+    "sky",
+    "clouds",
+    "bloom",
+    "tonemap",
+    "ui",
+];
 
 /// Every pass of the frame.
 struct Passes {
+    cloud_shadow: CloudShadowPass,
     mesh: MeshPass,
     sky: SkyboxPass,
     clouds: CloudPass,
@@ -47,8 +57,9 @@ struct Passes {
 impl Passes {
     /// The frame's passes, in the order they run. Adding an effect is a module under
     /// `passes/`, a field above and one entry here (and in [`PASS_NAMES`]).
-    fn in_order(&mut self) -> [&mut dyn Pass; 6] {
+    fn in_order(&mut self) -> [&mut dyn Pass; 7] {
         [
+            &mut self.cloud_shadow,
             &mut self.mesh,
             &mut self.sky,
             &mut self.clouds,
@@ -83,13 +94,14 @@ impl Renderer {
             && gpu.adapter.get_info().device_type != wgpu::DeviceType::Cpu;
         let assets = crate::scene::assets_dir();
         let materials = MaterialBindings::new(&device, &gpu.queue, anisotropic, &assets);
+        let (noise, load) = crate::clouds::shared_noise();
+        let clouds = CloudPass::new(&device, &gpu.queue, &frame, (&noise, load));
+        let cloud_shadow = CloudShadowPass::new(&device, clouds.base_noise());
         let passes = Passes {
-            mesh: MeshPass::new(&device, materials),
+            mesh: MeshPass::new(&device, materials, &cloud_shadow.map().view),
+            cloud_shadow,
             sky: SkyboxPass::new(&device, &gpu.queue, &assets.join("skybox")),
-            clouds: {
-                let (noise, load) = crate::clouds::shared_noise();
-                CloudPass::new(&device, &gpu.queue, &frame, (&noise, load))
-            },
+            clouds,
             bloom: BloomPass::new(&device, &frame),
             tonemap: TonemapPass::new(&device, format, &frame),
             ui: UiPass::new(&device, format.remove_srgb_suffix()),
@@ -186,6 +198,11 @@ impl Renderer {
     /// How the cloud noise was obtained this run (cache, generated, shared).
     pub fn cloud_noise_load(&self) -> &crate::clouds::cache::NoiseLoad {
         &self.passes.clouds.noise_load
+    }
+
+    /// The cloud shadow map (sunlight let through, R16Float), for tests.
+    pub fn cloud_shadow_map(&self) -> &wgpu::Texture {
+        &self.passes.cloud_shadow.map().texture
     }
 
     /// The cloud march's output (light, transmittance), for tests and benchmarks.

@@ -20,6 +20,7 @@ const GROUPS: &[(&str, &[&str])] = &[
         "Clouds",
         &[
             "clouds",
+            "cloud_shadows",
             "cloud_range",
             "cloud_range_step",
             "cloud_coverage",

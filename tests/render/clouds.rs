@@ -143,8 +143,10 @@ fn an_object_in_front_of_the_clouds_is_untouched_by_them() {
         Vec3::new(0.0, 14.0, -14.0),
         Vec3::new(6.0, 6.0, 2.0),
     ));
+    // Without cloud shadows: this is about the composite, not the sun on the box.
     let dense = Settings {
         cloud_coverage: 0.8,
+        cloud_shadows: false,
         ..Settings::default()
     };
     let with = render(scene.clone(), dense.clone(), (96, 54));
@@ -219,4 +221,126 @@ fn no_range_means_no_clouds() {
         none, off,
         "cloud_range 0 draws exactly what clouds=false does"
     );
+}
+
+/// Reads an R16Float texture back.
+fn read_r16f(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<f32> {
+    let (w, h) = (texture.width(), texture.height());
+    let row = (w * 2).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: u64::from(row * h),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
+        },
+        texture.size(),
+    );
+    gpu.queue.submit([encoder.finish()]);
+    buffer.map_async(wgpu::MapMode::Read, .., |r| r.expect("map"));
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
+    let view = buffer.get_mapped_range(..).expect("mapped");
+    (0..h as usize)
+        .flat_map(|y| {
+            let line = &view[y * row as usize..][..w as usize * 2];
+            line.chunks(2)
+                .map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn the_cloud_shadow_map_matches_the_f64_model_and_darkens_the_ground() {
+    use vidda::clouds::model::shadow_transmittance;
+    use vidda::render::passes::cloud_shadow::{SHADOW_EXTENT, SHADOW_SIZE};
+    let settings = Settings {
+        cloud_coverage: 0.6,
+        ..Settings::default()
+    };
+    let gpu = Gpu::headless().expect("a GPU adapter");
+    let mut game = Game::new(settings);
+    spawn_scene(&mut game.world, &default_scene()).expect("scene");
+    let mut extractor = Extractor::new(&mut game.world);
+    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 32, 18);
+    let target = OffscreenTarget::new(&gpu.device, 32, 18);
+    game.frame(1.0 / 60.0);
+    let scene = extractor.extract(&game.world);
+    let inputs = FrameInputs { scene, ui: None };
+    renderer.prepare(&inputs);
+    let (commands, _) = renderer.encode(&inputs, &target.output);
+    renderer.submit(commands);
+    let map = read_r16f(&gpu, renderer.cloud_shadow_map());
+    let (noise, _) = shared_noise();
+    let centre = vidda::render::passes::cloud_shadow::snapped_centre(
+        scene.camera.position.x,
+        scene.camera.position.z,
+    );
+    let n = SHADOW_SIZE as usize;
+    let (mut worst, mut shaded, mut lit) = (0.0f64, 0, 0);
+    for j in (0..n).step_by(17) {
+        for i in (0..n).step_by(13) {
+            let u = (i as f64 + 0.5) / n as f64 - 0.5;
+            let v = (j as f64 + 0.5) / n as f64 - 0.5;
+            let extent = f64::from(SHADOW_EXTENT);
+            let p0 = DVec3::new(
+                f64::from(centre[0]) + u * extent,
+                0.0,
+                f64::from(centre[1]) + v * extent,
+            );
+            let want = shadow_transmittance(&noise, &scene.clouds.params, p0, 512);
+            let got = f64::from(map[j * n + i]);
+            worst = worst.max((got - want).abs());
+            if want < 0.5 { shaded += 1 } else { lit += 1 }
+        }
+    }
+    assert!(
+        shaded > 10 && lit > 10,
+        "the map has both shade and sun: {shaded} / {lit}"
+    );
+    assert!(
+        worst < 0.05,
+        "largest difference from the f64 model: {worst}"
+    );
+}
+
+#[test]
+fn under_full_cover_the_sunlit_floor_darkens_only_with_cloud_shadows() {
+    let overcast = Settings {
+        cloud_coverage: 1.0,
+        cloud_density: 0.05,
+        ..Settings::default()
+    };
+    let shaded = render(default_scene(), overcast.clone(), (64, 36));
+    let sunny = render(
+        default_scene(),
+        Settings {
+            cloud_shadows: false,
+            ..overcast
+        },
+        (64, 36),
+    );
+    // The bottom rows are the tiled floor in front of the player.
+    let floor = |img: &image::RgbaImage| {
+        (0..64)
+            .flat_map(|x| (30..36).map(move |y| (x, y)))
+            .map(|(x, y)| f64::from(img.get_pixel(x, y)[1]))
+            .sum::<f64>()
+    };
+    let (a, b) = (floor(&shaded), floor(&sunny));
+    assert!(a < 0.85 * b, "shaded floor {a} vs sunlit {b}");
+    // The sky and the clouds themselves are the same either way.
+    assert_eq!(shaded.get_pixel(32, 1), sunny.get_pixel(32, 1));
 }

@@ -298,6 +298,11 @@ impl CloudPass {
         }
     }
 
+    /// The base noise volume (the shadow pass reads it too).
+    pub fn base_noise(&self) -> &wgpu::TextureView {
+        &self.base
+    }
+
     /// The march's output texture (light and transmittance), for tests and benches.
     pub fn cloud_texture(&self) -> &wgpu::Texture {
         &self.targets.color.texture

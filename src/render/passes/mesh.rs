@@ -2,6 +2,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use super::cloud_shadow::ShadowArea;
 use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
 use crate::render::extract::{self, BatchKind, InstanceRaw, RenderScene};
 use crate::render::lights::LightBuffer;
@@ -24,6 +25,10 @@ struct FrameUniform {
     view_proj: [[f32; 4]; 4],
     camera_pos: [f32; 4],
     counts: [u32; 4],
+    /// Cloud shadow map: centre x, z, 1 / extent, 1 when in use.
+    shadow: [f32; 4],
+    /// The sun's slope for projecting onto y = 0: sun.x / sun.y, sun.z / sun.y.
+    sun_slope: [f32; 4],
 }
 
 /// Counts of what a frame drew.
@@ -50,6 +55,9 @@ pub struct MeshPass {
     meshes: MeshCache,
     /// The lights every pipeline reads.
     pub lights: LightBuffer,
+    /// The cloud shadow map (sampled for the sun) and its sampler.
+    shadow_map: wgpu::TextureView,
+    shadow_sampler: wgpu::Sampler,
     /// Instance data writes so far (tests check static scenes are not re-sent).
     pub instance_uploads: u64,
     /// What the last encoded frame drew.
@@ -67,7 +75,11 @@ const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array!
 
 impl MeshPass {
     /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers.
-    pub fn new(device: &wgpu::Device, materials: MaterialBindings) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        materials: MaterialBindings,
+        shadow_map: &wgpu::TextureView,
+    ) -> Self {
         let lights = LightBuffer::new(device, 16);
         let shader = util::shader(
             device,
@@ -88,6 +100,8 @@ impl MeshPass {
                     },
                     count: None,
                 },
+                util::texture_entry(2, wgpu::TextureViewDimension::D2, true),
+                util::sampler_entry(3),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -108,7 +122,14 @@ impl MeshPass {
             std::mem::size_of::<FrameUniform>(),
             wgpu::BufferUsages::UNIFORM,
         );
-        let frame_group = Self::frame_group(device, &frame_layout, &frame_buffer, &lights);
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("cloud shadow sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let shadow = (shadow_map, &shadow_sampler);
+        let frame_group = Self::frame_group(device, &frame_layout, &frame_buffer, &lights, shadow);
         Self {
             plain,
             colored,
@@ -126,6 +147,8 @@ impl MeshPass {
             instance_capacity: 0,
             meshes: MeshCache::default(),
             lights,
+            shadow_map: shadow_map.clone(),
+            shadow_sampler,
             instance_uploads: 0,
             stats: DrawStats::default(),
         }
@@ -203,6 +226,7 @@ impl MeshPass {
         layout: &wgpu::BindGroupLayout,
         frame: &wgpu::Buffer,
         lights: &LightBuffer,
+        (shadow_map, shadow_sampler): (&wgpu::TextureView, &wgpu::Sampler),
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame group"),
@@ -215,6 +239,14 @@ impl MeshPass {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: lights.buffer().as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(shadow_map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(shadow_sampler),
                 },
             ],
         })
@@ -297,14 +329,38 @@ impl Pass for MeshPass {
             .lights
             .upload(device, queue, &scene.lights, scene.lights_changed)
         {
-            self.frame_group =
-                Self::frame_group(device, &self.frame_layout, &self.frame_buffer, &self.lights);
+            let shadow = (&self.shadow_map, &self.shadow_sampler);
+            self.frame_group = Self::frame_group(
+                device,
+                &self.frame_layout,
+                &self.frame_buffer,
+                &self.lights,
+                shadow,
+            );
         }
         let view_proj = extract::view_projection(&scene.camera, frame.aspect());
+        let area = ShadowArea::of(scene);
+        let sun = scene.clouds.params.sun_dir;
+        let slope = [
+            (sun.x / sun.y.max(0.01)) as f32,
+            (sun.z / sun.y.max(0.01)) as f32,
+        ];
         let uniform = FrameUniform {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: scene.camera.position.extend(1.0).to_array(),
-            counts: [self.lights.count(), scene.toggles, scene.parallax_steps, 0],
+            counts: [
+                self.lights.count(),
+                scene.toggles,
+                scene.parallax_steps,
+                scene.sun_index.filter(|_| area.enabled).unwrap_or(u32::MAX),
+            ],
+            shadow: [
+                area.centre[0],
+                area.centre[1],
+                area.inv_extent,
+                f32::from(u8::from(area.enabled)),
+            ],
+            sun_slope: [slope[0], slope[1], 0.0, 0.0],
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         if scene.materials_changed {
