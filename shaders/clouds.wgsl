@@ -24,6 +24,11 @@ struct Clouds {
     wind: vec4<f32>,
     // primary steps, light steps, resolution divisor, unused.
     counts: vec4<u32>,
+    // Temporal mode: xy this frame's ray offset inside each block (pixels), z 1 when
+    // the history is usable, w 1 when temporal accumulation is on.
+    temporal: vec4<f32>,
+    // Last frame's world → clip transform (camera translation included).
+    prev_view_proj: mat4x4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: Clouds;
@@ -34,6 +39,9 @@ struct Clouds {
 // The march's output, read by the composite (not bound while marching).
 @group(0) @binding(5) var cloud_color: texture_2d<f32>;
 @group(0) @binding(6) var cloud_depth: texture_2d<f32>;
+// Temporal mode: last frame's resolved clouds at full resolution, and its sampler.
+@group(0) @binding(7) var history: texture_2d<f32>;
+@group(0) @binding(8) var history_sampler: sampler;
 
 const PI: f32 = 3.14159265;
 const HEIGHT_PEAK: f32 = 0.7518817;
@@ -158,14 +166,20 @@ fn scene_distance(pixel: vec2<i32>, dir: vec3<f32>) -> f32 {
 struct MarchOut {
     // rgb in-scattered light, a transmittance.
     @location(0) color: vec4<f32>,
-    // The scene distance this texel's ray stopped at (for the upsampling).
+    // x: the scene distance this texel's ray stopped at (for the upsampling);
+    // y: where it first met cloud (1e30 if never; for the temporal reprojection).
     @location(1) depth: vec4<f32>,
 };
 
 @fragment
 fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
     let full = vec2<f32>(textureDimensions(scene_depth));
-    let uv = pos.xy / size_from_counts(full);
+    var uv = pos.xy / size_from_counts(full);
+    if u.temporal.w > 0.5 {
+        // One pixel of each block, a different one every frame (see fs_resolve).
+        let divisor = f32(max(u.counts.z, 1u));
+        uv = (floor(pos.xy) * divisor + u.temporal.xy + 0.5) / full;
+    }
     let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
     let far_point = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
     let dir = normalize(far_point.xyz / far_point.w);
@@ -175,7 +189,7 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
 
     var out: MarchOut;
     out.color = vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    out.depth = vec4<f32>(scene_t, 0.0, 0.0, 0.0);
+    out.depth = vec4<f32>(scene_t, 1e30, 0.0, 0.0);
     let slab = slab_interval(origin, dir);
     let t0 = slab.x;
     let t1 = min(min(slab.y, u.shape.w), scene_t);
@@ -214,6 +228,7 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
         let sigma = density(x) * u.layer.w * fade;
         if sigma > 0.0 {
             empty = 0u;
+            out.depth.y = min(out.depth.y, t);
             let sun = u.sun_color.rgb * sun_scattering(sun_optical_depth(x), cos_theta);
             // Sky light arrives from every direction: ∫ L·p dω = L for any phase p.
             let scattered = (sun + u.ambient.rgb) * sigma;
@@ -233,6 +248,55 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
     }
     out.color = vec4<f32>(light, transmittance);
     return out;
+}
+
+// Temporal accumulation (Schneider, Horizon Zero Dawn): each frame marches one pixel
+// of every divisor × divisor block; every other pixel reprojects last frame's result
+// to where its cloud was then. Rules: the freshly marched pixel is always fresh; a
+// pixel whose scene surface lies in front of the layer has no cloud; a history lookup
+// that falls off the last frame (fast turns, the screen edge) or a history not yet
+// valid (first frame, resize) takes the block's fresh value instead. A still camera
+// thus converges to one jittered full-resolution ray per pixel in divisor² frames.
+@fragment
+fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    let full = vec2<f32>(textureDimensions(scene_depth));
+    let divisor = max(u.counts.z, 1u);
+    let pixel = vec2<u32>(pos.xy);
+    let block = vec2<i32>(pixel / divisor);
+    let low = vec2<i32>(textureDimensions(cloud_color)) - vec2<i32>(1);
+    let fresh = textureLoad(cloud_color, min(block, low), 0);
+    let cloud_t = textureLoad(cloud_depth, min(block, low), 0).y;
+    if all(pixel % divisor == vec2<u32>(u.temporal.xy)) {
+        return fresh;
+    }
+    let ndc = vec2<f32>(pos.x / full.x * 2.0 - 1.0, 1.0 - pos.y / full.y * 2.0);
+    let far_point = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    let dir = normalize(far_point.xyz / far_point.w);
+    let entry = slab_interval(u.camera.xyz, dir);
+    if scene_distance(vec2<i32>(pixel), dir) < entry.x || entry.y < entry.x {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    if u.temporal.z < 0.5 {
+        return fresh;
+    }
+    // Where this pixel's cloud was last frame: at the block's cloud distance, or far
+    // away along the ray where the block met none.
+    let t = select(min(cloud_t, 1e5), 1e5, cloud_t >= 1e29);
+    let clip = u.prev_view_proj * vec4<f32>(u.camera.xyz + dir * t, 1.0);
+    if clip.w <= 0.0 {
+        return fresh;
+    }
+    let prev = vec2<f32>(0.5 + 0.5 * clip.x / clip.w, 0.5 - 0.5 * clip.y / clip.w);
+    if any(prev < vec2<f32>(0.0)) || any(prev > vec2<f32>(1.0)) {
+        return fresh;
+    }
+    return textureSampleLevel(history, history_sampler, prev, 0.0);
+}
+
+// Temporal mode's composite: the resolved clouds are at full resolution already.
+@fragment
+fn fs_composite_resolved(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(history, vec2<i32>(pos.xy), 0);
 }
 
 fn size_from_counts(full: vec2<f32>) -> vec2<f32> {

@@ -96,9 +96,11 @@ struct Sky {
 type Rendered = (Vec<[f32; 3]>, f64, CloudFrame, CameraView);
 
 impl Sky {
-    fn render(&self, settings: Settings, frames: u32) -> Result<Rendered, RunError> {
+    /// Renders `frames` + 1 frames, turning the view by `turn` mouse units a frame.
+    fn render(&self, settings: Settings, frames: u32, turn: f32) -> Result<Rendered, RunError> {
         let mut game = Game::new(settings);
         spawn_scene(&mut game.world, &open_sky()).map_err(RunError::Usage)?;
+        game.input_mut().cursor_grabbed = true;
         let mut extractor = Extractor::new(&mut game.world);
         let (w, h) = self.size;
         let mut renderer = Renderer::new(&self.gpu, OFFSCREEN_FORMAT, w, h);
@@ -106,6 +108,7 @@ impl Sky {
         let mut times = Vec::new();
         let mut last = None;
         for frame in 0..frames + 1 {
+            game.input_mut().add_mouse_delta(glam::Vec2::new(turn, 0.0));
             game.frame(1.0 / 60.0);
             let scene = extractor.extract(&game.world);
             let inputs = FrameInputs { scene, ui: None };
@@ -252,37 +255,57 @@ pub fn run(args: &CloudBenchArgs) -> Result<(), RunError> {
         cloud_light_steps: args.light_steps.clamp(0, 16) as f32,
         ..Settings::default()
     };
-    let (background, ..) = sky.render(
-        Settings {
-            clouds: false,
-            ..base.clone()
-        },
-        1,
-    )?;
+    let no_clouds = Settings {
+        clouds: false,
+        ..base.clone()
+    };
+    let (background, ..) = sky.render(no_clouds.clone(), 1, 0.0)?;
     let mut rows = Vec::new();
     let mut reference_pixels = None;
     let configs = [8, 16, 32, 64, 128, 256]
-        .map(|s| (s, CloudResolution::Full))
+        .map(|s| (s, CloudResolution::Full, ""))
         .into_iter()
-        .chain([(32, CloudResolution::Half), (32, CloudResolution::Quarter)]);
-    for (steps, resolution) in configs {
+        .chain([
+            (32, CloudResolution::Half, ""),
+            (32, CloudResolution::Quarter, ""),
+            (32, CloudResolution::Temporal, " (still, 32 frames)"),
+        ]);
+    for (steps, resolution, note) in configs {
         let settings = Settings {
             cloud_steps: steps as f32,
             cloud_resolution: resolution,
             ..base.clone()
         };
-        let (hdr, gpu_ms, clouds, camera) = sky.render(settings, frames)?;
+        let temporal = resolution == CloudResolution::Temporal;
+        let run_frames = if temporal { 32 } else { frames };
+        let (hdr, gpu_ms, clouds, camera) = sky.render(settings, run_frames, 0.0)?;
         let reference =
             reference_pixels.get_or_insert_with(|| reference(size, &clouds, &camera, &background));
-        let name = ["full", "half", "quarter"][resolution as usize];
+        let names = ["full", "half", "quarter", "temporal"];
+        let name = format!("{}{note}", names[resolution as usize]);
+        println!("measured {steps} steps at {name}: {gpu_ms:.1} ms");
         rows.push(CloudRow {
             steps,
-            resolution: name.to_string(),
+            resolution: name,
             gpu_ms,
             rmse_percent: rmse_percent(&hdr, reference),
         });
-        println!("measured {steps} steps at {name}: {gpu_ms:.1} ms");
     }
+    // A steady turn (2 mouse units a frame: about 17°/s at 60 fps and the default
+    // sensitivity): the last frame against the reference for its own view.
+    let turning = Settings {
+        cloud_resolution: CloudResolution::Temporal,
+        ..base.clone()
+    };
+    let (hdr, gpu_ms, clouds, camera) = sky.render(turning, 32, 2.0)?;
+    let (turned_background, ..) = sky.render(no_clouds, 32, 2.0)?;
+    let turned_reference = reference(size, &clouds, &camera, &turned_background);
+    rows.push(CloudRow {
+        steps: 32,
+        resolution: "temporal (turning 17°/s)".to_string(),
+        gpu_ms,
+        rmse_percent: rmse_percent(&hdr, &turned_reference),
+    });
     let (noise_generate_ms, noise_cached_ms) = noise_times()?;
     let opts = RenderOptions {
         width: size.0,

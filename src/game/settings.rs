@@ -71,7 +71,7 @@ pub struct Settings {
     pub cloud_steps: f32,
     /// Steps of each march towards the sun; default 6, range 0..=16.
     pub cloud_light_steps: f32,
-    /// Resolution of the cloud march; default [`CloudResolution::Quarter`].
+    /// Resolution of the cloud march; default [`CloudResolution::Temporal`].
     pub cloud_resolution: CloudResolution,
     /// Share of the sky the clouds cover; default 0.45, range 0..=1.
     pub cloud_coverage: f32,
@@ -99,20 +99,23 @@ pub enum CloudResolution {
     /// One ray per 2×2 pixels.
     Half,
     /// One ray per 4×4 pixels.
-    #[default]
     Quarter,
+    /// One ray per 4×4 pixels each frame, a different pixel of the block every frame,
+    /// the others reprojected from the last frames: full resolution when still.
+    #[default]
+    Temporal,
 }
 
 impl CloudResolution {
     /// Every choice, in menu order.
-    pub const ALL: [CloudResolution; 3] = [Self::Full, Self::Half, Self::Quarter];
+    pub const ALL: [CloudResolution; 4] = [Self::Full, Self::Half, Self::Quarter, Self::Temporal];
 
     /// Pixels per ray along each axis.
     pub fn divisor(self) -> u32 {
         match self {
             Self::Full => 1,
             Self::Half => 2,
-            Self::Quarter => 4,
+            Self::Quarter | Self::Temporal => 4,
         }
     }
 }
@@ -176,7 +179,7 @@ impl Default for Settings {
             cloud_shadows: true,
             cloud_steps: 32.0,
             cloud_light_steps: 6.0,
-            cloud_resolution: CloudResolution::Quarter,
+            cloud_resolution: CloudResolution::Temporal,
             cloud_coverage: 0.45,
             cloud_density: 0.01,
             cloud_bottom: 900.0,
@@ -423,7 +426,7 @@ pub const SETTINGS: &[SettingInfo] = &[
         name: "cloud_resolution",
         doc: "pixels per cloud ray",
         kind: SettingKind::Choice {
-            names: &["full", "half", "quarter"],
+            names: &["full", "half", "quarter", "temporal"],
             get: |s| s.cloud_resolution as usize,
             set: |s, i| {
                 s.cloud_resolution = CloudResolution::ALL[i.min(CloudResolution::ALL.len() - 1)]

@@ -124,6 +124,8 @@ pub struct CloudFrame {
     pub light_steps: u32,
     /// Pixels per ray along each axis (1, 2 or 4).
     pub divisor: u32,
+    /// Temporal accumulation: one ray per block per frame, the rest reprojected.
+    pub temporal: bool,
     /// The layer, its light and the wind.
     pub params: CloudParams,
     /// Frames drawn so far (varies the march's jitter).
@@ -324,6 +326,7 @@ impl Extractor {
             steps: settings.cloud_steps.clamp(1.0, 256.0) as u32,
             light_steps: settings.cloud_light_steps.clamp(0.0, 16.0) as u32,
             divisor: settings.cloud_resolution.divisor(),
+            temporal: settings.cloud_resolution == crate::game::settings::CloudResolution::Temporal,
             params: crate::clouds::cloud_params(&settings, self.sun, elapsed),
             frame: scene.clouds.frame.wrapping_add(1),
         };

@@ -344,3 +344,38 @@ fn under_full_cover_the_sunlit_floor_darkens_only_with_cloud_shadows() {
     // The sky and the clouds themselves are the same either way.
     assert_eq!(shaded.get_pixel(32, 1), sunny.get_pixel(32, 1));
 }
+
+#[test]
+fn a_still_temporal_view_converges_to_the_full_resolution_image() {
+    let scene = open_sky(30.0);
+    let opts = |resolution, frames| RenderOptions {
+        width: 96,
+        height: 54,
+        frames,
+        dt: 1.0 / 60.0,
+        scene: scene.clone(),
+        input: None,
+        settings: Settings {
+            cloud_resolution: resolution,
+            cloud_coverage: 0.6,
+            dither: false,
+            bloom: false,
+            ..Settings::default()
+        },
+    };
+    let full = run(&opts(CloudResolution::Full, 1)).expect("render").1;
+    let first = run(&opts(CloudResolution::Temporal, 1)).expect("render").1;
+    let settled = run(&opts(CloudResolution::Temporal, 20)).expect("render").1;
+    let error = |img: &image::RgbaImage| crate::compare::diff(img, &full).mean;
+    assert!(
+        error(&settled) < 0.01,
+        "after 20 frames: mean error {}",
+        error(&settled)
+    );
+    assert!(
+        error(&settled) < error(&first),
+        "it improves: {} then {}",
+        error(&first),
+        error(&settled)
+    );
+}

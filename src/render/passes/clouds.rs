@@ -3,6 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use super::cloud_history::{CloudHistory, block_offset};
 use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass, Target};
 use crate::clouds::cache::NoiseLoad;
 use crate::clouds::model::light_march_length;
@@ -12,8 +13,8 @@ use crate::render::util;
 
 /// Format of the march's light (rgb) and transmittance (a).
 pub const CLOUD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// Format of the distance each low-resolution ray stopped at.
-pub const CLOUD_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+/// Format of the distances each low-resolution ray stopped at and first met cloud.
+pub const CLOUD_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -28,6 +29,8 @@ struct Uniform {
     shape: [f32; 4],
     wind: [f32; 4],
     counts: [u32; 4],
+    temporal: [f32; 4],
+    prev_view_proj: [[f32; 4]; 4],
 }
 
 /// The low-resolution targets and the bind groups that use them.
@@ -50,6 +53,9 @@ pub struct CloudPass {
     base: wgpu::TextureView,
     detail: wgpu::TextureView,
     targets: Targets,
+    history: CloudHistory,
+    /// Whether the targets were built for temporal accumulation.
+    temporal: bool,
     /// How the noise was obtained (cache or generated) and how long it took.
     pub noise_load: NoiseLoad,
 }
@@ -229,8 +235,11 @@ impl CloudPass {
         });
         let base = upload_volume(device, queue, &noise.base, "cloud base noise");
         let detail = upload_volume(device, queue, &noise.detail, "cloud detail noise");
+        let history = CloudHistory::new(device, &shader, over);
         let mut pass = Self {
             targets: Targets::placeholder(device),
+            history,
+            temporal: false,
             march,
             composite,
             march_layout,
@@ -243,6 +252,24 @@ impl CloudPass {
         };
         pass.targets = pass.build_targets(device, frame, 4);
         pass
+    }
+
+    /// Rebuilds the targets for `divisor` and the temporal mode (histories too).
+    fn rebuild(
+        &mut self,
+        device: &wgpu::Device,
+        frame: &FrameResources,
+        divisor: u32,
+        temporal: bool,
+    ) {
+        self.targets = self.build_targets(device, frame, divisor);
+        self.temporal = temporal;
+        if temporal {
+            let views = (&self.targets.color.view, &self.targets.depth.view);
+            self.history.rebuild(device, frame, &self.uniform, views);
+        } else {
+            self.history.invalidate();
+        }
     }
 
     fn build_targets(
@@ -379,6 +406,8 @@ fn uniform(clouds: &CloudFrame, camera: &CameraView, aspect: f32) -> Uniform {
             0.0,
         ],
         counts: [clouds.steps, clouds.light_steps, clouds.divisor.max(1), 0],
+        temporal: [0.0; 4],
+        prev_view_proj: glam::Mat4::IDENTITY.to_cols_array_2d(),
     }
 }
 
@@ -402,15 +431,30 @@ impl Pass for CloudPass {
     }
 
     fn resize(&mut self, gpu: &Gpu<'_>, frame: &FrameResources) {
-        self.targets = self.build_targets(gpu.device, frame, self.targets.divisor.max(1));
+        let (divisor, temporal) = (self.targets.divisor.max(1), self.temporal);
+        self.rebuild(gpu.device, frame, divisor, temporal);
     }
 
     fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
         let clouds = &inputs.scene.clouds;
-        if clouds.divisor.clamp(1, 8) != self.targets.divisor {
-            self.targets = self.build_targets(gpu.device, frame, clouds.divisor);
+        let divisor = clouds.divisor.clamp(1, 8);
+        if divisor != self.targets.divisor || clouds.temporal != self.temporal {
+            self.rebuild(gpu.device, frame, divisor, clouds.temporal);
         }
-        let u = uniform(clouds, &inputs.scene.camera, frame.aspect());
+        let mut u = uniform(clouds, &inputs.scene.camera, frame.aspect());
+        let view_proj = extract::view_projection(&inputs.scene.camera, frame.aspect());
+        if self.temporal {
+            let offset = block_offset(self.history.frame, self.targets.divisor);
+            let valid = self.history.valid && self.history.is_built();
+            u.temporal = [
+                offset[0] as f32,
+                offset[1] as f32,
+                f32::from(u8::from(valid)),
+                1.0,
+            ];
+            u.prev_view_proj = self.history.prev_view_proj.to_cols_array_2d();
+        }
+        self.history.prev_view_proj = view_proj;
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
@@ -432,6 +476,10 @@ impl Pass for CloudPass {
             pass.set_pipeline(&self.march);
             pass.set_bind_group(0, &targets.march, &[]);
             pass.draw(0..3, 0..1);
+        }
+        if self.temporal {
+            self.history.encode(ctx);
+            return;
         }
         let frame = ctx.frame;
         let color = super::color_attachment(&frame.hdr.view, None);

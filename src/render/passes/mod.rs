@@ -2,6 +2,7 @@
 //! inputs, and the [`Pass`] interface the ordered list in [`super::Renderer`] drives.
 
 pub mod bloom;
+pub mod cloud_history;
 pub mod cloud_shadow;
 pub mod clouds;
 pub mod mesh;
