@@ -33,6 +33,7 @@ fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     // A point on the near plane (z = 1 in reversed-Z), seen from the camera at the origin.
     let p = sky.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
     let dir = normalize(p.xyz / p.w);
-    let radiance = textureSampleLevel(sky_map, sky_sampler, dir, 0.0).rgb * sky.params.x;
+    // Implicit derivatives pick the mip level: `dir` is smooth over the full-screen triangle.
+    let radiance = textureSample(sky_map, sky_sampler, dir).rgb * sky.params.x;
     return vec4<f32>(radiance, 1.0);
 }

@@ -129,7 +129,11 @@ impl App {
         let size = window.inner_size();
         let surface =
             SurfaceTarget::new(surface, &gpu, size.width, size.height).map_err(RunError::Gpu)?;
-        let renderer = Renderer::new(&gpu, surface.format(), size.width, size.height);
+        let renderer = gpu
+            .scoped("building the passes", || {
+                Renderer::new(&gpu, surface.format(), size.width, size.height)
+            })
+            .map_err(RunError::Gpu)?;
         let mut game = Game::new(self.settings.clone());
         spawn_scene(&mut game.world, &self.scene).map_err(RunError::Usage)?;
         let extractor = Extractor::new(&mut game.world);

@@ -207,11 +207,21 @@ impl Session {
         // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
         game.input_mut().cursor_grabbed = true;
         let extractor = Extractor::new(&mut game.world);
+        // A pass the adapter cannot build (a format it cannot render to) is an error
+        // that names the pass, not a panic.
+        let (renderer, target) = gpu
+            .scoped("building the passes", || {
+                (
+                    Renderer::new(gpu, OFFSCREEN_FORMAT, opts.width, opts.height),
+                    OffscreenTarget::new(&gpu.device, opts.width, opts.height),
+                )
+            })
+            .map_err(RunError::Gpu)?;
         Ok(Self {
             game,
             extractor,
-            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, opts.width, opts.height),
-            target: OffscreenTarget::new(&gpu.device, opts.width, opts.height),
+            renderer,
+            target,
             overlay: Overlay::without_animations(),
             hud: HudStats::default(),
             overlay_started: false,
@@ -286,9 +296,10 @@ impl Session {
         self.renderer.submit(commands);
         samples.encode_submit.push(ms(t));
         (report.draw_calls, report.triangles) = (stats.draw_calls, stats.triangles);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        let polled = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+        // Loss and rejected work surface here, once per frame, with what wgpu said.
+        gpu.errors.check().map_err(RunError::Gpu)?;
+        polled.map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
         samples.frame_total.push(ms(start));
         self.hud.push_frame(ms(start) as f32);
         self.hud.cpu_ms = vec![
@@ -348,10 +359,9 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
     for frame in 0..frames {
         session.frame(&gpu, opts, frame, &mut samples, &mut report)?;
     }
-    let image = session
-        .target
-        .read(&gpu.device, &gpu.queue)
-        .map_err(RunError::Io)?;
+    let image = session.target.read(&gpu.device, &gpu.queue);
+    gpu.errors.check().map_err(RunError::Gpu)?;
+    let image = image.map_err(RunError::Io)?;
     session.describe(&mut report);
     (report.adapter, report.backend) = gpu.adapter_summary();
     report.frames = frames;

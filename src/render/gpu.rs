@@ -1,16 +1,23 @@
-//! Instance, adapter and device setup, and the window surface wrapper.
+//! Instance, adapter and device setup, the device's error reports, and the window
+//! surface wrapper.
 
 use std::fmt;
+use std::sync::{Arc, Mutex, PoisonError};
 
-/// Why no GPU could be used; the message says how to get one.
+/// Why no GPU could be used, or why it stopped; the message says what to do.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GpuError {
     /// No adapter matched.
     NoAdapter(String),
     /// The adapter refused to create a device.
     Device(String),
-    /// The window surface could not be created.
+    /// The window surface could not be created or configured.
     Surface(String),
+    /// The device was lost: a driver reset, a removed GPU, or `Device::destroy`.
+    Lost(String),
+    /// wgpu rejected a call (validation or out of memory): a bug in vidda, or an
+    /// adapter that cannot run one of its passes.
+    Rejected(String),
 }
 
 impl fmt::Display for GpuError {
@@ -22,12 +29,104 @@ impl fmt::Display for GpuError {
                  rasterizer: apt-get install mesa-vulkan-drivers"
             ),
             Self::Device(why) => write!(f, "the GPU adapter could not create a device: {why}"),
-            Self::Surface(why) => write!(f, "cannot create a window surface: {why}"),
+            Self::Surface(why) => write!(f, "cannot use the window surface: {why}"),
+            Self::Lost(why) => write!(
+                f,
+                "the GPU device was lost ({why}).\n  The driver may have reset or the GPU \
+                 was removed; start vidda again"
+            ),
+            Self::Rejected(why) => write!(
+                f,
+                "the GPU rejected vidda's work: {why}\n  Where the adapter lacks what a \
+                 pass needs, another backend may have it: WGPU_BACKEND=vulkan or gl"
+            ),
         }
     }
 }
 
 impl std::error::Error for GpuError {}
+
+/// How many uncaptured errors are logged one by one before they are only counted
+/// (a broken pipeline fails again every frame).
+const LOGGED_ERRORS: u64 = 8;
+
+#[derive(Debug, Default)]
+struct Reports {
+    /// Why the device was lost, once it was.
+    lost: Option<String>,
+    /// The first uncaptured error not yet taken by [`GpuErrors::check`].
+    pending: Option<String>,
+    /// Uncaptured errors so far.
+    count: u64,
+}
+
+/// What the device reported outside any error scope: errors wgpu would otherwise
+/// turn into panics, and device loss. Shared with wgpu's callbacks.
+#[derive(Clone, Debug, Default)]
+pub struct GpuErrors(Arc<Mutex<Reports>>);
+
+impl GpuErrors {
+    /// Routes `device`'s uncaptured errors and its loss here instead of a panic.
+    pub fn watch(device: &wgpu::Device) -> Self {
+        let errors = Self::default();
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| sink.report(&e.to_string())));
+        let sink = errors.clone();
+        device.set_device_lost_callback(move |reason, message| sink.lose(reason, &message));
+        errors
+    }
+
+    fn reports(&self) -> std::sync::MutexGuard<'_, Reports> {
+        // A panic elsewhere while holding the lock leaves plain data: keep using it.
+        self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Records an uncaptured error; the first few are logged in full.
+    pub fn report(&self, message: &str) {
+        let message = message.trim().to_string();
+        let mut reports = self.reports();
+        reports.count += 1;
+        if reports.count <= LOGGED_ERRORS {
+            log::error!("GPU error: {message}");
+        } else if reports.count == LOGGED_ERRORS + 1 {
+            log::error!("more GPU errors follow; they are counted, not logged");
+        }
+        reports.pending.get_or_insert(message);
+    }
+
+    fn lose(&self, reason: wgpu::DeviceLostReason, message: &str) {
+        let why = match (reason, message.trim()) {
+            (wgpu::DeviceLostReason::Destroyed, "") => "destroyed".to_string(),
+            (wgpu::DeviceLostReason::Destroyed, m) => format!("destroyed: {m}"),
+            (_, "") => "no reason given".to_string(),
+            (_, m) => m.to_string(),
+        };
+        log::error!("GPU device lost: {why}");
+        self.reports().lost.get_or_insert(why);
+    }
+
+    /// Whether the device was lost.
+    pub fn is_lost(&self) -> bool {
+        self.reports().lost.is_some()
+    }
+
+    /// Uncaptured errors reported so far.
+    pub fn count(&self) -> u64 {
+        self.reports().count
+    }
+
+    /// `Err` once the device is lost, or with the first error since the last check.
+    pub fn check(&self) -> Result<(), GpuError> {
+        let mut reports = self.reports();
+        if let Some(why) = &reports.lost {
+            return Err(GpuError::Lost(why.clone()));
+        }
+        reports
+            .pending
+            .take()
+            .map_or(Ok(()), |e| Err(GpuError::Rejected(e)))
+    }
+}
 
 /// The wgpu objects every pass needs.
 pub struct Gpu {
@@ -39,6 +138,8 @@ pub struct Gpu {
     pub device: wgpu::Device,
     /// Its queue.
     pub queue: wgpu::Queue,
+    /// Errors and loss the device reported outside error scopes.
+    pub errors: GpuErrors,
 }
 
 impl Gpu {
@@ -70,11 +171,14 @@ impl Gpu {
             trace: wgpu::Trace::Off,
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
+        // Before anything else runs on the device: wgpu's default handler panics.
+        let errors = GpuErrors::watch(&device);
         Ok(Self {
             instance,
             adapter,
             device,
             queue,
+            errors,
         })
     }
 
@@ -88,6 +192,42 @@ impl Gpu {
         let info = self.adapter.get_info();
         (info.name, format!("{:?}", info.backend))
     }
+
+    /// Runs `f` inside validation, out-of-memory and internal error scopes: what wgpu
+    /// rejects in it comes back as [`GpuError::Rejected`] naming `what`, never a panic.
+    pub fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        scoped(&self.device, what, f)
+    }
+}
+
+/// [`Gpu::scoped`] for a bare device.
+pub fn scoped<T>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+    match scoped_with(device, what, f) {
+        (value, None) => Ok(value),
+        (_, Some(e)) => Err(e),
+    }
+}
+
+/// Runs `f` inside error scopes and returns its value together with what wgpu
+/// rejected in it (for calls whose value says "failed" by itself).
+fn scoped_with<T>(
+    device: &wgpu::Device,
+    what: &str,
+    f: impl FnOnce() -> T,
+) -> (T, Option<GpuError>) {
+    let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
+    let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = f();
+    // Popped innermost first, as scopes nest; native wgpu resolves them at once.
+    let invalid = pollster::block_on(validation.pop());
+    let oom = pollster::block_on(memory.pop());
+    let failed = pollster::block_on(internal.pop());
+    let error = invalid
+        .or(oom)
+        .or(failed)
+        .map(|e| GpuError::Rejected(format!("{what}: {}", e.to_string().trim())));
+    (value, error)
 }
 
 /// Result of asking the surface for a frame.
@@ -188,5 +328,31 @@ impl SurfaceTarget {
             | wgpu::CurrentSurfaceTexture::Occluded
             | wgpu::CurrentSurfaceTexture::Validation => Acquired::Skip,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reports_keep_the_first_error_and_loss_wins() {
+        let errors = GpuErrors::default();
+        assert_eq!(errors.check(), Ok(()));
+        errors.report("first\n");
+        errors.report("second");
+        assert_eq!(errors.check(), Err(GpuError::Rejected("first".into())));
+        assert_eq!(
+            errors.check(),
+            Ok(()),
+            "a checked error is not reported twice"
+        );
+        assert_eq!(errors.count(), 2);
+        errors.lose(wgpu::DeviceLostReason::Unknown, "");
+        errors.report("after");
+        let lost = errors.check().unwrap_err();
+        assert_eq!(lost, GpuError::Lost("no reason given".into()));
+        assert!(lost.to_string().contains("device was lost"), "{lost}");
+        assert!(errors.is_lost());
     }
 }

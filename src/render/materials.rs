@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use bytemuck::{Pod, Zeroable};
 
-use super::texture::{self, ColorSpace, MipChain, TextureLoad};
+use super::texture::{self, ColorSpace, TextureLoad};
 use super::util;
 use crate::game::{MaterialDesc, MaterialId};
 
@@ -214,26 +214,15 @@ impl MaterialBindings {
                 }
             }
         }
-        let assets = &self.assets;
-        let decoded: Vec<(MipChain, TextureLoad)> = std::thread::scope(|scope| {
-            let half = wanted.len().div_ceil(2).max(1);
-            let workers: Vec<_> = wanted
-                .chunks(half)
-                .map(|chunk| {
-                    scope.spawn(move || {
-                        chunk
-                            .iter()
-                            .map(|(p, s)| texture::load_or_fallback(&assets.join(p), *s))
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            workers
-                .into_iter()
-                .flat_map(|w| w.join().unwrap_or_default())
-                .collect()
+        let assets = self.assets.clone();
+        let max_size = device.limits().max_texture_dimension_2d;
+        let decoded = decode_all(&wanted, |path, space| {
+            texture::load_or_fallback(&assets.join(path), space, max_size)
         });
-        for ((path, space), (chain, load)) in wanted.into_iter().zip(decoded) {
+        // One result per wanted slot, in order (see `decode_all`): nothing can shift.
+        for ((path, space), result) in wanted.into_iter().zip(decoded) {
+            let (chain, load) =
+                result.unwrap_or_else(|why| texture::fallback(&assets.join(&path), space, why));
             let view = texture::upload(device, queue, &chain, space, &path);
             self.cache.insert((path, space), view);
             self.loads.push(load);
@@ -283,9 +272,79 @@ impl MaterialBindings {
     }
 }
 
+/// Runs `load` for every wanted texture on two threads and returns one result per
+/// slot, in `wanted`'s order: a load that panics (or a thread that dies) is that
+/// slot's error, never a missing entry that would shift the others onto the wrong
+/// materials.
+fn decode_all<T: Send>(
+    wanted: &[(String, ColorSpace)],
+    load: impl Fn(&str, ColorSpace) -> T + Sync,
+) -> Vec<Result<T, String>> {
+    let one = |(path, space): &(String, ColorSpace)| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load(path, *space)))
+            .map_err(|panic| format!("{path}: decoding it panicked ({})", panic_text(&*panic)))
+    };
+    let one = &one;
+    std::thread::scope(|scope| {
+        let half = wanted.len().div_ceil(2).max(1);
+        let workers: Vec<_> = wanted
+            .chunks(half)
+            .map(|chunk| {
+                (
+                    chunk,
+                    scope.spawn(move || chunk.iter().map(one).collect::<Vec<_>>()),
+                )
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|(chunk, worker)| {
+                worker.join().unwrap_or_else(|_| {
+                    let lost = |(path, _): &(String, ColorSpace)| {
+                        Err(format!("{path}: the decoding thread stopped"))
+                    };
+                    chunk.iter().map(lost).collect()
+                })
+            })
+            .collect()
+    })
+}
+
+/// The message of a caught panic, when it has one.
+fn panic_text(panic: &(dyn std::any::Any + Send)) -> &str {
+    panic
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| panic.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("no message")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_panicking_decode_fails_its_own_slot_only() {
+        let wanted: Vec<(String, ColorSpace)> = ["a", "b", "c", "d", "e"]
+            .iter()
+            .map(|p| (p.to_string(), ColorSpace::Linear))
+            .collect();
+        // "b" panics: before, its whole thread's results vanished and the zip gave
+        // "a" and "b" the textures of "d" and "e".
+        let results = decode_all(&wanted, |path, _| {
+            assert_ne!(path, "b", "a decoder bug");
+            path.to_uppercase()
+        });
+        assert_eq!(results.len(), wanted.len(), "one result per slot");
+        assert_eq!(results[0], Ok("A".to_string()));
+        let err = results[1].clone().unwrap_err();
+        assert!(err.contains("b:") && err.contains("a decoder bug"), "{err}");
+        assert_eq!(
+            results[2..],
+            [Ok("C".into()), Ok("D".into()), Ok("E".into())]
+        );
+        assert!(decode_all(&[], |_, _| 0).is_empty());
+    }
 
     #[test]
     fn material_entries_fill_the_dynamic_offset_alignment() {

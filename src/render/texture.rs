@@ -155,6 +155,40 @@ pub struct TextureLoad {
     pub ms: f64,
     /// Why the fallback checker was used instead, if it was.
     pub fallback: Option<String>,
+    /// Why a smaller mip level stands in for the image (larger than the GPU allows).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub downscaled: Option<String>,
+}
+
+impl MipChain {
+    /// Levels to skip so that level 0 fits `max_size` on both axes (never the last).
+    fn levels_over(&self, max_size: u32) -> usize {
+        let max_size = max_size.max(1);
+        (0..self.levels.len())
+            .find(|&l| {
+                let (w, h) = level_size(self.width, self.height, l);
+                w <= max_size && h <= max_size
+            })
+            .unwrap_or(self.levels.len().saturating_sub(1))
+    }
+
+    /// Drops the top levels until level 0 fits `max_size` (the device's
+    /// `max_texture_dimension_2d`): the image is downscaled by the same linear-light box
+    /// filter as its mips. Returns why, when it did.
+    pub fn fit(&mut self, max_size: u32) -> Option<String> {
+        let skip = self.levels_over(max_size);
+        if skip == 0 {
+            return None;
+        }
+        let (w, h) = level_size(self.width, self.height, skip);
+        let why = format!(
+            "{}x{} is larger than the GPU allows ({max_size} px); using its {w}x{h} mip level",
+            self.width, self.height
+        );
+        self.levels.drain(..skip);
+        (self.width, self.height) = (w, h);
+        Some(why)
+    }
 }
 
 /// Decodes `path` (PNG or JPEG); the error names the file and the reason.
@@ -173,9 +207,10 @@ pub fn decode(path: &Path) -> Result<image::RgbaImage, String> {
     Ok(image.to_rgba8())
 }
 
-/// Loads `path` with mips; a missing or corrupt file logs a warning and gives the
-/// checker, never a panic.
-pub fn load_or_fallback(path: &Path, space: ColorSpace) -> (MipChain, TextureLoad) {
+/// Loads `path` with mips, at most `max_size` texels wide or high (larger images keep
+/// the first mip level that fits, with a warning); a missing or corrupt file logs a
+/// warning and gives the checker, never a panic.
+pub fn load_or_fallback(path: &Path, space: ColorSpace, max_size: u32) -> (MipChain, TextureLoad) {
     let start = Instant::now();
     let (image, fallback) = match decode(path) {
         Ok(image) => (image, None),
@@ -184,16 +219,37 @@ pub fn load_or_fallback(path: &Path, space: ColorSpace) -> (MipChain, TextureLoa
             (checker(), Some(why))
         }
     };
-    let chain = build_mips(image, space);
+    let mut chain = build_mips(image, space);
+    let downscaled = chain
+        .fit(max_size)
+        .map(|why| format!("{}: {why}", path.display()));
+    if let Some(why) = &downscaled {
+        log::warn!("texture {why}");
+    }
     let load = TextureLoad {
         path: path.display().to_string(),
         ms: start.elapsed().as_secs_f64() * 1e3,
         fallback,
+        downscaled,
     };
     (chain, load)
 }
 
-/// Uploads a mip chain as a 2D texture and returns its view.
+/// The checker fallback for `path`, with `why` (a load that could not even run).
+pub fn fallback(path: &Path, space: ColorSpace, why: String) -> (MipChain, TextureLoad) {
+    log::warn!("texture {why}; using the checker fallback");
+    let load = TextureLoad {
+        path: path.display().to_string(),
+        ms: 0.0,
+        fallback: Some(why),
+        downscaled: None,
+    };
+    (build_mips(checker(), space), load)
+}
+
+/// Uploads a mip chain as a 2D texture and returns its view. Levels larger than the
+/// device allows are left out (with a warning), so the texture is never rejected for
+/// its size.
 pub fn upload(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -201,6 +257,14 @@ pub fn upload(
     space: ColorSpace,
     label: &str,
 ) -> wgpu::TextureView {
+    let max_size = device.limits().max_texture_dimension_2d;
+    if chain.levels_over(max_size) > 0 {
+        let mut fitted = chain.clone();
+        if let Some(why) = fitted.fit(max_size) {
+            log::warn!("texture {label}: {why}");
+        }
+        return upload(device, queue, &fitted, space, label);
+    }
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -385,7 +449,8 @@ mod tests {
 
     #[test]
     fn missing_and_truncated_files_fall_back_to_the_checker() {
-        let (chain, load) = load_or_fallback(Path::new("/nonexistent/tile.png"), ColorSpace::Srgb);
+        let (chain, load) =
+            load_or_fallback(Path::new("/nonexistent/tile.png"), ColorSpace::Srgb, 8192);
         assert!(
             load.fallback
                 .as_deref()
@@ -400,13 +465,42 @@ mod tests {
         let bytes = std::fs::read(&good).unwrap();
         let cut = dir.join("cut.png");
         std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-        let (_, load) = load_or_fallback(&cut, ColorSpace::Linear);
+        let (_, load) = load_or_fallback(&cut, ColorSpace::Linear, 8192);
         assert!(
             load.fallback.is_some(),
             "truncated PNG is rejected: {load:?}"
         );
-        let (chain, load) = load_or_fallback(&good, ColorSpace::Linear);
+        let (chain, load) = load_or_fallback(&good, ColorSpace::Linear, 8192);
         assert_eq!((chain.width, load.fallback), (16, None));
+    }
+
+    #[test]
+    fn an_image_over_the_limit_keeps_the_first_mip_level_that_fits() {
+        // A 256×64 image on a device limited to 64 px stands in for 16384² on 8192.
+        let full = build_mips(noise(256, 64), ColorSpace::Srgb);
+        let mut chain = full.clone();
+        let why = chain.fit(64).expect("too wide: downscaled");
+        assert!(why.contains("256x64") && why.contains("64x16"), "{why}");
+        assert_eq!((chain.width, chain.height), (64, 16));
+        assert_eq!(
+            chain.levels,
+            full.levels[2..],
+            "the box-filtered mips, not a resample"
+        );
+        assert_eq!(chain.fit(64), None, "fits now: unchanged");
+        let mut tiny = build_mips(noise(3, 1), ColorSpace::Linear);
+        assert_eq!(tiny.fit(1).map(|_| (tiny.width, tiny.height)), Some((1, 1)));
+
+        let scratch = tempfile::tempdir().unwrap();
+        let path = scratch.path().join("wide.png");
+        noise(256, 64).save(&path).unwrap();
+        let (chain, load) = load_or_fallback(&path, ColorSpace::Srgb, 64);
+        assert_eq!((chain.width, chain.height), (64, 16));
+        assert_eq!(
+            load.fallback, None,
+            "downscaled, not replaced by the checker"
+        );
+        assert!(load.downscaled.is_some_and(|w| w.contains("wide.png")));
     }
 
     #[test]
