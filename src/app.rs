@@ -11,11 +11,10 @@ use glam::Vec2;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, EventLoop};
-use winit::keyboard::PhysicalKey;
+use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{CursorGrabMode, Window, WindowId};
 
 use crate::config::Persisted;
-use crate::game::input::key_from_winit;
 use crate::game::{Game, Key, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
@@ -30,6 +29,24 @@ enum Buffered {
     Release(Key),
     Mouse(Vec2),
     FocusLost,
+}
+
+/// Maps a physical key to a game key; `None` for keys the game ignores. Arrows and
+/// the numeric keypad double for WASD and the digits.
+pub fn key_from_winit(code: KeyCode) -> Option<Key> {
+    Some(match code {
+        KeyCode::KeyW | KeyCode::ArrowUp => Key::W,
+        KeyCode::KeyA | KeyCode::ArrowLeft => Key::A,
+        KeyCode::KeyS | KeyCode::ArrowDown => Key::S,
+        KeyCode::KeyD | KeyCode::ArrowRight => Key::D,
+        KeyCode::Space => Key::Space,
+        KeyCode::KeyQ => Key::Q,
+        KeyCode::KeyE => Key::E,
+        KeyCode::Digit1 | KeyCode::Numpad1 => Key::Digit1,
+        KeyCode::Digit2 | KeyCode::Numpad2 => Key::Digit2,
+        KeyCode::Escape => Key::Escape,
+        _ => return None,
+    })
 }
 
 /// Everything that exists while the window is open.
@@ -352,5 +369,18 @@ impl ApplicationHandler for App {
         if let Some(running) = &self.running {
             running.window.request_redraw();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn winit_keys_map() {
+        assert_eq!(key_from_winit(KeyCode::KeyW), Some(Key::W));
+        assert_eq!(key_from_winit(KeyCode::ArrowUp), Some(Key::W));
+        assert_eq!(key_from_winit(KeyCode::Numpad2), Some(Key::Digit2));
+        assert_eq!(key_from_winit(KeyCode::KeyZ), None);
     }
 }

@@ -1,4 +1,5 @@
-//! Input state the systems read, the winit → [`Key`] mapping, and scripted input.
+//! Input state the systems read, and scripted input. The game knows only [`Key`]s;
+//! which physical keys produce them is the window's business (`crate::app`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -6,7 +7,6 @@ use std::path::Path;
 use bevy_ecs::prelude::*;
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
-use winit::keyboard::KeyCode;
 
 /// The keys the game reacts to, independent of the windowing library.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -31,23 +31,6 @@ pub enum Key {
     Digit2,
     /// Release the cursor.
     Escape,
-}
-
-/// Maps a physical key to a game key; `None` for keys the game ignores.
-pub fn key_from_winit(code: KeyCode) -> Option<Key> {
-    Some(match code {
-        KeyCode::KeyW | KeyCode::ArrowUp => Key::W,
-        KeyCode::KeyA | KeyCode::ArrowLeft => Key::A,
-        KeyCode::KeyS | KeyCode::ArrowDown => Key::S,
-        KeyCode::KeyD | KeyCode::ArrowRight => Key::D,
-        KeyCode::Space => Key::Space,
-        KeyCode::KeyQ => Key::Q,
-        KeyCode::KeyE => Key::E,
-        KeyCode::Digit1 | KeyCode::Numpad1 => Key::Digit1,
-        KeyCode::Digit2 | KeyCode::Numpad2 => Key::Digit2,
-        KeyCode::Escape => Key::Escape,
-        _ => return None,
-    })
 }
 
 /// Keyboard and mouse state for the current frame.
@@ -283,12 +266,5 @@ mod tests {
         input.add_mouse_delta(Vec2::new(f32::NAN, 1.0));
         input.add_mouse_delta(Vec2::new(2.0, 1.0));
         assert_eq!(input.mouse_delta, Vec2::new(2.0, 1.0));
-    }
-
-    #[test]
-    fn winit_keys_map() {
-        assert_eq!(key_from_winit(KeyCode::KeyW), Some(Key::W));
-        assert_eq!(key_from_winit(KeyCode::Digit2), Some(Key::Digit2));
-        assert_eq!(key_from_winit(KeyCode::KeyZ), None);
     }
 }

@@ -298,7 +298,7 @@ impl Extractor {
             scene.lights.clear();
             scene.lights.extend(lights.iter().map(|(l, t, s)| {
                 let gain = s.map_or(1.0, |s| s.gain());
-                GpuLight::new(&l.scaled(gain), t.translation)
+                pack_light(&l.scaled(gain), t.translation)
             }));
             // The first directional light is the sun the clouds are lit by.
             self.sun = lights.iter().find_map(|(l, _, s)| match l.kind {
@@ -348,6 +348,45 @@ fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
         .enumerate()
         .map(|(i, on)| (*on as u32) << i)
         .sum();
+}
+
+/// Packs a game light at `position` for the shader: the renderer only ever sees the
+/// packed form. A zero direction falls back to straight down.
+pub fn pack_light(light: &crate::game::Light, position: Vec3) -> GpuLight {
+    use crate::game::LightKind;
+    let no_att = crate::game::Attenuation {
+        constant: 1.0,
+        linear: 0.0,
+        quadratic: 0.0,
+    };
+    let (kind, direction, att, cos_inner, cos_outer) = match light.kind {
+        LightKind::Directional { direction } => (0.0, direction, no_att, 1.0, 1.0),
+        LightKind::Point { attenuation } => (1.0, Vec3::NEG_Y, attenuation, 1.0, 1.0),
+        LightKind::Spot {
+            direction,
+            attenuation,
+            inner_angle,
+            outer_angle,
+        } => (
+            2.0,
+            direction,
+            attenuation,
+            inner_angle.cos(),
+            outer_angle.cos(),
+        ),
+    };
+    let c = &light.colors;
+    GpuLight {
+        position_kind: position.extend(kind).to_array(),
+        direction_cos_inner: direction
+            .normalize_or(Vec3::NEG_Y)
+            .extend(cos_inner)
+            .to_array(),
+        ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
+        diffuse_constant: c.diffuse.extend(att.constant).to_array(),
+        specular_linear: c.specular.extend(att.linear).to_array(),
+        quadratic: [att.quadratic, 0.0, 0.0, 0.0],
+    }
 }
 
 fn rebuild_batches(
@@ -488,6 +527,35 @@ mod tests {
         assert_eq!(crates.count, 3, "three crates share one draw");
         game.frame(1.0 / 60.0);
         assert!(!extractor.extract(&game.world).instances_changed);
+    }
+
+    #[test]
+    fn light_packing_normalizes_and_handles_zero_direction() {
+        use crate::game::{Attenuation, LightColors, LightKind};
+        let light = crate::game::Light {
+            kind: LightKind::Spot {
+                direction: Vec3::ZERO,
+                attenuation: Attenuation {
+                    constant: 1.0,
+                    linear: 0.1,
+                    quadratic: 0.01,
+                },
+                inner_angle: 0.2,
+                outer_angle: 0.3,
+            },
+            colors: LightColors {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ONE,
+                specular: Vec3::ONE,
+            },
+        };
+        let g = pack_light(&light, Vec3::ONE);
+        assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
+        assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
+        assert!(
+            g.direction_cos_inner[3] > g.ambient_cos_outer[3],
+            "cos inner > cos outer"
+        );
     }
 
     #[test]

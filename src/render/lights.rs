@@ -1,9 +1,9 @@
 //! The light storage buffer: grows to any number of lights, written only on change.
+//!
+//! It reads [`GpuLight`]s only; packing a game light into one is the extract step's
+//! job (`render::extract`), so nothing here knows the game's types.
 
 use bytemuck::{Pod, Zeroable};
-use glam::Vec3;
-
-use crate::game::LightKind;
 
 /// One light as the shader reads it (std430, 96 bytes).
 #[repr(C)]
@@ -21,45 +21,6 @@ pub struct GpuLight {
     pub specular_linear: [f32; 4],
     /// x quadratic attenuation; yzw unused.
     pub quadratic: [f32; 4],
-}
-
-impl GpuLight {
-    /// Packs a light at `position`.
-    pub fn new(light: &crate::game::Light, position: Vec3) -> Self {
-        let no_att = crate::game::Attenuation {
-            constant: 1.0,
-            linear: 0.0,
-            quadratic: 0.0,
-        };
-        let (kind, direction, att, cos_inner, cos_outer) = match light.kind {
-            LightKind::Directional { direction } => (0.0, direction, no_att, 1.0, 1.0),
-            LightKind::Point { attenuation } => (1.0, Vec3::NEG_Y, attenuation, 1.0, 1.0),
-            LightKind::Spot {
-                direction,
-                attenuation,
-                inner_angle,
-                outer_angle,
-            } => (
-                2.0,
-                direction,
-                attenuation,
-                inner_angle.cos(),
-                outer_angle.cos(),
-            ),
-        };
-        let c = &light.colors;
-        Self {
-            position_kind: position.extend(kind).to_array(),
-            direction_cos_inner: direction
-                .normalize_or(Vec3::NEG_Y)
-                .extend(cos_inner)
-                .to_array(),
-            ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
-            diffuse_constant: c.diffuse.extend(att.constant).to_array(),
-            specular_linear: c.specular.extend(att.linear).to_array(),
-            quadratic: [att.quadratic, 0.0, 0.0, 0.0],
-        }
-    }
 }
 
 /// Unused-light padding: a zeroed light contributes nothing.
@@ -140,34 +101,14 @@ impl LightBuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::{Attenuation, LightColors};
 
     #[test]
-    fn light_packing_normalizes_and_handles_zero_direction() {
-        let light = crate::game::Light {
-            kind: LightKind::Spot {
-                direction: Vec3::ZERO,
-                attenuation: Attenuation {
-                    constant: 1.0,
-                    linear: 0.1,
-                    quadratic: 0.01,
-                },
-                inner_angle: 0.2,
-                outer_angle: 0.3,
-            },
-            colors: LightColors {
-                ambient: Vec3::ZERO,
-                diffuse: Vec3::ONE,
-                specular: Vec3::ONE,
-            },
-        };
-        let g = GpuLight::new(&light, Vec3::ONE);
-        assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
-        assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
-        assert!(
-            g.direction_cos_inner[3] > g.ambient_cos_outer[3],
-            "cos inner > cos outer"
+    fn a_light_is_96_bytes_and_padding_is_dark() {
+        assert_eq!(
+            std::mem::size_of::<GpuLight>(),
+            96,
+            "std430 layout of the shader"
         );
-        assert_eq!(std::mem::size_of::<GpuLight>(), 96);
+        assert_eq!(bytemuck::bytes_of(&NO_LIGHT), &[0u8; 96][..]);
     }
 }

@@ -7,6 +7,7 @@ mod compare;
 mod gameplay;
 mod gpu_errors;
 mod images;
+mod layering;
 mod materials;
 mod overlay;
 mod post;

@@ -1,0 +1,59 @@
+//! The layers the architecture promises, checked in the source: the simulation knows
+//! no window library, and the light store reads only what the extract step packed.
+
+use std::path::{Path, PathBuf};
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).expect("readable folder") {
+        let path = entry.expect("readable entry").path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// The files under `src/<dir>` whose code (not comments) mentions `needle`.
+fn mentioning(dir: &str, needle: &str) -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root.join(dir), &mut files);
+    files
+        .into_iter()
+        .filter(|path| {
+            let text = std::fs::read_to_string(path).expect("readable source");
+            text.lines()
+                .map(|line| line.split("//").next().unwrap_or(""))
+                .any(|code| code.contains(needle))
+        })
+        .map(|path| {
+            path.strip_prefix(&root)
+                .unwrap_or(&path)
+                .display()
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn the_game_knows_no_window_library() {
+    assert_eq!(
+        mentioning("game", "winit"),
+        Vec::<String>::new(),
+        "the key mapping lives with the window code (src/app.rs)"
+    );
+}
+
+#[test]
+fn the_light_store_takes_render_data_only() {
+    let lights = Path::new("render").join("lights.rs");
+    let offenders: Vec<String> = mentioning("render", "crate::game")
+        .into_iter()
+        .filter(|f| Path::new(f) == lights)
+        .collect();
+    assert!(
+        offenders.is_empty(),
+        "render/lights.rs packs nothing from the game: {offenders:?}"
+    );
+}
