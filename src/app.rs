@@ -4,13 +4,15 @@
 //! [`Running::frame`]: input → `Game::frame` → extract → prepare → acquire → encode
 //! → submit → present.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use glam::Vec2;
 use winit::application::ApplicationHandler;
+use winit::error::ExternalError;
 use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{CursorGrabMode, Window, WindowId};
 
@@ -18,7 +20,7 @@ use crate::config::Persisted;
 use crate::game::{Game, Key, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, Output, Renderer, UiFrame};
+use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Output, Renderer, UiFrame};
 use crate::scene::{SceneDesc, spawn_scene};
 use crate::ui::{HudStats, Overlay};
 
@@ -49,6 +51,59 @@ pub fn key_from_winit(code: KeyCode) -> Option<Key> {
     })
 }
 
+/// The physical keys held down per game key: a game key bound to two (W and
+/// ArrowUp) goes up only when the last of them does.
+#[derive(Clone, Debug, Default)]
+struct HeldKeys(BTreeMap<Key, Vec<KeyCode>>);
+
+impl HeldKeys {
+    /// What a physical key going down or up means for the game, if anything.
+    fn event(&mut self, code: KeyCode, state: ElementState) -> Option<Buffered> {
+        let key = key_from_winit(code)?;
+        let codes = self.0.entry(key).or_default();
+        match state {
+            ElementState::Pressed => {
+                let first = codes.is_empty();
+                if !codes.contains(&code) {
+                    codes.push(code);
+                }
+                // Key repeat, or a second key for the same action: already down.
+                first.then_some(Buffered::Press(key))
+            }
+            ElementState::Released => {
+                codes.retain(|c| *c != code);
+                codes.is_empty().then_some(Buffered::Release(key))
+            }
+        }
+    }
+
+    /// Forgets every key (focus lost: their key-up events will never arrive).
+    fn clear(&mut self) {
+        self.0.clear();
+    }
+}
+
+/// Grabs the cursor with `set`: Locked keeps it still (true relative motion), and
+/// where a platform lacks it, Confined. The mode that took, or why neither did.
+fn grab_cursor(
+    mut set: impl FnMut(CursorGrabMode) -> Result<(), ExternalError>,
+) -> Result<CursorGrabMode, ExternalError> {
+    set(CursorGrabMode::Locked)
+        .map(|()| CursorGrabMode::Locked)
+        .or_else(|_| set(CursorGrabMode::Confined).map(|()| CursorGrabMode::Confined))
+}
+
+/// How often the window's minimized state is asked for (an X11 round trip), and how
+/// long a hidden window sleeps between looks.
+const STATE_CHECK: Duration = Duration::from_millis(250);
+
+/// How long a surface that stopped working waits for the window's `Destroyed` event
+/// (a window closed from outside) before it is recreated.
+const LOST_GRACE: Duration = Duration::from_millis(300);
+
+/// Surfaces recreated in a row without one frame drawn before the game gives up.
+const MAX_RECREATES: u32 = 3;
+
 /// Everything that exists while the window is open.
 struct Running {
     window: Arc<Window>,
@@ -66,6 +121,18 @@ struct Running {
     last_frame: Instant,
     grabbed: bool,
     title_timer: (Instant, u32),
+    keys: HeldKeys,
+    /// The window system says nothing of it can be seen.
+    occluded: bool,
+    /// Minimized (iconified), as last asked; see [`STATE_CHECK`].
+    minimized: bool,
+    next_state_check: Instant,
+    /// Frames stopped while hidden; the clock restarts when they resume.
+    paused: bool,
+    /// When the surface stopped working, and why (see [`LOST_GRACE`]).
+    surface_lost: Option<(Instant, GpuError)>,
+    /// Surfaces recreated since the last frame drawn (see [`MAX_RECREATES`]).
+    recreated: u32,
 }
 
 struct App {
@@ -146,9 +213,10 @@ impl App {
         let size = window.inner_size();
         let surface =
             SurfaceTarget::new(surface, &gpu, size.width, size.height).map_err(RunError::Gpu)?;
+        let (width, height) = surface.size();
         let renderer = gpu
             .scoped("building the passes", || {
-                Renderer::new(&gpu, surface.format(), size.width, size.height)
+                Renderer::new(&gpu, surface.format(), width, height)
             })
             .map_err(RunError::Gpu)?;
         let mut game = Game::new(self.settings.clone());
@@ -180,6 +248,13 @@ impl App {
             last_frame: Instant::now(),
             grabbed: false,
             title_timer: (Instant::now(), 0),
+            keys: HeldKeys::default(),
+            occluded: false,
+            minimized: false,
+            next_state_check: Instant::now(),
+            paused: false,
+            surface_lost: None,
+            recreated: 0,
         };
         running.set_grab(!panel_open);
         Ok(running)
@@ -187,22 +262,29 @@ impl App {
 }
 
 impl Running {
+    /// Grabs or frees the cursor; it counts as grabbed (mouse look on, pointer hidden)
+    /// only when a grab mode actually took.
     fn set_grab(&mut self, grab: bool) {
-        if grab {
-            // Locked keeps the cursor still (true relative motion); not every platform
-            // has it, so fall back to Confined.
-            let locked = self
-                .window
-                .set_cursor_grab(CursorGrabMode::Locked)
-                .or_else(|_| self.window.set_cursor_grab(CursorGrabMode::Confined));
-            if let Err(e) = locked {
-                log::warn!("cannot grab the cursor: {e}");
+        self.grabbed = if grab {
+            match grab_cursor(|mode| self.window.set_cursor_grab(mode)) {
+                Ok(_) => true,
+                Err(e) => {
+                    log::warn!("cannot grab the cursor: {e}; click the window to try again");
+                    false
+                }
             }
-        } else if let Err(e) = self.window.set_cursor_grab(CursorGrabMode::None) {
-            log::warn!("cannot release the cursor: {e}");
-        }
-        self.window.set_cursor_visible(!grab);
-        self.grabbed = grab;
+        } else {
+            if let Err(e) = self.window.set_cursor_grab(CursorGrabMode::None) {
+                log::warn!("cannot release the cursor: {e}");
+            }
+            false
+        };
+        self.window.set_cursor_visible(!self.grabbed);
+    }
+
+    /// Whether frames stop: nothing can be seen (0×0, occluded or minimized).
+    fn hidden(&self) -> bool {
+        !self.surface.visible() || self.occluded || self.minimized
     }
 
     fn apply_events(&mut self, events: &mut Vec<Buffered>) {
@@ -238,7 +320,12 @@ impl Running {
         (shown || !frame.textures.is_empty()).then_some(frame)
     }
 
-    fn frame(&mut self, events: &mut Vec<Buffered>) {
+    /// Runs one frame; `Err` when the GPU device is gone.
+    fn frame(&mut self, events: &mut Vec<Buffered>) -> Result<(), GpuError> {
+        if self.hidden() || self.surface_lost.is_some() {
+            // Neither drawn nor simulated: the game waits while nobody can see it.
+            return Ok(());
+        }
         self.apply_events(events);
         let now = Instant::now();
         let dt = (now - self.last_frame).as_secs_f64();
@@ -259,8 +346,16 @@ impl Running {
         self.hud.push_frame((dt * 1e3) as f32);
         self.hud.cpu_ms = vec![("sim", sim_ms), ("ui", ui_ms), ("upload", upload_ms)];
         let frame = match self.surface.acquire(&self.gpu.device) {
-            Acquired::Frame(frame) => frame,
-            Acquired::Skip => return,
+            Acquired::Frame(frame) => {
+                self.recreated = 0;
+                frame
+            }
+            Acquired::Skip => return self.device_state(),
+            Acquired::Lost(e) => {
+                log::debug!("{e}; waiting to see whether the window is gone");
+                self.surface_lost = Some((Instant::now(), e));
+                return self.device_state();
+            }
         };
         let output = Output::of(&frame.texture);
         let (commands, _stats) = self.renderer.encode(&inputs, &output);
@@ -268,6 +363,35 @@ impl Running {
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
         self.update_title(now);
+        self.device_state()
+    }
+
+    /// `Err` once the device is lost (validation errors are logged as they come).
+    fn device_state(&self) -> Result<(), GpuError> {
+        match self.gpu.errors.is_lost() {
+            true => self.gpu.errors.check(),
+            false => Ok(()),
+        }
+    }
+
+    /// A new surface for the same window, at the last size, after the old one was
+    /// lost; `Err` when that fails or keeps failing.
+    fn recreate_surface(&mut self, why: GpuError) -> Result<(), GpuError> {
+        self.recreated += 1;
+        if self.recreated > MAX_RECREATES {
+            return Err(why);
+        }
+        log::warn!("{why}; recreating the window surface");
+        let surface = self
+            .gpu
+            .instance
+            .create_surface(self.window.clone())
+            .map_err(|e| GpuError::Surface(e.to_string()))?;
+        let (width, height) = self.surface.size();
+        self.surface = SurfaceTarget::new(surface, &self.gpu, width, height)?;
+        self.surface_lost = None;
+        log::info!("recreated the window surface");
+        Ok(())
     }
 
     fn update_title(&mut self, now: Instant) {
@@ -284,8 +408,49 @@ impl Running {
     }
 
     fn resize(&mut self, width: u32, height: u32) {
-        self.surface.resize(&self.gpu.device, width, height);
-        self.renderer.resize(width, height);
+        if let Err(e) = self.surface.resize(&self.gpu.device, width, height) {
+            self.surface_lost.get_or_insert((Instant::now(), e));
+            return;
+        }
+        if self.surface.visible() {
+            let (width, height) = self.surface.size();
+            self.renderer.resize(width, height);
+        }
+    }
+
+    /// Decides whether the loop draws on or sleeps: hidden windows wait for events
+    /// (and look again every [`STATE_CHECK`]) instead of rendering at full speed.
+    fn schedule(&mut self, event_loop: &ActiveEventLoop) -> Result<(), GpuError> {
+        let now = Instant::now();
+        if let Some((since, why)) = &self.surface_lost {
+            if now < *since + LOST_GRACE {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(*since + LOST_GRACE));
+                return Ok(());
+            }
+            let why = why.clone();
+            self.recreate_surface(why)?;
+        }
+        if now >= self.next_state_check {
+            self.minimized = self.window.is_minimized().unwrap_or(false);
+            self.next_state_check = now + STATE_CHECK;
+        }
+        if self.hidden() {
+            if !self.paused {
+                log::debug!("window hidden: frames paused");
+                self.paused = true;
+            }
+            event_loop.set_control_flow(ControlFlow::WaitUntil(self.next_state_check));
+            return Ok(());
+        }
+        if std::mem::take(&mut self.paused) {
+            log::debug!("window shown: frames resume");
+            // Resume where the game stopped instead of catching up on the pause.
+            self.last_frame = now;
+            self.title_timer = (now, 0);
+        }
+        event_loop.set_control_flow(ControlFlow::Wait);
+        self.window.request_redraw();
+        Ok(())
     }
 }
 
@@ -315,10 +480,27 @@ impl ApplicationHandler for App {
             .consumed;
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Destroyed => {
+                // Closed from outside (XDestroyWindow): nothing of it may be touched
+                // again, so the settings are saved and everything is dropped now.
+                log::info!("the window was closed");
+                self.save_settings();
+                self.running = None;
+                event_loop.exit();
+            }
             WindowEvent::Resized(size) => running.resize(size.width, size.height),
-            WindowEvent::Focused(false) => {
-                self.events.push(Buffered::FocusLost);
-                running.set_grab(false);
+            WindowEvent::Occluded(occluded) => {
+                running.occluded = occluded;
+                // Shown again: look at the minimized state now, not in up to 250 ms.
+                running.next_state_check = Instant::now();
+            }
+            WindowEvent::Focused(focused) => {
+                running.next_state_check = Instant::now();
+                if !focused {
+                    running.keys.clear();
+                    self.events.push(Buffered::FocusLost);
+                    running.set_grab(false);
+                }
             }
             WindowEvent::MouseInput {
                 state: ElementState::Pressed,
@@ -330,19 +512,20 @@ impl ApplicationHandler for App {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
-                let Some(key) = key_from_winit(code) else {
+                let Some(buffered) = running.keys.event(code, event.state) else {
                     return;
                 };
-                if key == Key::Escape && event.state == ElementState::Pressed {
+                if buffered == Buffered::Press(Key::Escape) {
                     running.set_grab(false);
                 }
-                self.events.push(match event.state {
-                    ElementState::Pressed => Buffered::Press(key),
-                    ElementState::Released => Buffered::Release(key),
-                });
+                self.events.push(buffered);
             }
             WindowEvent::RedrawRequested => {
-                running.frame(&mut self.events);
+                if let Err(e) = running.frame(&mut self.events) {
+                    self.error = Some(RunError::Gpu(e));
+                    event_loop.exit();
+                    return;
+                }
                 if self.last_save.elapsed().as_secs_f32() >= 0.5 {
                     self.last_save = Instant::now();
                     self.save_settings();
@@ -365,9 +548,13 @@ impl ApplicationHandler for App {
         self.save_settings();
     }
 
-    fn about_to_wait(&mut self, _: &ActiveEventLoop) {
-        if let Some(running) = &self.running {
-            running.window.request_redraw();
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(running) = self.running.as_mut() else {
+            return;
+        };
+        if let Err(e) = running.schedule(event_loop) {
+            self.error = Some(RunError::Gpu(e));
+            event_loop.exit();
         }
     }
 }
@@ -382,5 +569,54 @@ mod tests {
         assert_eq!(key_from_winit(KeyCode::ArrowUp), Some(Key::W));
         assert_eq!(key_from_winit(KeyCode::Numpad2), Some(Key::Digit2));
         assert_eq!(key_from_winit(KeyCode::KeyZ), None);
+    }
+
+    #[test]
+    fn a_key_bound_twice_goes_up_with_the_last_physical_key() {
+        use ElementState::{Pressed, Released};
+        let mut keys = HeldKeys::default();
+        assert_eq!(
+            keys.event(KeyCode::KeyW, Pressed),
+            Some(Buffered::Press(Key::W))
+        );
+        assert_eq!(
+            keys.event(KeyCode::ArrowUp, Pressed),
+            None,
+            "already walking"
+        );
+        assert_eq!(keys.event(KeyCode::KeyW, Pressed), None, "key repeat");
+        assert_eq!(
+            keys.event(KeyCode::KeyW, Released),
+            None,
+            "ArrowUp still holds W: keep walking"
+        );
+        assert_eq!(
+            keys.event(KeyCode::ArrowUp, Released),
+            Some(Buffered::Release(Key::W))
+        );
+        assert_eq!(keys.event(KeyCode::KeyZ, Pressed), None, "not a game key");
+        keys.event(KeyCode::KeyA, Pressed);
+        keys.clear();
+        assert_eq!(
+            keys.event(KeyCode::KeyA, Pressed),
+            Some(Buffered::Press(Key::A)),
+            "after focus loss nothing is held"
+        );
+    }
+
+    #[test]
+    fn the_cursor_is_grabbed_only_when_a_mode_took() {
+        let refuse = |_: CursorGrabMode| Err(ExternalError::Ignored);
+        assert!(grab_cursor(refuse).is_err(), "neither Locked nor Confined");
+        let mut tried = Vec::new();
+        let confined = grab_cursor(|mode| {
+            tried.push(mode);
+            match mode {
+                CursorGrabMode::Confined => Ok(()),
+                _ => refuse(mode),
+            }
+        });
+        assert_eq!(confined.ok(), Some(CursorGrabMode::Confined));
+        assert_eq!(tried, [CursorGrabMode::Locked, CursorGrabMode::Confined]);
     }
 }

@@ -236,6 +236,45 @@ pub enum Acquired {
     Frame(wgpu::SurfaceTexture),
     /// Skip this frame (minimized, occluded, timed out or reconfigured).
     Skip,
+    /// The surface cannot be drawn to any more (its window was destroyed, or it
+    /// keeps failing): recreate it or stop.
+    Lost(GpuError),
+}
+
+/// Consecutive frames whose acquire failed validation before the surface counts as
+/// lost (two seconds at 60 fps: long enough for a resize storm to settle).
+pub const MAX_FAILED_ACQUIRES: u32 = 120;
+
+/// What to do about one more failed acquire.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Failure {
+    /// The first of a run: log it.
+    Log,
+    /// Already logged: stay quiet, try again.
+    Quiet,
+    /// [`MAX_FAILED_ACQUIRES`] in a row: give up.
+    GiveUp,
+}
+
+/// Consecutive failed acquires: the first is logged, a long run ends drawing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FailureStreak(u32);
+
+impl FailureStreak {
+    /// One more failure.
+    pub fn fail(&mut self) -> Failure {
+        self.0 = self.0.saturating_add(1);
+        match self.0 {
+            1 => Failure::Log,
+            n if n >= MAX_FAILED_ACQUIRES => Failure::GiveUp,
+            _ => Failure::Quiet,
+        }
+    }
+
+    /// A frame came through: the run is over (and says how long it was).
+    pub fn succeed(&mut self) -> u32 {
+        std::mem::take(&mut self.0)
+    }
 }
 
 /// Owns the window surface and its configuration; nothing else touches them.
@@ -247,18 +286,27 @@ pub struct SurfaceTarget {
     /// Set when a frame came back suboptimal: reconfigure before the next acquire
     /// (not while its texture is still held).
     stale: bool,
+    /// Largest width or height the device can draw (a window may be larger).
+    max_size: u32,
+    failures: FailureStreak,
 }
 
 impl SurfaceTarget {
-    /// Configures `surface` for `gpu` at `width × height` (clamped to ≥ 1).
+    /// Configures `surface` for `gpu` at `width × height` (clamped to ≥ 1 and to the
+    /// device's texture limit).
     pub fn new(
         surface: wgpu::Surface<'static>,
         gpu: &Gpu,
         width: u32,
         height: u32,
     ) -> Result<Self, GpuError> {
+        let max_size = gpu.device.limits().max_texture_dimension_2d.max(1);
         let mut config = surface
-            .get_default_config(&gpu.adapter, width.max(1), height.max(1))
+            .get_default_config(
+                &gpu.adapter,
+                width.clamp(1, max_size),
+                height.clamp(1, max_size),
+            )
             .ok_or_else(|| GpuError::Surface("adapter cannot present to it".into()))?;
         let caps = surface.get_capabilities(&gpu.adapter);
         // Prefer an sRGB format so the hardware encodes; otherwise the tonemap pass does.
@@ -276,15 +324,23 @@ impl SurfaceTarget {
             config,
             visible: width > 0 && height > 0,
             stale: false,
+            max_size,
+            failures: FailureStreak::default(),
         };
-        target.configure(&gpu.device);
+        target.configure(&gpu.device)?;
         Ok(target)
     }
 
-    fn configure(&mut self, device: &wgpu::Device) {
-        if self.visible {
-            self.surface.configure(device, &self.config);
+    /// Configures the surface; what wgpu rejects (a window destroyed from outside:
+    /// "Surface does not support the adapter's queue family") comes back as an error.
+    fn configure(&mut self, device: &wgpu::Device) -> Result<(), GpuError> {
+        if !self.visible {
+            return Ok(());
         }
+        scoped(device, "configuring the window surface", || {
+            self.surface.configure(device, &self.config)
+        })
+        .map_err(|e| GpuError::Surface(e.to_string()))
     }
 
     /// The surface's texture format.
@@ -292,41 +348,95 @@ impl SurfaceTarget {
         self.config.format
     }
 
-    /// Current size in pixels (≥ 1×1).
+    /// Current size in pixels (≥ 1×1, at most the device's texture limit).
     pub fn size(&self) -> (u32, u32) {
         (self.config.width, self.config.height)
     }
 
-    /// Follows a window resize; a 0×0 size (minimized) pauses drawing.
-    pub fn resize(&mut self, device: &wgpu::Device, width: u32, height: u32) {
-        self.visible = width > 0 && height > 0;
-        self.config.width = width.max(1);
-        self.config.height = height.max(1);
-        self.configure(device);
+    /// Whether there is anything to draw to (false while the window is 0×0).
+    pub fn visible(&self) -> bool {
+        self.visible
     }
 
-    /// The next frame, reconfiguring and skipping on `Lost`/`Outdated`.
+    /// Follows a window resize; a 0×0 size (minimized) pauses drawing. A size beyond
+    /// the device's limit is clamped to it (the compositor scales the frame).
+    pub fn resize(
+        &mut self,
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+    ) -> Result<(), GpuError> {
+        self.visible = width > 0 && height > 0;
+        if width > self.max_size || height > self.max_size {
+            log::warn!(
+                "window {width}x{height} is larger than the GPU can draw ({} px); drawing \
+                 at most {0}x{0} and letting the window system scale it",
+                self.max_size
+            );
+        }
+        self.config.width = width.clamp(1, self.max_size);
+        self.config.height = height.clamp(1, self.max_size);
+        self.configure(device)
+    }
+
+    /// The next frame, reconfiguring and skipping on `Outdated`; repeated validation
+    /// failures are logged once and end in [`Acquired::Lost`].
     pub fn acquire(&mut self, device: &wgpu::Device) -> Acquired {
         if !self.visible {
             return Acquired::Skip;
         }
-        if std::mem::take(&mut self.stale) {
-            self.configure(device);
+        if std::mem::take(&mut self.stale)
+            && let Err(e) = self.configure(device)
+        {
+            return Acquired::Lost(e);
         }
-        match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(frame) => Acquired::Frame(frame),
+        let (current, error) = scoped_with(device, "acquiring a frame", || {
+            self.surface.get_current_texture()
+        });
+        match current {
+            wgpu::CurrentSurfaceTexture::Success(frame) => {
+                self.recovered();
+                Acquired::Frame(frame)
+            }
             wgpu::CurrentSurfaceTexture::Suboptimal(frame) => {
                 // Draw this one; the next acquire gets a matching configuration.
+                self.recovered();
                 self.stale = true;
                 Acquired::Frame(frame)
             }
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.configure(device);
+            wgpu::CurrentSurfaceTexture::Outdated => match self.configure(device) {
+                Ok(()) => Acquired::Skip,
+                Err(e) => Acquired::Lost(e),
+            },
+            wgpu::CurrentSurfaceTexture::Lost => {
+                Acquired::Lost(GpuError::Surface("the window surface was lost".into()))
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
                 Acquired::Skip
             }
-            wgpu::CurrentSurfaceTexture::Timeout
-            | wgpu::CurrentSurfaceTexture::Occluded
-            | wgpu::CurrentSurfaceTexture::Validation => Acquired::Skip,
+            wgpu::CurrentSurfaceTexture::Validation => {
+                let why = error.map_or_else(|| "no details".to_string(), |e| e.to_string());
+                match self.failures.fail() {
+                    Failure::Log => log::warn!("{why}; skipping frames and reconfiguring"),
+                    Failure::Quiet => {}
+                    Failure::GiveUp => {
+                        return Acquired::Lost(GpuError::Surface(format!(
+                            "{MAX_FAILED_ACQUIRES} frames in a row failed: {why}"
+                        )));
+                    }
+                }
+                match self.configure(device) {
+                    Ok(()) => Acquired::Skip,
+                    Err(e) => Acquired::Lost(e),
+                }
+            }
+        }
+    }
+
+    fn recovered(&mut self) {
+        let failed = self.failures.succeed();
+        if failed > 0 {
+            log::info!("the window surface works again after {failed} skipped frames");
         }
     }
 }
@@ -334,6 +444,22 @@ impl SurfaceTarget {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_failed_acquire_is_logged_once_and_a_long_run_gives_up() {
+        let mut streak = FailureStreak::default();
+        assert_eq!(streak.fail(), Failure::Log, "the first failure is logged");
+        for _ in 2..MAX_FAILED_ACQUIRES {
+            assert_eq!(
+                streak.fail(),
+                Failure::Quiet,
+                "repeats are not logged again"
+            );
+        }
+        assert_eq!(streak.fail(), Failure::GiveUp, "not skipped forever");
+        assert_eq!(streak.succeed(), MAX_FAILED_ACQUIRES);
+        assert_eq!(streak.fail(), Failure::Log, "a new run is logged again");
+    }
 
     #[test]
     fn reports_keep_the_first_error_and_loss_wins() {

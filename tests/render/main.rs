@@ -13,3 +13,4 @@ mod overlay;
 mod post;
 mod shaders;
 mod sky;
+mod window;
