@@ -107,11 +107,28 @@ fn spot_intensity(light: Light, to_light: vec3<f32>) -> f32 {
     return smoothstep(cos_outer, cos_inner, cos_theta);
 }
 
-// The seed's per-light Blinn-Phong. `spec_mask` scales the highlight (specular map),
-// `ao` the ambient term (AO map).
+// How much of a light's direct (diffuse and specular) term a surface receives, from
+// the geometric normal `ng`: nothing once the face itself turns away from the light,
+// whatever a normal map says, faded over the last ~6° so the terminator stays smooth.
+fn facing_light(ng: vec3<f32>, l: vec3<f32>) -> f32 {
+    return smoothstep(0.0, 0.1, dot(ng, l));
+}
+
+// The unit half vector of `l` and `v`, or zero when they cancel (l = −v: the light
+// is straight behind the surface as seen from the eye), where normalize would be NaN.
+fn half_vector(l: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
+    let h = l + v;
+    let len_sq = dot(h, h);
+    return select(vec3<f32>(0.0), h * inverseSqrt(len_sq), len_sq > 1e-12);
+}
+
+// The seed's per-light Blinn-Phong. `n` is the shading normal (normal-mapped), `ng`
+// the geometric one; `spec_mask` scales the highlight (specular map), `ao` the
+// ambient term (AO map).
 fn shade_light(
     light: Light,
     n: vec3<f32>,
+    ng: vec3<f32>,
     v: vec3<f32>,
     p: vec3<f32>,
     albedo: vec3<f32>,
@@ -130,14 +147,15 @@ fn shade_light(
             scale *= spot_intensity(light, l);
         }
     }
+    let facing = facing_light(ng, l);
     let n_dot_l = max(dot(n, l), 0.0);
     let ambient = light.ambient_cos_outer.rgb * albedo * ao;
     let diffuse = light.diffuse_constant.rgb * n_dot_l * albedo;
-    let h = normalize(l + v);
+    let h = half_vector(l, v);
     // No highlight on faces turned away from the light.
     let spec = pow(max(dot(n, h), 0.0), material.specular_shininess.w) * step(0.0, dot(n, l));
     let specular = light.specular_linear.rgb * spec * material.specular_shininess.rgb * spec_mask;
-    return (ambient + diffuse + specular) * scale;
+    return (ambient + (diffuse + specular) * facing) * scale;
 }
 
 @fragment
@@ -150,7 +168,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let albedo = material.base_color.rgb * in.color.rgb;
     var color = material.emissive_flags.rgb;
     for (var i = 0u; i < frame.counts.x; i++) {
-        color += shade_light(lights[i], n, v, in.world_pos, albedo, 1.0, 1.0);
+        color += shade_light(lights[i], n, n, v, in.world_pos, albedo, 1.0, 1.0);
     }
     return vec4<f32>(color, 1.0);
 }
@@ -249,6 +267,9 @@ fn fs_textured(in: TexturedOut, @builtin(front_facing) front: bool) -> @location
     if !front {
         n = -n;
     }
+    // The face's own normal: a normal map may tilt `n` towards a light the face is
+    // turned away from, which must not light it.
+    let ng = n;
     // MikkTSpace: the bitangent points towards decreasing v (up in the image).
     let b = cross(n, t) * in.tangent.w;
     let v = normalize(frame.camera_pos.xyz - in.world_pos);
@@ -276,7 +297,7 @@ fn fs_textured(in: TexturedOut, @builtin(front_facing) front: bool) -> @location
     }
     var color = material.emissive_flags.rgb;
     for (var i = 0u; i < frame.counts.x; i++) {
-        color += shade_light(lights[i], n, v, in.world_pos, albedo, spec_mask, ao);
+        color += shade_light(lights[i], n, ng, v, in.world_pos, albedo, spec_mask, ao);
     }
     return vec4<f32>(color, 1.0);
 }

@@ -8,6 +8,7 @@ mod gameplay;
 mod gpu_errors;
 mod images;
 mod layering;
+mod lighting;
 mod materials;
 mod overlay;
 mod post;
