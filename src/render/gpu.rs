@@ -128,6 +128,32 @@ impl GpuErrors {
     }
 }
 
+/// Variables the Vulkan loader must see before vidda creates an instance, for
+/// [`std::env::set_var`] at start-up; `get` reads the environment.
+///
+/// Mesa's device-select layer (an implicit layer, on by default) decides which GPU
+/// drives the desktop by connecting to Wayland and X on every
+/// `vkEnumeratePhysicalDevices` whenever the instance enables their surface extensions,
+/// and wgpu enables every one the loader offers (wgpu 30 has no switch for it). Where
+/// no Wayland session runs, libwayland prints "error: XDG_RUNTIME_DIR is invalid or
+/// not set in the environment." once per call (twice per run), and a headless render
+/// talks to displays it never draws to. wgpu orders adapters itself (power preference,
+/// and for the window, the surface), so the layer is switched off with its documented
+/// `NODEVICE_SELECT=1` — unless the user steers it (`MESA_VK_DEVICE_SELECT`,
+/// `DRI_PRIME`) or set `NODEVICE_SELECT` already.
+pub fn loader_environment(
+    get: impl Fn(&str) -> Option<std::ffi::OsString>,
+) -> Vec<(&'static str, &'static str)> {
+    let steered = ["MESA_VK_DEVICE_SELECT", "DRI_PRIME", "NODEVICE_SELECT"]
+        .iter()
+        .any(|key| get(key).is_some());
+    if steered {
+        Vec::new()
+    } else {
+        vec![("NODEVICE_SELECT", "1")]
+    }
+}
+
 /// The wgpu objects every pass needs.
 pub struct Gpu {
     /// The instance (needed to create surfaces).
@@ -444,6 +470,18 @@ impl SurfaceTarget {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_device_select_layer_is_off_unless_the_user_steers_it() {
+        assert_eq!(loader_environment(|_| None), [("NODEVICE_SELECT", "1")]);
+        for key in ["MESA_VK_DEVICE_SELECT", "DRI_PRIME", "NODEVICE_SELECT"] {
+            let env = |k: &str| (k == key).then(|| std::ffi::OsString::from("1"));
+            assert!(
+                loader_environment(env).is_empty(),
+                "{key} is the user's choice"
+            );
+        }
+    }
 
     #[test]
     fn a_failed_acquire_is_logged_once_and_a_long_run_gives_up() {

@@ -190,3 +190,30 @@ fn scene_files_load_and_bad_ones_exit_2_with_the_place() {
         "file and line: {stderr}"
     );
 }
+
+#[test]
+fn a_clean_render_prints_nothing_on_stderr() {
+    // No Wayland session and no XDG_RUNTIME_DIR, as on a server or in CI: nothing may
+    // probe a display (libwayland then printed "error: XDG_RUNTIME_DIR is invalid…").
+    let dir = scratch();
+    let png = dir.path().join("quiet.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
+        .args(["render", "--size", "16x9", "--out", png.to_str().unwrap()])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("RUST_LOG")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .expect("run vidda");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "",
+        "a successful render is silent on stderr"
+    );
+    assert!(png.is_file());
+}

@@ -8,11 +8,20 @@ use std::io::BufRead;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// A child process that is killed when dropped, however the test ends.
+/// A child process that is stopped when dropped, however the test ends: asked to
+/// terminate first (Xvfb then removes its socket and lock file), killed after 5 s.
 struct Killed(std::process::Child);
 
 impl Drop for Killed {
     fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            let _ = Command::new("kill").arg(self.0.id().to_string()).status();
+            let start = Instant::now();
+            while matches!(self.0.try_wait(), Ok(None)) && start.elapsed() < Duration::from_secs(5)
+            {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        }
         let _ = self.0.kill();
         let _ = self.0.wait();
     }
@@ -146,7 +155,13 @@ fn minimizing_pauses_frames_and_closing_from_outside_ends_cleanly() {
         let found = x(&display, "xdotool", &["search", "--name", "^vidda"]);
         found.lines().next().map(str::to_string)
     })
-    .unwrap_or_else(|| panic!("no vidda window within 60 s; stderr:\n{}", stderr()));
+    .unwrap_or_else(|| {
+        let state = game.0.try_wait();
+        panic!(
+            "no vidda window on {display} within 60 s (process: {state:?}); stderr:\n{}",
+            stderr()
+        )
+    });
     // The title shows the frame rate once frames run (after the renderer and the
     // cloud noise are built, which keep a core busy on their own).
     wait_until(Duration::from_secs(120), || {
@@ -202,4 +217,8 @@ fn minimizing_pauses_frames_and_closing_from_outside_ends_cleanly() {
     let log = stderr();
     assert!(status.success(), "exit {status}; stderr:\n{log}");
     assert!(!log.contains("panicked"), "{log}");
+    assert!(
+        !log.contains("XDG_RUNTIME_DIR"),
+        "probed Wayland on X11:\n{log}"
+    );
 }
