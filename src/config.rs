@@ -13,25 +13,50 @@ use crate::game::settings::SETTINGS;
 /// The file's name inside the platform's config folder.
 pub const FILE_NAME: &str = "settings.conf";
 
-/// Where the settings file lives: `$VIDDA_CONFIG` if set, else the platform's config
-/// folder (`$XDG_CONFIG_HOME/vidda` or `~/.config/vidda` on Linux, `~/Library/
-/// Application Support/vidda` on macOS, `%APPDATA%\vidda` on Windows). `None` when
-/// none can be found (the game then neither loads nor saves).
-pub fn settings_path(env: impl Fn(&str) -> Option<String>) -> Option<PathBuf> {
+/// Which of the platform's per-user folders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Folder {
+    /// Settings: `$XDG_CONFIG_HOME` or `~/.config`, `~/Library/Application Support`,
+    /// `%APPDATA%`.
+    Config,
+    /// Regenerable data: `$XDG_CACHE_HOME` or `~/.cache`, `~/Library/Caches`,
+    /// `%LOCALAPPDATA%`.
+    Cache,
+}
+
+/// vidda's folder of that kind on this platform, from the environment `env`; `None`
+/// when the variables it needs are unset or empty.
+pub fn platform_folder(folder: Folder, env: impl Fn(&str) -> Option<String>) -> Option<PathBuf> {
     let non_empty = |key: &str| env(key).filter(|v| !v.is_empty());
-    if let Some(path) = non_empty("VIDDA_CONFIG") {
+    let (windows, macos, xdg, home) = match folder {
+        Folder::Config => (
+            "APPDATA",
+            "Library/Application Support",
+            "XDG_CONFIG_HOME",
+            ".config",
+        ),
+        Folder::Cache => ("LOCALAPPDATA", "Library/Caches", "XDG_CACHE_HOME", ".cache"),
+    };
+    let base = if cfg!(target_os = "windows") {
+        PathBuf::from(non_empty(windows)?)
+    } else if cfg!(target_os = "macos") {
+        PathBuf::from(non_empty("HOME")?).join(macos)
+    } else if let Some(dir) = non_empty(xdg) {
+        PathBuf::from(dir)
+    } else {
+        PathBuf::from(non_empty("HOME")?).join(home)
+    };
+    Some(base.join("vidda"))
+}
+
+/// Where the settings file lives: `$VIDDA_CONFIG` if set, else [`FILE_NAME`] in the
+/// platform's config folder ([`Folder::Config`]). `None` when none can be found (the
+/// game then neither loads nor saves).
+pub fn settings_path(env: impl Fn(&str) -> Option<String>) -> Option<PathBuf> {
+    if let Some(path) = env("VIDDA_CONFIG").filter(|v| !v.is_empty()) {
         return Some(PathBuf::from(path));
     }
-    let dir = if cfg!(target_os = "windows") {
-        PathBuf::from(non_empty("APPDATA")?)
-    } else if cfg!(target_os = "macos") {
-        PathBuf::from(non_empty("HOME")?).join("Library/Application Support")
-    } else if let Some(xdg) = non_empty("XDG_CONFIG_HOME") {
-        PathBuf::from(xdg)
-    } else {
-        PathBuf::from(non_empty("HOME")?).join(".config")
-    };
-    Some(dir.join("vidda").join(FILE_NAME))
+    Some(platform_folder(Folder::Config, env)?.join(FILE_NAME))
 }
 
 /// [`settings_path`] from the process environment.

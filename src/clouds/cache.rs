@@ -93,23 +93,13 @@ pub fn decode(bytes: &[u8], params: &NoiseParams) -> Result<CloudNoise, String> 
     })
 }
 
-/// The platform's cache folder for vidda: `$VIDDA_CACHE`, else `$XDG_CACHE_HOME/vidda`
-/// or `~/.cache/vidda` (`~/Library/Caches/vidda` on macOS, `%LOCALAPPDATA%\vidda`).
+/// Where the noise is cached: `$VIDDA_CACHE`, else the platform's cache folder
+/// (`~/.cache/vidda`, `~/Library/Caches/vidda`, `%LOCALAPPDATA%\vidda`).
 pub fn cache_dir(env: impl Fn(&str) -> Option<String>) -> Option<PathBuf> {
-    let non_empty = |key: &str| env(key).filter(|v| !v.is_empty());
-    if let Some(dir) = non_empty("VIDDA_CACHE") {
+    if let Some(dir) = env("VIDDA_CACHE").filter(|v| !v.is_empty()) {
         return Some(PathBuf::from(dir));
     }
-    let base = if cfg!(target_os = "windows") {
-        PathBuf::from(non_empty("LOCALAPPDATA")?)
-    } else if cfg!(target_os = "macos") {
-        PathBuf::from(non_empty("HOME")?).join("Library/Caches")
-    } else if let Some(xdg) = non_empty("XDG_CACHE_HOME") {
-        PathBuf::from(xdg)
-    } else {
-        PathBuf::from(non_empty("HOME")?).join(".cache")
-    };
-    Some(base.join("vidda"))
+    crate::config::platform_folder(crate::config::Folder::Cache, env)
 }
 
 /// Loads the noise for `params` from `dir` if a valid file is there; otherwise
