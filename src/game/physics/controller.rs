@@ -42,7 +42,8 @@ pub struct Obstacles {
 
 impl Obstacles {
     /// Gathers the solids that a box `body` (local to `origin`) can reach moving by
-    /// `motion` or stepping up by `step_height`, plus a margin for the ground probe.
+    /// `motion`, stepping up or snapping down by `step_height`, plus a margin for the
+    /// ground probe.
     pub fn gather(
         colliders: &mut Colliders,
         origin: DVec3,
@@ -54,6 +55,7 @@ impl Obstacles {
         let reach = body
             .swept(motion)
             .swept(climb)
+            .swept(-climb)
             .expanded(Vec3::splat(4.0 * SKIN));
         let world = to_world(&reach, origin).expanded(Vec3::splat(1e-3));
         let mut boxes = Vec::new();
@@ -97,6 +99,21 @@ impl Obstacles {
         self.first_hit(body, Vec3::new(0.0, -2.0 * SKIN, 0.0))
             .is_some_and(|hit| hit.normal.y > 0.7)
     }
+}
+
+/// How far `body` must drop to stand on a walkable top face at most `max_drop` below
+/// its skin (walking down a stair or kerb); `None` when there is none that close.
+///
+/// Without it a player walking off a 0.3 m step is airborne for a few steps: no
+/// coyote-free jump, a "falling" state and a bump the camera shows.
+pub fn ground_snap(obstacles: &Obstacles, body: &Aabb, max_drop: f32) -> Option<f32> {
+    if !max_drop.is_finite() || max_drop <= 0.0 {
+        return None;
+    }
+    // The body rests SKIN above a top face; the probe reaches SKIN past that.
+    let probe = -(max_drop + 2.0 * SKIN);
+    let hit = obstacles.first_hit(body, Vec3::new(0.0, probe, 0.0))?;
+    (hit.normal.y > 0.7).then(|| -probe * hit.toi)
 }
 
 /// Whether the contact of `body` (moved by `at`) with `target` only grazes its lip:
@@ -377,6 +394,24 @@ mod tests {
             r.offset
         );
         assert_eq!(v.x, 0.0);
+    }
+
+    #[test]
+    fn ground_snap_reaches_a_step_below_but_not_a_ledge() {
+        let lower = Aabb::new(Vec3::new(-5.0, -2.0, -5.0), Vec3::new(5.0, -0.3, 5.0));
+        let obstacles = Obstacles::from_boxes([lower]);
+        let body = player(Vec3::new(0.0, SKIN, 0.0));
+        let drop = ground_snap(&obstacles, &body, 0.3).expect("0.3 m step within reach");
+        assert!(
+            (drop - 0.3).abs() < 1e-5,
+            "lands a skin above the top: {drop}"
+        );
+        assert_eq!(ground_snap(&obstacles, &body, 0.25), None, "too far down");
+        assert_eq!(ground_snap(&obstacles, &body, 0.0), None, "snapping off");
+        assert_eq!(ground_snap(&obstacles, &body, f32::NAN), None);
+        let standing = player(Vec3::new(0.0, SKIN - 0.3, 0.0));
+        let zero = ground_snap(&obstacles, &standing, 0.3).expect("already on it");
+        assert!(zero.abs() < 1e-5, "{zero}");
     }
 
     #[test]

@@ -6,7 +6,7 @@ use glam::{DVec3, Vec3};
 use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity};
 use crate::game::input::{Input, Key};
 use crate::game::physics::colliders::{Colliders, to_world};
-use crate::game::physics::controller::{Obstacles, push_out, step_move};
+use crate::game::physics::controller::{Obstacles, ground_snap, push_out, step_move};
 use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
 use crate::game::time::FixedTime;
@@ -60,8 +60,9 @@ pub fn control_player(
 }
 
 /// Advances the player one fixed step: exact constant-acceleration motion
-/// (`x += v·dt + ½·a·dt²`, `v += a·dt`), swept and slid through the solids, then the
-/// ground probe, and a respawn below the kill height.
+/// (`x += v·dt + ½·a·dt²`, `v += a·dt`), swept and slid through the solids, a snap
+/// down onto ground up to `step_height` below (only when it stood on the ground and is
+/// not rising), then the ground probe, and a respawn below the kill height.
 pub fn step_player(
     fixed: Res<FixedTime>,
     settings: Res<Settings>,
@@ -87,10 +88,19 @@ pub fn step_player(
         };
         let me = body.local_box();
         let obstacles = Obstacles::gather(&mut colliders, body.position, &me, motion, step_height);
-        let offset = move_body(&obstacles, &mut body, &mut velocity, motion, step_height);
+        let mut offset = move_body(&obstacles, &mut body, &mut velocity, motion, step_height);
+        let mut here = me.translated(offset);
+        let mut on_ground = velocity.0.y <= 0.0 && obstacles.ground_below(&here);
+        // `step_height` is non-zero only for a grounded, non-rising player: walking
+        // down a stair keeps it on the ground, a jump or a ledge higher than that does not.
+        if !on_ground && let Some(drop) = ground_snap(&obstacles, &here, step_height) {
+            offset.y -= drop;
+            here = me.translated(offset);
+            velocity.0.y = 0.0;
+            on_ground = obstacles.ground_below(&here);
+        }
         body.position += offset.as_dvec3();
-        let here = me.translated(offset);
-        grounded.0 = velocity.0.y <= 0.0 && obstacles.ground_below(&here);
+        grounded.0 = on_ground;
         if grounded.0 {
             body.since_grounded = 0.0;
         } else {

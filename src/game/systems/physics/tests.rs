@@ -316,6 +316,57 @@ fn walks_up_a_kerb_within_step_height_only() {
 }
 
 #[test]
+fn walking_down_a_step_stays_grounded_and_off_a_ledge_falls() {
+    for (drop, stays) in [(0.3f32, true), (0.2, true), (1.0, false)] {
+        let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+        // The upper floor ends at z = −1; the lower one continues `drop` below it.
+        sim.solid(Vec3::new(-5.0, -2.0, -1.0), Vec3::new(5.0, 0.0, 5.0));
+        sim.solid(Vec3::new(-5.0, -3.0, -12.0), Vec3::new(5.0, -drop, -1.0));
+        sim.steps(2);
+        sim.hold(Key::W, true);
+        let mut airborne = 0;
+        for _ in 0..64 {
+            sim.step();
+            airborne += usize::from(!sim.grounded());
+        }
+        let p = sim.body().position;
+        assert!(p.z < -3.0, "{drop} m: walked down and on: {p}");
+        assert!(
+            (p.y - (SKIN - drop) as f64).abs() < 1e-4,
+            "{drop} m: stands on the lower floor: {p}"
+        );
+        if stays {
+            assert_eq!(airborne, 0, "{drop} m: a step down is walked, not fallen");
+        } else {
+            assert!(
+                airborne > 10,
+                "{drop} m: a ledge is fallen off ({airborne} steps)"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_jump_off_a_step_edge_is_not_snapped_down() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, -0.9));
+    sim.solid(Vec3::new(-5.0, -2.0, -1.0), Vec3::new(5.0, 0.0, 5.0));
+    sim.solid(Vec3::new(-5.0, -3.0, -12.0), Vec3::new(5.0, -0.3, -1.0));
+    sim.steps(2);
+    sim.hold(Key::W, true);
+    sim.press(Key::Space);
+    sim.step();
+    assert!(sim.velocity().y > 4.0 && !sim.grounded(), "jumped");
+    for _ in 0..8 {
+        sim.step();
+        assert!(
+            sim.body().position.y > 0.1,
+            "rising, not snapped: {}",
+            sim.body().position
+        );
+    }
+}
+
+#[test]
 fn no_step_up_into_a_low_ceiling() {
     let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
     let (lo, hi) = floor();
