@@ -60,6 +60,12 @@ impl Aabb {
         self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
     }
 
+    /// True when `other` lies wholly inside this box (closed intervals: a shared face
+    /// counts as inside).
+    pub fn contains(&self, other: &Aabb) -> bool {
+        self.min.cmple(other.min).all() && other.max.cmple(self.max).all()
+    }
+
     /// The box grown by `margin` on every side (a Minkowski sum with a box of half size
     /// `margin`). A negative margin shrinks it; an axis shrunk past zero size collapses
     /// to its centre rather than turning inside out.
@@ -269,6 +275,19 @@ mod tests {
             zone,
             Aabb::new(Vec3::new(-0.5, 0.0, 0.5), Vec3::new(1.5, 1.0, 0.5))
         );
+    }
+
+    #[test]
+    fn contains_is_closed_and_needs_every_axis() {
+        let big = Aabb::new(Vec3::splat(-1.0), Vec3::splat(2.0));
+        assert!(big.contains(&unit()) && big.contains(&big));
+        assert!(!unit().contains(&big));
+        let poking = Aabb::new(Vec3::ZERO, Vec3::new(1.0, 2.5, 1.0));
+        assert!(!big.contains(&poking), "out on y only");
+        let everything = Aabb::new(Vec3::NEG_INFINITY, Vec3::INFINITY);
+        assert!(everything.contains(&big) && !big.contains(&everything));
+        let nan = Aabb::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::ONE);
+        assert!(!everything.contains(&nan), "NaN is inside nothing");
     }
 
     #[test]

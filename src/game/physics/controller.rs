@@ -20,6 +20,14 @@ pub const SKIN: f32 = 0.01;
 pub const EDGE_TOLERANCE: f32 = 0.5 * SKIN;
 /// Slide iterations per move: floor, wall and a second wall (a corner).
 pub const MAX_SLIDES: usize = 4;
+/// Overlap with a solid deeper than this, metres, is "inside" it and repaired by
+/// [`push_out`]; shallower overlap is rounding at a contact, which the sweeps handle.
+pub const INSIDE_DEPTH: f32 = 1e-4;
+/// Gathers one step may make while the push out of a solid keeps leaving the region
+/// gathered so far (each one widens it to where the push goes).
+const MAX_GATHERS: usize = 4;
+/// Shortest per-axis exits combined pairwise by [`push_out`]'s two-axis search.
+const PAIR_EXITS: usize = 12;
 
 /// What a move did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -38,12 +46,24 @@ pub struct MoveResult {
 /// The solid boxes near a move, in the player's local frame, grown by the skin.
 pub struct Obstacles {
     boxes: Vec<Aabb>,
+    /// Local region whose every solid is in `boxes` (unbounded for explicit lists).
+    reach: Aabb,
 }
 
 impl Obstacles {
-    /// Gathers the solids that a box `body` (local to `origin`) can reach moving by
-    /// `motion`, stepping up or snapping down by `step_height`, plus a margin for the
-    /// ground probe.
+    /// The region a box `body` (local frame) can touch in one step: moving by `motion`,
+    /// stepping up or snapping down by `step_height`, plus a margin for the skin and
+    /// the ground probe.
+    pub fn reach(body: &Aabb, motion: Vec3, step_height: f32) -> Aabb {
+        let climb = Vec3::Y * step_height.clamp(0.0, 10.0);
+        body.swept(motion)
+            .swept(climb)
+            .swept(-climb)
+            .expanded(Vec3::splat(4.0 * SKIN))
+    }
+
+    /// Gathers the solids that a box `body` (local to `origin`) can reach in one step
+    /// (see [`Obstacles::reach`]).
     pub fn gather(
         colliders: &mut Colliders,
         origin: DVec3,
@@ -51,30 +71,38 @@ impl Obstacles {
         motion: Vec3,
         step_height: f32,
     ) -> Self {
-        let climb = Vec3::Y * step_height.clamp(0.0, 10.0);
-        let reach = body
-            .swept(motion)
-            .swept(climb)
-            .swept(-climb)
-            .expanded(Vec3::splat(4.0 * SKIN));
-        let world = to_world(&reach, origin).expanded(Vec3::splat(1e-3));
+        Self::gather_region(colliders, origin, &Self::reach(body, motion, step_height))
+    }
+
+    /// Gathers every solid touching `reach`, a region local to `origin`.
+    pub fn gather_region(colliders: &mut Colliders, origin: DVec3, reach: &Aabb) -> Self {
+        let world = to_world(reach, origin).expanded(Vec3::splat(1e-3));
         let mut boxes = Vec::new();
         colliders.for_each_near(origin, &world, |_, c: Collider| {
             if c.solid {
                 boxes.push(c.aabb.expanded(Vec3::splat(SKIN)));
             }
         });
-        Self { boxes }
+        Self {
+            boxes,
+            reach: *reach,
+        }
     }
 
-    /// Obstacles from explicit local boxes (tests and benchmarks).
+    /// Obstacles from explicit local boxes (tests and benchmarks): the whole world.
     pub fn from_boxes(boxes: impl IntoIterator<Item = Aabb>) -> Self {
         Self {
             boxes: boxes
                 .into_iter()
                 .map(|b| b.expanded(Vec3::splat(SKIN)))
                 .collect(),
+            reach: Aabb::new(Vec3::NEG_INFINITY, Vec3::INFINITY),
         }
+    }
+
+    /// Whether every solid touching `region` (local frame) is among these obstacles.
+    pub fn covers(&self, region: &Aabb) -> bool {
+        self.reach.contains(region)
     }
 
     /// The earliest hit of `body` moving by `motion`, ignoring edge-only side contacts.
@@ -250,30 +278,105 @@ fn clip(v: Vec3, planes: &[Vec3]) -> Vec3 {
     }
 }
 
-/// The smallest push that takes `body` out of every solid it overlaps (by more than
-/// a hair), along the axis of least penetration, plus the skin; `None` if it is free.
-pub fn push_out(obstacles: &Obstacles, body: &Aabb) -> Option<Vec3> {
-    let mut total = Vec3::ZERO;
-    let mut moved = *body;
-    for _ in 0..4 {
-        let mut deepest: Option<Vec3> = None;
-        for grown in &obstacles.boxes {
-            let real = grown.expanded(Vec3::splat(-SKIN));
-            if let Some(p) = moved.penetration(&real)
-                && p.length() > 1e-4
-                && deepest.is_none_or(|d| p.length() > d.length())
-            {
-                deepest = Some(p);
-            }
-        }
-        let Some(p) = deepest else {
+/// The obstacles of one step and the push out of any solid `body` starts in (see
+/// [`push_out`]): gathered again, wider, while the push or the step after it reaches
+/// beyond what was gathered, so a long push cannot end in a box it never saw.
+pub fn gather_and_push_out(
+    colliders: &mut Colliders,
+    origin: DVec3,
+    body: &Aabb,
+    motion: Vec3,
+    step_height: f32,
+) -> (Obstacles, Option<Vec3>) {
+    let mut obstacles = Obstacles::gather(colliders, origin, body, motion, step_height);
+    let mut push = push_out(&obstacles, body);
+    for _ in 1..MAX_GATHERS {
+        let Some(p) = push else {
             break;
         };
-        let push = p + p.normalize_or_zero() * SKIN;
-        total += push;
-        moved = moved.translated(push);
+        let need = Obstacles::reach(&body.translated(p), motion, step_height)
+            .union(&Obstacles::reach(body, p, 0.0));
+        if obstacles.covers(&need) {
+            break;
+        }
+        let wider = obstacles.reach.union(&need);
+        obstacles = Obstacles::gather_region(colliders, origin, &wider);
+        push = push_out(&obstacles, body);
     }
-    (total != Vec3::ZERO).then_some(total)
+    (obstacles, push)
+}
+
+/// The shortest push that takes `body` out of every solid it overlaps by more than
+/// [`INSIDE_DEPTH`], ending a skin clear of the faces it leaves by. It moves along one
+/// axis, or along two where that is shorter (out of a floor and a wall at once), and
+/// never passes through a solid `body` did not start in: a box moved onto the player
+/// squeezes it out the free way, not through the wall behind it.
+///
+/// `None` when `body` is free, and also when every way out found crosses another solid
+/// (crushed between solids): staying put is better than ending on the far side of one.
+pub fn push_out(obstacles: &Obstacles, body: &Aabb) -> Option<Vec3> {
+    let shrink = Vec3::splat(-SKIN);
+    let inside = |b: &Aabb, solid: &Aabb| {
+        b.penetration(solid)
+            .is_some_and(|p| p.length() > INSIDE_DEPTH)
+    };
+    // The common case, free, allocates nothing.
+    if !obstacles
+        .boxes
+        .iter()
+        .any(|g| inside(body, &g.expanded(shrink)))
+    {
+        return None;
+    }
+    let solids: Vec<Aabb> = obstacles.boxes.iter().map(|g| g.expanded(shrink)).collect();
+    let started_in: Vec<bool> = solids.iter().map(|s| inside(body, s)).collect();
+    let valid = |push: Vec3| {
+        let end = body.translated(push);
+        // A contact earlier than half a skin before the end means the path crossed it.
+        let crossed_before = 1.0 - 0.5 * SKIN / push.length().max(SKIN);
+        solids.iter().zip(&started_in).all(|(solid, &was_in)| {
+            !inside(&end, solid)
+                && (was_in || sweep(body, push, solid).is_none_or(|h| h.toi >= crossed_before))
+        })
+    };
+    // Every way out of every solid along each axis, shortest first.
+    let mut exits: [Vec<f32>; 3] = Default::default();
+    for solid in &solids {
+        for (axis, list) in exits.iter_mut().enumerate() {
+            let up = solid.max[axis] - body.min[axis] + SKIN;
+            let down = solid.min[axis] - body.max[axis] - SKIN;
+            list.extend([up].into_iter().filter(|&d| d > 0.0));
+            list.extend([down].into_iter().filter(|&d| d < 0.0));
+        }
+    }
+    for list in &mut exits {
+        list.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+        list.dedup();
+    }
+    let along = |axis: usize, d: f32| {
+        let mut v = Vec3::ZERO;
+        v[axis] = d;
+        v
+    };
+    let mut singles: Vec<Vec3> = (0..3)
+        .flat_map(|axis| exits[axis].iter().map(move |&d| along(axis, d)))
+        .collect();
+    singles.sort_by(|a, b| a.length_squared().total_cmp(&b.length_squared()));
+    let single = singles.into_iter().find(|&p| valid(p));
+    let limit = single.map_or(f32::INFINITY, |p| p.length_squared());
+    let mut pairs = Vec::new();
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        for &da in exits[a].iter().take(PAIR_EXITS) {
+            for &db in exits[b].iter().take(PAIR_EXITS) {
+                let p = along(a, da) + along(b, db);
+                if p.length_squared() < limit {
+                    pairs.push(p);
+                }
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.length_squared().total_cmp(&b.length_squared()));
+    pairs.into_iter().find(|&p| valid(p)).or(single)
 }
 
 #[cfg(test)]
@@ -412,6 +515,53 @@ mod tests {
         let standing = player(Vec3::new(0.0, SKIN - 0.3, 0.0));
         let zero = ground_snap(&obstacles, &standing, 0.3).expect("already on it");
         assert!(zero.abs() < 1e-5, "{zero}");
+    }
+
+    #[test]
+    fn push_out_never_passes_through_a_solid_it_did_not_start_in() {
+        // Inside a 1 m pillar; +x (the tie-break side) is blocked by a wall beside it.
+        let pillar = Aabb::new(Vec3::new(-0.5, 0.0, -5.0), Vec3::new(0.5, 3.0, 5.0));
+        let wall = Aabb::new(Vec3::new(0.5, 0.0, -5.0), Vec3::new(0.6, 3.0, 5.0));
+        let body = player(Vec3::new(0.0, 1.0, 0.0));
+        let push = push_out(&Obstacles::from_boxes([pillar]), &body).expect("inside");
+        assert!(
+            (push.x.abs() - (0.8 + SKIN)).abs() < 1e-5,
+            "sideways: {push}"
+        );
+        let push = push_out(&Obstacles::from_boxes([pillar, wall]), &body).expect("inside");
+        assert!(
+            (push - Vec3::new(-0.8 - SKIN, 0.0, 0.0)).length() < 1e-5,
+            "out the free side, not across the wall: {push}"
+        );
+    }
+
+    #[test]
+    fn push_out_of_a_floor_and_a_wall_at_once_is_diagonal() {
+        let wall = Aabb::new(Vec3::new(0.2, 0.0, -5.0), Vec3::new(1.2, 3.0, 5.0));
+        let body = player(Vec3::new(0.0, -0.1, 0.0));
+        let obstacles = Obstacles::from_boxes([floor_tile(-5.0, 5.0), wall]);
+        let push = push_out(&obstacles, &body).expect("inside both");
+        let want = Vec3::new(-0.1 - SKIN, 0.1 + SKIN, 0.0);
+        assert!((push - want).length() < 1e-5, "{push}, want {want}");
+    }
+
+    #[test]
+    fn crushed_with_every_way_out_blocked_stays_put() {
+        // A box around the body, closed on all six sides by other solids.
+        let core = Aabb::new(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.5, 1.0));
+        let shell = [
+            Aabb::new(Vec3::new(-2.0, -1.0, -2.0), Vec3::new(2.0, 0.0, 2.0)),
+            Aabb::new(Vec3::new(-2.0, 2.5, -2.0), Vec3::new(2.0, 3.5, 2.0)),
+            Aabb::new(Vec3::new(-2.0, 0.0, -2.0), Vec3::new(-1.0, 2.5, 2.0)),
+            Aabb::new(Vec3::new(1.0, 0.0, -2.0), Vec3::new(2.0, 2.5, 2.0)),
+            Aabb::new(Vec3::new(-1.0, 0.0, -2.0), Vec3::new(1.0, 2.5, -1.0)),
+            Aabb::new(Vec3::new(-1.0, 0.0, 1.0), Vec3::new(1.0, 2.5, 2.0)),
+        ];
+        let obstacles = Obstacles::from_boxes(shell.into_iter().chain([core]));
+        assert_eq!(
+            push_out(&obstacles, &player(Vec3::new(0.0, 0.3, 0.0))),
+            None
+        );
     }
 
     #[test]

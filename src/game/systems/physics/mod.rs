@@ -6,7 +6,7 @@ use glam::{DVec3, Vec3};
 use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity};
 use crate::game::input::{Input, Key};
 use crate::game::physics::colliders::{Colliders, to_world};
-use crate::game::physics::controller::{Obstacles, ground_snap, push_out, step_move};
+use crate::game::physics::controller::{Obstacles, gather_and_push_out, ground_snap, step_move};
 use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
 use crate::game::time::FixedTime;
@@ -87,8 +87,17 @@ pub fn step_player(
             0.0
         };
         let me = body.local_box();
-        let obstacles = Obstacles::gather(&mut colliders, body.position, &me, motion, step_height);
-        let mut offset = move_body(&obstacles, &mut body, &mut velocity, motion, step_height);
+        let (obstacles, push) =
+            gather_and_push_out(&mut colliders, body.position, &me, motion, step_height);
+        let push = push.unwrap_or(Vec3::ZERO);
+        let mut offset = move_body(
+            &obstacles,
+            &mut body,
+            &mut velocity,
+            push,
+            motion,
+            step_height,
+        );
         let mut here = me.translated(offset);
         let mut on_ground = velocity.0.y <= 0.0 && obstacles.ground_below(&here);
         // `step_height` is non-zero only for a grounded, non-rising player: walking
@@ -112,17 +121,17 @@ pub fn step_player(
     }
 }
 
-/// Pushes the body out of any solid it starts in (warning once), then moves it by
-/// `motion`; returns the offset and leaves the velocity clipped by what it hit.
+/// Applies `push`, the way out of a solid the body started in (warning once), then
+/// moves it by `motion`; returns the offset and leaves the velocity clipped by what it hit.
 fn move_body(
     obstacles: &Obstacles,
     body: &mut Body,
     velocity: &mut Velocity,
+    push: Vec3,
     motion: Vec3,
     step_height: f32,
 ) -> Vec3 {
     let me = body.local_box();
-    let push = push_out(obstacles, &me).unwrap_or(Vec3::ZERO);
     if push != Vec3::ZERO && !body.warned_inside {
         log::warn!(
             "player started a step inside a solid at {}; pushed out by {push}",

@@ -529,6 +529,31 @@ fn starting_inside_a_solid_pushes_out_the_short_way_and_warns_once() {
 }
 
 #[test]
+fn a_large_push_out_sees_the_box_it_would_end_in() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 1.0, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    // Spawned inside a 1 m wide pillar; the shortest way out (+x, 0.81 m) ends in a
+    // thin wall beside it, farther away than the step's own reach.
+    let pillar = (Vec3::new(-0.5, 0.0, -5.0), Vec3::new(0.5, 3.0, 5.0));
+    let wall = (Vec3::new(0.5, 0.0, -5.0), Vec3::new(0.9, 3.0, 5.0));
+    sim.solid(pillar.0, pillar.1);
+    sim.solid(wall.0, wall.1);
+    sim.step();
+    let me = sim.body().local_box();
+    let origin = sim.body().position;
+    for (lo, hi) in [pillar, wall] {
+        let local = crate::game::physics::colliders::to_local(&Aabb::new(lo, hi), origin);
+        let depth = me.penetration(&local).map_or(0.0, |p| p.length());
+        assert!(depth < 1e-3, "inside {lo}..{hi} by {depth} at {origin}");
+    }
+    assert!(
+        origin.x < -0.5,
+        "out on the free side, not through the wall: {origin}"
+    );
+}
+
+#[test]
 fn falling_below_the_kill_height_respawns() {
     let mut sim = Sim::new(64.0, Vec3::new(0.0, 1.0, 0.0));
     sim.settings().kill_height = -5.0;
@@ -657,6 +682,49 @@ mod random_worlds {
                             prop_assert!(p.length() <= SKIN, "sank {} into {s:?} at {}", p.length(), body.position);
                         }
                     }
+                }
+            }
+        }
+    }
+
+    proptest! {
+        // Cheap cases (one column, 48 steps): enough of them to hit the rare large push.
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
+
+        /// Spawned anywhere in or around a column of stacked boxes (gaps, overhangs,
+        /// boxes taller than the player), the player is out of every solid after the
+        /// first step and stays out while it falls and lands.
+        #[test]
+        fn spawning_in_a_column_of_boxes_never_ends_inside_one(
+            column in proptest::collection::vec(
+                (-1.0f32..1.0, -1.0f32..1.0, 0.3f32..4.0, 0.3f32..4.0, 0.05f32..3.0, 0.0f32..2.0),
+                1..8,
+            ),
+            spawn in (-2.5f32..2.5, 0.0f32..16.0, -2.5f32..2.5),
+        ) {
+            let mut sim = Sim::new(64.0, Vec3::from(spawn));
+            let mut solids = vec![Aabb::new(Vec3::new(-20.0, -1.0, -20.0), Vec3::new(20.0, 0.0, 20.0))];
+            let mut top = 0.0;
+            for (x, z, w, d, h, gap) in column {
+                let min = Vec3::new(x - 0.5 * w, top + gap, z - 0.5 * d);
+                let b = Aabb::new(min, min + Vec3::new(w, h, d));
+                top = b.max.y;
+                solids.push(b);
+            }
+            for b in &solids {
+                sim.solid(b.min, b.max);
+            }
+            for step in 0..48 {
+                sim.step();
+                let body = sim.body();
+                let me = body.local_box();
+                for s in &solids {
+                    let depth = me.penetration(&to_local(s, body.position)).map_or(0.0, |p| p.length());
+                    prop_assert!(depth < 1e-3, "step {step}: inside {s:?} by {depth} at {}", body.position);
                 }
             }
         }
