@@ -384,7 +384,7 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
 /// Writes `bytes` to `path` so a reader never sees a half-written file: a regular
 /// file (or a new one) is written to a temporary file beside it and renamed over it.
 ///
-/// Anything else is never renamed over: a device, pipe or socket (`--out /dev/null`,
+/// Anything else is never renamed over: a device, pipe or socket (the null device,
 /// `/dev/stdout`) is written in place, since a rename would replace the node itself
 /// (as root, a rename onto `/dev/null` turns the device into a PNG); a folder is an
 /// error; a symbolic link keeps pointing where it did and its target gets the bytes.

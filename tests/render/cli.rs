@@ -57,7 +57,7 @@ fn render_writes_png_and_report() {
 #[cfg(unix)]
 fn output_to_a_pipe_is_written_in_place() {
     use std::os::unix::fs::FileTypeExt;
-    // Like `--out /dev/null` run as root: a rename would replace the node with a file.
+    // Like writing to the null device as root: a rename would replace the node with a file.
     let dir = scratch();
     let fifo = dir.path().join("out.pipe");
     let made = Command::new("mkfifo").arg(&fifo).status();

@@ -68,8 +68,11 @@ pub struct CloudShadowPass {
 }
 
 impl CloudShadowPass {
-    /// Builds the pass over the clouds' `base_noise` volume.
-    pub fn new(device: &wgpu::Device, base_noise: &wgpu::TextureView) -> Self {
+    /// Builds the pass over the clouds' `base_noise` volume and its repeating sampler.
+    pub fn new(
+        device: &wgpu::Device,
+        (base_noise, sampler): (&wgpu::TextureView, &wgpu::Sampler),
+    ) -> Self {
         let shader = util::shader(
             device,
             "cloud_shadow.wgsl",
@@ -101,15 +104,6 @@ impl CloudShadowPass {
             std::mem::size_of::<Uniform>(),
             wgpu::BufferUsages::UNIFORM,
         );
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("cloud shadow noise sampler"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            address_mode_w: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("cloud shadow group"),
             layout: &layout,
@@ -124,7 +118,7 @@ impl CloudShadowPass {
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
+                    resource: wgpu::BindingResource::Sampler(sampler),
                 },
             ],
         });

@@ -325,9 +325,9 @@ impl CloudPass {
         }
     }
 
-    /// The base noise volume (the shadow pass reads it too).
-    pub fn base_noise(&self) -> &wgpu::TextureView {
-        &self.base
+    /// The base noise volume and its repeating sampler (the shadow pass reads them too).
+    pub fn base_noise(&self) -> (&wgpu::TextureView, &wgpu::Sampler) {
+        (&self.base, &self.sampler)
     }
 
     /// The march's output texture (light and transmittance), for tests and benches.
