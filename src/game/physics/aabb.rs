@@ -36,32 +36,38 @@ impl Aabb {
     }
 
     /// Midpoint of the box.
+    #[inline]
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
 
     /// Half the size along each axis.
+    #[inline]
     pub fn half_extents(&self) -> Vec3 {
         (self.max - self.min) * 0.5
     }
 
     /// Edge lengths along each axis.
+    #[inline]
     pub fn size(&self) -> Vec3 {
         self.max - self.min
     }
 
     /// Strict overlap: the interiors share volume; boxes that only touch do not overlap.
+    #[inline]
     pub fn overlaps(&self, other: &Aabb) -> bool {
         self.min.cmplt(other.max).all() && other.min.cmplt(self.max).all()
     }
 
     /// Closed-interval test: true when the boxes share at least one point (touching counts).
+    #[inline]
     pub fn intersects_or_touches(&self, other: &Aabb) -> bool {
         self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
     }
 
     /// True when `other` lies wholly inside this box (closed intervals: a shared face
     /// counts as inside).
+    #[inline]
     pub fn contains(&self, other: &Aabb) -> bool {
         self.min.cmple(other.min).all() && other.max.cmple(self.max).all()
     }
@@ -69,6 +75,7 @@ impl Aabb {
     /// The box grown by `margin` on every side (a Minkowski sum with a box of half size
     /// `margin`). A negative margin shrinks it; an axis shrunk past zero size collapses
     /// to its centre rather than turning inside out.
+    #[inline]
     pub fn expanded(&self, margin: Vec3) -> Self {
         let min = self.min - margin;
         let max = self.max + margin;
@@ -81,6 +88,7 @@ impl Aabb {
     }
 
     /// The box moved by `offset` (same size; non-finite when `offset` is).
+    #[inline]
     pub fn translated(&self, offset: Vec3) -> Self {
         Self {
             min: self.min + offset,
@@ -89,6 +97,7 @@ impl Aabb {
     }
 
     /// The smallest box containing both boxes (non-finite when either is).
+    #[inline]
     pub fn union(&self, other: &Aabb) -> Self {
         Self {
             min: nan_min(self.min, other.min),
@@ -98,11 +107,13 @@ impl Aabb {
 
     /// The region the box covers while moving by `motion`: the union of the box at its
     /// start and at its end (exact for a box translating along a straight line).
+    #[inline]
     pub fn swept(&self, motion: Vec3) -> Self {
         self.union(&self.translated(motion))
     }
 
     /// True when every coordinate is finite (no NaN, no ±∞).
+    #[inline]
     pub fn is_finite(&self) -> bool {
         self.min.is_finite() && self.max.is_finite()
     }

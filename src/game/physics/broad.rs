@@ -1,15 +1,15 @@
 //! Broad phase over static boxes: which boxes may touch a region, at a cost that grows
 //! with the number of nearby boxes rather than all boxes.
 //!
-//! A uniform grid of 4 m cells was chosen by measurement (the table is in
-//! `bench::broad`'s docs): for a player step's swept query at 1M boxes it takes ≈ 0.7 µs
-//! against 1.4 µs for a median-split BVH, 28 µs for sweep-and-prune on x and 14.6 ms for
-//! brute force; 2 m cells query alike but build 2.3× slower, 1 m and 8 m query ≈ 2× slower.
+//! A hierarchy of uniform grids: 4 m cells for ordinary boxes, and levels 8×, 64×, …
+//! coarser for boxes that would cover too many fine cells (floors, long walls), so a
+//! level made of large pieces is indexed as well as one made of crates.
+//! `vidda bench physics` measures it against a BVH and a linear scan.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hash, Hasher};
 
-use glam::IVec3;
+use glam::{IVec3, Vec3};
 
 use super::aabb::Aabb;
 
@@ -22,23 +22,33 @@ pub const MIN_CELL_SIZE: f32 = 0.01;
 /// Largest accepted cell edge in metres; larger requests are lowered to it.
 pub const MAX_CELL_SIZE: f32 = 1.0e6;
 
-/// A box covering more cells than this goes to the "large" list that every query scans,
+/// A box covering more cells than this of one level goes to the next, coarser level
 /// instead of being written into each cell. With 4 m cells a 0.3..3 m box covers 1–8
-/// cells, while a 60 × 0.2 × 60 m floor covers ≥ 225 and a 10 km floor millions: large.
-pub const LARGE_CELLS: u128 = 64;
+/// cells; a 60 × 0.2 × 60 m floor covers ≥ 225 (level 1, 32 m cells: 4–9), a 10 km
+/// floor millions (level 3, 2 km cells: 25–36 > 16, so level 4, 16 km cells: 1–4).
+/// 16 was measured (`vidda bench physics`, the large-piece world): 64 queried ≈ 25 %
+/// faster there but built 2–3× slower than the BVH, 16 queries and builds as fast as it.
+pub const LARGE_CELLS: u128 = 16;
 
-/// Integer coordinates of one grid cell, hashed as a single mixed word.
+/// How much coarser each grid level's cells are than the one below.
+pub const LEVEL_RATIO: f32 = 8.0;
+
+/// Integer coordinates of one grid cell and its level, hashed as one mixed word.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct CellKey(IVec3);
+struct CellKey {
+    cell: IVec3,
+    level: u8,
+}
 
 impl Hash for CellKey {
     fn hash<H: Hasher>(&self, state: &mut H) {
         // Odd multipliers spread neighbouring cells; the hasher folds the result.
-        let [x, y, z] = self.0.to_array().map(|v| v as u32 as u64);
+        let [x, y, z] = self.cell.to_array().map(|v| v as u32 as u64);
         state.write_u64(
             x.wrapping_mul(0x9E37_79B9_7F4A_7C15)
                 ^ y.wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-                ^ z.wrapping_mul(0x1656_67B1_9E37_79F9),
+                ^ z.wrapping_mul(0x1656_67B1_9E37_79F9)
+                ^ u64::from(self.level).wrapping_mul(0xD6E8_FEB8_6659_FD93),
         );
     }
 }
@@ -74,9 +84,9 @@ struct CellRange {
 }
 
 impl CellRange {
-    /// Number of cells, exact even for ranges spanning all of `i32`.
+    /// Number of cells, exact even for ranges spanning all of `i32` (0 when empty).
     fn count(&self) -> u128 {
-        let span = |a: usize| (i64::from(self.hi[a]) - i64::from(self.lo[a]) + 1) as u128;
+        let span = |a: usize| (i64::from(self.hi[a]) - i64::from(self.lo[a]) + 1).max(0) as u128;
         span(0) * span(1) * span(2)
     }
 
@@ -96,30 +106,227 @@ impl CellRange {
     }
 }
 
-/// A box's copy in one cell, so a query reads candidates without another lookup.
+/// A block of no cells (and the identity of growing a block to hold another).
+const EMPTY_RANGE: CellRange = CellRange {
+    lo: IVec3::MAX,
+    hi: IVec3::MIN,
+};
+
+/// A box's copy in one cell, so a query reads candidates without another lookup. Its
+/// first cell (where a query reports it) is recomputed from `aabb` rather than stored:
+/// 12 bytes less per copy is worth more than the multiply it saves.
 #[derive(Clone, Copy, Debug)]
 struct Listed<K> {
     id: K,
     aabb: Aabb,
-    /// First cell of the box: a query reports it only in `lo.max(query_lo)`.
-    lo: IVec3,
 }
 
-/// Where a stored box is listed.
+/// Where a stored box is: its level (`levels` means the list of boxes too big for every
+/// level), its cells there and its slot in that level's box list.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     aabb: Aabb,
     cells: CellRange,
-    large: bool,
+    level: u8,
+    slot: u32,
 }
 
-/// Uniform-grid broad phase over static boxes keyed by `K`.
+/// A query scans a level's box list instead of probing its cells when the list holds at
+/// most this many boxes per cell the region covers: a contiguous box test costs a few
+/// ns, a cell probe a hash and usually a cache miss.
+const SCAN_PER_CELL: u128 = 8;
+
+/// Cells a query looks up before it reads their lists.
+const PROBE_BATCH: usize = 8;
+
+/// A looked-up cell: its coordinates, its first listing (read at lookup) and the rest.
+type Probed<'a, K> = (IVec3, Listed<K>, &'a [Listed<K>]);
+
+/// Hasher for ids (entities, integers): the same folded multiply as [`CellHasher`].
+/// Ids are not attacker-chosen, so SipHash's flood resistance buys nothing here.
+#[derive(Clone, Copy, Debug, Default)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        CellHasher(self.0).finish()
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = self.0.rotate_left(23) ^ v;
+    }
+
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+}
+
+/// Where one cell's listings lie in [`CellLists::arena`]: a block of `cap` (a power of
+/// two) slots from `start`, the first `len` in use.
+#[derive(Clone, Copy, Debug)]
+struct Block {
+    start: u32,
+    len: u32,
+    cap: u32,
+}
+
+/// Every cell's listings, in blocks of one shared arena: no allocation per cell, so
+/// building is cheaper and a hash bucket is 16 bytes smaller than with a `Vec` each.
+/// A full block moves to one twice its size; freed blocks are reused by size.
+#[derive(Clone, Debug)]
+struct CellLists<K> {
+    blocks: HashMap<CellKey, Block, BuildHasherDefault<CellHasher>>,
+    arena: Vec<Listed<K>>,
+    /// Starts of free blocks, by `log2(cap)`.
+    free: Vec<Vec<u32>>,
+}
+
+impl<K> Default for CellLists<K> {
+    fn default() -> Self {
+        Self {
+            blocks: HashMap::default(),
+            arena: Vec::new(),
+            free: Vec::new(),
+        }
+    }
+}
+
+impl<K: Copy + Eq> CellLists<K> {
+    /// Number of non-empty cells.
+    #[cfg(test)]
+    fn len(&self) -> usize {
+        self.blocks.len()
+    }
+
+    #[cfg(test)]
+    fn is_empty(&self) -> bool {
+        self.blocks.is_empty()
+    }
+
+    fn reserve(&mut self, cells: usize) {
+        self.blocks.reserve(cells);
+        self.arena.reserve(cells);
+    }
+
+    /// The listings of `key`'s cell; `None` when it is empty.
+    #[inline]
+    fn get(&self, key: CellKey) -> Option<&[Listed<K>]> {
+        let b = self.blocks.get(&key)?;
+        let start = b.start as usize;
+        self.arena.get(start..start + b.len as usize)
+    }
+
+    /// Adds `listed` to `key`'s cell.
+    fn push(&mut self, key: CellKey, listed: Listed<K>) {
+        let Self {
+            blocks,
+            arena,
+            free,
+        } = self;
+        let block = blocks.entry(key).or_insert(Block {
+            start: 0,
+            len: 0,
+            cap: 0,
+        });
+        if block.len == block.cap {
+            let cap = (block.cap * 2).max(1);
+            let start = take_block(arena, free, cap, listed);
+            let old = block.start as usize..(block.start + block.len) as usize;
+            arena.copy_within(old, start as usize);
+            if block.cap > 0 {
+                free_block(free, block.start, block.cap);
+            }
+            (block.start, block.cap) = (start, cap);
+        }
+        arena[(block.start + block.len) as usize] = listed;
+        block.len += 1;
+    }
+
+    /// Rewrites the copy of `listed.id` in `key`'s cell; false when it is not there.
+    fn rewrite(&mut self, key: CellKey, listed: Listed<K>) -> bool {
+        let Some(b) = self.blocks.get(&key) else {
+            return false;
+        };
+        let slots = &mut self.arena[b.start as usize..(b.start + b.len) as usize];
+        match slots.iter_mut().find(|l| l.id == listed.id) {
+            Some(slot) => {
+                *slot = listed;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Takes `id` out of `key`'s cell; an emptied cell is dropped (and its block freed)
+    /// so moving boxes leave no trail.
+    fn remove(&mut self, key: CellKey, id: K) {
+        let Some(block) = self.blocks.get_mut(&key) else {
+            return;
+        };
+        let start = block.start as usize;
+        let slots = &mut self.arena[start..start + block.len as usize];
+        let Some(at) = slots.iter().position(|l| l.id == id) else {
+            return;
+        };
+        slots.swap(at, slots.len() - 1);
+        block.len -= 1;
+        if block.len == 0 {
+            free_block(&mut self.free, block.start, block.cap);
+            self.blocks.remove(&key);
+        }
+    }
+}
+
+/// A block of `cap` slots: a freed one of that size, or new ones at the arena's end
+/// (filled with `filler` until written).
+fn take_block<K: Copy>(
+    arena: &mut Vec<Listed<K>>,
+    free: &mut [Vec<u32>],
+    cap: u32,
+    filler: Listed<K>,
+) -> u32 {
+    if let Some(start) = free
+        .get_mut(cap.trailing_zeros() as usize)
+        .and_then(Vec::pop)
+    {
+        return start;
+    }
+    let start = arena.len();
+    arena.resize(start + cap as usize, filler);
+    // Four billion listings would need over 100 GB; indices stay 32-bit to keep
+    // buckets small.
+    u32::try_from(start).unwrap_or(u32::MAX)
+}
+
+/// Returns a block to the free lists.
+fn free_block(free: &mut Vec<Vec<u32>>, start: u32, cap: u32) {
+    let class = cap.trailing_zeros() as usize;
+    if free.len() <= class {
+        free.resize_with(class + 1, Vec::new);
+    }
+    free[class].push(start);
+}
+
+/// Hierarchical-grid broad phase over static boxes keyed by `K`.
 ///
-/// Each box is listed (with a copy of its bounds) in every cell it covers, cells hashed
-/// by integer coordinates, unless it covers more than [`LARGE_CELLS`] cells: those live
-/// in one list that each query scans. A query probes the cells its region covers and
-/// reports a box only in the first cell the box and region share, so no box is reported
-/// twice and no scratch set is needed.
+/// Each box is listed (with a copy of its bounds) in every cell it covers on the finest
+/// level where that is at most [`LARGE_CELLS`] cells; level `l` has cells
+/// [`LEVEL_RATIO`]`^l` times the base size, cells are hashed by level and integer
+/// coordinates. Each level also keeps a plain list of its boxes: a level holding few
+/// boxes (the floor's, say) is scanned rather than probed, and a box too big even for
+/// the coarsest level lives only in such a list. A query probes the cells its region
+/// covers and reports a box only in the first cell the box and region share, so no box
+/// is reported twice and no scratch set is needed.
 ///
 /// Cell coordinates are `floor(x · (1 / cell_size))` in f32, saturated into `i32`. That
 /// map is monotone, which is all correctness needs: closed intervals that intersect get
@@ -132,34 +339,64 @@ struct Entry {
 #[derive(Clone, Debug)]
 pub struct BroadPhase<K: Copy + Eq + Hash + Ord> {
     cell_size: f32,
-    inv_cell: f32,
-    cells: HashMap<CellKey, Vec<Listed<K>>, BuildHasherDefault<CellHasher>>,
-    entries: HashMap<K, Entry>,
-    large: Vec<(K, Aabb)>,
+    /// `1 / cell size` of each grid level, finest first.
+    inv_cell: Vec<f32>,
+    /// The boxes of each grid level, then those too big for any (scanned by every query).
+    lists: Vec<Vec<(K, Aabb)>>,
+    /// Per grid level, a block of cells holding every cell that was ever listed: a
+    /// query skips the rest of its range without a probe (the empty layer under a
+    /// ground floor, say). It only grows, so removals never make it wrong.
+    occupied: Vec<CellRange>,
+    cells: CellLists<K>,
+    entries: HashMap<K, Entry, BuildHasherDefault<IdHasher>>,
 }
 
 impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
-    /// An empty broad phase with cells of `cell_size` metres. A non-finite or ≤ 0 size
-    /// falls back to [`DEFAULT_CELL_SIZE`]; others are clamped to
-    /// [`MIN_CELL_SIZE`]..=[`MAX_CELL_SIZE`].
+    /// Grid levels [`BroadPhase::new`] uses: 4 m cells up to 4 · 8⁵ m ≈ 131 km, so
+    /// only boxes wider than about 400 km go to the always-scanned list.
+    pub const LEVELS: usize = 6;
+
+    /// An empty broad phase with cells of `cell_size` metres and [`Self::LEVELS`]
+    /// levels. A non-finite or ≤ 0 size falls back to [`DEFAULT_CELL_SIZE`]; others are
+    /// clamped to [`MIN_CELL_SIZE`]..=[`MAX_CELL_SIZE`].
     pub fn new(cell_size: f32) -> Self {
+        Self::with_levels(cell_size, Self::LEVELS)
+    }
+
+    /// As [`BroadPhase::new`] with `levels` grid levels (clamped to 1..=[`Self::LEVELS`]).
+    /// One level is the flat grid with every large box in the scanned list (what the
+    /// benchmark compares against).
+    pub fn with_levels(cell_size: f32, levels: usize) -> Self {
         let cell_size = if cell_size.is_finite() && cell_size > 0.0 {
             cell_size.clamp(MIN_CELL_SIZE, MAX_CELL_SIZE)
         } else {
             DEFAULT_CELL_SIZE
         };
+        let levels = levels.clamp(1, Self::LEVELS);
+        let inv_cell = (0..levels)
+            .map(|l| 1.0 / (cell_size * LEVEL_RATIO.powi(l as i32)))
+            .collect();
         Self {
             cell_size,
-            inv_cell: 1.0 / cell_size,
-            cells: HashMap::default(),
-            entries: HashMap::new(),
-            large: Vec::new(),
+            inv_cell,
+            lists: vec![Vec::new(); levels + 1],
+            occupied: vec![EMPTY_RANGE; levels],
+            cells: CellLists::default(),
+            entries: HashMap::default(),
         }
     }
 
-    /// The cell edge in metres actually used (after validation).
+    /// The finest cell edge in metres actually used (after validation).
     pub fn cell_size(&self) -> f32 {
         self.cell_size
+    }
+
+    /// Makes room for `boxes` more boxes of a few cells each, so a bulk load does not
+    /// rehash as it grows.
+    pub fn reserve(&mut self, boxes: usize) {
+        self.entries.reserve(boxes);
+        self.cells.reserve(boxes.saturating_mul(3));
+        self.lists[0].reserve(boxes);
     }
 
     /// Inserts `id` with `aabb`, or moves it there if present (incrementally, as
@@ -169,27 +406,41 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             self.remove(id);
             return;
         }
-        let cells = self.range_of(&aabb);
-        let new = Entry {
-            aabb,
-            cells,
-            large: cells.count() > LARGE_CELLS,
-        };
-        // Cells in both the old and new range keep their listing and only refresh it.
-        let keep = match self.entries.insert(id, new) {
-            Some(old) if old.large == new.large => {
-                if !new.large && old.cells != cells {
-                    self.unlist(id, old, Some(cells));
+        let (level, cells) = self.place(&aabb);
+        let old = self.entries.get(&id).copied();
+        match old {
+            Some(old) if old.level == level => {
+                // Cells in both ranges keep their listing and only refresh the copy.
+                if old.cells != cells {
+                    self.unlist(id, &old, Some(cells));
                 }
-                Some(old.cells)
+                self.lists[usize::from(level)][old.slot as usize].1 = aabb;
+                let entry = Entry {
+                    aabb,
+                    cells,
+                    level,
+                    slot: old.slot,
+                };
+                self.entries.insert(id, entry);
+                self.list(id, &entry, Some(old.cells));
             }
-            Some(old) => {
-                self.unlist(id, old, None);
-                None
+            _ => {
+                if let Some(old) = old {
+                    self.unlist(id, &old, None);
+                    self.unslot(&old);
+                }
+                let list = &mut self.lists[usize::from(level)];
+                let entry = Entry {
+                    aabb,
+                    cells,
+                    level,
+                    slot: list.len() as u32,
+                };
+                list.push((id, aabb));
+                self.entries.insert(id, entry);
+                self.list(id, &entry, None);
             }
-            None => None,
-        };
-        self.list(id, new, keep);
+        }
     }
 
     /// Moves or resizes `id` (inserting it when absent, removing it when `aabb` is not
@@ -203,7 +454,8 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
     pub fn remove(&mut self, id: K) -> bool {
         match self.entries.remove(&id) {
             Some(old) => {
-                self.unlist(id, old, None);
+                self.unlist(id, &old, None);
+                self.unslot(&old);
                 true
             }
             None => false,
@@ -233,80 +485,137 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             return;
         }
         let hit = |b: &Aabb| b.intersects_or_touches(region);
-        out.extend(self.large.iter().filter(|(_, b)| hit(b)).map(|&(id, _)| id));
-        let range = self.range_of(region);
-        let small = self.entries.len() - self.large.len();
-        if range.count() > small as u128 {
-            // More cells to probe than boxes to test: testing every box is cheaper.
-            let boxes = self
-                .entries
-                .iter()
-                .filter(|(_, e)| !e.large && hit(&e.aabb));
-            out.extend(boxes.map(|(&id, _)| id));
-        } else {
-            range.for_each(|cell| {
-                let Some(list) = self.cells.get(&CellKey(cell)) else {
-                    return;
-                };
-                let first_shared = |l: &&Listed<K>| l.lo.max(range.lo) == cell;
-                let found = list.iter().filter(first_shared).filter(|l| hit(&l.aabb));
-                out.extend(found.map(|l| l.id));
+        for (level, list) in self.lists.iter().enumerate() {
+            if list.is_empty() {
+                continue;
+            }
+            let Some(&inv) = self.inv_cell.get(level) else {
+                // The boxes too big for any level.
+                out.extend(list.iter().filter(|(_, b)| hit(b)).map(|&(id, _)| id));
+                continue;
+            };
+            let range = range_of(region, inv);
+            if list.len() as u128 <= SCAN_PER_CELL.saturating_mul(range.count()) {
+                out.extend(list.iter().filter(|(_, b)| hit(b)).map(|&(id, _)| id));
+                continue;
+            }
+            let occupied = self.occupied[level];
+            let probed = CellRange {
+                lo: range.lo.max(occupied.lo),
+                hi: range.hi.min(occupied.hi),
+            };
+            let level = level as u8;
+            // All lookups first (each reading its cell's first listing), then all lists:
+            // the lookups do not depend on each other, so their cache misses overlap
+            // instead of queueing behind the previous cell's list.
+            let mut found: [Option<Probed<K>>; PROBE_BATCH] = [None; PROBE_BATCH];
+            let mut batch = 0;
+            let drain = |found: &[Option<Probed<K>>], out: &mut Vec<K>| {
+                for &(cell, first, rest) in found.iter().flatten() {
+                    for l in std::iter::once(&first).chain(rest) {
+                        // Reported in the first cell the box and the region share only.
+                        if hit(&l.aabb) && range_of(&l.aabb, inv).lo.max(range.lo) == cell {
+                            out.push(l.id);
+                        }
+                    }
+                }
+            };
+            probed.for_each(|cell| {
+                let listed = self.cells.get(CellKey { cell, level });
+                if let Some((&first, rest)) = listed.and_then(<[_]>::split_first) {
+                    found[batch] = Some((cell, first, rest));
+                    batch += 1;
+                    if batch == PROBE_BATCH {
+                        drain(&found, out);
+                        batch = 0;
+                    }
+                }
             });
+            drain(&found[..batch], out);
         }
         out.sort_unstable();
     }
 
-    /// The cells a finite box covers (see the type's doc for why f32 is enough).
-    fn range_of(&self, aabb: &Aabb) -> CellRange {
-        CellRange {
-            lo: (aabb.min * self.inv_cell).floor().as_ivec3(),
-            hi: (aabb.max * self.inv_cell).floor().as_ivec3(),
+    /// The level a finite box goes to, the finest where it covers few enough cells
+    /// (`levels` when none), and its cells there.
+    fn place(&self, aabb: &Aabb) -> (u8, CellRange) {
+        for (level, &inv) in self.inv_cell.iter().enumerate() {
+            let cells = range_of(aabb, inv);
+            if cells.count() <= LARGE_CELLS {
+                return (level as u8, cells);
+            }
         }
+        (self.inv_cell.len() as u8, EMPTY_RANGE)
     }
 
-    /// Lists `id` where `entry` says; in cells of `keep` it is already listed and only
-    /// its copy of the bounds is rewritten.
-    fn list(&mut self, id: K, entry: Entry, keep: Option<CellRange>) {
-        let aabb = entry.aabb;
-        if entry.large {
-            match self.large.iter_mut().find(|(k, _)| *k == id) {
-                Some(listed) => listed.1 = aabb,
-                None => self.large.push((id, aabb)),
-            }
+    /// Lists `id` in the cells of `entry`; in cells of `keep` it is already listed and
+    /// only its copy of the bounds is rewritten.
+    fn list(&mut self, id: K, entry: &Entry, keep: Option<CellRange>) {
+        if usize::from(entry.level) >= self.inv_cell.len() {
             return;
         }
-        let (map, lo) = (&mut self.cells, entry.cells.lo);
+        let occupied = &mut self.occupied[usize::from(entry.level)];
+        *occupied = CellRange {
+            lo: occupied.lo.min(entry.cells.lo),
+            hi: occupied.hi.max(entry.cells.hi),
+        };
+        let (aabb, level, cells) = (entry.aabb, entry.level, &mut self.cells);
         entry.cells.for_each(|cell| {
-            let list = map.entry(CellKey(cell)).or_default();
-            let old = keep.filter(|k| k.contains(cell));
-            match old.and_then(|_| list.iter_mut().find(|l| l.id == id)) {
-                Some(listed) => *listed = Listed { id, aabb, lo },
-                None => list.push(Listed { id, aabb, lo }),
+            let key = CellKey { cell, level };
+            let listed = Listed { id, aabb };
+            if !keep.is_some_and(|k| k.contains(cell)) || !cells.rewrite(key, listed) {
+                cells.push(key, listed);
             }
         });
     }
 
     /// Undoes [`Self::list`] for `old`, except in the cells of `keep`; emptied cells are
     /// dropped so moving boxes leave no trail.
-    fn unlist(&mut self, id: K, old: Entry, keep: Option<CellRange>) {
-        if old.large {
-            self.large.retain(|(k, _)| *k != id);
+    fn unlist(&mut self, id: K, old: &Entry, keep: Option<CellRange>) {
+        if usize::from(old.level) >= self.inv_cell.len() {
             return;
         }
-        let map = &mut self.cells;
+        let (level, cells) = (old.level, &mut self.cells);
         old.cells.for_each(|cell| {
-            if keep.is_some_and(|k| k.contains(cell)) {
-                return;
-            }
-            let key = CellKey(cell);
-            if let Some(list) = map.get_mut(&key) {
-                list.retain(|l| l.id != id);
-                if list.is_empty() {
-                    map.remove(&key);
-                }
+            if !keep.is_some_and(|k| k.contains(cell)) {
+                cells.remove(CellKey { cell, level }, id);
             }
         });
     }
+
+    /// Takes `old`'s box out of its level's list; the box moved into its slot gets the
+    /// slot recorded.
+    fn unslot(&mut self, old: &Entry) {
+        let list = &mut self.lists[usize::from(old.level)];
+        let slot = old.slot as usize;
+        list.swap_remove(slot);
+        if let Some(&(moved, _)) = list.get(slot)
+            && let Some(e) = self.entries.get_mut(&moved)
+        {
+            e.slot = old.slot;
+        }
+    }
+}
+
+/// The cells a finite box covers with cells of `1 / inv` metres (see [`BroadPhase`]'s
+/// doc for why f32 is enough).
+#[inline]
+fn range_of(aabb: &Aabb, inv: f32) -> CellRange {
+    CellRange {
+        lo: floor_to_cells(aabb.min * inv),
+        hi: floor_to_cells(aabb.max * inv),
+    }
+}
+
+/// `floor(v)` per axis as integers, saturated into `i32` (NaN gives 0), as
+/// `v.floor().as_ivec3()` does; without SSE4.1 `f32::floor` is a library call per axis,
+/// and this runs on every query and every reported hit.
+#[inline]
+fn floor_to_cells(v: Vec3) -> IVec3 {
+    let truncated = v.as_ivec3();
+    // Truncation rounds negative non-integers up: step those down one.
+    let rounded_up = truncated.as_vec3().cmpgt(v);
+    truncated.saturating_sub(IVec3::select(rounded_up, IVec3::ONE, IVec3::ZERO))
 }
 
 /// The oracle: the same answer by checking every box. Like [`BroadPhase::query`] it
@@ -326,7 +635,6 @@ pub fn brute_force_query<K: Copy + Ord>(boxes: &[(K, Aabb)], region: &Aabb, out:
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Vec3;
     use proptest::prelude::*;
     use std::collections::BTreeMap;
 
@@ -338,10 +646,48 @@ mod tests {
         Aabb::new(Vec3::splat(min), Vec3::splat(min + size))
     }
 
+    /// Boxes on each level, then in the list of boxes too big for any.
+    fn counts(bp: &BroadPhase<u32>) -> Vec<usize> {
+        bp.lists.iter().map(Vec::len).collect()
+    }
+
     fn found(bp: &BroadPhase<u32>, region: &Aabb) -> Vec<u32> {
         let mut out = vec![99]; // stale content must be cleared
         bp.query(region, &mut out);
         out
+    }
+
+    #[test]
+    fn floor_to_cells_matches_floor_everywhere() {
+        let values = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            2.999_999_8,
+            -2.999_999_8,
+            1e-30,
+            -1e-30,
+            8_388_607.5,
+            -8_388_607.5,
+            2.1e9,
+            -2.1e9,
+            3e9,
+            -3e9,
+            1e38,
+            -1e38,
+            f32::MAX,
+            f32::MIN,
+            f32::NAN,
+        ];
+        for v in values {
+            let want = Vec3::splat(v).floor().as_ivec3();
+            assert_eq!(floor_to_cells(Vec3::splat(v)), want, "{v}");
+        }
     }
 
     #[test]
@@ -386,22 +732,43 @@ mod tests {
     }
 
     #[test]
-    fn huge_boxes_go_to_the_large_list() {
+    fn large_boxes_go_to_coarser_levels_and_only_giants_to_the_list() {
         let mut bp = BroadPhase::new(4.0);
         let floor = b([-30.0, -0.2, -30.0], [30.0, 0.0, 30.0]);
         bp.insert(1, floor);
         bp.insert(2, b([-5e3, -1.0, -5e3], [5e3, -0.5, 5e3]));
         bp.insert(3, b([1.0, 0.0, 1.0], [2.0, 1.0, 2.0]));
-        assert_eq!(bp.large.len(), 2);
-        assert!(bp.cells.len() <= 8, "only the small box is in cells");
+        bp.insert(4, b([-1e6, -1.0, -1e6], [1e6, 0.0, 1e6]));
+        assert_eq!(
+            counts(&bp),
+            [1, 1, 0, 0, 1, 0, 1],
+            "crate, floor, 10 km, 2000 km"
+        );
+        assert!(
+            bp.cells.len() <= 1 + 8 + 4,
+            "no box is listed in thousands of cells"
+        );
         let feet = b([0.5, 0.0, 0.5], [1.1, 1.8, 1.1]);
-        assert_eq!(found(&bp, &feet), [1, 3]);
-        assert_eq!(found(&bp, &b([4e3, -0.8, 4e3], [4e3, -0.7, 4e3])), [2]);
-        // Shrinking the floor moves it into cells; growing it back moves it out.
+        assert_eq!(found(&bp, &feet), [1, 3, 4]);
+        assert_eq!(found(&bp, &b([4e3, -0.8, 4e3], [4e3, -0.7, 4e3])), [2, 4]);
+        // Shrinking the floor moves it to the finest level; growing it moves it back.
         bp.update(1, cube(-1.0, 1.0));
-        assert_eq!((bp.large.len(), found(&bp, &feet)), (1, vec![3]));
+        assert_eq!((counts(&bp)[1], found(&bp, &feet)), (0, vec![3, 4]));
         bp.update(1, floor);
-        assert_eq!((bp.large.len(), found(&bp, &feet)), (2, vec![1, 3]));
+        assert_eq!((counts(&bp)[1], found(&bp, &feet)), (1, vec![1, 3, 4]));
+        assert!(bp.remove(2) && bp.remove(4));
+        assert_eq!(counts(&bp), [1, 1, 0, 0, 0, 0, 0]);
+    }
+
+    #[test]
+    fn one_level_keeps_large_boxes_in_the_scanned_list() {
+        let mut bp = BroadPhase::with_levels(4.0, 1);
+        bp.insert(1, b([-30.0, -0.2, -30.0], [30.0, 0.0, 30.0]));
+        bp.insert(3, b([1.0, 0.0, 1.0], [2.0, 1.0, 2.0]));
+        assert_eq!(counts(&bp), [1, 1], "the floor is in the scanned list");
+        assert_eq!(found(&bp, &b([0.5, 0.0, 0.5], [1.1, 1.8, 1.1])), [1, 3]);
+        assert_eq!(counts(&BroadPhase::<u32>::with_levels(4.0, 99)).len(), 7);
+        assert_eq!(counts(&BroadPhase::<u32>::with_levels(4.0, 0)).len(), 2);
     }
 
     #[test]
@@ -472,12 +839,14 @@ mod tests {
         (c, offset(), offset(), offset()).prop_map(|(c, x, y, z)| c + Vec3::new(x, y, z))
     }
 
-    /// Boxes of 0..4 m (some of zero or half-metre size), huge slabs up to 20 km, NaN.
+    /// Boxes of 0..4 m (some of zero or half-metre size), slabs up to 20 km, giant
+    /// slabs up to 4000 km (too big for every level), NaN.
     fn any_box() -> impl Strategy<Value = Aabb> {
         let extent = || prop_oneof![6 => 0.0f32..4.0, 1 => Just(0.0), 1 => Just(0.5)];
         let sized = (point(), extent(), extent(), extent())
             .prop_map(|(p, w, h, d)| Aabb::new(p, p + Vec3::new(w, h, d)));
-        let slab = (point(), 0.0f32..1e4, 0.0f32..2.0)
+        let reach = prop_oneof![8 => 0.0f32..1e4, 1 => 1e5f32..2e6];
+        let slab = (point(), reach, 0.0f32..2.0)
             .prop_map(|(p, r, t)| Aabb::from_center_half_extents(p, Vec3::new(r, t, r)));
         let broken = Just(b([0.0, f32::NAN, 0.0], [1.0; 3]));
         prop_oneof![24 => sized, 3 => slab, 1 => broken]
@@ -514,9 +883,10 @@ mod tests {
         #[test]
         fn query_matches_brute_force(
             size in prop_oneof![Just(4.0f32), Just(0.5), Just(1.0), Just(37.0), Just(f32::NAN)],
+            levels in 1usize..=6,
             ops in prop::collection::vec(op(), 1..80),
         ) {
-            let mut bp = BroadPhase::new(size);
+            let mut bp = BroadPhase::with_levels(size, levels);
             let mut model: BTreeMap<u16, Aabb> = BTreeMap::new();
             let (mut got, mut want) = (Vec::new(), Vec::new());
             for op in ops {
