@@ -1,31 +1,22 @@
-//! Broad-phase benchmark: one player step's swept query against worlds of `n` static
-//! boxes, grid ([`BroadPhase`]) against brute force ([`brute_force_query`]).
-//!
-//! The alternatives measured when choosing the structure, same worlds and queries
-//! (µs per query, median of 7 × 4096; build ms in brackets; release build on a shared
-//! 2-core Xeon VM, ±30 % run to run; ≈ 2.9 hits per query):
-//!
-//! | boxes | grid 1 m     | grid 2 m    | grid 4 m    | grid 8 m    | BVH         | SAP on x   |
-//! |-------|--------------|-------------|-------------|-------------|-------------|------------|
-//! | 10k   | 0.84 (32)    | 0.49 (4.9)  | 0.54 (2.6)  | 0.97 (2.0)  | 0.77 (4.6)  | 3.0 (0.9)  |
-//! | 100k  | 1.23 (404)   | 0.74 (78)   | 0.67 (42)   | 1.10 (24)   | 1.18 (57)   | 9.4 (11)   |
-//! | 1M    | 1.47 (5 555) | 0.74 (1507) | 0.69 (655)  | 1.24 (417)  | 1.36 (513)  | 28 (136)   |
-//!
-//! BVH: median split on the longest axis, 4 boxes per leaf, static (no incremental
-//! update). SAP: boxes sorted by `min.x`, binary search then a scan of the strip, which
-//! holds ≈ √n boxes. Brute force is 135 / 1 430 / 14 600 µs. The grid's hand-written cell
-//! hasher against std's SipHash: queries within the noise, 1M builds 10–30 % faster.
+//! Broad-phase benchmark: one player step's swept query against worlds of static boxes,
+//! the grid ([`BroadPhase`]) against the two simple alternatives a reader would try
+//! first: a bounding-volume hierarchy ([`Bvh`], binned SAH, built once) and a linear
+//! scan of a prebuilt box list with the same exact test. All three answer the same
+//! queries with the same ids; each is timed alone (build, ns per query) and inside a
+//! whole player step that uses its answer (push-out, slide with step-up, ground probe).
 
 use std::hint::black_box;
 use std::time::Instant;
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::game::physics::aabb::Aabb;
-use crate::game::physics::broad::{BroadPhase, DEFAULT_CELL_SIZE, brute_force_query};
+use crate::game::physics::broad::{BroadPhase, DEFAULT_CELL_SIZE};
+use crate::game::physics::colliders::to_local;
+use crate::game::physics::controller::{Obstacles, push_out, step_move};
 
-/// World sizes the suite measures by default.
-pub const DEFAULT_COUNTS: [usize; 4] = [100, 10_000, 100_000, 1_000_000];
+/// World sizes the suite measures, up to `--max-boxes`.
+pub const DEFAULT_COUNTS: [usize; 3] = [10_000, 100_000, 1_000_000];
 
 /// Half extents of the player's body (0.6 × 1.8 × 0.6 m).
 const PLAYER_HALF: Vec3 = Vec3::new(0.3, 0.9, 0.3);
@@ -35,34 +26,47 @@ const STEP_S: f32 = 1.0 / 64.0;
 const MAX_SPEED: f32 = 10.0;
 /// Contact skin added around the swept box, metres.
 const SKIN: f32 = 0.02;
-/// Floor area per box, m²: a player's region touches about three boxes and the floor.
-const AREA_PER_BOX: f32 = 2.0;
+/// Floor area per box of the sparse world, m².
+pub const SPARSE_AREA: f32 = 100.0;
+/// Floor area per box of the dense world, m²: a step's region touches about three boxes.
+pub const DENSE_AREA: f32 = 2.0;
 /// Smallest and largest box edge, metres.
 const BOX_EDGES: (f32, f32) = (0.3, 3.0);
-/// Queries per timed run of the grid.
+/// Queries per timed run, each at a different random place.
 const QUERIES: usize = 4096;
-/// Timed runs per row; the median is reported.
-const RUNS: usize = 7;
-/// Box tests one brute-force run may spend; at large `n` it times fewer queries.
-const BRUTE_BOX_TESTS: usize = 16_000_000;
+/// Free places per world where the whole step is timed (one run steps at each).
+const STEPS: usize = 1024;
+/// Timed runs per structure (after untimed warm-up runs); the median counts.
+const RUNS: usize = 21;
+/// Runs of one structure in a row before the next takes its turn.
+const BLOCK_RUNS: usize = 7;
+/// Timed builds per structure; the median counts.
+const BUILDS: usize = 3;
+/// Box tests one linear-scan run may spend; at large `n` it answers fewer queries.
+const SCAN_BOX_TESTS: usize = 32_000_000;
+/// Timed runs of the linear scan (after a warm-up run).
+const SCAN_RUNS: usize = 5;
 /// Seed of the world and query generators, so every run measures the same scene.
 const SEED: u64 = 0x5EED_B0C5;
 
-/// One world size, measured.
+/// One structure on one world, measured.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BroadRow {
+    /// `sparse`, `dense` or `large` (see [`print_table`]).
+    pub world: &'static str,
     /// Static boxes in the world, the floor included.
     pub boxes: usize,
-    /// Median grid query time per player step, µs.
-    pub broad_us_per_query: f64,
-    /// Median brute-force query time per player step, µs.
-    pub brute_us_per_query: f64,
-    /// `brute_us_per_query / broad_us_per_query`.
-    pub speedup: f64,
-    /// Time to insert every box into an empty grid, ms.
+    /// `grid`, `BVH`, `linear scan`, or `grid, 1 level` (large boxes in a list).
+    pub structure: &'static str,
+    /// Median time to build the structure from the box list, ms (0 for the scan: its
+    /// list is the input).
     pub build_ms: f64,
-    /// Mean number of ids one query returns (identical for both methods).
-    pub avg_candidates: f64,
+    /// Median time of one step's query alone, ns.
+    pub query_ns: f64,
+    /// Mean ids one query returns (the same for every structure).
+    pub hits_per_query: f64,
+    /// Median time of a whole player step using this structure's answer, ns.
+    pub step_ns: f64,
 }
 
 /// SplitMix64: a tiny deterministic generator, enough for benchmark scenes.
@@ -87,10 +91,10 @@ impl SplitMix {
     }
 }
 
-/// A square world for `n` boxes: one floor slab (id 0, a "large" box) and `n − 1` boxes
-/// with edges 0.3..3 m on or above it. Returns the boxes and the square's side in metres.
-pub fn random_world(n: usize, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
-    let side = (n.max(1) as f32 * AREA_PER_BOX).sqrt();
+/// A square world for `n` boxes, `area` m² of floor per box: one floor slab (id 0) and
+/// `n − 1` boxes with edges 0.3..3 m on or above it. Returns the boxes and the side.
+pub fn random_world(n: usize, area: f32, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
+    let side = (n.max(1) as f32 * area).sqrt();
     let mut rng = SplitMix(seed);
     let floor = Aabb::new(Vec3::new(0.0, -0.2, 0.0), Vec3::new(side, 0.0, side));
     let mut boxes = Vec::with_capacity(n);
@@ -110,17 +114,47 @@ pub fn random_world(n: usize, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
     (boxes, side)
 }
 
+/// Floor heights of the large world, metres.
+const STOREYS: [f32; 3] = [0.0, 4.0, 8.0];
+
+/// A level built of large pieces: `n` floors (20–80 m square, 0.3 m thick, on storeys
+/// 4 m apart) and long walls (30–120 m × 3 m × 0.3 m), about one piece per 400 m² of
+/// plan, most of them too big for the grid's finest cells.
+pub fn large_world(n: usize, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
+    let side = (n.max(1) as f32 * 400.0).sqrt();
+    let mut rng = SplitMix(seed ^ 0x1A26_E000);
+    let boxes = (0..n as u32)
+        .map(|id| {
+            let storey = STOREYS[(rng.range(0.0, 3.0) as usize).min(2)];
+            let at = Vec3::new(rng.range(0.0, side), storey, rng.range(0.0, side));
+            let aabb = if id % 2 == 0 {
+                let w = rng.range(20.0, 80.0);
+                let d = rng.range(20.0, 80.0);
+                Aabb::new(at - Vec3::Y * 0.3, at + Vec3::new(w, 0.0, d))
+            } else if rng.range(0.0, 1.0) < 0.5 {
+                Aabb::new(at, at + Vec3::new(rng.range(30.0, 120.0), 3.0, 0.3))
+            } else {
+                Aabb::new(at, at + Vec3::new(0.3, 3.0, rng.range(30.0, 120.0)))
+            };
+            (id, aabb)
+        })
+        .collect();
+    (boxes, side)
+}
+
 /// `count` player steps in a world of side `side`: the body's box swept by one 64 Hz
-/// step at a random velocity up to 10 m/s, grown by the contact skin.
-pub fn player_regions(count: usize, side: f32, seed: u64) -> Vec<Aabb> {
+/// step at a random velocity up to 10 m/s, grown by the skin. Most stand on one of
+/// `storeys` (floor heights); the rest are mid-jump or on boxes, up to 2 m above the top.
+pub fn player_regions(count: usize, side: f32, storeys: &[f32], seed: u64) -> Vec<Aabb> {
     let mut rng = SplitMix(seed ^ 0xA5A5_A5A5);
+    let top = storeys.iter().copied().fold(0.0, f32::max) + 2.0;
     (0..count)
         .map(|_| {
-            // Most steps walk on the floor; the rest are mid-jump or on top of boxes.
             let y = if rng.range(0.0, 1.0) < 0.6 {
-                0.0
+                let pick = rng.range(0.0, storeys.len() as f32) as usize;
+                storeys[pick.min(storeys.len() - 1)]
             } else {
-                rng.range(0.0, 2.0)
+                rng.range(0.0, top)
             };
             let feet = Vec3::new(rng.range(0.0, side), y, rng.range(0.0, side));
             let dir = Vec3::new(
@@ -136,104 +170,488 @@ pub fn player_regions(count: usize, side: f32, seed: u64) -> Vec<Aabb> {
         .collect()
 }
 
-/// For each `n` in `counts`: the grid and brute force answering player steps' swept
-/// queries ([`player_regions`]) in the world of [`random_world`]`(n)`, same seed every run.
-/// Brute force is timed over fewer queries at large `n` (see `BRUTE_BOX_TESTS`).
-pub fn measure(counts: &[usize]) -> Vec<BroadRow> {
-    counts.iter().map(|&n| measure_one(n)).collect()
+/// A bounding-volume hierarchy over static boxes: binned surface-area-heuristic build
+/// (16 bins per axis, at most 4 boxes per leaf), nodes in depth-first order (a left
+/// child follows its parent), traversal with a fixed stack. The reference the grid is
+/// measured against: the structure a physics engine would reach for.
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    nodes: Vec<BvhNode>,
+    items: Vec<(Aabb, u32)>,
 }
 
-fn measure_one(n: usize) -> BroadRow {
-    let (boxes, side) = random_world(n, SEED);
-    let regions = player_regions(QUERIES, side, SEED);
-    let (grid, build_ms) = build_timed(&boxes);
-    let mut out = Vec::with_capacity(64);
-    let broad_us_per_query = median(RUNS, || {
-        per_query_us(&regions, |r| {
-            grid.query(r, &mut out);
-            out.len()
-        })
-    });
-    let brute_queries = (BRUTE_BOX_TESTS / boxes.len().max(1)).clamp(16, QUERIES);
-    let brute_us_per_query = median(3, || {
-        per_query_us(&regions[..brute_queries], |r| {
-            brute_force_query(&boxes, r, &mut out);
-            out.len()
-        })
-    });
-    let total: usize = regions
-        .iter()
-        .map(|r| {
-            grid.query(r, &mut out);
-            out.len()
-        })
-        .sum();
-    BroadRow {
-        boxes: boxes.len(),
-        broad_us_per_query,
-        brute_us_per_query,
-        speedup: brute_us_per_query / broad_us_per_query,
-        build_ms,
-        avg_candidates: total as f64 / regions.len() as f64,
+/// 32 bytes: the bounds, then either the first item and a count (a leaf) or the index
+/// of the right child and a count of 0.
+#[derive(Clone, Copy, Debug)]
+struct BvhNode {
+    bounds: Aabb,
+    first_or_right: u32,
+    count: u32,
+}
+
+/// Items per leaf at most.
+const LEAF_ITEMS: usize = 4;
+/// SAH bins per axis.
+const BINS: usize = 16;
+
+impl Bvh {
+    /// Builds the hierarchy over `boxes` (non-finite boxes are skipped).
+    pub fn build(boxes: &[(u32, Aabb)]) -> Self {
+        let mut items: Vec<(Aabb, u32)> = boxes
+            .iter()
+            .filter(|(_, b)| b.is_finite())
+            .map(|&(id, b)| (b, id))
+            .collect();
+        let mut nodes = Vec::with_capacity(2 * items.len() / LEAF_ITEMS + 1);
+        if !items.is_empty() {
+            let n = items.len();
+            build_node(&mut items, 0, n, &mut nodes);
+        }
+        Self { nodes, items }
+    }
+
+    /// Every id whose box intersects-or-touches `region` (order of the leaves).
+    pub fn query(&self, region: &Aabb, out: &mut Vec<u32>) {
+        out.clear();
+        if self.nodes.is_empty() || !region.is_finite() {
+            return;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 0;
+        let mut at = 0usize;
+        loop {
+            let node = &self.nodes[at];
+            if node.count > 0 {
+                let first = node.first_or_right as usize;
+                let leaf = &self.items[first..first + node.count as usize];
+                out.extend(
+                    leaf.iter()
+                        .filter(|(b, _)| b.intersects_or_touches(region))
+                        .map(|&(_, id)| id),
+                );
+            } else {
+                let (left, right) = (at + 1, node.first_or_right as usize);
+                let hit_left = self.nodes[left].bounds.intersects_or_touches(region);
+                let hit_right = self.nodes[right].bounds.intersects_or_touches(region);
+                match (hit_left, hit_right) {
+                    (true, true) => {
+                        stack[top] = right as u32;
+                        top += 1;
+                        at = left;
+                        continue;
+                    }
+                    (true, false) => {
+                        at = left;
+                        continue;
+                    }
+                    (false, true) => {
+                        at = right;
+                        continue;
+                    }
+                    (false, false) => {}
+                }
+            }
+            if top == 0 {
+                return;
+            }
+            top -= 1;
+            at = stack[top] as usize;
+        }
     }
 }
 
-/// A grid of [`DEFAULT_CELL_SIZE`] holding `boxes`, and how long inserting them took.
-fn build_timed(boxes: &[(u32, Aabb)]) -> (BroadPhase<u32>, f64) {
-    let start = Instant::now();
-    let mut grid = BroadPhase::new(DEFAULT_CELL_SIZE);
+/// Builds the node for `items[lo..hi]` and its subtree; returns its index.
+fn build_node(items: &mut [(Aabb, u32)], lo: usize, hi: usize, nodes: &mut Vec<BvhNode>) -> u32 {
+    let slice = &items[lo..hi];
+    let bounds = slice
+        .iter()
+        .skip(1)
+        .fold(slice[0].0, |a, (b, _)| a.union(b));
+    let index = nodes.len() as u32;
+    nodes.push(BvhNode {
+        bounds,
+        first_or_right: lo as u32,
+        count: (hi - lo) as u32,
+    });
+    if hi - lo <= LEAF_ITEMS {
+        return index;
+    }
+    let mid = split(&mut items[lo..hi]).map_or((lo + hi) / 2, |m| lo + m);
+    build_node(items, lo, mid, nodes);
+    let right = build_node(items, mid, hi, nodes);
+    nodes[index as usize].first_or_right = right;
+    nodes[index as usize].count = 0;
+    index
+}
+
+/// Reorders `items` about the cheapest binned-SAH plane; returns the split index, or
+/// `None` when every centroid is in one place (the caller halves the list instead,
+/// after ordering it along the longest axis).
+fn split(items: &mut [(Aabb, u32)]) -> Option<usize> {
+    let centroid = |b: &Aabb| b.min + b.max;
+    let first = centroid(&items[0].0);
+    let (lo, hi) = items.iter().fold((first, first), |(lo, hi), (b, _)| {
+        (lo.min(centroid(b)), hi.max(centroid(b)))
+    });
+    let extent = hi - lo;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    if extent[axis] <= 0.0 {
+        let half = items.len() / 2;
+        return Some(half);
+    }
+    let scale = BINS as f32 / extent[axis];
+    let bin_of = |b: &Aabb| (((centroid(b)[axis] - lo[axis]) * scale) as usize).min(BINS - 1);
+    let mut bins = [(0usize, None::<Aabb>); BINS];
+    for (b, _) in items.iter() {
+        let slot = &mut bins[bin_of(b)];
+        slot.0 += 1;
+        slot.1 = Some(slot.1.map_or(*b, |a| a.union(b)));
+    }
+    let area = |b: Option<Aabb>| {
+        b.map_or(0.0, |b| {
+            let s = b.size();
+            s.x * s.y + s.y * s.z + s.z * s.x
+        })
+    };
+    // Cost of splitting after bin k: left and right area × count, swept both ways.
+    let mut right_cost = [0.0f32; BINS];
+    let (mut count, mut acc) = (0usize, None::<Aabb>);
+    for k in (1..BINS).rev() {
+        count += bins[k].0;
+        acc = merge(acc, bins[k].1);
+        right_cost[k] = area(acc) * count as f32;
+    }
+    let (mut best, mut best_cost) = (None, f32::INFINITY);
+    let (mut count, mut acc) = (0usize, None::<Aabb>);
+    for k in 0..BINS - 1 {
+        count += bins[k].0;
+        acc = merge(acc, bins[k].1);
+        let cost = area(acc) * count as f32 + right_cost[k + 1];
+        if count > 0 && count < items.len() && cost < best_cost {
+            (best, best_cost) = (Some(k), cost);
+        }
+    }
+    let k = best?;
+    let mut mid = 0;
+    for i in 0..items.len() {
+        if bin_of(&items[i].0) <= k {
+            items.swap(i, mid);
+            mid += 1;
+        }
+    }
+    Some(mid)
+}
+
+fn merge(a: Option<Aabb>, b: Option<Aabb>) -> Option<Aabb> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.union(&b)),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+/// The linear scan: every box of a prebuilt list through the same closed-interval test.
+pub fn scan_query(boxes: &[(u32, Aabb)], region: &Aabb, out: &mut Vec<u32>) {
+    out.clear();
+    out.extend(
+        boxes
+            .iter()
+            .filter(|(_, b)| b.intersects_or_touches(region))
+            .map(|&(id, _)| id),
+    );
+}
+
+/// A grid of [`DEFAULT_CELL_SIZE`] holding `boxes`, `levels` grid levels deep.
+pub fn build_grid(boxes: &[(u32, Aabb)], levels: usize) -> BroadPhase<u32> {
+    let mut grid = BroadPhase::with_levels(DEFAULT_CELL_SIZE, levels);
+    grid.reserve(boxes.len());
     for &(id, aabb) in boxes {
         grid.insert(id, aabb);
     }
-    let ms = start.elapsed().as_secs_f64() * 1e3;
-    (grid, ms)
+    grid
 }
 
-/// Mean time of `query` over `regions`, µs per region.
-fn per_query_us(regions: &[Aabb], mut query: impl FnMut(&Aabb) -> usize) -> f64 {
+/// The median of `values` (the upper one of an even count); NaN when empty.
+pub fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// ns per call of `query` over `regions`, one timed run.
+fn query_run(regions: &[Aabb], mut query: impl FnMut(&Aabb) -> usize) -> f64 {
     let start = Instant::now();
     let mut found = 0;
     for r in regions {
         found += query(black_box(r));
     }
     black_box(found);
-    start.elapsed().as_secs_f64() * 1e6 / regions.len().max(1) as f64
+    start.elapsed().as_secs_f64() * 1e9 / regions.len().max(1) as f64
 }
 
-/// Median of `runs` results of `f`.
-fn median(runs: usize, mut f: impl FnMut() -> f64) -> f64 {
-    let mut values: Vec<f64> = (0..runs.max(1)).map(|_| f()).collect();
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
+/// Free places for a player step: feet a centimetre above one of `storeys` (a floor's
+/// top, where there is one), a body that overlaps nothing, and a walk of up to 10 m/s
+/// for one step with gravity's first drop.
+fn step_places(
+    boxes: &[(u32, Aabb)],
+    side: f32,
+    storeys: &[f32],
+    count: usize,
+    seed: u64,
+    mut query: impl FnMut(&Aabb, &mut Vec<u32>),
+) -> Vec<(DVec3, Vec3)> {
+    let mut rng = SplitMix(seed ^ 0x57E9);
+    let mut out = Vec::new();
+    let mut hits = Vec::new();
+    for _ in 0..count * 20 {
+        if out.len() == count {
+            break;
+        }
+        let storey =
+            storeys[(rng.range(0.0, storeys.len() as f32) as usize).min(storeys.len() - 1)];
+        let feet = Vec3::new(rng.range(0.0, side), storey + 0.01, rng.range(0.0, side));
+        let body = Aabb::from_center_half_extents(feet + Vec3::Y * PLAYER_HALF.y, PLAYER_HALF);
+        query(&body, &mut hits);
+        if hits.iter().any(|&id| boxes[id as usize].1.overlaps(&body)) {
+            continue;
+        }
+        let dir = Vec3::new(rng.range(-1.0, 1.0), 0.0, rng.range(-1.0, 1.0));
+        let motion = dir.normalize_or_zero() * rng.range(0.0, MAX_SPEED) * STEP_S
+            - Vec3::Y * 0.5 * 9.81 * STEP_S * STEP_S;
+        out.push((feet.as_dvec3(), motion));
+    }
+    out
 }
 
-/// Prints `rows` as a table under a header naming what is timed.
+/// ns per whole player step that gets its obstacles from `query`, one timed run: the
+/// query, the boxes it names moved to the player's frame, push-out, slide with step-up
+/// and the ground probe (the shipped step, less the regather of a long push-out).
+fn step_run(
+    boxes: &[(u32, Aabb)],
+    places: &[(DVec3, Vec3)],
+    ids: &mut Vec<u32>,
+    mut query: impl FnMut(&Aabb, &mut Vec<u32>),
+) -> f64 {
+    let body = Aabb::from_center_half_extents(Vec3::Y * PLAYER_HALF.y, PLAYER_HALF);
+    let start = Instant::now();
+    for &(feet, motion) in places {
+        let reach = Obstacles::reach(&body, motion, 0.3);
+        query(&reach.translated(feet.as_vec3()), ids);
+        let obstacles =
+            Obstacles::from_boxes(ids.iter().map(|&id| to_local(&boxes[id as usize].1, feet)));
+        let push = push_out(&obstacles, &body).unwrap_or(Vec3::ZERO);
+        let mut v = motion / STEP_S;
+        let moved = step_move(&obstacles, &body.translated(push), motion, &mut v, 0.3);
+        black_box(obstacles.ground_below(&body.translated(push + moved.offset)));
+    }
+    start.elapsed().as_secs_f64() * 1e9 / places.len().max(1) as f64
+}
+
+/// A structure under test, built.
+enum Built<'a> {
+    Grid(BroadPhase<u32>),
+    Bvh(Bvh),
+    Scan(&'a [(u32, Aabb)]),
+}
+
+impl Built<'_> {
+    fn query(&self, region: &Aabb, out: &mut Vec<u32>) {
+        match self {
+            Built::Grid(grid) => grid.query(region, out),
+            Built::Bvh(bvh) => bvh.query(region, out),
+            Built::Scan(boxes) => scan_query(boxes, region, out),
+        }
+    }
+}
+
+/// A way to build a structure under test.
+type Builder<'a> = Box<dyn Fn() -> Built<'a> + 'a>;
+
+/// Measures every structure on one world. Runs of the structures are interleaved (one
+/// run of each, then again), so a burst of load on a shared machine slows all of them
+/// rather than one; each figure is the median of its runs, after a warm-up run.
+fn measure_world(
+    world: &'static str,
+    boxes: &[(u32, Aabb)],
+    side: f32,
+    storeys: &[f32],
+) -> Vec<BroadRow> {
+    let regions = player_regions(QUERIES, side, storeys, SEED);
+    let mut out = Vec::with_capacity(64);
+    let levels = BroadPhase::<u32>::LEVELS;
+    let mut kinds: Vec<(&'static str, Builder)> = vec![(
+        "grid",
+        Box::new(move || Built::Grid(build_grid(boxes, levels))),
+    )];
+    if world == "large" {
+        kinds.push((
+            "grid, 1 level",
+            Box::new(|| Built::Grid(build_grid(boxes, 1))),
+        ));
+    }
+    kinds.push(("BVH", Box::new(|| Built::Bvh(Bvh::build(boxes)))));
+    kinds.push(("linear scan", Box::new(|| Built::Scan(boxes))));
+    let mut builds = vec![Vec::new(); kinds.len()];
+    let mut built: Vec<Option<Built>> = kinds.iter().map(|_| None).collect();
+    for _ in 0..BUILDS {
+        for (k, (_, build)) in kinds.iter().enumerate() {
+            built[k] = None;
+            let start = Instant::now();
+            built[k] = Some(build());
+            builds[k].push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let built: Vec<Built> = built.into_iter().flatten().collect();
+    // Every structure returns the same ids (a test checks it): the first one answers.
+    let total: usize = regions
+        .iter()
+        .map(|r| {
+            built[0].query(r, &mut out);
+            out.len()
+        })
+        .sum();
+    let hits = total as f64 / regions.len() as f64;
+    let places = step_places(boxes, side, storeys, STEPS, SEED, |r, o| {
+        built[0].query(r, o)
+    });
+    let (mut queries, mut steps) = (vec![Vec::new(); built.len()], vec![Vec::new(); built.len()]);
+    let mut ids = Vec::new();
+    // The indexed structures take turns, a block of runs each; the scan streams every
+    // box through the caches, so it runs on its own afterwards (fewer runs at large n).
+    let scan = built.iter().position(|b| matches!(b, Built::Scan(_)));
+    let scanned = (SCAN_BOX_TESTS / boxes.len().max(1)).clamp(16, QUERIES);
+    let mut time = |k: usize, kept: bool| {
+        let b = &built[k];
+        let (regions, places) = match b {
+            Built::Scan(_) => (
+                &regions[..scanned],
+                &places[..places.len().min((scanned / 4).clamp(8, 64))],
+            ),
+            _ => (&regions[..], &places[..]),
+        };
+        let q = query_run(regions, |r| {
+            b.query(r, &mut out);
+            out.len()
+        });
+        let s = step_run(boxes, places, &mut ids, |r, o| b.query(r, o));
+        if kept {
+            queries[k].push(q);
+            steps[k].push(s);
+        }
+    };
+    for _ in 0..RUNS.div_ceil(BLOCK_RUNS) {
+        for k in (0..built.len()).filter(|&k| Some(k) != scan) {
+            // Each block begins with a warm-up run that is not kept.
+            for run in 0..=BLOCK_RUNS {
+                time(k, run > 0);
+            }
+        }
+    }
+    if let Some(k) = scan {
+        for run in 0..=SCAN_RUNS {
+            time(k, run > 0);
+        }
+    }
+    kinds
+        .iter()
+        .zip(&built)
+        .enumerate()
+        .map(|(k, (&(structure, _), b))| BroadRow {
+            world,
+            boxes: boxes.len(),
+            structure,
+            build_ms: match b {
+                Built::Scan(_) => 0.0,
+                _ => median(&builds[k]),
+            },
+            query_ns: median(&queries[k]),
+            hits_per_query: hits,
+            step_ns: median(&steps[k]),
+        })
+        .collect()
+}
+
+/// For each `n` in `counts`: every structure on the sparse and the dense world of `n`
+/// boxes, and on a level of `n / 10` large floors and walls; same seed every run.
+pub fn measure(counts: &[usize]) -> Vec<BroadRow> {
+    let mut rows = Vec::new();
+    for &n in counts {
+        for (world, area) in [("sparse", SPARSE_AREA), ("dense", DENSE_AREA)] {
+            let (boxes, side) = random_world(n, area, SEED);
+            rows.extend(measure_world(world, &boxes, side, &[0.0]));
+        }
+        let (boxes, side) = large_world((n / 10).max(10), SEED);
+        rows.extend(measure_world("large", &boxes, side, &STOREYS));
+    }
+    rows
+}
+
+/// Prints `rows` as a table under a header naming what is timed, then the grid's time
+/// against the BVH's per world.
 pub fn print_table(rows: &[BroadRow]) {
     println!(
-        "Broad phase: one player step's query = 0.6×1.8×0.6 m box swept by ≤{MAX_SPEED} m/s × \
-         1/64 s, +{SKIN} m skin"
+        "\nBroad phase: one player step's query = 0.6×1.8×0.6 m box swept by ≤{MAX_SPEED} m/s × \
+         1/64 s, +{SKIN} m skin; {QUERIES} queries"
     );
     println!(
-        "  world: floor slab + boxes of {}..{} m edges, {AREA_PER_BOX} m² of floor per box",
+        "  sparse: floor slab + boxes of {}..{} m edges, 1 per {SPARSE_AREA} m²; dense: 1 per \
+         {DENSE_AREA} m²; large: 20–80 m floors on 3 storeys and 30–120 m walls, 1 per 400 m²",
         BOX_EDGES.0, BOX_EDGES.1
     );
     println!(
-        "  grid: {DEFAULT_CELL_SIZE} m cells; µs = median of {RUNS} runs of {QUERIES} queries \
-         (brute force: ≤{BRUTE_BOX_TESTS} box tests per run)"
+        "  medians of {RUNS} runs, in blocks of {BLOCK_RUNS} after a warm-up run, grid and BVH \
+         blocks taking turns, the scan alone after them ({SCAN_RUNS} runs, ≤{SCAN_BOX_TESTS} box \
+         tests each); build: median of {BUILDS}; step: a whole player step (query, push-out, \
+         slide + step-up, ground probe) at {STEPS} free places (8..64 for the scan)"
     );
     println!(
-        "{:>9} {:>12} {:>12} {:>10} {:>10} {:>11}",
-        "boxes", "grid µs", "brute µs", "speedup", "build ms", "candidates"
+        "  grid: {DEFAULT_CELL_SIZE} m cells, {} levels ×8 coarser; BVH: this module's, binned \
+         SAH, 4 per leaf (no BVH crate is a dependency); linear scan: the prebuilt list, same \
+         closed-interval test; every structure returns the same ids (tested)",
+        BroadPhase::<u32>::LEVELS
+    );
+    println!(
+        "{:<7} {:>8} {:<14} {:>10} {:>11} {:>8} {:>10}",
+        "world", "boxes", "structure", "build ms", "query ns", "hits", "step ns"
     );
     for r in rows {
         println!(
-            "{:>9} {:>12.3} {:>12.2} {:>9.0}× {:>10.2} {:>11.2}",
-            r.boxes,
-            r.broad_us_per_query,
-            r.brute_us_per_query,
-            r.speedup,
-            r.build_ms,
-            r.avg_candidates
+            "{:<7} {:>8} {:<14} {:>10.2} {:>11.1} {:>8.2} {:>10.0}",
+            r.world, r.boxes, r.structure, r.build_ms, r.query_ns, r.hits_per_query, r.step_ns
+        );
+    }
+    println!(
+        "Grid against the BVH (time ratios, < 1: the grid is faster; the goal is ≤ 1 for query \
+         and build; ratios move ±20 % run to run on a shared machine):"
+    );
+    for grid in rows.iter().filter(|r| r.structure == "grid") {
+        let Some(bvh) = rows
+            .iter()
+            .find(|r| r.structure == "BVH" && r.world == grid.world && r.boxes == grid.boxes)
+        else {
+            continue;
+        };
+        let ratio = |a: f64, b: f64| a / b.max(1e-12);
+        let query = ratio(grid.query_ns, bvh.query_ns);
+        let build = ratio(grid.build_ms, bvh.build_ms);
+        let verdict = if query <= 1.0 && build <= 1.0 {
+            "goal met"
+        } else {
+            "goal NOT met"
+        };
+        println!(
+            "  {:<7} {:>8}: query {:.2}×, build {:.2}×, step {:.2}× — {verdict}",
+            grid.world,
+            grid.boxes,
+            query,
+            build,
+            ratio(grid.step_ns, bvh.step_ns)
         );
     }
 }
@@ -241,36 +659,96 @@ pub fn print_table(rows: &[BroadRow]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::physics::broad::brute_force_query;
+
+    fn sorted(mut v: Vec<u32>) -> Vec<u32> {
+        v.sort_unstable();
+        v
+    }
 
     #[test]
-    fn measure_small_world_is_finite_and_agrees_with_brute_force() {
-        let rows = measure(&[100]);
-        assert_eq!(rows.len(), 1);
-        let r = &rows[0];
-        assert_eq!(r.boxes, 100);
-        for v in [
-            r.broad_us_per_query,
-            r.brute_us_per_query,
-            r.speedup,
-            r.build_ms,
-            r.avg_candidates,
+    fn every_structure_returns_the_oracle_ids() {
+        for (boxes, side, storeys) in [
+            {
+                let (b, s) = random_world(3000, SPARSE_AREA, SEED);
+                (b, s, &[0.0][..])
+            },
+            {
+                let (b, s) = random_world(3000, DENSE_AREA, SEED);
+                (b, s, &[0.0][..])
+            },
+            {
+                let (b, s) = large_world(400, SEED);
+                (b, s, &STOREYS[..])
+            },
         ] {
-            assert!(v.is_finite() && v >= 0.0, "{r:?}");
+            let grid = build_grid(&boxes, BroadPhase::<u32>::LEVELS);
+            let flat = build_grid(&boxes, 1);
+            let bvh = Bvh::build(&boxes);
+            let (mut got, mut want) = (Vec::new(), Vec::new());
+            for region in player_regions(512, side, storeys, SEED) {
+                brute_force_query(&boxes, &region, &mut want);
+                grid.query(&region, &mut got);
+                assert_eq!(got, want, "grid {region:?}");
+                flat.query(&region, &mut got);
+                assert_eq!(got, want, "one-level grid {region:?}");
+                bvh.query(&region, &mut got);
+                assert_eq!(sorted(got.clone()), want, "BVH {region:?}");
+                scan_query(&boxes, &region, &mut got);
+                assert_eq!(got, want, "scan {region:?}");
+            }
         }
-        assert!(r.avg_candidates >= 1.0, "the floor is under every player");
-        // Same world, same queries: the grid returns exactly the brute-force ids.
-        let (boxes, side) = random_world(100, SEED);
-        let (grid, _) = build_timed(&boxes);
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        let (mut total_a, mut total_b) = (0, 0);
-        for region in player_regions(QUERIES, side, SEED) {
-            grid.query(&region, &mut a);
-            brute_force_query(&boxes, &region, &mut b);
-            assert_eq!(a, b, "{region:?}");
-            (total_a, total_b) = (total_a + a.len(), total_b + b.len());
+    }
+
+    #[test]
+    fn bvh_of_nothing_of_one_and_of_identical_boxes() {
+        let mut out = vec![7];
+        Bvh::build(&[]).query(&Aabb::new(Vec3::ZERO, Vec3::ONE), &mut out);
+        assert!(out.is_empty());
+        let one = [(5, Aabb::new(Vec3::ZERO, Vec3::ONE))];
+        Bvh::build(&one).query(&Aabb::new(Vec3::ONE, Vec3::splat(2.0)), &mut out);
+        assert_eq!(out, [5], "touching counts");
+        let same: Vec<(u32, Aabb)> = (0..100).map(|i| (i, one[0].1)).collect();
+        Bvh::build(&same).query(&Aabb::new(Vec3::splat(0.5), Vec3::splat(0.6)), &mut out);
+        assert_eq!(sorted(out.clone()), (0..100).collect::<Vec<_>>());
+        let nan = [(1, Aabb::new(Vec3::splat(f32::NAN), Vec3::ONE))];
+        Bvh::build(&nan).query(&Aabb::new(Vec3::ZERO, Vec3::ONE), &mut out);
+        assert!(out.is_empty(), "non-finite boxes are skipped");
+    }
+
+    #[test]
+    fn hits_per_query_are_about_three_dense_and_under_one_sparse() {
+        let mut out = Vec::new();
+        let mut mean = |area| {
+            let (boxes, side) = random_world(20_000, area, SEED);
+            let regions = player_regions(2000, side, &[0.0], SEED);
+            let total: usize = regions
+                .iter()
+                .map(|r| {
+                    scan_query(&boxes, r, &mut out);
+                    out.len()
+                })
+                .sum();
+            total as f64 / regions.len() as f64
+        };
+        let (sparse, dense) = (mean(SPARSE_AREA), mean(DENSE_AREA));
+        assert!((0.4..1.0).contains(&sparse), "sparse: {sparse}");
+        assert!((2.5..4.0).contains(&dense), "dense: {dense}");
+    }
+
+    #[test]
+    fn measure_a_small_world_gives_finite_rows() {
+        let rows = measure(&[200]);
+        assert_eq!(
+            rows.len(),
+            3 + 3 + 4,
+            "three structures per world, four for large"
+        );
+        for r in &rows {
+            for v in [r.build_ms, r.query_ns, r.hits_per_query, r.step_ns] {
+                assert!(v.is_finite() && v >= 0.0, "{r:?}");
+            }
         }
-        assert_eq!(total_a, total_b);
-        assert!((r.avg_candidates - total_b as f64 / QUERIES as f64).abs() < 1e-12);
     }
 
     #[test]

@@ -1,16 +1,15 @@
 //! `vidda bench physics`: integrator accuracy, step cost against world size,
 //! tunnelling trials and a long random soak. Tables for people, `--json` for scripts.
 
-use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
-use super::broad::{SplitMix, measure, print_table as print_broad, random_world};
+use super::broad::{DEFAULT_COUNTS, SplitMix, measure, print_table as print_broad};
 use crate::game::physics::aabb::Aabb;
-use crate::game::physics::colliders::{Collider, Colliders, to_local};
+use crate::game::physics::colliders::to_local;
 use crate::game::physics::controller::{Obstacles, SKIN, slide_move};
 use crate::game::{Body, Game, Hitbox, Key, Look, Settings, Transform, Velocity};
 use crate::headless::write_atomically;
@@ -25,8 +24,9 @@ pub struct PhysicsBenchArgs {
     /// Random high-speed moves at thin walls.
     #[arg(long, default_value_t = 10_000)]
     pub tunnel_trials: u32,
-    /// Largest world of the step-cost table (100, 10k, 100k, 1M up to this).
-    #[arg(long, default_value_t = 1_000_000)]
+    /// Largest world of the broad-phase table (10k, 100k, 1M boxes up to this; the
+    /// large-piece world has a tenth as many).
+    #[arg(long, default_value_t = 100_000)]
     pub max_boxes: usize,
     /// Also write every table as JSON here.
     #[arg(long)]
@@ -44,19 +44,6 @@ pub struct IntegratorRow {
     pub apex_error_m: f64,
     /// |airtime − 2v/g|, seconds.
     pub airtime_error_s: f64,
-}
-
-/// Cost of one whole player step (gather, slide, ground probe) in a world of `boxes`.
-#[derive(Clone, Debug, Serialize)]
-pub struct StepRow {
-    /// Static boxes.
-    pub boxes: usize,
-    /// µs per step through the broad phase.
-    pub broad_us: f64,
-    /// µs per step sweeping against every box.
-    pub brute_us: f64,
-    /// brute / broad.
-    pub speedup: f64,
 }
 
 /// Outcome of the tunnelling trials.
@@ -89,14 +76,12 @@ pub struct SoakReport {
 pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
     let integrators = integrator_table();
     print_integrators(&integrators);
-    let counts: Vec<usize> = [100, 10_000, 100_000, 1_000_000]
+    let counts: Vec<usize> = DEFAULT_COUNTS
         .into_iter()
-        .filter(|&n| n <= args.max_boxes.max(100))
+        .filter(|&n| n <= args.max_boxes.max(DEFAULT_COUNTS[0]))
         .collect();
     let queries = measure(&counts);
     print_broad(&queries);
-    let steps: Vec<StepRow> = counts.iter().map(|&n| step_cost(n)).collect();
-    print_steps(&steps);
     let tunnel = tunnel_trials(args.tunnel_trials);
     println!(
         "\nTunnelling: {} random moves up to {:.0} m/s at dt 1/30 into walls 1–10 cm thick: \
@@ -111,7 +96,7 @@ pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
     );
     if let Some(path) = &args.json {
         let json = serde_json::json!({
-            "integrators": integrators, "broad_queries": queries, "steps": steps,
+            "integrators": integrators, "broad_phase": queries,
             "tunnelling": tunnel, "soak": soak,
         });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| e.to_string())?;
@@ -180,88 +165,6 @@ fn print_integrators(rows: &[IntegratorRow]) {
             format!("1/{:.0}", 1.0 / r.dt),
             r.apex_error_m,
             r.airtime_error_s
-        );
-    }
-}
-
-/// Median µs of a whole step (gather, slide, probe) at random places, through the
-/// broad phase and by sweeping against every box.
-fn step_cost(n: usize) -> StepRow {
-    let (boxes, side) = random_world(n, 7);
-    let mut colliders = Colliders::default();
-    let mut all = Vec::with_capacity(boxes.len());
-    let mut world = bevy_ecs::world::World::new();
-    for &(_, aabb) in &boxes {
-        let e = world.spawn_empty().id();
-        colliders.insert(e, Collider { aabb, solid: true });
-        all.push(aabb);
-    }
-    let mut rng = SplitMix(11);
-    let places: Vec<(DVec3, Vec3)> = (0..2000)
-        .map(|_| {
-            let feet = DVec3::new(
-                rng.range(0.0, side) as f64,
-                0.01,
-                rng.range(0.0, side) as f64,
-            );
-            let motion = Vec3::new(rng.range(-1.0, 1.0), -0.01, rng.range(-1.0, 1.0)) * 0.15;
-            (feet, motion)
-        })
-        .collect();
-    let body = Body::new(DVec3::ZERO).local_box();
-    let step = |obstacles: &Obstacles, motion: Vec3| {
-        let mut v = motion * 64.0;
-        let r = slide_move(obstacles, &body, motion, &mut v);
-        let here = Aabb {
-            min: body.min + r.offset,
-            max: body.max + r.offset,
-        };
-        black_box(obstacles.ground_below(&here));
-    };
-    let time = |f: &mut dyn FnMut(DVec3, Vec3), count: usize| {
-        let start = Instant::now();
-        for &(feet, motion) in places.iter().take(count) {
-            f(feet, motion);
-        }
-        start.elapsed().as_secs_f64() * 1e6 / count as f64
-    };
-    let broad_us = time(
-        &mut |feet, motion| {
-            step(
-                &Obstacles::gather(&mut colliders, feet, &body, motion, 0.3),
-                motion,
-            )
-        },
-        2000,
-    );
-    let brute_count = (2_000_000 / n.max(1)).clamp(5, 2000);
-    let brute_us = time(
-        &mut |feet, motion| {
-            step(
-                &Obstacles::from_boxes(all.iter().map(|b| to_local(b, feet))),
-                motion,
-            )
-        },
-        brute_count,
-    );
-    StepRow {
-        boxes: n,
-        broad_us,
-        brute_us,
-        speedup: brute_us / broad_us,
-    }
-}
-
-fn print_steps(rows: &[StepRow]) {
-    println!("\nWhole player step (broad query + slide move + ground probe), µs per step");
-    println!(
-        "{:>10} {:>12} {:>14} {:>10}",
-        "boxes", "broad µs", "brute µs", "speedup"
-    );
-    for r in rows {
-        println!(
-            "{:>10} {:>12.2} {:>14.1} {:>9.0}×",
-            r.boxes, r.broad_us, r.brute_us, r.speedup
         );
     }
 }
