@@ -553,6 +553,75 @@ fn a_large_push_out_sees_the_box_it_would_end_in() {
     );
 }
 
+/// Moves `e`'s transform by `by`, as a game script moving a solid would.
+fn shift(sim: &mut Sim, e: Entity, by: Vec3) {
+    sim.game.world.get_mut::<Transform>(e).unwrap().translation += by;
+}
+
+/// How deep the player's box is inside the box `min..max`, metres (0 when outside).
+fn depth_in(sim: &Sim, min: Vec3, max: Vec3) -> f32 {
+    let body = sim.body();
+    let local = crate::game::physics::colliders::to_local(&Aabb::new(min, max), body.position);
+    body.local_box()
+        .penetration(&local)
+        .map_or(0.0, |p| p.length())
+}
+
+#[test]
+fn a_moving_box_never_pushes_the_player_through_a_wall() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    // A thin wall just ahead in +x, and a 2 m tall box driven at the player from −x.
+    let wall = (Vec3::new(0.4, 0.0, -20.0), Vec3::new(0.45, 3.0, 20.0));
+    sim.solid(wall.0, wall.1);
+    let (mut lo, mut hi) = (Vec3::new(-2.0, 0.0, -0.75), Vec3::new(-0.5, 2.0, 0.75));
+    let pusher = sim.solid(lo, hi);
+    let by = Vec3::X * 3.0 / 64.0;
+    for frame in 0..64 {
+        shift(&mut sim, pusher, by);
+        (lo, hi) = (lo + by, hi + by);
+        sim.step();
+        let p = sim.body().position;
+        assert!(
+            p.x + 0.3 < 0.45,
+            "frame {frame}: pushed through the wall: {p}"
+        );
+        let depth = depth_in(&sim, wall.0, wall.1);
+        assert!(
+            depth <= SKIN,
+            "frame {frame}: {depth} m into the wall at {p}"
+        );
+    }
+    assert!(
+        depth_in(&sim, lo, hi) <= SKIN,
+        "squeezed out of the box's way, not left inside it: {}",
+        sim.body().position
+    );
+}
+
+#[test]
+fn a_rising_platform_never_carries_the_player_through_a_ceiling() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let platform = sim.solid(Vec3::new(-2.0, -1.0, -2.0), Vec3::new(2.0, 0.0, 2.0));
+    let ceiling = (Vec3::new(-20.0, 3.0, -20.0), Vec3::new(20.0, 3.05, 20.0));
+    sim.solid(ceiling.0, ceiling.1);
+    sim.steps(2);
+    assert!(sim.grounded(), "rides the platform");
+    // 2 m/s up for 2.5 s: the platform's top ends 2 m above the ceiling.
+    for frame in 0..160 {
+        shift(&mut sim, platform, Vec3::Y * 2.0 / 64.0);
+        sim.step();
+        let p = sim.body().position;
+        assert!(p.y < 3.0, "frame {frame}: carried through the ceiling: {p}");
+        let depth = depth_in(&sim, ceiling.0, ceiling.1);
+        assert!(
+            depth <= SKIN,
+            "frame {frame}: {depth} m into the ceiling at {p}"
+        );
+    }
+}
+
 #[test]
 fn falling_below_the_kill_height_respawns() {
     let mut sim = Sim::new(64.0, Vec3::new(0.0, 1.0, 0.0));
