@@ -663,6 +663,9 @@ fn run_trial(mut trial: Trial, kind: TrialKind) -> TrialOutcome {
 /// ground snap, via `Game::frame`), the kinds taking turns.
 fn tunnel_trials(trials: u32) -> TunnelReport {
     let start = Instant::now();
+    // Every pusher trial logs its push-out once; thousands of those lines say nothing.
+    let level = log::max_level();
+    log::set_max_level(log::LevelFilter::Error.min(level));
     let mut rng = SplitMix(99);
     let mut rows: Vec<TrialRow> = TRIAL_KINDS
         .iter()
@@ -692,6 +695,7 @@ fn tunnel_trials(trials: u32) -> TunnelReport {
             row.max_depth_m = row.max_depth_m.max(outcome.max_depth);
         }
     }
+    log::set_max_level(level);
     TunnelReport {
         rows,
         seconds: start.elapsed().as_secs_f64(),
