@@ -37,11 +37,11 @@ const QUERIES: usize = 4096;
 /// Free places per world where the whole step is timed (one run steps at each).
 const STEPS: usize = 1024;
 /// Timed runs per structure (after untimed warm-up runs); the median counts.
-const RUNS: usize = 21;
+const RUNS: usize = 35;
 /// Runs of one structure in a row before the next takes its turn.
 const BLOCK_RUNS: usize = 7;
 /// Timed builds per structure; the median counts.
-const BUILDS: usize = 3;
+const BUILDS: usize = 7;
 /// Box tests one linear-scan run may spend; at large `n` it answers fewer queries.
 const SCAN_BOX_TESTS: usize = 32_000_000;
 /// Timed runs of the linear scan (after a warm-up run).
