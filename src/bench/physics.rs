@@ -1,16 +1,16 @@
-//! `vidda bench physics`: integrator accuracy, step cost against world size,
-//! tunnelling trials and a long random soak. Tables for people, `--json` for scripts.
+//! `vidda bench physics`: integrator accuracy measured through the collision code, the
+//! broad phase against a BVH and a linear scan, tunnelling trials and a long random
+//! soak. Tables for people, `--json` for scripts.
 
-use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
-use super::broad::{SplitMix, measure, print_table as print_broad, random_world};
+use super::broad::{DEFAULT_COUNTS, SplitMix, measure, print_table as print_broad};
 use crate::game::physics::aabb::Aabb;
-use crate::game::physics::colliders::{Collider, Colliders, to_local};
+use crate::game::physics::colliders::to_local;
 use crate::game::physics::controller::{Obstacles, SKIN, slide_move};
 use crate::game::{Body, Game, Hitbox, Key, Look, Settings, Transform, Velocity};
 use crate::headless::write_atomically;
@@ -22,52 +22,38 @@ pub struct PhysicsBenchArgs {
     /// Fixed steps of the random soak.
     #[arg(long, default_value_t = 1_000_000)]
     pub soak_steps: u64,
-    /// Random high-speed moves at thin walls.
-    #[arg(long, default_value_t = 10_000)]
+    /// Tunnelling trials through the whole controller (six kinds, taking turns).
+    #[arg(long, default_value_t = 12_000)]
     pub tunnel_trials: u32,
-    /// Largest world of the step-cost table (100, 10k, 100k, 1M up to this).
-    #[arg(long, default_value_t = 1_000_000)]
+    /// Largest world of the broad-phase table (10k, 100k, 1M boxes up to this; the
+    /// large-piece world has a tenth as many).
+    #[arg(long, default_value_t = 100_000)]
     pub max_boxes: usize,
     /// Also write every table as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
 }
 
-/// Jump apex and airtime error of one integrator at one step.
+/// One integrator at one step, measured on a jump the collision code lands.
 #[derive(Clone, Debug, Serialize)]
 pub struct IntegratorRow {
     /// `explicit Euler`, `semi-implicit Euler` or `exact (shipped)`.
     pub integrator: &'static str,
     /// Step, seconds.
     pub dt: f64,
-    /// |apex − v²/2g|, metres.
+    /// |highest fixed-step height − v²/2g|, metres: the apex the simulation reaches.
     pub apex_error_m: f64,
-    /// |airtime − 2v/g|, seconds.
-    pub airtime_error_s: f64,
-}
-
-/// Cost of one whole player step (gather, slide, ground probe) in a world of `boxes`.
-#[derive(Clone, Debug, Serialize)]
-pub struct StepRow {
-    /// Static boxes.
-    pub boxes: usize,
-    /// µs per step through the broad phase.
-    pub broad_us: f64,
-    /// µs per step sweeping against every box.
-    pub brute_us: f64,
-    /// brute / broad.
-    pub speedup: f64,
-}
-
-/// Outcome of the tunnelling trials.
-#[derive(Clone, Debug, Serialize)]
-pub struct TunnelReport {
-    /// Moves tried.
-    pub trials: u32,
-    /// Moves that ended past or inside the wall by more than the skin.
-    pub penetrations: u32,
-    /// Fastest move, m/s.
-    pub max_speed: f32,
+    /// |landing − 2v/g|, seconds; landing is where the sweep of the landing step meets
+    /// the floor.
+    pub landing_error_s: f64,
+    /// |apex of the path between steps − v²/2g|, metres; only for an integrator that
+    /// defines a path (the exact update: a parabola per step).
+    pub path_apex_error_m: Option<f64>,
+    /// |landing of that path − 2v/g|, seconds.
+    pub path_landing_error_s: Option<f64>,
+    /// ½·g·δ², δ the time from the true apex to the nearest step: what reading the apex
+    /// off the steps costs an integrator that is exact at every step.
+    pub sampling_residual_m: f64,
 }
 
 /// Outcome of the soak.
@@ -89,20 +75,14 @@ pub struct SoakReport {
 pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
     let integrators = integrator_table();
     print_integrators(&integrators);
-    let counts: Vec<usize> = [100, 10_000, 100_000, 1_000_000]
+    let counts: Vec<usize> = DEFAULT_COUNTS
         .into_iter()
-        .filter(|&n| n <= args.max_boxes.max(100))
+        .filter(|&n| n <= args.max_boxes.max(DEFAULT_COUNTS[0]))
         .collect();
     let queries = measure(&counts);
     print_broad(&queries);
-    let steps: Vec<StepRow> = counts.iter().map(|&n| step_cost(n)).collect();
-    print_steps(&steps);
     let tunnel = tunnel_trials(args.tunnel_trials);
-    println!(
-        "\nTunnelling: {} random moves up to {:.0} m/s at dt 1/30 into walls 1–10 cm thick: \
-         {} penetrations",
-        tunnel.trials, tunnel.max_speed, tunnel.penetrations
-    );
+    print_tunnel(&tunnel);
     let soak = soak(args.soak_steps);
     println!(
         "Soak: {} steps of random input in a random world ({:.1} s): {} NaN steps, \
@@ -111,7 +91,7 @@ pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
     );
     if let Some(path) = &args.json {
         let json = serde_json::json!({
-            "integrators": integrators, "broad_queries": queries, "steps": steps,
+            "integrators": integrators, "broad_phase": queries,
             "tunnelling": tunnel, "soak": soak,
         });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| e.to_string())?;
@@ -120,187 +100,645 @@ pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// A 5 m/s jump under 9.81 m/s², simulated by each integrator; apex and landing are
-/// read off the path each integrator implies between samples (straight segments for
-/// the Euler methods, parabolic arcs for the exact update).
+/// Jump speed and gravity of the integrator table (the default settings).
+const JUMP: (f64, f64) = (5.0, 9.81);
+
+/// Steps of the integrator table.
+const INTEGRATOR_STEPS: [f64; 5] = [1.0 / 30.0, 1.0 / 60.0, 1.0 / 64.0, 1.0 / 144.0, 1.0 / 240.0];
+
+/// A 5 m/s jump under 9.81 m/s² from a floor, simulated by each integrator at each step
+/// and measured the same way for all: the highest fixed-step state, and the landing
+/// found by the collision code (the slide move's sweep against a real floor box).
 fn integrator_table() -> Vec<IntegratorRow> {
-    let (v0, g) = (5.0f64, 9.81f64);
+    let (v0, g) = JUMP;
+    let (apex, airtime) = (v0 * v0 / (2.0 * g), 2.0 * v0 / g);
     let mut rows = Vec::new();
-    for dt in [1.0 / 30.0, 1.0 / 60.0, 1.0 / 64.0, 1.0 / 144.0, 1.0 / 240.0] {
+    for dt in INTEGRATOR_STEPS {
+        let off = (v0 / g / dt - (v0 / g / dt).round()).abs() * dt;
         for integrator in ["explicit Euler", "semi-implicit Euler", "exact (shipped)"] {
-            let (apex, airtime) = flight(integrator, v0, g, dt);
+            let f = flight(integrator, v0, g, dt);
             rows.push(IntegratorRow {
                 integrator,
                 dt,
-                apex_error_m: (apex - v0 * v0 / (2.0 * g)).abs(),
-                airtime_error_s: (airtime - 2.0 * v0 / g).abs(),
+                apex_error_m: (f.apex - apex).abs(),
+                landing_error_s: (f.landing - airtime).abs(),
+                path_apex_error_m: f.path.map(|(a, _)| (a - apex).abs()),
+                path_landing_error_s: f.path.map(|(_, l)| (l - airtime).abs()),
+                sampling_residual_m: 0.5 * g * off * off,
             });
         }
     }
     rows
 }
 
-fn flight(integrator: &str, v0: f64, g: f64, dt: f64) -> (f64, f64) {
-    let (mut y, mut v, mut t, mut apex) = (0.0f64, v0, 0.0f64, 0.0f64);
+/// What one simulated jump reached.
+#[derive(Clone, Copy, Debug)]
+struct Flight {
+    /// Highest fixed-step height above the start, metres.
+    apex: f64,
+    /// Time the landing step's sweep meets the floor, seconds after the jump.
+    landing: f64,
+    /// Apex and landing of the path between the steps, where the integrator has one.
+    path: Option<(f64, f64)>,
+}
+
+/// Jumps at `v0` from standing on a floor box (feet a skin above it, as the game rests)
+/// and steps `integrator` at `dt` until the slide move's sweep lands on the floor.
+/// Heights are f64 in a frame at the feet, each step's motion f32, as in the game.
+fn flight(integrator: &str, v0: f64, g: f64, dt: f64) -> Flight {
+    let floor = Aabb::new(Vec3::new(-50.0, -1.0, -50.0), Vec3::new(50.0, 0.0, 50.0));
+    let body = Body::new(DVec3::ZERO).local_box();
+    let y0 = f64::from(SKIN);
+    let (mut y, mut v, mut t) = (y0, v0, 0.0f64);
+    let (mut apex, mut path_apex) = (0.0f64, None);
+    let exact = !integrator.contains("Euler");
     loop {
-        let (y1, v1) = match integrator {
-            "explicit Euler" => (y + v * dt, v - g * dt),
-            "semi-implicit Euler" => (y + (v - g * dt) * dt, v - g * dt),
-            _ => (y + v * dt - 0.5 * g * dt * dt, v - g * dt),
+        let (dy, v1) = match integrator {
+            "explicit Euler" => (v * dt, v - g * dt),
+            "semi-implicit Euler" => ((v - g * dt) * dt, v - g * dt),
+            _ => (v * dt - 0.5 * g * dt * dt, v - g * dt),
         };
-        let exact = !integrator.contains("Euler");
         if exact && v > 0.0 && v1 <= 0.0 {
-            apex = apex.max(y + v * v / (2.0 * g));
+            // The parabola of this step peaks inside it.
+            path_apex = Some(y + v * v / (2.0 * g) - y0);
         }
-        apex = apex.max(y1);
-        if y1 < 0.0 {
-            // Where this step's path crosses the ground.
-            let s = if exact {
-                // y + v·s − ½g·s² = 0, the positive root.
-                (v + (v * v + 2.0 * g * y).sqrt()) / g
-            } else {
-                dt * y / (y - y1)
+        let feet = DVec3::new(0.0, y, 0.0);
+        let obstacles = Obstacles::from_boxes([to_local(&floor, feet)]);
+        let mut velocity = Vec3::new(0.0, v as f32, 0.0);
+        let moved = slide_move(
+            &obstacles,
+            &body,
+            Vec3::new(0.0, dy as f32, 0.0),
+            &mut velocity,
+        );
+        let landed = moved.hits > 0 && moved.normals[0].y > 0.0;
+        if landed || t > 10.0 {
+            let landing = t + f64::from(moved.first_toi) * dt;
+            // The parabola from this step's start meets the resting height at s.
+            let s = (v + (v * v + 2.0 * g * (y - y0)).sqrt()) / g;
+            let path = exact.then(|| (path_apex.unwrap_or(apex), t + s));
+            return Flight {
+                apex,
+                landing,
+                path,
             };
-            return (apex, t + s);
         }
-        (y, v, t) = (y1, v1, t + dt);
+        y += f64::from(moved.offset.y);
+        (v, t) = (v1, t + dt);
+        apex = apex.max(y - y0);
     }
 }
 
 fn print_integrators(rows: &[IntegratorRow]) {
-    println!("Integrators: a 5 m/s jump under 9.81 m/s² (apex 1.2742 m, airtime 1.0194 s)");
+    let (v0, g) = JUMP;
     println!(
-        "{:<22} {:>9} {:>14} {:>16}",
-        "integrator", "dt", "apex error m", "airtime error s"
+        "Integrators: a {v0} m/s jump under {g} m/s² from a floor box (apex {:.4} m, airtime \
+         {:.4} s), each integrator stepped through the collision code",
+        v0 * v0 / (2.0 * g),
+        2.0 * v0 / g
     );
+    println!(
+        "  apex: the highest fixed-step state; landing: where the landing step's sweep meets \
+         the floor; path: the parabola between steps (only the exact update defines one)"
+    );
+    println!(
+        "  sampling: ½·g·δ², δ = time from the true apex to the nearest step: the apex error \
+         of an integrator exact at every step"
+    );
+    println!(
+        "{:<20} {:>6} {:>11} {:>13} {:>11} {:>14} {:>11}",
+        "integrator",
+        "dt",
+        "apex err m",
+        "landing err s",
+        "path apex m",
+        "path landing s",
+        "sampling m"
+    );
+    let or_dash = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.2e}"));
     for r in rows {
         println!(
-            "{:<22} {:>9} {:>14.3e} {:>16.3e}",
+            "{:<20} {:>6} {:>11.2e} {:>13.2e} {:>11} {:>14} {:>11.2e}",
             r.integrator,
             format!("1/{:.0}", 1.0 / r.dt),
             r.apex_error_m,
-            r.airtime_error_s
+            r.landing_error_s,
+            or_dash(r.path_apex_error_m),
+            or_dash(r.path_landing_error_s),
+            r.sampling_residual_m
         );
     }
 }
 
-/// Median µs of a whole step (gather, slide, probe) at random places, through the
-/// broad phase and by sweeping against every box.
-fn step_cost(n: usize) -> StepRow {
-    let (boxes, side) = random_world(n, 7);
-    let mut colliders = Colliders::default();
-    let mut all = Vec::with_capacity(boxes.len());
-    let mut world = bevy_ecs::world::World::new();
-    for &(_, aabb) in &boxes {
-        let e = world.spawn_empty().id();
-        colliders.insert(e, Collider { aabb, solid: true });
-        all.push(aabb);
+/// What a tunnelling trial aims the player at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum TrialKind {
+    /// A wall 1–5 cm thick, run at 20–200 m/s from up to 50° off its normal.
+    ThinWall,
+    /// A thin slab turned 15–75° about y and tilted up to 20° (its collider is the box
+    /// around it), run at 20–200 m/s.
+    Rotated,
+    /// A wall of 3–6 thin blocks stacked on each other (seams, 1 cm ledges), run at and
+    /// jumped at, 20–200 m/s.
+    Stacked,
+    /// A wall 3–10 cm thick coming at the player at 1–6 m/s while it runs at 20–100 m/s.
+    MovingWall,
+    /// A box driven at 1–4 m/s into a player standing before a thin static wall.
+    Pusher,
+    /// A fall at 20–2000 m/s onto a floor 1–5 cm thick with nothing below.
+    Fall,
+}
+
+/// The trial kinds, in the order they take turns.
+const TRIAL_KINDS: [TrialKind; 6] = [
+    TrialKind::ThinWall,
+    TrialKind::Rotated,
+    TrialKind::Stacked,
+    TrialKind::MovingWall,
+    TrialKind::Pusher,
+    TrialKind::Fall,
+];
+
+impl TrialKind {
+    fn name(self) -> &'static str {
+        match self {
+            TrialKind::ThinWall => "thin wall",
+            TrialKind::Rotated => "rotated",
+            TrialKind::Stacked => "stacked",
+            TrialKind::MovingWall => "moving wall",
+            TrialKind::Pusher => "pusher",
+            TrialKind::Fall => "fall",
+        }
     }
-    let mut rng = SplitMix(11);
-    let places: Vec<(DVec3, Vec3)> = (0..2000)
-        .map(|_| {
-            let feet = DVec3::new(
-                rng.range(0.0, side) as f64,
-                0.01,
-                rng.range(0.0, side) as f64,
+}
+
+/// One kind of tunnelling trial, summed.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrialRow {
+    /// `thin wall`, `rotated`, `stacked`, `moving wall`, `pusher` or `fall`.
+    pub kind: &'static str,
+    /// Trials run.
+    pub trials: u32,
+    /// Trials in which the player came within two skins of the obstacle (or got into
+    /// or through it); only these are counted below.
+    pub reached: u32,
+    /// Reached trials in which, after some step, the player was inside a static solid
+    /// by more than the skin or had gone through one in a single step.
+    pub penetrations: u32,
+    /// Reached trials in which a moving solid went through the player (the crush way
+    /// out when every push would cross a static solid: the mover passes the player).
+    pub passed_by_mover: u32,
+    /// Reached trials that ended inside a solid, or could not walk 0.5 m away in the
+    /// 32 steps after (crushed, wedged).
+    pub stuck: u32,
+    /// Deepest overlap with a static solid after any step, metres.
+    pub max_depth_m: f64,
+    /// Fastest player (or pusher) speed tried, m/s.
+    pub max_speed: f32,
+}
+
+/// Outcome of the tunnelling trials.
+#[derive(Clone, Debug, Serialize)]
+pub struct TunnelReport {
+    /// One row per trial kind.
+    pub rows: Vec<TrialRow>,
+    /// Wall time, seconds.
+    pub seconds: f64,
+}
+
+/// A solid of a trial world.
+struct TrialSolid {
+    entity: bevy_ecs::entity::Entity,
+    transform: Transform,
+    /// m/s; zero for static solids.
+    velocity: Vec3,
+    /// Whether reaching it counts as reaching the obstacle.
+    target: bool,
+}
+
+/// A trial world in a running game.
+struct Trial {
+    game: Game,
+    player: bevy_ecs::entity::Entity,
+    solids: Vec<TrialSolid>,
+    dt: f64,
+    /// Yaw of the walk away after the approach.
+    retreat_yaw: f32,
+    /// Speed the row reports, m/s.
+    speed: f32,
+    /// Frame of the approach at which Space is tapped, if any.
+    jump_at: Option<usize>,
+}
+
+/// The hitbox of every trial solid: the object's own box, blocking.
+const SOLID: Hitbox = Hitbox {
+    scale: Vec3::ONE,
+    solid: true,
+};
+
+/// Steps of each attempt to walk away after a trial's approach.
+const RETREAT_STEPS: usize = 16;
+
+/// Yaw that walks along +x (yaw 0 looks down −z).
+const YAW_PLUS_X: f32 = -std::f32::consts::FRAC_PI_2;
+
+impl Trial {
+    fn new(hz: f32, walk_speed: f32, spawn: Vec3, yaw: f32) -> Self {
+        let mut game = Game::new(Settings {
+            fixed_hz: hz,
+            walk_speed,
+            ..Settings::default()
+        });
+        let player = game.world.spawn(player_bundle(spawn, yaw, 0.0)).id();
+        Self {
+            game,
+            player,
+            solids: Vec::new(),
+            dt: 1.0 / f64::from(hz),
+            retreat_yaw: std::f32::consts::FRAC_PI_2,
+            speed: walk_speed,
+            jump_at: None,
+        }
+    }
+
+    /// Adds a solid box of `size` at `center`, turned by `rotation`, moving at `velocity`.
+    fn solid(
+        &mut self,
+        center: Vec3,
+        size: Vec3,
+        rotation: glam::Quat,
+        velocity: Vec3,
+        target: bool,
+    ) {
+        let transform = Transform::from_translation(center)
+            .with_scale(size)
+            .with_rotation(rotation);
+        let entity = self.game.world.spawn((transform, SOLID)).id();
+        self.solids.push(TrialSolid {
+            entity,
+            transform,
+            velocity,
+            target,
+        });
+    }
+
+    /// A floor whose top is at y = 0, 400 m square.
+    fn floor(&mut self) {
+        let size = Vec3::new(400.0, 1.0, 400.0);
+        self.solid(
+            Vec3::new(0.0, -0.5, 0.0),
+            size,
+            glam::Quat::IDENTITY,
+            Vec3::ZERO,
+            false,
+        );
+    }
+
+    /// The collider boxes of every solid now.
+    fn boxes(&self) -> Vec<Aabb> {
+        self.solids
+            .iter()
+            .map(|s| crate::game::physics::colliders::hitbox_aabb(&s.transform, &SOLID, None))
+            .collect()
+    }
+
+    /// The player's box in world space (f32 is ample within 1 km of the origin).
+    fn player_box(&self) -> Aabb {
+        let body = self.game.world.get::<Body>(self.player).copied();
+        body.map_or(Aabb::new(Vec3::NAN, Vec3::NAN), |b| {
+            b.local_box().translated(b.position.as_vec3())
+        })
+    }
+
+    /// Moves the moving solids by one frame and runs the frame.
+    fn frame(&mut self, move_solids: bool) {
+        if move_solids {
+            for s in &mut self.solids {
+                if s.velocity != Vec3::ZERO {
+                    s.transform.translation += s.velocity * self.dt as f32;
+                    if let Some(mut t) = self.game.world.get_mut::<Transform>(s.entity) {
+                        *t = s.transform;
+                    }
+                }
+            }
+        }
+        self.game.frame(self.dt);
+    }
+}
+
+/// One random trial of `kind`.
+fn make_trial(kind: TrialKind, rng: &mut SplitMix) -> Trial {
+    use glam::Quat;
+    let hz = if rng.range(0.0, 1.0) < 0.5 {
+        30.0
+    } else {
+        64.0
+    };
+    let off = rng.range(-50.0, 50.0).to_radians();
+    let (fast, moderate) = (rng.range(20.0, 200.0), rng.range(20.0, 100.0));
+    let feet = Vec3::ZERO;
+    let still = Vec3::ZERO;
+    match kind {
+        TrialKind::ThinWall => {
+            let mut t = Trial::new(hz, fast, feet, YAW_PLUS_X + off);
+            t.floor();
+            let (th, d) = (rng.range(0.01, 0.05), rng.range(1.0, 8.0));
+            let center = Vec3::new(0.3 + d + 0.5 * th, 1.5, 0.0);
+            t.solid(
+                center,
+                Vec3::new(th, 3.0, 400.0),
+                Quat::IDENTITY,
+                still,
+                true,
             );
-            let motion = Vec3::new(rng.range(-1.0, 1.0), -0.01, rng.range(-1.0, 1.0)) * 0.15;
-            (feet, motion)
+            t
+        }
+        TrialKind::Rotated => {
+            let (th, d) = (rng.range(0.02, 0.1), rng.range(2.0, 8.0));
+            let center = Vec3::new(0.3 + d, 1.6, rng.range(-1.0, 1.0));
+            let turn = rng.range(15.0, 75.0).to_radians()
+                * if rng.range(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
+            let tilt = rng.range(-20.0, 20.0).to_radians();
+            let aim = YAW_PLUS_X - (center.z / center.x).atan();
+            let mut t = Trial::new(hz, fast, feet, aim);
+            t.floor();
+            let rotation = Quat::from_rotation_y(turn) * Quat::from_rotation_z(tilt);
+            t.solid(center, Vec3::new(th, 3.0, 4.0), rotation, still, true);
+            t
+        }
+        TrialKind::Stacked => {
+            let mut t = Trial::new(hz, fast, feet, YAW_PLUS_X + 0.5 * off);
+            t.floor();
+            let (th, d) = (rng.range(0.02, 0.05), rng.range(1.0, 8.0));
+            let mut y = 0.0f32;
+            let blocks = 3 + (rng.range(0.0, 4.0) as usize).min(3);
+            for i in 0..blocks {
+                // The last block tops the wall out above any jump (2 m and more).
+                let h = if i + 1 == blocks {
+                    (2.2 - y).max(0.3)
+                } else {
+                    rng.range(0.3, 0.6)
+                };
+                let x = 0.3 + d + 0.5 * th + rng.range(-0.01, 0.01);
+                let center = Vec3::new(x, y + 0.5 * h, 0.0);
+                t.solid(center, Vec3::new(th, h, 400.0), Quat::IDENTITY, still, true);
+                y += h;
+            }
+            if rng.range(0.0, 1.0) < 0.5 {
+                t.jump_at = Some(rng.range(0.0, 12.0) as usize);
+            }
+            t
+        }
+        TrialKind::MovingWall => {
+            let mut t = Trial::new(hz, moderate, feet, YAW_PLUS_X + 0.5 * off);
+            t.floor();
+            let (th, d, v) = (
+                rng.range(0.03, 0.1),
+                rng.range(4.0, 10.0),
+                rng.range(1.0, 6.0),
+            );
+            let center = Vec3::new(0.3 + d, 1.5, 0.0);
+            t.solid(
+                center,
+                Vec3::new(th, 3.0, 400.0),
+                Quat::IDENTITY,
+                Vec3::X * -v,
+                true,
+            );
+            t
+        }
+        TrialKind::Pusher => {
+            let v = rng.range(1.0, 4.0);
+            let mut t = Trial::new(hz, 0.0, feet, YAW_PLUS_X);
+            t.speed = v;
+            t.retreat_yaw = std::f32::consts::PI;
+            t.floor();
+            let (th, gap) = (rng.range(0.02, 0.05), rng.range(0.0, 0.2));
+            let wall = Vec3::new(0.3 + gap + 0.5 * th, 1.5, 0.0);
+            t.solid(
+                wall,
+                Vec3::new(th, 3.0, 400.0),
+                Quat::IDENTITY,
+                still,
+                false,
+            );
+            let size = Vec3::new(
+                rng.range(0.5, 1.5),
+                rng.range(0.5, 2.5),
+                rng.range(0.8, 3.0),
+            );
+            let center = Vec3::new(-0.5 - 0.5 * size.x, 0.5 * size.y, rng.range(-0.5, 0.5));
+            t.solid(center, size, Quat::IDENTITY, Vec3::X * v, true);
+            t
+        }
+        TrialKind::Fall => {
+            let speed = rng.range(20.0, 2000.0);
+            let spawn = Vec3::new(0.0, rng.range(2.0, 50.0), 0.0);
+            let mut t = Trial::new(hz, 4.0, spawn, rng.range(-3.1, 3.1));
+            t.speed = speed;
+            t.retreat_yaw = std::f32::consts::PI;
+            let th = rng.range(0.01, 0.05);
+            let size = Vec3::new(200.0, th, 200.0);
+            t.solid(
+                Vec3::new(0.0, -0.5 * th, 0.0),
+                size,
+                Quat::IDENTITY,
+                still,
+                true,
+            );
+            t
+        }
+    }
+}
+
+/// Whether `now` lies wholly past `solid_now` along some axis from where `prev` lay
+/// wholly before `solid_prev`, overlapping it on the two other axes at both times: the
+/// step went through the solid rather than around or over it.
+fn crossed(prev: &Aabb, now: &Aabb, solid_prev: &Aabb, solid_now: &Aabb) -> bool {
+    (0..3).any(|a| {
+        let across = |p: &Aabb, s: &Aabb| {
+            (0..3)
+                .filter(|&o| o != a)
+                .all(|o| p.min[o] < s.max[o] && s.min[o] < p.max[o])
+        };
+        let forward =
+            prev.max[a] <= solid_prev.min[a] + SKIN && now.min[a] >= solid_now.max[a] - SKIN;
+        let backward =
+            prev.min[a] >= solid_prev.max[a] - SKIN && now.max[a] <= solid_now.min[a] + SKIN;
+        (forward || backward) && across(prev, solid_prev) && across(now, solid_now)
+    })
+}
+
+/// What one trial did.
+#[derive(Clone, Copy, Debug, Default)]
+struct TrialOutcome {
+    reached: bool,
+    penetrated: bool,
+    passed_by_mover: bool,
+    stuck: bool,
+    max_depth: f64,
+}
+
+/// Runs `trial`: 0.75 s of approach (the moving solids moving), then 32 steps of walking
+/// away with the solids still; every step checked against every solid.
+fn run_trial(mut trial: Trial, kind: TrialKind) -> TrialOutcome {
+    let mut out = TrialOutcome::default();
+    let approach = (0.75 / trial.dt).ceil() as usize;
+    if trial.speed > 0.0 && kind != TrialKind::Pusher {
+        trial.game.input_mut().press(Key::W);
+    }
+    let mut prev = (trial.player_box(), trial.boxes());
+    let check = |trial: &Trial, prev: &(Aabb, Vec<Aabb>), out: &mut TrialOutcome| {
+        let (me, boxes) = (trial.player_box(), trial.boxes());
+        for (i, (s, b)) in trial.solids.iter().zip(&boxes).enumerate() {
+            let depth = me.penetration(b).map_or(0.0, |p| f64::from(p.length()));
+            let moving = s.velocity != Vec3::ZERO;
+            if !moving {
+                out.max_depth = out.max_depth.max(depth);
+            }
+            let through = crossed(&prev.0, &me, &prev.1[i], b);
+            if moving && through {
+                // A moving solid passed through the player: squeezed out backwards
+                // because every other way led through a static solid.
+                out.passed_by_mover = true;
+            } else if through || (!moving && depth > f64::from(SKIN)) {
+                out.penetrated = true;
+            }
+            if s.target
+                && (through
+                    || me
+                        .expanded(Vec3::splat(2.0 * SKIN))
+                        .intersects_or_touches(b))
+            {
+                out.reached = true;
+            }
+        }
+        (me, boxes)
+    };
+    for frame in 0..approach {
+        if trial.jump_at == Some(frame) {
+            let mut input = trial.game.input_mut();
+            input.press(Key::Space);
+            input.release(Key::Space);
+        }
+        trial.frame(true);
+        // The fall starts after the first frame (whose startup places the player).
+        if kind == TrialKind::Fall
+            && frame == 0
+            && let Some(mut v) = trial.game.world.get_mut::<Velocity>(trial.player)
+        {
+            v.0.y = -f64::from(trial.speed);
+        }
+        prev = check(&trial, &prev, &mut out);
+    }
+    // Walk away at an ordinary speed, the solids stopped: back the way it came first,
+    // then to either side, then ahead; free as soon as one direction gives 0.5 m.
+    trial.game.world.resource_mut::<Settings>().walk_speed = 4.0;
+    trial.game.input_mut().press(Key::W);
+    let mut free = false;
+    for turn in [0.0, 0.5, -0.5, 1.0] {
+        if let Some(mut look) = trial.game.world.get_mut::<Look>(trial.player) {
+            look.yaw = trial.retreat_yaw + turn * std::f32::consts::PI;
+        }
+        let start = trial.player_box().center();
+        for _ in 0..RETREAT_STEPS {
+            trial.frame(false);
+            prev = check(&trial, &prev, &mut out);
+        }
+        let moved = trial.player_box().center() - start;
+        if Vec3::new(moved.x, 0.0, moved.z).length() >= 0.5 {
+            free = true;
+            break;
+        }
+    }
+    let inside = prev
+        .1
+        .iter()
+        .any(|b| prev.0.penetration(b).is_some_and(|p| p.length() > SKIN));
+    out.stuck = inside || !free;
+    out
+}
+
+/// `trials` random trials through the whole controller (broad phase, push-out, step-up,
+/// ground snap, via `Game::frame`), the kinds taking turns.
+fn tunnel_trials(trials: u32) -> TunnelReport {
+    let start = Instant::now();
+    // Every pusher trial logs its push-out once; thousands of those lines say nothing.
+    let level = log::max_level();
+    log::set_max_level(log::LevelFilter::Error.min(level));
+    let mut rng = SplitMix(99);
+    let mut rows: Vec<TrialRow> = TRIAL_KINDS
+        .iter()
+        .map(|k| TrialRow {
+            kind: k.name(),
+            trials: 0,
+            reached: 0,
+            penetrations: 0,
+            passed_by_mover: 0,
+            stuck: 0,
+            max_depth_m: 0.0,
+            max_speed: 0.0,
         })
         .collect();
-    let body = Body::new(DVec3::ZERO).local_box();
-    let step = |obstacles: &Obstacles, motion: Vec3| {
-        let mut v = motion * 64.0;
-        let r = slide_move(obstacles, &body, motion, &mut v);
-        let here = Aabb {
-            min: body.min + r.offset,
-            max: body.max + r.offset,
-        };
-        black_box(obstacles.ground_below(&here));
-    };
-    let time = |f: &mut dyn FnMut(DVec3, Vec3), count: usize| {
-        let start = Instant::now();
-        for &(feet, motion) in places.iter().take(count) {
-            f(feet, motion);
-        }
-        start.elapsed().as_secs_f64() * 1e6 / count as f64
-    };
-    let broad_us = time(
-        &mut |feet, motion| {
-            step(
-                &Obstacles::gather(&mut colliders, feet, &body, motion, 0.3),
-                motion,
-            )
-        },
-        2000,
-    );
-    let brute_count = (2_000_000 / n.max(1)).clamp(5, 2000);
-    let brute_us = time(
-        &mut |feet, motion| {
-            step(
-                &Obstacles::from_boxes(all.iter().map(|b| to_local(b, feet))),
-                motion,
-            )
-        },
-        brute_count,
-    );
-    StepRow {
-        boxes: n,
-        broad_us,
-        brute_us,
-        speedup: brute_us / broad_us,
-    }
-}
-
-fn print_steps(rows: &[StepRow]) {
-    println!("\nWhole player step (broad query + slide move + ground probe), µs per step");
-    println!(
-        "{:>10} {:>12} {:>14} {:>10}",
-        "boxes", "broad µs", "brute µs", "speedup"
-    );
-    for r in rows {
-        println!(
-            "{:>10} {:>12.2} {:>14.1} {:>9.0}×",
-            r.boxes, r.broad_us, r.brute_us, r.speedup
-        );
-    }
-}
-
-/// Random fast moves at thin walls: the box must end in front of the wall.
-fn tunnel_trials(trials: u32) -> TunnelReport {
-    let mut rng = SplitMix(99);
-    let body = Body::new(DVec3::ZERO).local_box();
-    let dt = 1.0 / 30.0;
-    let mut penetrations = 0;
-    let mut max_speed: f32 = 0.0;
-    for _ in 0..trials {
-        let thickness = rng.range(0.01, 0.1);
-        let distance = rng.range(0.5, 6.0);
-        let speed = rng.range(20.0, 200.0);
-        max_speed = max_speed.max(speed);
-        // A wall across +X ahead of the body, hit at a random angle.
-        let wall = Aabb::new(
-            Vec3::new(0.3 + distance, -10.0, -10.0),
-            Vec3::new(0.3 + distance + thickness, 10.0, 10.0),
-        );
-        let dir = Vec3::new(1.0, rng.range(-0.3, 0.3), rng.range(-1.0, 1.0)).normalize();
-        let obstacles = Obstacles::from_boxes([wall]);
-        let mut v = dir * speed;
-        let r = slide_move(&obstacles, &body, v * dt, &mut v);
-        let end = Aabb {
-            min: body.min + r.offset,
-            max: body.max + r.offset,
-        };
-        let crossed = end.min.x > wall.max.x;
-        let inside = end.penetration(&wall).is_some_and(|p| p.length() > SKIN);
-        if crossed || inside {
-            penetrations += 1;
+    for i in 0..trials as usize {
+        let k = i % TRIAL_KINDS.len();
+        let trial = make_trial(TRIAL_KINDS[k], &mut rng);
+        let row = &mut rows[k];
+        row.trials += 1;
+        row.max_speed = row.max_speed.max(trial.speed);
+        let outcome = run_trial(trial, TRIAL_KINDS[k]);
+        if outcome.reached {
+            row.reached += 1;
+            row.penetrations += u32::from(outcome.penetrated);
+            row.passed_by_mover += u32::from(outcome.passed_by_mover);
+            row.stuck += u32::from(outcome.stuck);
+            row.max_depth_m = row.max_depth_m.max(outcome.max_depth);
         }
     }
+    log::set_max_level(level);
     TunnelReport {
-        trials,
-        penetrations,
-        max_speed,
+        rows,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+fn print_tunnel(report: &TunnelReport) {
+    println!(
+        "\nTunnelling: each trial runs the whole controller (broad phase, push-out, step-up, \
+         ground snap) through Game::frame at 30 or 64 Hz: 0.75 s at the obstacle, then walking \
+         away ({:.1} s in all)",
+        report.seconds
+    );
+    println!(
+        "  counted: trials that came within 2 skins of the obstacle; penetration: inside a \
+         static solid by more than the {SKIN} m skin after a step, or through one in a single \
+         step; passed by mover: a moving solid went through the player instead of pushing it \
+         through a static one; stuck: ended inside a solid, or could not walk 0.5 m in any of \
+         4 directions ({RETREAT_STEPS} steps each)"
+    );
+    println!(
+        "{:<12} {:>7} {:>8} {:>13} {:>15} {:>6} {:>8} {:>12}",
+        "kind",
+        "trials",
+        "reached",
+        "penetrations",
+        "passed by mover",
+        "stuck",
+        "max m/s",
+        "max depth m"
+    );
+    for r in &report.rows {
+        println!(
+            "{:<12} {:>7} {:>8} {:>13} {:>15} {:>6} {:>8.0} {:>12.1e}",
+            r.kind,
+            r.trials,
+            r.reached,
+            r.penetrations,
+            r.passed_by_mover,
+            r.stuck,
+            r.max_speed,
+            r.max_depth_m
+        );
     }
 }
 
@@ -386,5 +824,134 @@ fn soak(steps: u64) -> SoakReport {
         max_penetration_m: max_penetration,
         skin_m: SKIN,
         seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_is_measured_from_the_steps_and_the_exact_one_misses_only_by_sampling() {
+        let rows = integrator_table();
+        assert_eq!(rows.len(), 15);
+        for r in &rows {
+            let exact = r.integrator.starts_with("exact");
+            assert_eq!(r.path_apex_error_m.is_some(), exact, "{r:?}");
+            if exact {
+                // Exact at every step: the apex error is the sampling residual, up to
+                // the f32 rounding of each step's motion.
+                assert!(
+                    (r.apex_error_m - r.sampling_residual_m).abs() < 2e-6,
+                    "{r:?}"
+                );
+                assert!(r.path_apex_error_m.is_some_and(|e| e < 1e-5), "{r:?}");
+                assert!(r.path_landing_error_s.is_some_and(|e| e < 1e-5), "{r:?}");
+                // The sweep of the landing step is a straight chord of the parabola.
+                assert!(r.landing_error_s < r.dt, "{r:?}");
+            } else {
+                assert!(r.apex_error_m > r.sampling_residual_m, "{r:?}");
+            }
+        }
+        let at_64 = rows
+            .iter()
+            .find(|r| r.integrator.starts_with("exact") && (r.dt - 1.0 / 64.0).abs() < 1e-12)
+            .expect("a 64 Hz row");
+        assert!(
+            (1e-4..3e-4).contains(&at_64.apex_error_m),
+            "about 2e-4 m at 64 Hz: {at_64:?}"
+        );
+    }
+
+    #[test]
+    fn crossed_sees_a_step_through_but_not_one_around_or_short() {
+        let wall = Aabb::new(Vec3::new(1.0, 0.0, -5.0), Vec3::new(1.05, 3.0, 5.0));
+        let at = |x: f32, z: f32| Aabb::new(Vec3::new(x, 0.0, z), Vec3::new(x + 0.6, 1.8, z + 0.6));
+        assert!(
+            crossed(&at(0.0, 0.0), &at(1.2, 0.0), &wall, &wall),
+            "through"
+        );
+        assert!(
+            crossed(&at(1.2, 0.0), &at(0.0, 0.0), &wall, &wall),
+            "back through"
+        );
+        assert!(
+            !crossed(&at(0.0, 0.0), &at(0.39, 0.0), &wall, &wall),
+            "stopped at the face"
+        );
+        assert!(
+            !crossed(&at(0.0, 6.0), &at(1.2, 6.0), &wall, &wall),
+            "beside the wall"
+        );
+        assert!(
+            !crossed(&at(0.0, 0.0), &at(1.2, 6.0), &wall, &wall),
+            "ended beside it"
+        );
+        // A wall that moved past a standing player went through it too.
+        let moved = wall.translated(Vec3::X * -1.5);
+        assert!(crossed(&at(0.0, 0.0), &at(0.0, 0.0), &wall, &moved));
+    }
+
+    #[test]
+    fn trials_reach_their_obstacles_and_nothing_goes_through_a_static_solid() {
+        let report = tunnel_trials(120);
+        assert_eq!(report.rows.len(), TRIAL_KINDS.len());
+        for r in &report.rows {
+            assert_eq!(r.trials, 20, "{r:?}");
+            assert!(r.reached >= 15, "most trials reach the obstacle: {r:?}");
+            assert_eq!(r.penetrations, 0, "{r:?}");
+            assert_eq!(r.stuck, 0, "{r:?}");
+            assert!(r.max_depth_m <= f64::from(SKIN), "{r:?}");
+        }
+    }
+
+    #[test]
+    fn the_exact_row_is_what_the_game_does() {
+        let dt = 1.0 / 64.0;
+        let mut game = Game::new(Settings {
+            fixed_hz: 64.0,
+            ..Settings::default()
+        });
+        let floor = Aabb::new(Vec3::new(-50.0, -1.0, -50.0), Vec3::new(50.0, 0.0, 50.0));
+        game.world.spawn((
+            Transform::from_translation(floor.center()).with_scale(floor.size()),
+            Hitbox {
+                scale: Vec3::ONE,
+                solid: true,
+            },
+        ));
+        game.world
+            .spawn(player_bundle(Vec3::new(0.0, SKIN, 0.0), 0.0, 0.0));
+        for _ in 0..2 {
+            game.frame(dt);
+        }
+        let (start, ..) = game.player_state().expect("a player");
+        game.input_mut().press(Key::Space);
+        game.input_mut().release(Key::Space);
+        let (mut apex, mut steps) = (0.0f64, 0);
+        loop {
+            assert_eq!(game.frame(dt).fixed_steps, 1);
+            steps += 1;
+            let (body, ..) = game.player_state().expect("a player");
+            let height = body.position.y - start.position.y;
+            apex = apex.max(height);
+            // Back at the resting height: the step that met the floor. (The grounded
+            // flag turns on up to 2 cm earlier: the ground probe's reach.)
+            if height.abs() < 1e-5 && steps > 1 {
+                break;
+            }
+            assert!(steps < 200, "never landed");
+        }
+        let f = flight("exact (shipped)", JUMP.0, JUMP.1, dt);
+        assert!(
+            (f.apex - apex).abs() < 1e-6,
+            "table {}, game {apex}",
+            f.apex
+        );
+        let landing_step = (f.landing / dt).ceil() as usize;
+        assert_eq!(
+            landing_step, steps,
+            "the game lands in the table's landing step"
+        );
     }
 }
