@@ -29,6 +29,8 @@ struct Clouds {
     temporal: vec4<f32>,
     // Last frame's world → clip transform (camera translation included).
     prev_view_proj: mat4x4<f32>,
+    // xy how far the wind carried the cloud since last frame (x, z in m), zw unused.
+    motion: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: Clouds;
@@ -115,6 +117,9 @@ fn slab_interval(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
 
 // Optical depth of the coarse density towards the sun, in steps whose lengths grow
 // linearly (step j spans len·(j/n)² to len·((j+1)/n)²): the nearest cloud shades most.
+// Each step is sampled at its midpoint, never jittered: the sun term is e^(−depth),
+// and by Jensen's inequality the mean of e^(−noisy depth) is brighter than the truth
+// (measured: jittered light samples averaged over frames drifted ~3 % too bright).
 fn sun_optical_depth(x: vec3<f32>) -> f32 {
     let steps = u.counts.y;
     if steps == 0u {
@@ -147,10 +152,12 @@ fn sun_scattering(optical_depth: f32, cos_theta: f32) -> f32 {
     return total;
 }
 
-// Interleaved gradient noise (Jimenez 2014), a different pattern each frame.
+// Interleaved gradient noise (Jimenez 2014) in space, advanced by the golden ratio
+// every frame: any one pixel's offsets stay evenly spread over 0..1 even when it is
+// marched only every 16th frame (temporal mode), so its history averages them.
 fn jitter(p: vec2<f32>) -> f32 {
-    let q = p + 5.588238 * f32(u32(u.forward.w) % 64u);
-    return fract(52.9829189 * fract(dot(q, vec2<f32>(0.06711056, 0.00583715))));
+    let ign = fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
+    return fract(ign + 0.61803399 * f32(u32(u.forward.w) % 4096u));
 }
 
 // Distance along `dir` to the opaque scene at full-resolution pixel `pixel`
@@ -252,11 +259,14 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
 
 // Temporal accumulation (Schneider, Horizon Zero Dawn): each frame marches one pixel
 // of every divisor × divisor block; every other pixel reprojects last frame's result
-// to where its cloud was then. Rules: the freshly marched pixel is always fresh; a
-// pixel whose scene surface lies in front of the layer has no cloud; a history lookup
-// that falls off the last frame (fast turns, the screen edge) or a history not yet
-// valid (first frame, resize) takes the block's fresh value instead. A still camera
-// thus converges to one jittered full-resolution ray per pixel in divisor² frames.
+// to where its cloud was then, undoing the camera's motion and the wind's. Rules: the
+// freshly marched pixel is always fresh; a pixel whose scene surface lies in front of
+// the layer has no cloud; a history lookup that falls off the last frame (fast turns,
+// the screen edge) or a history not yet valid (first frame, resize) takes the block's
+// fresh value instead. A still camera thus converges to one jittered full-resolution
+// ray per pixel in divisor² frames. (Blending fresh rays into the history as well was
+// measured and dropped: the bilinear history lookup blurs what it keeps, and under
+// wind or a turn that cost more than the averaging gained.)
 @fragment
 fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let full = vec2<f32>(textureDimensions(scene_depth));
@@ -279,18 +289,28 @@ fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     if u.temporal.z < 0.5 {
         return fresh;
     }
-    // Where this pixel's cloud was last frame: at the block's cloud distance, or far
-    // away along the ray where the block met none.
-    let t = select(min(cloud_t, 1e5), 1e5, cloud_t >= 1e29);
-    let clip = u.prev_view_proj * vec4<f32>(u.camera.xyz + dir * t, 1.0);
-    if clip.w <= 0.0 {
-        return fresh;
-    }
-    let prev = vec2<f32>(0.5 + 0.5 * clip.x / clip.w, 0.5 - 0.5 * clip.y / clip.w);
-    if any(prev < vec2<f32>(0.0)) || any(prev > vec2<f32>(1.0)) {
+    let prev = reproject(dir, cloud_t);
+    if prev.x < 0.0 {
         return fresh;
     }
     return textureSampleLevel(history, history_sampler, prev, 0.0);
+}
+
+// Where the cloud seen along `dir` at distance `cloud_t` (1e30: none met, so far
+// away) was on last frame's screen, in uv; x < 0 when it was off screen.
+fn reproject(dir: vec3<f32>, cloud_t: f32) -> vec2<f32> {
+    let t = select(min(cloud_t, 1e5), 1e5, cloud_t >= 1e29);
+    // The wind moved the noise by motion.xy: last frame that cloud stood further on.
+    let point = u.camera.xyz + dir * t + vec3<f32>(u.motion.x, 0.0, u.motion.y);
+    let clip = u.prev_view_proj * vec4<f32>(point, 1.0);
+    if clip.w <= 0.0 {
+        return vec2<f32>(-1.0);
+    }
+    let prev = vec2<f32>(0.5 + 0.5 * clip.x / clip.w, 0.5 - 0.5 * clip.y / clip.w);
+    if any(prev < vec2<f32>(0.0)) || any(prev > vec2<f32>(1.0)) {
+        return vec2<f32>(-1.0);
+    }
+    return prev;
 }
 
 // Temporal mode's composite: the resolved clouds are at full resolution already.

@@ -180,16 +180,33 @@ fn run(cli: Cli) -> Result<(), RunError> {
             vidda::app::play(scene, settings, persisted)
         }
         Some(Command::Render(args)) => render(args, &cli.scene, &cli.sets),
-        Some(Command::Bench { suite }) => match suite {
-            BenchSuite::Sphere { json } => {
-                vidda::bench::sphere::run(json.as_deref()).map_err(RunError::Io)
-            }
-            BenchSuite::Scene(args) => vidda::bench::scene::run(&args),
-            BenchSuite::Physics(args) => vidda::bench::physics::run(&args).map_err(RunError::Io),
-            BenchSuite::Parallax(args) => vidda::bench::parallax::run(&args),
-            BenchSuite::Bloom(args) => vidda::bench::bloom::run(&args),
-            BenchSuite::Clouds(args) => vidda::bench::clouds::run(&args),
-        },
+        Some(Command::Bench { suite }) => bench(suite, &cli.scene, &cli.sets),
+    }
+}
+
+/// Runs one suite. Only the clouds suite takes `--set` (as its base settings); the
+/// others build their own scenes and settings, so the global flags are refused there
+/// rather than silently ignored.
+fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError> {
+    if scene != "default" {
+        return Err(RunError::Usage(
+            "--scene: the benchmarks build their own scenes; it has no effect here".into(),
+        ));
+    }
+    if !sets.is_empty() && !matches!(suite, BenchSuite::Clouds(_)) {
+        return Err(RunError::Usage(
+            "--set: only `vidda bench clouds` takes settings; this suite sets its own".into(),
+        ));
+    }
+    match suite {
+        BenchSuite::Sphere { json } => {
+            vidda::bench::sphere::run(json.as_deref()).map_err(RunError::Io)
+        }
+        BenchSuite::Scene(args) => vidda::bench::scene::run(&args),
+        BenchSuite::Physics(args) => vidda::bench::physics::run(&args).map_err(RunError::Io),
+        BenchSuite::Parallax(args) => vidda::bench::parallax::run(&args),
+        BenchSuite::Bloom(args) => vidda::bench::bloom::run(&args),
+        BenchSuite::Clouds(args) => vidda::bench::clouds::run(&args, settings_from(sets)?),
     }
 }
 

@@ -9,7 +9,7 @@ use glam::{DVec3, DVec4, Vec3};
 use serde::Serialize;
 
 use crate::clouds::cache::{encode, file_name, load_or_generate};
-use crate::clouds::model::march;
+use crate::clouds::model::{CloudParams, march};
 use crate::clouds::noise::{NoiseParams, generate};
 use crate::clouds::shared_noise;
 use crate::game::settings::CloudResolution;
@@ -18,7 +18,10 @@ use crate::headless::{self, RenderOptions, RunError, Stat};
 use crate::render::extract::{CameraView, CloudFrame, view_projection};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr};
 use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
-use crate::scene::{SceneDesc, default_scene, spawn_scene};
+use crate::scene::{FLOOR_MATERIAL, SceneDesc, default_scene, spawn_scene};
+
+/// Frames of the temporal rows: every pixel marched eight times over.
+const TEMPORAL_FRAMES: u32 = 128;
 
 /// Options of `vidda bench clouds`.
 #[derive(clap::Args, Clone, Debug)]
@@ -29,12 +32,18 @@ pub struct CloudBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 720)]
     pub height: u32,
-    /// Steps of each march towards the sun (`cloud_light_steps`).
-    #[arg(long, default_value_t = 6)]
-    pub light_steps: u32,
+    /// Steps of each march towards the sun [default: `cloud_light_steps`].
+    #[arg(long)]
+    pub light_steps: Option<u32>,
     /// Timed frames per row after one warm-up frame (the median is reported).
     #[arg(long, default_value_t = 5)]
     pub frames: u32,
+    /// Primary step counts of the full-resolution rows (0: none).
+    #[arg(long, value_delimiter = ',', default_values_t = [8, 16, 32, 64, 128, 256])]
+    pub steps: Vec<u32>,
+    /// Only the full-resolution rows (no half, quarter, temporal or frame rows).
+    #[arg(long)]
+    pub full_only: bool,
     /// Also write the rows as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -75,13 +84,19 @@ pub struct CloudReport {
     pub frame_passes: Vec<(String, f64)>,
 }
 
-/// The default scene's sun and sky alone, looking 25° up: every pixel above the
-/// horizon sees the layer.
+/// The default scene's sun, sky and floor alone, looking 25° up: every pixel above
+/// the horizon sees the layer, and the player stands still on the floor (a falling
+/// camera would make the temporal rows measure a moving view).
 fn open_sky() -> SceneDesc {
     let mut scene = default_scene();
-    scene
-        .entities
-        .retain(|e| e.light.is_some() && e.shape.is_none());
+    let floor = scene
+        .materials
+        .iter()
+        .position(|m| m.name == FLOOR_MATERIAL)
+        .map(|i| i as u32);
+    scene.entities.retain(|e| {
+        (e.light.is_some() && e.shape.is_none()) || (floor.is_some() && e.material == floor)
+    });
     scene.spawn_pitch = 25f32.to_radians();
     scene
 }
@@ -142,6 +157,24 @@ fn luminance(c: DVec3) -> f64 {
     c.dot(DVec3::new(0.2126, 0.7152, 0.0722))
 }
 
+/// Columns and rows of the grid of sample pixels.
+const SAMPLE_COLUMNS: u32 = 32;
+const SAMPLE_ROWS: u32 = 18;
+
+/// Where in its grid cell a sample pixel sits, 0..1 each way (a fixed hash).
+fn cell_offset(gx: u32, gy: u32) -> (f32, f32) {
+    let mut z = u64::from(gx) << 32 | u64::from(gy);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    let unit = |bits: u64| (bits & 0xff_ffff) as f32 / 16_777_216.0;
+    (unit(z), unit(z >> 32))
+}
+
+/// Per sample pixel: its index, the reference's composited luminance and the
+/// luminance of its cloud light alone.
+type Reference = Vec<(usize, f64, f64)>;
+
 /// Reference for sample pixels: (pixel index, composited luminance over `background`,
 /// luminance of the cloud light alone).
 fn reference(
@@ -149,7 +182,7 @@ fn reference(
     clouds: &CloudFrame,
     camera: &CameraView,
     background: &[[f32; 3]],
-) -> Vec<(usize, f64, f64)> {
+) -> Reference {
     let (noise, _) = shared_noise();
     let (w, h) = size;
     let at_origin = CameraView {
@@ -160,10 +193,15 @@ fn reference(
         .inverse()
         .as_dmat4();
     let mut out = Vec::new();
-    // A 16 × 12 grid over the upper 60 % of the image, where the layer is.
-    for gy in 0..12 {
-        for gx in 0..16 {
-            let (x, y) = ((gx * w + w / 2) / 16, (gy * h * 6 / 10 + h / 20) / 12);
+    // One pixel at a hashed spot in each cell of a 32 × 18 grid over the upper 60 % of
+    // the image, where the layer is: a regular grid would line up with the jitter's
+    // spatial pattern and measure a few of its values only.
+    for gy in 0..SAMPLE_ROWS {
+        for gx in 0..SAMPLE_COLUMNS {
+            let (hx, hy) = cell_offset(gx, gy);
+            let x = (gx * w + (hx * w as f32) as u32) / SAMPLE_COLUMNS;
+            let y = (gy * h * 6 / 10 + ((hy * 6.0 / 10.0) * h as f32) as u32) / SAMPLE_ROWS;
+            let (x, y) = (x.min(w - 1), y.min(h - 1));
             let ndc = [
                 (f64::from(x) + 0.5) / f64::from(w) * 2.0 - 1.0,
                 1.0 - (f64::from(y) + 0.5) / f64::from(h) * 2.0,
@@ -242,18 +280,23 @@ fn noise_times() -> Result<(f64, f64), RunError> {
     Ok((Stat::of(&made).median, Stat::of(&loaded).median))
 }
 
-/// Runs the suite, prints the tables and writes JSON if asked.
-pub fn run(args: &CloudBenchArgs) -> Result<(), RunError> {
+/// Runs the suite from `settings` (the defaults with `--set` applied), prints the
+/// tables and writes JSON if asked.
+pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
     let size = (args.width.clamp(16, 4096), args.height.clamp(16, 4096));
     let frames = args.frames.max(1);
     let sky = Sky {
         gpu: Gpu::headless().map_err(RunError::Gpu)?,
         size,
     };
+    let light_steps = args
+        .light_steps
+        .unwrap_or(settings.cloud_light_steps as u32)
+        .clamp(0, 16);
     let base = Settings {
         bloom: false,
-        cloud_light_steps: args.light_steps.clamp(0, 16) as f32,
-        ..Settings::default()
+        cloud_light_steps: light_steps as f32,
+        ..settings
     };
     let no_clouds = Settings {
         clouds: false,
@@ -261,15 +304,20 @@ pub fn run(args: &CloudBenchArgs) -> Result<(), RunError> {
     };
     let (background, ..) = sky.render(no_clouds.clone(), 1, 0.0)?;
     let mut rows = Vec::new();
-    let mut reference_pixels = None;
-    let configs = [8, 16, 32, 64, 128, 256]
-        .map(|s| (s, CloudResolution::Full, ""))
-        .into_iter()
-        .chain([
-            (32, CloudResolution::Half, ""),
-            (32, CloudResolution::Quarter, ""),
-            (32, CloudResolution::Temporal, " (still, 32 frames)"),
-        ]);
+    // One reference per view and cloud state: rows that ran more frames saw the wind
+    // carry the layer further, and are measured against the layer as it was then.
+    let mut references: Vec<(CloudParams, CameraView, Reference)> = Vec::new();
+    let extra = [
+        (32, CloudResolution::Half, ""),
+        (32, CloudResolution::Quarter, ""),
+        (32, CloudResolution::Temporal, " (still, 128 frames)"),
+    ];
+    let configs = args
+        .steps
+        .iter()
+        .filter(|&&s| s > 0)
+        .map(|&s| (s.min(4096), CloudResolution::Full, ""))
+        .chain(extra.into_iter().filter(|_| !args.full_only));
     for (steps, resolution, note) in configs {
         let settings = Settings {
             cloud_steps: steps as f32,
@@ -277,10 +325,17 @@ pub fn run(args: &CloudBenchArgs) -> Result<(), RunError> {
             ..base.clone()
         };
         let temporal = resolution == CloudResolution::Temporal;
-        let run_frames = if temporal { 32 } else { frames };
+        let run_frames = if temporal { TEMPORAL_FRAMES } else { frames };
         let (hdr, gpu_ms, clouds, camera) = sky.render(settings, run_frames, 0.0)?;
-        let reference =
-            reference_pixels.get_or_insert_with(|| reference(size, &clouds, &camera, &background));
+        let known = references
+            .iter()
+            .position(|(p, c, _)| *p == clouds.params && *c == camera);
+        let index = known.unwrap_or_else(|| {
+            let pixels = reference(size, &clouds, &camera, &background);
+            references.push((clouds.params, camera, pixels));
+            references.len() - 1
+        });
+        let reference = &references[index].2;
         let names = ["full", "half", "quarter", "temporal"];
         let name = format!("{}{note}", names[resolution as usize]);
         println!("measured {steps} steps at {name}: {gpu_ms:.1} ms");
@@ -291,22 +346,52 @@ pub fn run(args: &CloudBenchArgs) -> Result<(), RunError> {
             rmse_percent: rmse_percent(&hdr, reference),
         });
     }
-    // A steady turn (2 mouse units a frame: about 17°/s at 60 fps and the default
-    // sensitivity): the last frame against the reference for its own view.
+    let (noise_generate_ms, noise_cached_ms, frame_ms, frame_passes) = if args.full_only {
+        (f64::NAN, f64::NAN, f64::NAN, Vec::new())
+    } else {
+        rows.push(turning_row(&sky, &base, &no_clouds)?);
+        let (generated, cached) = noise_times()?;
+        let (frame_ms, passes) = default_frame(size, frames)?;
+        (generated, cached, frame_ms, passes)
+    };
+    let report = CloudReport {
+        adapter: sky.gpu.adapter_summary().0,
+        size: [size.0, size.1],
+        light_steps,
+        rows,
+        noise_generate_ms,
+        noise_cached_ms,
+        frame_ms,
+        frame_passes,
+    };
+    print_report(&report, frames);
+    if let Some(path) = &args.json {
+        let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
+        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+    }
+    Ok(())
+}
+
+/// A steady turn (2 mouse units a frame: about 17°/s at 60 fps and the default
+/// sensitivity) in temporal mode: the last frame against the reference for its view.
+fn turning_row(sky: &Sky, base: &Settings, no_clouds: &Settings) -> Result<CloudRow, RunError> {
     let turning = Settings {
         cloud_resolution: CloudResolution::Temporal,
         ..base.clone()
     };
-    let (hdr, gpu_ms, clouds, camera) = sky.render(turning, 32, 2.0)?;
-    let (turned_background, ..) = sky.render(no_clouds, 32, 2.0)?;
-    let turned_reference = reference(size, &clouds, &camera, &turned_background);
-    rows.push(CloudRow {
+    let (hdr, gpu_ms, clouds, camera) = sky.render(turning, TEMPORAL_FRAMES, 2.0)?;
+    let (turned_background, ..) = sky.render(no_clouds.clone(), TEMPORAL_FRAMES, 2.0)?;
+    let turned_reference = reference(sky.size, &clouds, &camera, &turned_background);
+    Ok(CloudRow {
         steps: 32,
         resolution: "temporal (turning 17°/s)".to_string(),
         gpu_ms,
         rmse_percent: rmse_percent(&hdr, &turned_reference),
-    });
-    let (noise_generate_ms, noise_cached_ms) = noise_times()?;
+    })
+}
+
+/// The default scene with clouds, bloom and the HUD: median frame ms and GPU ms per pass.
+fn default_frame(size: (u32, u32), frames: u32) -> Result<(f64, Vec<(String, f64)>), RunError> {
     let opts = RenderOptions {
         width: size.0,
         height: size.1,
@@ -320,27 +405,12 @@ pub fn run(args: &CloudBenchArgs) -> Result<(), RunError> {
         },
     };
     let (frame, _) = headless::run(&opts)?;
-    let frame_passes: Vec<(String, f64)> = frame
+    let passes = frame
         .gpu_ms
         .iter()
         .map(|(k, v)| (k.clone(), v.median))
         .collect();
-    let report = CloudReport {
-        adapter: sky.gpu.adapter_summary().0,
-        size: [size.0, size.1],
-        light_steps: args.light_steps.clamp(0, 16),
-        rows,
-        noise_generate_ms,
-        noise_cached_ms,
-        frame_ms: frame.cpu_ms.frame_total.median,
-        frame_passes,
-    };
-    print_report(&report, frames);
-    if let Some(path) = &args.json {
-        let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
-    }
-    Ok(())
+    Ok((frame.cpu_ms.frame_total.median, passes))
 }
 
 fn print_report(report: &CloudReport, frames: u32) {
@@ -354,11 +424,18 @@ fn print_report(report: &CloudReport, frames: u32) {
     }
     println!(
         "\n{}x{} on {}, open sky 25° up, {} light steps; GPU timestamps, median of {frames} \
-         frames after one warm-up; error of 192 sample pixels against the f64 model marched \
-         with 2048 steps and 64 towards the sun (no jitter, no early exit), composited over \
-         the same sky.",
-        report.size[0], report.size[1], report.adapter, report.light_steps
+         frames after one warm-up; error of {} sample pixels (one per cell of a \
+         {SAMPLE_COLUMNS} × {SAMPLE_ROWS} grid) against the f64 model marched with 2048 steps and \
+         64 towards the sun (no jitter, no early exit), composited over the same sky.",
+        report.size[0],
+        report.size[1],
+        report.adapter,
+        report.light_steps,
+        SAMPLE_COLUMNS * SAMPLE_ROWS
     );
+    if report.frame_passes.is_empty() {
+        return;
+    }
     println!(
         "Noise 128³ + 32³: generated in {:.0} ms (median of 3), loaded from the cache in {:.1} ms (median of 5).",
         report.noise_generate_ms, report.noise_cached_ms

@@ -178,7 +178,7 @@ impl Default for Settings {
             clouds: true,
             cloud_shadows: true,
             cloud_steps: 32.0,
-            cloud_light_steps: 6.0,
+            cloud_light_steps: 8.0,
             cloud_resolution: CloudResolution::Temporal,
             cloud_coverage: 0.45,
             cloud_density: 0.01,

@@ -9,7 +9,7 @@ use bevy_ecs::prelude::*;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-pub use builtin::{STRESS_DEFAULT_CUBES, default_scene, stress_scene};
+pub use builtin::{FLOOR_MATERIAL, STRESS_DEFAULT_CUBES, default_scene, stress_scene};
 
 use crate::game::systems::physics::TriggerContacts;
 use crate::game::{

@@ -52,16 +52,12 @@ fn luminance(c: DVec3) -> f64 {
     c.dot(DVec3::new(0.2126, 0.7152, 0.0722))
 }
 
-#[test]
-fn gpu_clouds_match_the_f64_reference() {
-    let (w, h) = (160, 90);
-    let settings = Settings {
-        cloud_resolution: CloudResolution::Full,
-        cloud_steps: 64.0,
-        cloud_coverage: 0.6,
-        ..Settings::default()
-    };
-    let (texels, clouds, camera) = march_texels(&open_sky(35.0), settings, (w, h));
+/// Cloud light RMSE of the march against the f64 model (as a share of the mean cloud
+/// luminance), that mean, and the largest transmittance difference, over a sparse grid
+/// of pixels of `scene` rendered with `settings`.
+fn error_against_the_model(scene: &SceneDesc, settings: Settings) -> (f64, f64, f64) {
+    let (w, h) = (160u32, 90u32);
+    let (texels, clouds, camera) = march_texels(scene, settings, (w, h));
     let (noise, _) = shared_noise();
     let at_origin = vidda::render::extract::CameraView {
         position: Vec3::ZERO,
@@ -96,16 +92,55 @@ fn gpu_clouds_match_the_f64_reference() {
         }
     }
     let (rmse, mean) = ((err2 / f64::from(n)).sqrt(), lum / f64::from(n));
+    (100.0 * rmse / mean.max(1e-12), mean, t_err)
+}
+
+/// Full resolution, 64 steps, more cover than the default: a sky with much cloud.
+fn reference_settings() -> Settings {
+    Settings {
+        cloud_resolution: CloudResolution::Full,
+        cloud_steps: 64.0,
+        cloud_coverage: 0.6,
+        ..Settings::default()
+    }
+}
+
+#[test]
+fn gpu_clouds_match_the_f64_reference() {
+    let (rmse, mean, t_err) = error_against_the_model(&open_sky(35.0), reference_settings());
     assert!(
         mean > 0.02,
         "the test sky has clouds: mean luminance {mean}"
     );
-    assert!(
-        rmse < 0.05 * mean,
-        "RMSE {rmse:.4} is {:.1} % of the mean {mean:.4}",
-        100.0 * rmse / mean
-    );
+    assert!(rmse < 5.0, "RMSE is {rmse:.1} % of the mean {mean:.4}");
     assert!(t_err < 0.08, "largest transmittance difference {t_err}");
+}
+
+#[test]
+fn from_inside_and_above_the_layer_the_gpu_still_matches_the_model() {
+    let settings = reference_settings();
+    let (bottom, top) = (settings.cloud_bottom, settings.cloud_top);
+    // Inside: the ray starts in the slab (t0 = 0), looking level and a little up.
+    let mut inside = open_sky(10.0);
+    inside.spawn = Vec3::new(0.0, 0.5 * (bottom + top), 0.0);
+    // Above: looking down through the layer's top.
+    let mut above = open_sky(-40.0);
+    above.spawn = Vec3::new(0.0, top + 400.0, 0.0);
+    for (name, scene) in [("above", above), ("inside", inside)] {
+        let (rmse, mean, t_err) = error_against_the_model(&scene, settings.clone());
+        assert!(
+            mean > 0.02,
+            "{name}: the view has clouds: mean luminance {mean}"
+        );
+        assert!(
+            rmse < 4.0,
+            "{name}: RMSE is {rmse:.1} % of the mean {mean:.4}"
+        );
+        assert!(
+            t_err < 0.1,
+            "{name}: largest transmittance difference {t_err}"
+        );
+    }
 }
 
 fn tall_box(at: Vec3, size: Vec3) -> EntityDesc {

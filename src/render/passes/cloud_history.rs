@@ -1,9 +1,9 @@
 //! Temporal accumulation for the clouds (`fs_resolve` in `shaders/clouds.wgsl`): the
 //! march covers one pixel of each 4×4 block per frame and the other pixels reproject
-//! last frame's result, so a still view converges to a full-resolution image in 16
-//! frames for the cost of a quarter-resolution march.
+//! last frame's result (camera and wind motion undone), so a still view converges to
+//! a full-resolution image in 16 frames for the cost of a quarter-resolution march.
 
-use glam::Mat4;
+use glam::{DVec2, Mat4};
 
 use super::clouds::CLOUD_FORMAT;
 use super::{Encode, FrameResources, HDR_FORMAT, Target};
@@ -54,6 +54,8 @@ pub struct CloudHistory {
     pub frame: u32,
     /// Last frame's world → clip transform.
     pub prev_view_proj: Mat4,
+    /// Last frame's wind offset of the noise (x, z in m).
+    pub prev_wind: DVec2,
 }
 
 fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
@@ -157,6 +159,7 @@ impl CloudHistory {
             valid: false,
             frame: 0,
             prev_view_proj: Mat4::IDENTITY,
+            prev_wind: DVec2::ZERO,
         }
     }
 

@@ -31,6 +31,7 @@ struct Uniform {
     counts: [u32; 4],
     temporal: [f32; 4],
     prev_view_proj: [[f32; 4]; 4],
+    motion: [f32; 4],
 }
 
 /// The low-resolution targets and the bind groups that use them.
@@ -408,6 +409,7 @@ fn uniform(clouds: &CloudFrame, camera: &CameraView, aspect: f32) -> Uniform {
         counts: [clouds.steps, clouds.light_steps, clouds.divisor.max(1), 0],
         temporal: [0.0; 4],
         prev_view_proj: glam::Mat4::IDENTITY.to_cols_array_2d(),
+        motion: [0.0; 4],
     }
 }
 
@@ -453,8 +455,17 @@ impl Pass for CloudPass {
                 1.0,
             ];
             u.prev_view_proj = self.history.prev_view_proj.to_cols_array_2d();
+            // The wind offset wraps now and then (see `cloud_params`): no motion then.
+            let moved = clouds.params.wind - self.history.prev_wind;
+            let moved = if moved.length() < 1000.0 {
+                moved
+            } else {
+                glam::DVec2::ZERO
+            };
+            u.motion = [moved.x as f32, moved.y as f32, 0.0, 0.0];
         }
         self.history.prev_view_proj = view_proj;
+        self.history.prev_wind = clouds.params.wind;
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
