@@ -114,6 +114,10 @@ fn bad_flags_exit_2_with_a_message() {
         &["render", "--dt", "-1"][..],
         &["render", "--scene", "nowhere"][..],
         &["render", "--input", "/nonexistent/script.ron"][..],
+        // Flags a suite cannot use are refused, not silently ignored.
+        &["bench", "sphere", "--set", "exposure=2"][..],
+        &["bench", "physics", "--scene", "stress"][..],
+        &["bench", "clouds", "--set", "cloud_stepz=3"][..],
     ] {
         let out = vidda(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
