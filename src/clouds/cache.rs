@@ -10,7 +10,8 @@ use std::time::Instant;
 
 use super::noise::{CloudNoise, NoiseParams, Volume, generate};
 
-const MAGIC: &[u8; 8] = b"VIDDANZ1";
+/// Bumped whenever the generator's output changes, so old caches are regenerated.
+const MAGIC: &[u8; 8] = b"VIDDANZ2";
 
 /// How the noise was obtained, for reports.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]

@@ -103,29 +103,6 @@ fn unit(h: u32) -> f32 {
     (h >> 8) as f32 / (1u32 << 24) as f32
 }
 
-/// The 27 cells around a point, own cell first so the pruning below starts tight.
-const NEIGHBOURS: [(i32, i32, i32); 27] = {
-    let mut out = [(0, 0, 0); 27];
-    let mut i = 1;
-    let mut z = -1;
-    while z <= 1 {
-        let mut y = -1;
-        while y <= 1 {
-            let mut x = -1;
-            while x <= 1 {
-                if !(x == 0 && y == 0 && z == 0) {
-                    out[i] = (z, y, x);
-                    i += 1;
-                }
-                x += 1;
-            }
-            y += 1;
-        }
-        z += 1;
-    }
-    out
-};
-
 /// Feature points of a `cells³` grid, one per cell, in cell units.
 struct Worley {
     cells: i32,
@@ -153,20 +130,15 @@ impl Worley {
         let n = self.cells;
         let m = n + 2;
         let q = p.map(|c| c * n as f32);
-        let cell = q.map(|c| (c.floor() as i32).clamp(0, n - 1));
+        // q ≥ 0, so truncation is the floor (and cheaper: no libm call on baseline x86-64).
+        let cell = q.map(|c| (c as i32).clamp(0, n - 1));
         let f = [0, 1, 2].map(|k| q[k] - cell[k] as f32);
         // Squared distance from p to the neighbour cell's nearest face, per axis and
-        // offset: a cell farther than the best point so far cannot hold a closer one.
-        let gap = |k: usize, d: i32| match d {
-            -1 => f[k] * f[k],
-            1 => (1.0 - f[k]) * (1.0 - f[k]),
-            _ => 0.0,
-        };
-        let mut best = f32::MAX;
-        for (dz, dy, dx) in NEIGHBOURS {
-            if gap(0, dx) + gap(1, dy) + gap(2, dz) >= best {
-                continue;
-            }
+        // offset −1, 0, 1: a cell farther than the best point so far cannot hold a
+        // closer one. Starting from the own cell's point, whole planes and rows of
+        // neighbours drop out at once.
+        let gaps = [0, 1, 2].map(|k| [f[k] * f[k], 0.0, (1.0 - f[k]) * (1.0 - f[k])]);
+        let at = |dx: i32, dy: i32, dz: i32| {
             let index = ((cell[2] + dz + 1) * m + cell[1] + dy + 1) * m + cell[0] + dx + 1;
             let fp = self.padded[index as usize];
             let d = [
@@ -174,11 +146,30 @@ impl Worley {
                 dy as f32 + fp[1] - f[1],
                 dz as f32 + fp[2] - f[2],
             ];
-            best = best.min(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+        };
+        let mut best = at(0, 0, 0);
+        for (dz, gz) in (-1..=1).zip(gaps[2]) {
+            if gz >= best {
+                continue;
+            }
+            for (dy, gy) in (-1..=1).zip(gaps[1]) {
+                if gz + gy >= best {
+                    continue;
+                }
+                for (dx, gx) in (-1..=1).zip(gaps[0]) {
+                    if gz + gy + gx < best && (dx, dy, dz) != (0, 0, 0) {
+                        best = best.min(at(dx, dy, dz));
+                    }
+                }
+            }
         }
         (1.0 - best.sqrt()).clamp(0.0, 1.0)
     }
 }
+
+/// The most Worley octaves one [`WorleyOctaves`] holds.
+const MAX_OCTAVES: usize = 5;
 
 /// Worley noise at the frequencies `cells · 2^k`, each evaluated once per voxel and
 /// shared by every FBM that uses it (the three shape FBMs need 5 frequencies, not 9).
@@ -189,7 +180,7 @@ struct WorleyOctaves {
 
 impl WorleyOctaves {
     fn new(base_cells: u32, count: u32, seed: u32) -> Self {
-        let octaves = (0..count)
+        let octaves = (0..count.min(MAX_OCTAVES as u32))
             .map(|k| Worley::new(base_cells << k, hash(seed ^ (base_cells << k))))
             .collect();
         Self {
@@ -198,9 +189,14 @@ impl WorleyOctaves {
         }
     }
 
-    /// Every octave at `p`.
-    fn eval(&self, p: [f32; 3]) -> Vec<f32> {
-        self.octaves.iter().map(|w| w.inverted(p)).collect()
+    /// Every octave at `p` (at most [`MAX_OCTAVES`]; on the stack, as this runs for
+    /// every voxel).
+    fn eval(&self, p: [f32; 3]) -> [f32; MAX_OCTAVES] {
+        let mut out = [0.0; MAX_OCTAVES];
+        for (value, octave) in out.iter_mut().zip(&self.octaves) {
+            *value = octave.inverted(p);
+        }
+        out
     }
 
     /// FBM over three octaves from `cells` (weights 0.625 / 0.25 / 0.125), given the
@@ -251,22 +247,23 @@ impl Perlin {
     fn at(&self, p: [f32; 3]) -> f32 {
         let (n, m) = (self.period, self.period + 1);
         let q = p.map(|c| c * n as f32);
-        let cell = q.map(|c| (c.floor() as i32).clamp(0, n - 1));
+        // q ≥ 0, so truncation is the floor (and cheaper: no libm call on baseline x86-64).
+        let cell = q.map(|c| (c as i32).clamp(0, n - 1));
         let f = [0, 1, 2].map(|k| q[k] - cell[k] as f32);
-        let fade = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
-        let mut total = 0.0;
-        for corner in 0..8 {
-            let d = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
-            let index = ((cell[2] + d[2]) * m + cell[1] + d[1]) * m + cell[0] + d[0];
-            let g = self.gradients[index as usize];
+        let base = (cell[2] * m + cell[1]) * m + cell[0];
+        // The 8 corners' gradient · offset, x fastest, then lerped with the quintic fade.
+        let mut corner = [0.0f32; 8];
+        for (i, value) in corner.iter_mut().enumerate() {
+            let d = [i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| b as i32);
+            let g = self.gradients[(base + (d[2] * m + d[1]) * m + d[0]) as usize];
             let v = [0, 1, 2].map(|k| f[k] - d[k] as f32);
-            let w = [0, 1, 2]
-                .map(|k| if d[k] == 1 { fade[k] } else { 1.0 - fade[k] })
-                .iter()
-                .product::<f32>();
-            total += w * (g[0] * v[0] + g[1] * v[1] + g[2] * v[2]);
+            *value = g[0] * v[0] + g[1] * v[1] + g[2] * v[2];
         }
-        total
+        let fade = f.map(|t| t * t * t * (t * (t * 6.0 - 15.0) + 10.0));
+        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+        let x = [0, 2, 4, 6].map(|i| lerp(corner[i], corner[i + 1], fade[0]));
+        let y = [lerp(x[0], x[1], fade[1]), lerp(x[2], x[3], fade[1])];
+        lerp(y[0], y[1], fade[2])
     }
 }
 
