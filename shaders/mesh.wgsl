@@ -1,8 +1,11 @@
 // Forward Blinn-Phong pass into the HDR target.
 //
 // Lights follow the seed's model: every light has ambient, diffuse and specular
-// colours; point and spot lights fall off as 1 / (c + l·d + q·d²); spot lights fade
-// smoothly from the inner to the outer cone.
+// colours; point and spot lights fall off as 1 / (c + l·d + q·d²), windowed to exactly
+// zero at their range; spot lights fade smoothly from the inner to the outer cone.
+// `lights` holds the lights every pixel computes first (directional and unbounded
+// ones), then the bounded ones; with clustering on, a pixel computes only the bounded
+// lights its cluster lists (src/render/clusters: tiles × exponential depth slices).
 
 struct Frame {
     view_proj: mat4x4<f32>,
@@ -14,6 +17,16 @@ struct Frame {
     shadow: vec4<f32>,
     // xy: sun.x / sun.y, sun.z / sun.y (projects a point along the sun onto y = 0).
     sun_slope: vec4<f32>,
+    // x: lights every pixel computes (the first ones), y: 1 when the cluster lists are
+    // used (else every light), z: 1 shows the light count instead of the colour.
+    light_mode: vec4<u32>,
+    // xyz: tiles across, tiles down, depth slices.
+    cluster_dims: vec4<u32>,
+    // xy: framebuffer size in pixels, z: depth where slice 1 starts, w: slices per
+    // unit of ln(depth / z).
+    cluster_params: vec4<f32>,
+    // xyz: unit view direction (view depth is measured along it).
+    view_forward: vec4<f32>,
 };
 
 struct Light {
@@ -24,6 +37,7 @@ struct Light {
     ambient_cos_outer: vec4<f32>,
     diffuse_constant: vec4<f32>,
     specular_linear: vec4<f32>,
+    // x: quadratic attenuation, y: 1 / range (0: unbounded).
     quadratic: vec4<f32>,
 };
 
@@ -47,6 +61,8 @@ const USE_AO_MAPS: u32 = 8u;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(0) @binding(2) var cloud_shadow_map: texture_2d<f32>;
 @group(0) @binding(3) var cloud_shadow_sampler: sampler;
+// Per cluster (start, length) into this same array, then the lists of light indices.
+@group(0) @binding(4) var<storage, read> clusters: array<u32>;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(2) @binding(0) var diffuse_map: texture_2d<f32>;
 @group(2) @binding(1) var specular_map: texture_2d<f32>;
@@ -116,6 +132,13 @@ fn light_shadow(i: u32, p: vec3<f32>) -> f32 {
     return cloud_shadow(p);
 }
 
+// Karis' window at x = distance / range: 1 at the light, exactly 0 from the range on.
+fn range_window(x: f32) -> f32 {
+    let x2 = x * x;
+    let w = saturate(1.0 - x2 * x2);
+    return w * w;
+}
+
 fn attenuation(light: Light, distance: f32) -> f32 {
     let denom = light.diffuse_constant.w + light.specular_linear.w * distance
         + light.quadratic.x * distance * distance;
@@ -168,8 +191,13 @@ fn shade_light(
     if kind != 0u {
         let d = light.position_kind.xyz - p;
         let distance = length(d);
+        let x = distance * light.quadratic.y;
+        // Beyond its range a light adds exactly nothing: skip the rest.
+        if x >= 1.0 {
+            return vec3<f32>(0.0);
+        }
         l = d / max(distance, 1e-6);
-        scale = attenuation(light, distance);
+        scale = attenuation(light, distance) * range_window(x);
         if kind == 2u {
             scale *= spot_intensity(light, l);
         }
@@ -185,6 +213,90 @@ fn shade_light(
     return (ambient + (diffuse + specular) * facing * shadow) * scale;
 }
 
+// What `shade_light` needs of a surface point besides the light.
+struct Surface {
+    n: vec3<f32>,
+    ng: vec3<f32>,
+    v: vec3<f32>,
+    p: vec3<f32>,
+    albedo: vec3<f32>,
+    spec_mask: f32,
+    ao: f32,
+};
+
+fn shade(light: u32, s: Surface, shadow: f32) -> vec3<f32> {
+    return shade_light(lights[light], s.n, s.ng, s.v, s.p, s.albedo, s.spec_mask, s.ao, shadow);
+}
+
+// Whether light `i` can reach `p`, from two of its fields: a light out of range costs
+// this test, not the load of the whole light.
+fn in_range(i: u32, p: vec3<f32>) -> bool {
+    let d = (lights[i].position_kind.xyz - p) * lights[i].quadratic.y;
+    return dot(d, d) < 1.0;
+}
+
+// The cluster of the pixel at `frag` (framebuffer pixels) whose surface is at `p`;
+// src/render/clusters `ClusterLists::cluster_at` is the same on the CPU.
+fn cluster_of(frag: vec2<f32>, p: vec3<f32>) -> u32 {
+    let dims = frame.cluster_dims.xyz;
+    let tile = min(vec2<u32>(frag / frame.cluster_params.xy * vec2<f32>(dims.xy)), dims.xy - 1u);
+    let depth = dot(p - frame.camera_pos.xyz, frame.view_forward.xyz);
+    var slice = 0u;
+    if depth >= frame.cluster_params.z {
+        let k = 1.0 + floor(log(depth / frame.cluster_params.z) * frame.cluster_params.w);
+        slice = u32(min(k, f32(dims.z - 1u)));
+    }
+    return (slice * dims.y + tile.y) * dims.x + tile.x;
+}
+
+// The light-count view: bands by powers of two (see `light_debug` in settings.rs),
+// shaded a little by the surface so the geometry stays readable.
+fn light_count_color(count: u32, s: Surface) -> vec3<f32> {
+    var bands = array<vec3<f32>, 9>(
+        vec3<f32>(0.0, 0.0, 0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 1.0, 1.0),
+        vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(1.0, 1.0, 0.0), vec3<f32>(1.0, 0.5, 0.0),
+        vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(1.0, 0.0, 1.0), vec3<f32>(1.0, 1.0, 1.0),
+    );
+    var band = 0u;
+    if count > 0u {
+        band = min(firstLeadingBit(count) + 1u, 8u);
+    }
+    return bands[band] * (0.5 + 0.7 * abs(dot(s.n, s.v)));
+}
+
+// Emission plus every light that reaches the surface: the first `light_mode.x` lights
+// everywhere, then the cluster's list (or, with culling off, every other light).
+fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> {
+    var color = emission;
+    let globals = min(frame.light_mode.x, frame.counts.x);
+    for (var i = 0u; i < globals; i++) {
+        color += shade(i, s, light_shadow(i, s.p));
+    }
+    var visited = 0u;
+    if frame.light_mode.y == 1u {
+        let cluster = cluster_of(frag, s.p);
+        let start = clusters[2u * cluster];
+        visited = clusters[2u * cluster + 1u];
+        for (var k = 0u; k < visited; k++) {
+            let i = clusters[start + k];
+            if in_range(i, s.p) {
+                color += shade(i, s, 1.0);
+            }
+        }
+    } else {
+        visited = frame.counts.x - globals;
+        for (var i = globals; i < frame.counts.x; i++) {
+            if in_range(i, s.p) {
+                color += shade(i, s, 1.0);
+            }
+        }
+    }
+    if frame.light_mode.z == 1u {
+        return light_count_color(visited, s);
+    }
+    return color;
+}
+
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     var n = normalize(in.normal);
@@ -193,12 +305,8 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     }
     let v = normalize(frame.camera_pos.xyz - in.world_pos);
     let albedo = material.base_color.rgb * in.color.rgb;
-    var color = material.emissive_flags.rgb;
-    for (var i = 0u; i < frame.counts.x; i++) {
-        let shadow = light_shadow(i, in.world_pos);
-        color += shade_light(lights[i], n, n, v, in.world_pos, albedo, 1.0, 1.0, shadow);
-    }
-    return vec4<f32>(color, 1.0);
+    let surface = Surface(n, n, v, in.world_pos, albedo, 1.0, 1.0);
+    return vec4<f32>(shade_surface(surface, in.clip.xy, material.emissive_flags.rgb), 1.0);
 }
 
 // ---- Textured materials -------------------------------------------------------------
@@ -323,10 +431,6 @@ fn fs_textured(in: TexturedOut, @builtin(front_facing) front: bool) -> @location
     if has_map(16u) && toggled(USE_AO_MAPS) {
         ao = textureSampleGrad(ao_map, map_sampler, uv, dx, dy).r;
     }
-    var color = material.emissive_flags.rgb;
-    for (var i = 0u; i < frame.counts.x; i++) {
-        let shadow = light_shadow(i, in.world_pos);
-        color += shade_light(lights[i], n, ng, v, in.world_pos, albedo, spec_mask, ao, shadow);
-    }
-    return vec4<f32>(color, 1.0);
+    let surface = Surface(n, ng, v, in.world_pos, albedo, spec_mask, ao);
+    return vec4<f32>(shade_surface(surface, in.clip.xy, material.emissive_flags.rgb), 1.0);
 }

@@ -118,6 +118,10 @@ pub enum LightKind {
     Point {
         /// Distance fall-off.
         attenuation: Attenuation,
+        /// Distance where the light is windowed to zero, metres (finite, > 0); `None`
+        /// derives it from the attenuation and colours (see `render::lights`).
+        #[serde(default)]
+        range: Option<f32>,
     },
     /// A cone of light from the entity's position; full inside `inner_angle`, smoothly
     /// fading to zero at `outer_angle` (half-angles in radians).
@@ -130,6 +134,10 @@ pub enum LightKind {
         inner_angle: f32,
         /// Half-angle where the light reaches zero, radians, ≥ `inner_angle`.
         outer_angle: f32,
+        /// Distance where the light is windowed to zero, metres (finite, > 0); `None`
+        /// derives it from the attenuation and colours (see `render::lights`).
+        #[serde(default)]
+        range: Option<f32>,
     },
 }
 

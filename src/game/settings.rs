@@ -85,6 +85,12 @@ pub struct Settings {
     pub wind_speed: f32,
     /// Direction the wind blows towards, degrees from +X towards +Z; default 45.
     pub wind_direction: f32,
+    /// How pixels find their lights; default [`LightCulling::Clustered`].
+    pub light_culling: LightCulling,
+    /// Colour pixels by how many point and spot lights they test (their cluster's
+    /// list; with culling off, all): black 0, blue 1, cyan 2–3, green 4–7, yellow
+    /// 8–15, orange 16–31, red 32–63, magenta 64–127, white more; default off.
+    pub light_debug: bool,
     /// The settings panel is open (F1); default off.
     pub ui: bool,
     /// The HUD (frame times, player state) is shown (F3); default off.
@@ -118,6 +124,21 @@ impl CloudResolution {
             Self::Quarter | Self::Temporal => 4,
         }
     }
+}
+
+/// Which lights a pixel loops over.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightCulling {
+    /// The lights listed for its cluster of the view (tiles × depth slices).
+    #[default]
+    Clustered,
+    /// Every light (brute force; the reference the clusters are tested against).
+    Off,
+}
+
+impl LightCulling {
+    /// Every choice, in menu order.
+    pub const ALL: [LightCulling; 2] = [Self::Clustered, Self::Off];
 }
 
 /// The tone curve that maps HDR light to the display's 0..1.
@@ -186,6 +207,8 @@ impl Default for Settings {
             cloud_top: 2000.0,
             wind_speed: 10.0,
             wind_direction: 45.0,
+            light_culling: LightCulling::Clustered,
+            light_debug: false,
             ui: false,
             hud: false,
         }
@@ -471,6 +494,18 @@ pub const SETTINGS: &[SettingInfo] = &[
         "wind direction, degrees",
         |s| &mut s.wind_direction,
     ),
+    SettingInfo {
+        name: "light_culling",
+        doc: "lights per pixel: its cluster's, or every one",
+        kind: SettingKind::Choice {
+            names: &["clustered", "off"],
+            get: |s| s.light_culling as usize,
+            set: |s, i| s.light_culling = LightCulling::ALL[i.min(LightCulling::ALL.len() - 1)],
+        },
+    },
+    toggle("light_debug", "colour pixels by light count", |s| {
+        &mut s.light_debug
+    }),
     toggle("ui", "settings panel (F1)", |s| &mut s.ui),
     toggle("hud", "HUD: frame times, player (F3)", |s| &mut s.hud),
 ];

@@ -9,7 +9,7 @@ use bevy_ecs::system::SystemState;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
-use super::lights::GpuLight;
+use super::lights::{RenderLight, RenderLightKind, derived_range};
 use crate::clouds::model::CloudParams;
 use crate::game::settings::Tonemapper;
 use crate::game::{
@@ -158,9 +158,13 @@ pub struct RenderScene {
     /// Most parallax layers per pixel.
     pub parallax_steps: u32,
     /// Every light.
-    pub lights: Vec<GpuLight>,
+    pub lights: Vec<RenderLight>,
     /// Whether `lights` differ from the previous extract.
     pub lights_changed: bool,
+    /// Pixels loop over their cluster's lights only (off: over every light).
+    pub clustered: bool,
+    /// Pixels show how many lights they loop over instead of their colour.
+    pub light_debug: bool,
     /// Draw batches, sorted by (shape, material).
     pub batches: Vec<Batch>,
     /// Instance data, contiguous per batch.
@@ -304,7 +308,7 @@ impl Extractor {
             scene.lights.clear();
             scene.lights.extend(lights.iter().map(|(l, t, s)| {
                 let gain = s.map_or(1.0, |s| s.gain());
-                pack_light(&l.scaled(gain), t.translation)
+                render_light(&l.scaled(gain), t.translation)
             }));
             // The first directional light is the sun the clouds are lit by.
             scene.sun_index = lights
@@ -348,6 +352,8 @@ fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
         intensity: settings.bloom_intensity,
     };
     scene.skybox = settings.skybox;
+    scene.clustered = settings.light_culling == crate::game::settings::LightCulling::Clustered;
+    scene.light_debug = settings.light_debug;
     scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
     let toggles = [
         settings.normal_maps,
@@ -362,43 +368,54 @@ fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
         .sum();
 }
 
-/// Packs a game light at `position` for the shader: the renderer only ever sees the
-/// packed form. A zero direction falls back to straight down.
-pub fn pack_light(light: &crate::game::Light, position: Vec3) -> GpuLight {
+/// The render form of a game light at `position`: the renderer only ever sees this.
+/// A zero direction falls back to straight down; a light without a range gets the
+/// one its fall-off and colours give (`lights::derived_range`).
+pub fn render_light(light: &crate::game::Light, position: Vec3) -> RenderLight {
     use crate::game::LightKind;
     let no_att = crate::game::Attenuation {
         constant: 1.0,
         linear: 0.0,
         quadratic: 0.0,
     };
-    let (kind, direction, att, cos_inner, cos_outer) = match light.kind {
-        LightKind::Directional { direction } => (0.0, direction, no_att, 1.0, 1.0),
-        LightKind::Point { attenuation } => (1.0, Vec3::NEG_Y, attenuation, 1.0, 1.0),
+    let (kind, direction, att, range) = match light.kind {
+        LightKind::Directional { direction } => {
+            (RenderLightKind::Directional, direction, no_att, None)
+        }
+        LightKind::Point { attenuation, range } => {
+            (RenderLightKind::Point, Vec3::NEG_Y, attenuation, range)
+        }
         LightKind::Spot {
             direction,
             attenuation,
             inner_angle,
             outer_angle,
+            range,
         } => (
-            2.0,
+            RenderLightKind::Spot {
+                cos_inner: inner_angle.cos(),
+                cos_outer: outer_angle.cos(),
+            },
             direction,
             attenuation,
-            inner_angle.cos(),
-            outer_angle.cos(),
+            range,
         ),
     };
     let c = &light.colors;
-    GpuLight {
-        position_kind: position.extend(kind).to_array(),
-        direction_cos_inner: direction
-            .normalize_or(Vec3::NEG_Y)
-            .extend(cos_inner)
-            .to_array(),
-        ambient_cos_outer: c.ambient.extend(cos_outer).to_array(),
-        diffuse_constant: c.diffuse.extend(att.constant).to_array(),
-        specular_linear: c.specular.extend(att.linear).to_array(),
-        quadratic: [att.quadratic, 0.0, 0.0, 0.0],
+    let mut out = RenderLight {
+        kind,
+        position,
+        direction: direction.normalize_or(Vec3::NEG_Y),
+        ambient: c.ambient,
+        diffuse: c.diffuse,
+        specular: c.specular,
+        attenuation: Vec3::new(att.constant, att.linear, att.quadratic),
+        range: f32::INFINITY,
+    };
+    if kind != RenderLightKind::Directional {
+        out.range = range.unwrap_or_else(|| derived_range(out.attenuation, out.brightness()));
     }
+    out
 }
 
 fn rebuild_batches(
@@ -450,11 +467,24 @@ fn sort_key(shape: Shape, material: MaterialId) -> u64 {
 /// The view-projection matrix for `camera` at `aspect` (width / height): reversed-Z
 /// with an infinite far plane, so depth precision is best far away.
 pub fn view_projection(camera: &CameraView, aspect: f32) -> glam::Mat4 {
-    let aspect = if aspect.is_finite() && aspect > 0.0 {
+    let (forward, _, up) = view_basis(camera);
+    let view = glam::Mat4::look_to_rh(camera.position, forward, up);
+    let aspect = sane_aspect(aspect);
+    let proj = glam::Mat4::perspective_infinite_reverse_rh(camera.fov_y, aspect, camera.near);
+    proj * view
+}
+
+/// `aspect` if it is a positive number, else 1.
+pub fn sane_aspect(aspect: f32) -> f32 {
+    if aspect.is_finite() && aspect > 0.0 {
         aspect
     } else {
         1.0
-    };
+    }
+}
+
+/// The camera's unit forward, right and up vectors, as [`view_projection`] uses them.
+pub fn view_basis(camera: &CameraView) -> (Vec3, Vec3, Vec3) {
     let forward = camera.forward.normalize_or(Vec3::NEG_Z);
     // Looking straight up/down would make `look_to` degenerate; pick another up.
     let up = if forward.y.abs() > 0.9999 {
@@ -462,9 +492,8 @@ pub fn view_projection(camera: &CameraView, aspect: f32) -> glam::Mat4 {
     } else {
         Vec3::Y
     };
-    let view = glam::Mat4::look_to_rh(camera.position, forward, up);
-    let proj = glam::Mat4::perspective_infinite_reverse_rh(camera.fov_y, aspect, camera.near);
-    proj * view
+    let right = forward.cross(up).normalize();
+    (forward, right, right.cross(forward))
 }
 
 #[cfg(test)]
@@ -554,6 +583,7 @@ mod tests {
                 },
                 inner_angle: 0.2,
                 outer_angle: 0.3,
+                range: None,
             },
             colors: LightColors {
                 ambient: Vec3::ZERO,
@@ -561,13 +591,30 @@ mod tests {
                 specular: Vec3::ONE,
             },
         };
-        let g = pack_light(&light, Vec3::ONE);
+        let g = render_light(&light, Vec3::ONE).pack();
         assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
         assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
         assert!(
             g.direction_cos_inner[3] > g.ambient_cos_outer[3],
             "cos inner > cos outer"
         );
+        let derived = render_light(&light, Vec3::ONE).range;
+        let want = derived_range(Vec3::new(1.0, 0.1, 0.01), 2.0);
+        assert!(
+            derived.is_finite() && derived == want,
+            "{derived} vs {want}"
+        );
+        let mut given = light;
+        if let crate::game::LightKind::Spot { range, .. } = &mut given.kind {
+            *range = Some(4.0);
+        }
+        assert_eq!(
+            render_light(&given, Vec3::ONE).range,
+            4.0,
+            "a given range is kept"
+        );
+        let dimmed = render_light(&light.scaled(0.25), Vec3::ONE).range;
+        assert!(dimmed < derived, "a dimmed light reaches less far");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! which records the passes of `Passes::in_order` — cloud shadows, scene, sky,
 //! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
 
+pub mod clusters;
 pub mod extract;
 pub mod gpu;
 pub mod lights;
@@ -227,6 +228,11 @@ impl Renderer {
     pub fn texture_load_ms(&self) -> f64 {
         let sky: f64 = self.passes.sky.loads.iter().map(|l| l.ms).sum();
         self.passes.mesh.materials.load_ms + sky
+    }
+
+    /// What the latest frame did with the light clusters (for tests and benchmarks).
+    pub fn light_cluster_stats(&self) -> clusters::ClusterStats {
+        self.passes.mesh.clusters.stats()
     }
 
     /// How many times lights and instances have been uploaded (for tests and reports).

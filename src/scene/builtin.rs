@@ -1,10 +1,13 @@
-//! Built-in scenes: the seed's world (from its scene file) and a stress grid of cubes.
+//! Built-in scenes: the seed's world (from its scene file), a stress grid of cubes and
+//! a floor under a grid of point lights.
 
 use glam::{Quat, Vec3};
 
 use super::{EntityDesc, SceneDesc};
 use crate::game::physics::aabb::Aabb;
-use crate::game::{Hitbox, Shape, Transform};
+use crate::game::{
+    Attenuation, Hitbox, Light, LightColors, LightKind, MaterialDesc, Shape, Transform,
+};
 
 /// Cube count of `--scene stress` without a number.
 pub const STRESS_DEFAULT_CUBES: usize = 10_000;
@@ -121,6 +124,85 @@ pub fn stress_scene(cubes: usize) -> SceneDesc {
     scene
 }
 
+/// Light count of `--scene lights` without a number.
+pub const LIGHTS_DEFAULT: usize = 256;
+/// Most lights `--scene lights:N` takes.
+pub const LIGHTS_MAX: usize = 65_536;
+/// Side of the lights scene's floor, metres.
+pub const LIGHTS_FLOOR: f32 = 64.0;
+/// Range of each light in the lights scene, metres.
+pub const LIGHTS_RANGE: f32 = 4.0;
+
+/// A colour of full saturation for hue `h` in turns (0 red, 1/3 green, 2/3 blue).
+fn hue(h: f32) -> Vec3 {
+    let channel = |offset: f32| {
+        let x = (h + offset).rem_euclid(1.0) * 6.0;
+        (2.0 - (x - 3.0).abs()).clamp(0.0, 1.0)
+    };
+    Vec3::new(channel(0.5), channel(1.0 / 6.0), channel(5.0 / 6.0))
+}
+
+/// The light-scaling scene (issue 9): a 64 × 64 m grey floor under `lights` point
+/// lights of range 4 m in a square grid 1 m above it, in many colours, seen from a
+/// 6 m platform at the floor's edge. No sun: every light is a clustered one.
+pub fn lights_scene(lights: usize) -> SceneDesc {
+    let grey = MaterialDesc::flat("floor", Vec3::splat(0.6)).with_specular(Vec3::splat(0.3), 32.0);
+    let half = LIGHTS_FLOOR * 0.5;
+    let mut entities = vec![
+        boxed(
+            0,
+            Vec3::new(0.0, -0.1, 0.0),
+            Vec3::new(LIGHTS_FLOOR, 0.2, LIGHTS_FLOOR),
+            0.0,
+        ),
+        boxed(
+            0,
+            Vec3::new(0.0, 3.0, half + 2.0),
+            Vec3::new(2.0, 6.0, 2.0),
+            0.0,
+        ),
+    ];
+    let side = (lights as f32).sqrt().ceil().max(1.0) as usize;
+    let spacing = LIGHTS_FLOOR / side as f32;
+    for i in 0..lights {
+        let (gx, gz) = ((i % side) as f32 + 0.5, (i / side) as f32 + 0.5);
+        // Golden-ratio hues: neighbours always differ.
+        let colour = hue(i as f32 * 0.618_034) * 1.2;
+        entities.push(EntityDesc {
+            transform: Transform::from_translation(Vec3::new(
+                gx * spacing - half,
+                1.0,
+                gz * spacing - half,
+            )),
+            shape: None,
+            material: None,
+            hitbox: None,
+            light: Some(Light {
+                kind: LightKind::Point {
+                    attenuation: Attenuation {
+                        constant: 1.0,
+                        linear: 0.0,
+                        quadratic: 0.5,
+                    },
+                    range: Some(LIGHTS_RANGE),
+                },
+                colors: LightColors {
+                    ambient: Vec3::ZERO,
+                    diffuse: colour,
+                    specular: colour * 0.5,
+                },
+            }),
+        });
+    }
+    SceneDesc {
+        materials: vec![grey],
+        entities,
+        spawn: Vec3::new(0.0, 6.0, half + 2.0),
+        spawn_yaw: 0.0,
+        spawn_pitch: -25f32.to_radians(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,5 +256,31 @@ mod tests {
             let spawn = Aabb::from_center_half_extents(scene.spawn, Vec3::splat(0.5));
             assert!(on_floor(&spawn), "{cubes} cubes: the spawn is on the floor");
         }
+    }
+
+    #[test]
+    fn the_lights_scene_has_its_lights_over_the_floor() {
+        for n in [0, 1, 16, 256, 1000] {
+            let scene = lights_scene(n);
+            scene.validate().expect("valid");
+            let lights: Vec<Vec3> = scene
+                .entities
+                .iter()
+                .filter(|e| e.light.is_some())
+                .map(|e| e.transform.translation)
+                .collect();
+            assert_eq!(lights.len(), n);
+            let half = LIGHTS_FLOOR * 0.5;
+            assert!(
+                lights.iter().all(|p| p.x.abs() < half && p.z.abs() < half),
+                "{n}: every light above the floor"
+            );
+        }
+        let colours = [0.0, 0.2, 0.5, 0.9].map(hue);
+        assert!(
+            colours.iter().all(|c| c.max_element() == 1.0),
+            "{colours:?}"
+        );
+        assert_eq!(hue(0.0), Vec3::new(1.0, 0.0, 0.0));
     }
 }

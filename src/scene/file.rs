@@ -44,6 +44,9 @@ pub enum LightFile {
     Point {
         /// Distance fall-off.
         attenuation: Attenuation,
+        /// Where the light is windowed to zero, metres; left out, it is derived.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        range: Option<f32>,
         /// Colours.
         colors: LightColors,
     },
@@ -57,6 +60,9 @@ pub enum LightFile {
         inner: f32,
         /// Half-angle where the light reaches zero, degrees.
         outer: f32,
+        /// Where the light is windowed to zero, metres; left out, it is derived.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        range: Option<f32>,
         /// Colours.
         colors: LightColors,
     },
@@ -293,9 +299,10 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
     let light = e.light.as_ref().map(|l| match *l {
         LightFile::Point {
             attenuation,
+            range,
             colors,
         } => Light {
-            kind: LightKind::Point { attenuation },
+            kind: LightKind::Point { attenuation, range },
             colors,
         },
         LightFile::Directional { direction, colors } => Light {
@@ -307,6 +314,7 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
             attenuation,
             inner,
             outer,
+            range,
             colors,
         } => Light {
             kind: LightKind::Spot {
@@ -314,6 +322,7 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
                 attenuation,
                 inner_angle: inner.to_radians(),
                 outer_angle: outer.to_radians(),
+                range,
             },
             colors,
         },
@@ -478,8 +487,9 @@ impl SceneFile {
 fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
     let (y, x, z) = e.transform.rotation.to_euler(EulerRot::YXZ);
     let light = e.light.map(|l| match l.kind {
-        LightKind::Point { attenuation } => LightFile::Point {
+        LightKind::Point { attenuation, range } => LightFile::Point {
             attenuation,
+            range,
             colors: l.colors,
         },
         LightKind::Directional { direction } => LightFile::Directional {
@@ -491,11 +501,13 @@ fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
             attenuation,
             inner_angle,
             outer_angle,
+            range,
         } => LightFile::Spot {
             direction,
             attenuation,
             inner: inner_angle.to_degrees(),
             outer: outer_angle.to_degrees(),
+            range,
             colors: l.colors,
         },
     });
@@ -590,6 +602,14 @@ mod tests {
             ),
             (variant("outer: 20.0", "outer: 10.0"), "outer angle"),
             (variant("linear: 0.09", "linear: -0.09"), "attenuation"),
+            (
+                variant("range: Some(12.0)", "range: Some(NaN)"),
+                "light range NaN",
+            ),
+            (
+                variant("range: Some(12.0)", "range: Some(-3.0)"),
+                "light range -3",
+            ),
             (
                 variant(
                     "hitbox: Some((scale: (1.5, 1.0, 1.5)",

@@ -9,7 +9,9 @@ use bevy_ecs::prelude::*;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-pub use builtin::{STRESS_DEFAULT_CUBES, default_scene, stress_scene};
+pub use builtin::{
+    LIGHTS_DEFAULT, LIGHTS_MAX, STRESS_DEFAULT_CUBES, default_scene, lights_scene, stress_scene,
+};
 
 use crate::game::systems::physics::TriggerContacts;
 use crate::game::{
@@ -122,15 +124,20 @@ fn validate_light(light: &Light) -> Result<(), String> {
     };
     match &light.kind {
         LightKind::Directional { direction } => check_direction(*direction),
-        LightKind::Point { attenuation } => check_att(attenuation),
+        LightKind::Point { attenuation, range } => {
+            check_att(attenuation)?;
+            check_range(*range)
+        }
         LightKind::Spot {
             direction,
             attenuation,
             inner_angle,
             outer_angle,
+            range,
         } => {
             check_direction(*direction)?;
             check_att(attenuation)?;
+            check_range(*range)?;
             let half_pi = std::f32::consts::FRAC_PI_2;
             if !(0.0..half_pi).contains(inner_angle) || !(0.0..half_pi).contains(outer_angle) {
                 return Err("spot angles must be in [0, 90°)".into());
@@ -142,6 +149,17 @@ fn validate_light(light: &Light) -> Result<(), String> {
             }
             Ok(())
         }
+    }
+}
+
+/// A given range must be a finite distance > 0 (leave it out to have it derived).
+fn check_range(range: Option<f32>) -> Result<(), String> {
+    match range {
+        Some(r) if !(r.is_finite() && r > 0.0) => Err(format!(
+            "light range {r} must be a finite number of metres > 0 (leave `range` out to \
+             derive it from the attenuation and colours)"
+        )),
+        _ => Ok(()),
     }
 }
 
@@ -190,7 +208,8 @@ pub fn assets_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
 }
 
-/// Picks a built-in scene by name: `default`, `stress` or `stress:N` (N cubes).
+/// Picks a built-in scene by name: `default`, `stress` or `stress:N` (N cubes),
+/// `lights` or `lights:N` (N point lights over a floor).
 pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
     match name.split_once(':') {
         None if name == "default" => {
@@ -212,12 +231,22 @@ pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
             }
             Ok(stress_scene(n))
         }
+        None if name == "lights" => Ok(lights_scene(LIGHTS_DEFAULT)),
+        Some(("lights", n)) => {
+            let n: usize = n
+                .parse()
+                .map_err(|_| format!("scene 'lights:{n}': '{n}' is not a light count"))?;
+            if n > LIGHTS_MAX {
+                return Err(format!("scene 'lights:{n}': at most {LIGHTS_MAX} lights"));
+            }
+            Ok(lights_scene(n))
+        }
         _ if name.ends_with(".ron") || std::path::Path::new(name).is_file() => {
             file::load_scene(std::path::Path::new(name), &assets_dir())
         }
         _ => Err(format!(
             "unknown scene '{name}': not a .ron file, nor a built-in scene (default, \
-             stress, stress:N)"
+             stress, stress:N, lights, lights:N)"
         )),
     }
 }
@@ -300,6 +329,13 @@ mod tests {
             stress_scene(10).entities.len()
         );
         assert!(builtin_scene("stress:x").is_err());
+        assert_eq!(builtin_scene("lights:3").unwrap(), lights_scene(3));
+        assert!(builtin_scene("lights:-1").is_err());
+        assert!(
+            builtin_scene("lights:70000")
+                .unwrap_err()
+                .contains("at most")
+        );
         assert!(builtin_scene("nope").unwrap_err().contains("nope"));
     }
 
@@ -310,10 +346,16 @@ mod tests {
             linear: 0.0,
             quadratic: 0.0,
         };
-        let mut e = light(LightKind::Point { attenuation: att });
+        let mut e = light(LightKind::Point {
+            attenuation: att,
+            range: None,
+        });
         e.transform.scale = Vec3::new(1.0, f32::NAN, 1.0);
         rejects(e, "scale");
-        let mut e = light(LightKind::Point { attenuation: att });
+        let mut e = light(LightKind::Point {
+            attenuation: att,
+            range: None,
+        });
         e.transform.scale = Vec3::new(1.0, 0.0, 1.0);
         rejects(e, "scale");
         rejects(
@@ -322,6 +364,7 @@ mod tests {
                 attenuation: att,
                 inner_angle: 0.5,
                 outer_angle: 0.3,
+                range: None,
             }),
             "outer angle",
         );
@@ -332,6 +375,7 @@ mod tests {
                     linear: -0.1,
                     quadratic: 0.0,
                 },
+                range: None,
             }),
             "attenuation",
         );
@@ -341,18 +385,46 @@ mod tests {
             }),
             "direction",
         );
-        let mut e = light(LightKind::Point { attenuation: att });
+        let mut e = light(LightKind::Point {
+            attenuation: att,
+            range: None,
+        });
         e.material = Some(999);
         rejects(e, "material 999");
-        let mut e = light(LightKind::Point { attenuation: att });
+        let mut e = light(LightKind::Point {
+            attenuation: att,
+            range: None,
+        });
         e.hitbox = Some(Hitbox {
             scale: Vec3::new(1.0, 0.0, 1.0),
             solid: true,
         });
         rejects(e, "hitbox");
-        let mut e = light(LightKind::Point { attenuation: att });
+        let mut e = light(LightKind::Point {
+            attenuation: att,
+            range: None,
+        });
         (e.shape, e.material) = (Some(Shape::Sphere { subdivisions: 200 }), Some(0));
         rejects(e, "sphere subdivisions 200");
+        for bad in [-1.0, 0.0, f32::NAN, f32::INFINITY] {
+            rejects(
+                light(LightKind::Point {
+                    attenuation: att,
+                    range: Some(bad),
+                }),
+                "light range",
+            );
+            rejects(
+                light(LightKind::Spot {
+                    direction: Vec3::NEG_Y,
+                    attenuation: att,
+                    inner_angle: 0.2,
+                    outer_angle: 0.3,
+                    range: Some(bad),
+                }),
+                "light range",
+            );
+        }
     }
 
     #[test]

@@ -59,6 +59,7 @@ const GROUPS: &[(&str, &[&str])] = &[
             "step_height",
         ],
     ),
+    ("Light culling", &["light_culling", "light_debug"]),
     ("Overlay", &["ui", "hud"]),
 ];
 

@@ -109,6 +109,7 @@ fn point_light_falls_off_with_distance() {
                 linear: 0.0,
                 quadratic: 1.0,
             },
+            range: None,
         },
         colors: WHITE,
     };
@@ -138,6 +139,7 @@ fn spot_light_lights_its_cone_only() {
             },
             inner_angle: 10f32.to_radians(),
             outer_angle: 15f32.to_radians(),
+            range: None,
         },
         colors: WHITE,
     };

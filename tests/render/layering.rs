@@ -1,5 +1,5 @@
 //! The layers the architecture promises, checked in the source: the simulation knows
-//! no window library, and the light store reads only what the extract step packed.
+//! no window library, and the renderer sees lights only as extract.rs makes them.
 
 use std::path::{Path, PathBuf};
 
@@ -14,7 +14,17 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The files under `src/<dir>` whose code (not comments) mentions `needle`.
+/// Whether `code` has `word` as a whole identifier (`LightKind`, not `RenderLightKind`).
+fn has_word(code: &str, word: &str) -> bool {
+    let ident = |c: char| c.is_alphanumeric() || c == '_';
+    code.match_indices(word).any(|(at, _)| {
+        let before = code[..at].chars().next_back();
+        let after = code[at + word.len()..].chars().next();
+        !before.is_some_and(ident) && !after.is_some_and(ident)
+    })
+}
+
+/// The files under `src/<dir>` whose code (not comments) names `needle`.
 fn mentioning(dir: &str, needle: &str) -> Vec<String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
@@ -25,7 +35,7 @@ fn mentioning(dir: &str, needle: &str) -> Vec<String> {
             let text = std::fs::read_to_string(path).expect("readable source");
             text.lines()
                 .map(|line| line.split("//").next().unwrap_or(""))
-                .any(|code| code.contains(needle))
+                .any(|code| has_word(code, needle))
         })
         .map(|path| {
             path.strip_prefix(&root)
@@ -47,13 +57,21 @@ fn the_game_knows_no_window_library() {
 
 #[test]
 fn the_light_store_takes_render_data_only() {
-    let lights = Path::new("render").join("lights.rs");
-    let offenders: Vec<String> = mentioning("render", "crate::game")
-        .into_iter()
-        .filter(|f| Path::new(f) == lights)
-        .collect();
+    // Lights reach the renderer as `RenderLight`s made in extract.rs; no other file
+    // under render/ may name the game's light types.
+    let extract = Path::new("render").join("extract.rs");
+    for needle in ["game::Light", "LightKind", "LightSwitch", "Attenuation"] {
+        let offenders: Vec<String> = mentioning("render", needle)
+            .into_iter()
+            .filter(|f| Path::new(f) != extract)
+            .collect();
+        assert!(
+            offenders.is_empty(),
+            "only render/extract.rs knows the game's {needle}: {offenders:?}"
+        );
+    }
     assert!(
-        offenders.is_empty(),
-        "render/lights.rs packs nothing from the game: {offenders:?}"
+        mentioning("render", "crate::game").contains(&extract.display().to_string()),
+        "the check looks at the right files"
     );
 }

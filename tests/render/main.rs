@@ -3,11 +3,13 @@
 
 mod cli;
 mod clouds;
+mod clusters;
 mod compare;
 mod gameplay;
 mod gpu_errors;
 mod images;
 mod layering;
+mod light_window;
 mod lighting;
 mod materials;
 mod overlay;

@@ -4,6 +4,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::cloud_shadow::ShadowArea;
 use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use crate::render::clusters::{self, ClusterBuffer, ClusterView};
 use crate::render::extract::{self, BatchKind, InstanceRaw, RenderScene};
 use crate::render::lights::LightBuffer;
 use crate::render::materials::MaterialBindings;
@@ -29,6 +30,15 @@ struct FrameUniform {
     shadow: [f32; 4],
     /// The sun's slope for projecting onto y = 0: sun.x / sun.y, sun.z / sun.y.
     sun_slope: [f32; 4],
+    /// Lights every pixel computes, 1 when cluster lists are used, 1 for the
+    /// light-count view.
+    light_mode: [u32; 4],
+    /// Tiles across, tiles down, depth slices.
+    cluster_dims: [u32; 4],
+    /// Framebuffer size, depth where slice 1 starts, slices per unit of ln(depth).
+    cluster_params: [f32; 4],
+    /// Unit view direction.
+    view_forward: [f32; 4],
 }
 
 /// Counts of what a frame drew.
@@ -55,6 +65,8 @@ pub struct MeshPass {
     meshes: MeshCache,
     /// The lights every pipeline reads.
     pub lights: LightBuffer,
+    /// Which bounded lights each cluster of the view lists.
+    pub clusters: ClusterBuffer,
     /// The cloud shadow map (sampled for the sun) and its sampler.
     shadow_map: wgpu::TextureView,
     shadow_sampler: wgpu::Sampler,
@@ -86,22 +98,27 @@ impl MeshPass {
             "mesh.wgsl",
             include_str!("../../../shaders/mesh.wgsl"),
         );
+        let storage_entry = wgpu::BindGroupLayoutEntry {
+            binding: 1,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame layout"),
             entries: &[
                 util::uniform_entry(0, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                storage_entry,
                 util::texture_entry(2, wgpu::TextureViewDimension::D2, true),
                 util::sampler_entry(3),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    ..storage_entry
+                },
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -128,8 +145,10 @@ impl MeshPass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
+        let clusters = ClusterBuffer::new(device);
         let shadow = (shadow_map, &shadow_sampler);
-        let frame_group = Self::frame_group(device, &frame_layout, &frame_buffer, &lights, shadow);
+        let buffers = (&frame_buffer, &lights, &clusters);
+        let frame_group = Self::frame_group(device, &frame_layout, buffers, shadow);
         Self {
             plain,
             colored,
@@ -147,6 +166,7 @@ impl MeshPass {
             instance_capacity: 0,
             meshes: MeshCache::default(),
             lights,
+            clusters,
             shadow_map: shadow_map.clone(),
             shadow_sampler,
             instance_uploads: 0,
@@ -224,8 +244,7 @@ impl MeshPass {
     fn frame_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        frame: &wgpu::Buffer,
-        lights: &LightBuffer,
+        (frame, lights, clusters): (&wgpu::Buffer, &LightBuffer, &ClusterBuffer),
         (shadow_map, shadow_sampler): (&wgpu::TextureView, &wgpu::Sampler),
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -247,6 +266,10 @@ impl MeshPass {
                 wgpu::BindGroupEntry {
                     binding: 3,
                     resource: wgpu::BindingResource::Sampler(shadow_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: clusters.buffer().as_entire_binding(),
                 },
             ],
         })
@@ -270,6 +293,62 @@ impl MeshPass {
         if !instances.is_empty() {
             queue.write_buffer(&self.instance_buffer, 0, bytemuck::cast_slice(instances));
             self.instance_uploads += 1;
+        }
+    }
+
+    /// The frame's uniform: camera, light counts and modes, the cloud shadow and the
+    /// cluster grid of the last build.
+    fn frame_uniform(
+        &self,
+        frame: &FrameResources,
+        scene: &RenderScene,
+        view: &ClusterView,
+        clustered: bool,
+    ) -> FrameUniform {
+        let view_proj = extract::view_projection(&scene.camera, frame.aspect());
+        let area = ShadowArea::of(scene);
+        let sun = scene.clouds.params.sun_dir;
+        let slope = [
+            (sun.x / sun.y.max(0.01)) as f32,
+            (sun.z / sun.y.max(0.01)) as f32,
+        ];
+        let order = self.lights.order();
+        let sun_slot = scene.sun_index.filter(|_| area.enabled);
+        let sun_slot = sun_slot.and_then(|i| order.slot_of(i));
+        // Lists over their budget are empty: every light is computed then.
+        let lists = self.clusters.lists();
+        let use_lists = clustered && !lists.overflowed();
+        let slicing = lists.slicing();
+        FrameUniform {
+            view_proj: view_proj.to_cols_array_2d(),
+            camera_pos: scene.camera.position.extend(1.0).to_array(),
+            counts: [
+                self.lights.count(),
+                scene.toggles,
+                scene.parallax_steps,
+                sun_slot.unwrap_or(u32::MAX),
+            ],
+            shadow: [
+                area.centre[0],
+                area.centre[1],
+                area.inv_extent,
+                f32::from(u8::from(area.enabled)),
+            ],
+            sun_slope: [slope[0], slope[1], 0.0, 0.0],
+            light_mode: [
+                order.globals(),
+                u32::from(use_lists),
+                u32::from(scene.light_debug),
+                0,
+            ],
+            cluster_dims: [clusters::TILES_X, clusters::TILES_Y, clusters::SLICES, 0],
+            cluster_params: [
+                frame.size.0 as f32,
+                frame.size.1 as f32,
+                slicing.first,
+                slicing.scale,
+            ],
+            view_forward: view.forward.extend(0.0).to_array(),
         }
     }
 
@@ -325,43 +404,25 @@ impl Pass for MeshPass {
     /// meshes the first time a batch needs them.
     fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
         let (device, queue, scene) = (gpu.device, gpu.queue, inputs.scene);
-        if self
+        let mut rebind = self
             .lights
-            .upload(device, queue, &scene.lights, scene.lights_changed)
-        {
-            let shadow = (&self.shadow_map, &self.shadow_sampler);
-            self.frame_group = Self::frame_group(
-                device,
-                &self.frame_layout,
-                &self.frame_buffer,
-                &self.lights,
-                shadow,
-            );
+            .upload(device, queue, &scene.lights, scene.lights_changed);
+        let view = ClusterView::new(&scene.camera, frame.aspect());
+        let clustered = scene.clustered && !self.lights.order().bounds().is_empty();
+        if clustered {
+            let order = self.lights.order();
+            rebind |= self
+                .clusters
+                .update((device, queue), &view, order, scene.lights_changed);
+        } else {
+            self.clusters.invalidate();
         }
-        let view_proj = extract::view_projection(&scene.camera, frame.aspect());
-        let area = ShadowArea::of(scene);
-        let sun = scene.clouds.params.sun_dir;
-        let slope = [
-            (sun.x / sun.y.max(0.01)) as f32,
-            (sun.z / sun.y.max(0.01)) as f32,
-        ];
-        let uniform = FrameUniform {
-            view_proj: view_proj.to_cols_array_2d(),
-            camera_pos: scene.camera.position.extend(1.0).to_array(),
-            counts: [
-                self.lights.count(),
-                scene.toggles,
-                scene.parallax_steps,
-                scene.sun_index.filter(|_| area.enabled).unwrap_or(u32::MAX),
-            ],
-            shadow: [
-                area.centre[0],
-                area.centre[1],
-                area.inv_extent,
-                f32::from(u8::from(area.enabled)),
-            ],
-            sun_slope: [slope[0], slope[1], 0.0, 0.0],
-        };
+        if rebind {
+            let shadow = (&self.shadow_map, &self.shadow_sampler);
+            let buffers = (&self.frame_buffer, &self.lights, &self.clusters);
+            self.frame_group = Self::frame_group(device, &self.frame_layout, buffers, shadow);
+        }
+        let uniform = self.frame_uniform(frame, scene, &view, clustered);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         if scene.materials_changed {
             self.materials.upload(device, queue, &scene.materials);
