@@ -151,16 +151,24 @@ pub fn cluster_index(i: u32, j: u32, k: u32) -> usize {
 }
 
 /// The column (or row, with `y`) range of tiles that a cylinder around `c` of radius
-/// `rr` between depths `za..=zb` can touch: tiles `m` of `n` span NDC `−1 + 2m/n ..`;
-/// `t` is the tangent of the half-angle. Plane tests are exact for the cylinder.
+/// `rr` between depths `za..=zb` (`za > 0`) can touch: tiles `m` of `n` span NDC
+/// `−1 + 2m/n ..`; `t` is the tangent of the half-angle. The tile planes are tested
+/// exactly against the cylinder: the largest and smallest `x − a·t·z` over it fall
+/// with the plane's NDC `a`, so each end is where one of them crosses zero.
 fn span(c: f32, rr: f32, (za, zb): (f32, f32), t: f32, n: u32) -> Option<(u32, u32)> {
-    // The largest and smallest `x − a·t·z` over the cylinder, for the plane at NDC a.
-    let most = |a: f32| c + rr - a * t * if a >= 0.0 { za } else { zb };
-    let least = |a: f32| c - rr - a * t * if a >= 0.0 { zb } else { za };
-    let edge = |m: u32| -1.0 + 2.0 * m as f32 / n as f32;
-    let first = (0..n).find(|&m| least(edge(m + 1)) <= 0.0)?;
-    let last = (0..n).rev().find(|&m| most(edge(m)) >= 0.0)?;
-    (first <= last).then_some((first, last))
+    // The cylinder reaches right of the plane at `a` while a ≤ a_most …
+    let top = c + rr;
+    let a_most = top / (t * if top >= 0.0 { za } else { zb });
+    // … and left of it while a ≥ a_least.
+    let bottom = c - rr;
+    let a_least = bottom / (t * if bottom <= 0.0 { za } else { zb });
+    // Tile m is touched if its left edge is ≤ a_most and its right edge ≥ a_least;
+    // the slack keeps a tile whose edge rounding lands on the crossing.
+    let half = n as f32 * 0.5;
+    let last = ((a_most + 1.0) * half + 1e-4).floor();
+    let first = ((a_least + 1.0) * half - 1e-4).ceil() - 1.0;
+    let (first, last) = (first.max(0.0), last.min(n as f32 - 1.0));
+    (first <= last && last >= 0.0 && first <= n as f32 - 1.0).then_some((first as u32, last as u32))
 }
 
 /// Whether a spot's cone may reach into the sphere `s` (xyz centre, w radius, view
@@ -188,6 +196,8 @@ pub struct ClusterLists {
     cursor: Vec<u32>,
     /// Bounding spheres of the clusters in view space (for cones).
     spheres: Vec<Vec4>,
+    /// Start depth of every slice, then infinity (the last one's end).
+    starts: Vec<f32>,
     overflow: bool,
     max_count: u32,
 }
@@ -200,6 +210,7 @@ impl Default for ClusterLists {
             pairs: Vec::new(),
             cursor: Vec::new(),
             spheres: Vec::new(),
+            starts: Vec::new(),
             overflow: false,
             max_count: 0,
         }
@@ -223,6 +234,10 @@ impl ClusterLists {
             .map(|l| view.to_view(l.center).z + l.radius)
             .fold(0.0, f32::max);
         self.slicing = Slicing::new(far);
+        self.starts.clear();
+        self.starts
+            .extend((0..SLICES).map(|k| self.slicing.depths(k).0));
+        self.starts.push(f32::INFINITY);
         if lights.iter().any(|l| l.cone.is_some()) {
             self.cluster_spheres(view);
         }
@@ -257,7 +272,7 @@ impl ClusterLists {
         let k0 = self.slicing.slice((c.z - r).max(view.near));
         let k1 = self.slicing.slice(c.z + r);
         for k in k0..=k1 {
-            let (za, zb) = self.slicing.depths(k);
+            let (za, zb) = (self.starts[k as usize], self.starts[k as usize + 1]);
             let za = (za * (1.0 - 1e-4)).max(c.z - r).max(view.near);
             let zb = (zb * (1.0 + 1e-4)).min(c.z + r);
             if za > zb {
@@ -266,19 +281,33 @@ impl ClusterLists {
             // The sphere inside the slab lies in a cylinder of this radius.
             let dz = (za - c.z).max(c.z - zb).max(0.0);
             let rr = (r * r - dz * dz).max(0.0).sqrt();
-            let Some((i0, i1)) = span(c.x, rr, (za, zb), view.tan_half.x, TILES_X) else {
-                continue;
-            };
-            let Some((j0, j1)) = span(c.y, rr, (za, zb), view.tan_half.y, TILES_Y) else {
-                continue;
-            };
-            // `span` counts rows from the bottom; clusters count them from the top.
-            for row in (TILES_Y - 1 - j1)..=(TILES_Y - 1 - j0) {
-                for i in i0..=i1 {
-                    let id = cluster_index(i, row, k);
-                    if cone.is_none_or(|cone| cone_hits(&cone, self.spheres[id])) {
-                        self.pairs.push((id as u32, slot));
-                    }
+            self.assign_slab(view, (k, za, zb), (c, rr), cone.as_ref(), slot);
+        }
+    }
+
+    /// Adds `slot` to the clusters of slice `k` that a cylinder of radius `rr` around
+    /// `c` between depths `za..=zb` touches (and, for a spot, its cone too).
+    fn assign_slab(
+        &mut self,
+        view: &ClusterView,
+        (k, za, zb): (u32, f32, f32),
+        (c, rr): (Vec3, f32),
+        cone: Option<&Cone>,
+        slot: u32,
+    ) {
+        let t = view.tan_half;
+        let Some((j0, j1)) = span(c.y, rr, (za, zb), t.y, TILES_Y) else {
+            return;
+        };
+        let Some((i0, i1)) = span(c.x, rr, (za, zb), t.x, TILES_X) else {
+            return;
+        };
+        // `span` counts rows from the bottom; clusters count them from the top.
+        for row in (TILES_Y - 1 - j1)..=(TILES_Y - 1 - j0) {
+            for i in i0..=i1 {
+                let id = cluster_index(i, row, k);
+                if cone.is_none_or(|cone| cone_hits(cone, self.spheres[id])) {
+                    self.pairs.push((id as u32, slot));
                 }
             }
         }

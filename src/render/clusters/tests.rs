@@ -209,3 +209,44 @@ fn slices_cover_every_depth_once() {
     assert!((slicing.depths(SLICES - 1).0 - 100.0 / slicing.first).abs() < 100.0);
     assert_eq!(Slicing::new(f32::INFINITY), Slicing::new(MAX_DEPTH));
 }
+
+/// `span` plane by plane: the definition the closed form must cover.
+fn span_by_planes(c: f32, rr: f32, (za, zb): (f32, f32), t: f32, n: u32) -> Option<(u32, u32)> {
+    let most = |a: f32| c + rr - a * t * if a >= 0.0 { za } else { zb };
+    let least = |a: f32| c - rr - a * t * if a >= 0.0 { zb } else { za };
+    let edge = |m: u32| -1.0 + 2.0 * m as f32 / n as f32;
+    let first = (0..n).find(|&m| least(edge(m + 1)) <= 0.0)?;
+    let last = (0..n).rev().find(|&m| most(edge(m)) >= 0.0)?;
+    (first <= last).then_some((first, last))
+}
+
+#[test]
+fn the_closed_form_tile_span_covers_every_touched_tile() {
+    let mut rng = Rng(3);
+    let mut wider = 0;
+    for i in 0..200_000 {
+        let za = 0.05 * 4000f32.powf(rng.unit());
+        let zb = za * rng.range(1.0, 3.0);
+        let t = rng.range(0.2, 3.0);
+        let c = rng.range(-3.0, 3.0) * t * zb;
+        let rr = rng.range(0.0, 2.0) * zb * if i % 10 == 0 { 0.001 } else { 1.0 };
+        let n = if i % 2 == 0 { TILES_X } else { TILES_Y };
+        let planes = span_by_planes(c, rr, (za, zb), t, n);
+        let closed = span(c, rr, (za, zb), t, n);
+        match (planes, closed) {
+            (None, _) => {}
+            (Some((a, b)), Some((x, y))) => {
+                assert!(
+                    x <= a && y >= b,
+                    "{c} {rr} {za} {zb} {t}: {x}..{y} ⊉ {a}..{b}"
+                );
+                wider += usize::from(x < a || y > b);
+            }
+            (Some(p), None) => panic!("{c} {rr} {za} {zb} {t}: lost {p:?}"),
+        }
+    }
+    assert!(
+        wider < 200,
+        "only rounding widens the span: {wider} of 200000"
+    );
+}
