@@ -20,7 +20,7 @@ use vidda::scene::{SceneDesc, builtin_scene};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
-    /// Scene to play: default, stress or stress:N.
+    /// Scene to play: default, stress, stress:N, lights, lights:N or a .ron file.
     #[arg(long, default_value = "default", global = true)]
     scene: String,
     /// Override a runtime setting, e.g. --set exposure=1.5 (repeatable).
@@ -81,6 +81,8 @@ enum BenchSuite {
     Bloom(vidda::bench::bloom::BloomBenchArgs),
     /// Clouds: pass time against error per step count and resolution, noise times.
     Clouds(vidda::bench::clouds::CloudBenchArgs),
+    /// Lights: frame time against point-light count, clustered against brute force.
+    Lights(vidda::bench::lights::LightBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -189,6 +191,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             BenchSuite::Parallax(args) => vidda::bench::parallax::run(&args),
             BenchSuite::Bloom(args) => vidda::bench::bloom::run(&args),
             BenchSuite::Clouds(args) => vidda::bench::clouds::run(&args),
+            BenchSuite::Lights(args) => vidda::bench::lights::run(&args),
         },
     }
 }

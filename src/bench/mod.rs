@@ -3,6 +3,7 @@
 pub mod bloom;
 pub mod broad;
 pub mod clouds;
+pub mod lights;
 pub mod parallax;
 pub mod physics;
 pub mod scene;
