@@ -80,13 +80,19 @@ impl Stat {
         if samples.is_empty() {
             return Self::default();
         }
-        let mut sorted = samples.to_vec();
-        sorted.sort_by(f64::total_cmp);
         Self {
-            median: sorted[sorted.len() / 2],
-            max: sorted[sorted.len() - 1],
+            median: median(samples),
+            max: samples.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         }
     }
+}
+
+/// The median of `samples` (the upper of the two middle ones for an even count); NaN
+/// when empty. The one median every report and benchmark uses.
+pub fn median(samples: &[f64]) -> f64 {
+    let mut sorted = samples.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// CPU time per frame, split by phase.
@@ -451,6 +457,12 @@ mod tests {
             }
         );
         assert_eq!(Stat::of(&[]), Stat::default());
+        assert_eq!(
+            median(&[4.0, 1.0, 3.0, 2.0]),
+            3.0,
+            "upper middle of an even count"
+        );
+        assert!(median(&[]).is_nan());
     }
 
     #[test]

@@ -1,12 +1,13 @@
-//! CPU-side mesh generation: the unit shapes a scene can ask for, with MikkTSpace tangents.
+//! CPU-side mesh generation: the unit shapes a scene can ask for, with their tangents.
 //!
 //! Conventions every generator keeps (the renderer and physics rely on them):
 //! - unit-sized and centred at the origin, right-handed with +Y up;
 //! - front faces are counter-clockwise seen from outside (or from +Z for the flat shapes);
 //! - UV origin is the top-left of a texture (wgpu convention): `v` grows downwards;
-//! - tangents are MikkTSpace, with the bitangent `w * cross(normal, tangent.xyz)` pointing
-//!   towards *decreasing* `v` (up in the image), the glTF / OpenGL normal-map convention.
-//!   None of the shapes mirror their UVs, so `w` is `+1` everywhere.
+//! - tangents are MikkTSpace (the sphere's are analytic and agree with MikkTSpace's, tested),
+//!   with the bitangent `w * cross(normal, tangent.xyz)` pointing towards *decreasing* `v`
+//!   (up in the image), the glTF / OpenGL normal-map convention. None of the shapes mirror
+//!   their UVs, so `w` is `+1` everywhere.
 
 pub mod accuracy;
 mod shapes;
@@ -24,7 +25,7 @@ pub use tangents::compute_tangents;
 /// Level 7 is 327 680 triangles and 164 233 vertices (48 bytes each, 7.9 MB) whose flat
 /// faces sag at most 8.9e-6 inside the radius of 0.5: a sphere filling a 2160-pixel-high
 /// screen is off by 0.02 px, so further levels cannot be seen. Each level costs 4× the
-/// memory and time (level 7 already takes about a second, mostly MikkTSpace), and an
+/// memory and time (`vidda bench sphere` measures it), and an
 /// unclamped value from a scene file could exhaust memory or, from level 15, overflow the
 /// `u32` indices.
 pub const MAX_SPHERE_SUBDIVISIONS: u32 = 7;
@@ -93,14 +94,15 @@ pub enum Shape {
 }
 
 impl Shape {
-    /// Generates the mesh and its tangents.
+    /// Generates the mesh and its tangents: the sphere's are analytic (its generator
+    /// makes them), the flat shapes' come from MikkTSpace.
     pub fn build(&self) -> MeshData {
         let mut mesh = match *self {
             Shape::Triangle => shapes::triangle(),
             Shape::Rectangle => shapes::rectangle(),
             Shape::Cube => shapes::cube(),
             Shape::Diamond => shapes::diamond(),
-            Shape::Sphere { subdivisions } => sphere::icosphere(subdivisions),
+            Shape::Sphere { subdivisions } => return sphere::icosphere(subdivisions),
         };
         compute_tangents(&mut mesh);
         mesh

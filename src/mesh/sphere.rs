@@ -2,12 +2,14 @@
 //!
 //! Why the icosahedron: see [`icosphere`].
 
-use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
 use glam::DVec3;
 
 use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
+
+mod grid;
+use grid::{FaceGrid, PointNumbers, UvSphere};
 
 /// Radius of the generated spheres.
 pub const RADIUS: f64 = 0.5;
@@ -15,6 +17,10 @@ pub const RADIUS: f64 = 0.5;
 /// Base-mesh indices of the poles; subdivision keeps base vertices at their indices.
 const NORTH: u32 = 0;
 const SOUTH: u32 = 1;
+
+/// [`icosahedron`]'s faces come in five turns of this many: face `f` is face
+/// `f % TURN_FACES` turned by `f / TURN_FACES` fifths of a turn about +Y.
+const TURN_FACES: usize = 4;
 
 /// Number of vertices [`icosphere`] emits at `level` (after clamping).
 ///
@@ -33,8 +39,8 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 }
 
 /// Sphere of radius 0.5 from an icosahedron whose triangles are split into 4 `level` times
-/// (clamped to [`MAX_SPHERE_SUBDIVISIONS`]), midpoints pushed onto the sphere at each level.
-/// Tangents are left empty: `Shape::Sphere { .. }.build()` adds them.
+/// (clamped to [`MAX_SPHERE_SUBDIVISIONS`]), midpoints pushed onto the sphere at each level,
+/// with analytic tangents (see [`sphere_tangent`]).
 ///
 /// Chosen over the seed's octahedron by measurement (`vidda bench sphere`: the exact f64
 /// sag of the flat faces inside the sphere of radius 0.5, and the total area relative to
@@ -60,19 +66,46 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 /// base edges close to the −Z meridian whose vertices are duplicated, so `u` is continuous
 /// over every triangle; the triangles beside it reach `u` of −0.05 or 1.05, so sample with a
 /// repeating address mode in `u`. Each pole is one vertex per triangle with `u` the mean of
-/// that triangle's other two, so MikkTSpace has a non-degenerate UV triangle there.
+/// that triangle's other two, so the UV triangle there is not degenerate.
+///
+/// Each base face is subdivided as a triangular grid of `2^level` steps per edge, filled
+/// coarse to fine with the same midpoints (and so the same points, bit for bit) as
+/// splitting triangles level by level; grid points are numbered by base edge and face, so
+/// shared vertices need no edge map. Four faces in five are turned copies of the first
+/// four, so their points' `u` and `v` are those of the first four's, shifted (no
+/// trigonometry).
 pub fn icosphere(level: u32) -> MeshData {
     let level = level.min(MAX_SPHERE_SUBDIVISIONS);
-    let (mut points, base_faces) = icosahedron();
-    let reference_u: Vec<f64> = base_faces
-        .iter()
-        .map(|f| longitude_u(f.iter().map(|&i| points[i as usize]).sum()))
-        .collect();
-    let mut faces = base_faces;
-    for _ in 0..level {
-        faces = subdivide(&mut points, &faces);
+    let (corners, faces) = icosahedron();
+    let n = 1usize << level;
+    let numbers = PointNumbers::new(&faces, n);
+    let vertices = icosphere_vertex_count(level);
+    let mut sphere = UvSphere::with_capacity(numbers.boundary(), vertices, faces.len() * n * n);
+    let mut grid = FaceGrid::new(n);
+    for (f, face) in faces.iter().enumerate() {
+        grid.emit(
+            &mut sphere,
+            &numbers,
+            (f, face),
+            face.map(|i| corners[i as usize]),
+        );
     }
-    unwrap_uvs(&points, &faces, &reference_u, level)
+    sphere.mesh
+}
+
+/// Unit tangent along increasing `u` at the unit direction `p` of a vertex with that `u`,
+/// with `w = +1`: `∂p/∂φ` normalised, `(z, 0, −x) / √(x² + z²)` for the longitude
+/// `φ = atan2(x, z)`. The bitangent `cross(n, t)` then points north (+Y), towards
+/// decreasing `v`, as MikkTSpace's would. At a pole `∂p/∂φ` vanishes; the limit along
+/// the meridian of the vertex's own `u` is used, `(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`.
+pub fn sphere_tangent(p: DVec3, u: f64) -> [f32; 4] {
+    let r = (p.x * p.x + p.z * p.z).sqrt();
+    if r > 0.0 {
+        [(p.z / r) as f32, 0.0, (-p.x / r) as f32, 1.0]
+    } else {
+        let (sin, cos) = (TAU * (u - 0.5)).sin_cos();
+        [cos as f32, 0.0, -sin as f32, 1.0]
+    }
 }
 
 /// The 2017 seed's sphere: an un-indexed octahedron whose every triangle is split into 4
@@ -103,7 +136,8 @@ pub fn octahedron_sphere_seed(level: u32) -> Vec<[f32; 3]> {
 /// Unit icosahedron with vertices at the poles (indices [`NORTH`], [`SOUTH`]), an upper
 /// ring U0..U4 at longitudes 18° + 72°k and a lower ring L0..L4 at 54° + 72°k, measured from
 /// −Z towards −X. No face centroid then lies on the −Z meridian, so every face is clearly on
-/// one side of the UV seam. Faces are counter-clockwise seen from outside.
+/// one side of the UV seam. Faces are counter-clockwise seen from outside, in five
+/// groups of [`TURN_FACES`], each the previous one turned by 72° about +Y.
 fn icosahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let y = 1.0 / 5f64.sqrt();
     let ring = |degrees: f64, y: f64| {
@@ -130,99 +164,14 @@ fn icosahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
     (points, faces)
 }
 
-/// Splits every face into 4 through its edge midpoints (shared between the two faces of an
-/// edge), projected onto the unit sphere. Face `i`'s children are `4i..4i + 4`, so after
-/// `n` levels base face `f` owns faces `f·4^n..(f + 1)·4^n`.
-fn subdivide(points: &mut Vec<DVec3>, faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
-    let mut midpoints: HashMap<(u32, u32), u32> = HashMap::with_capacity(faces.len() * 3 / 2);
-    let mut midpoint = |a: u32, b: u32| {
-        *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
-            points.push((points[a as usize] + points[b as usize]).normalize());
-            (points.len() - 1) as u32
-        })
-    };
-    let mut out = Vec::with_capacity(faces.len() * 4);
-    for &[a, b, c] in faces {
-        let (ab, bc, ca) = (midpoint(a, b), midpoint(b, c), midpoint(c, a));
-        out.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-    }
-    out
-}
-
 /// `u` of a direction: 0 at −Z, 0.5 at +Z, growing towards +X from +Z; in [0, 1].
-fn longitude_u(p: DVec3) -> f64 {
+pub(super) fn longitude_u(p: DVec3) -> f64 {
     p.x.atan2(p.z) / TAU + 0.5
 }
 
 /// `v` of a unit direction: 0 at +Y, 1 at −Y.
-fn latitude_v(p: DVec3) -> f64 {
+pub(super) fn latitude_v(p: DVec3) -> f64 {
     p.y.clamp(-1.0, 1.0).acos() / PI
-}
-
-/// Vertices being emitted, with each source point's copies per `u` branch (−1, 0, +1).
-struct UvSphere<'a> {
-    points: &'a [DVec3],
-    mesh: MeshData,
-    copies: Vec<[u32; 3]>,
-}
-
-impl UvSphere<'_> {
-    fn push(&mut self, p: DVec3, u: f64) -> u32 {
-        let m = &mut self.mesh;
-        m.positions.push((p * RADIUS).as_vec3().to_array());
-        m.normals.push(p.as_vec3().normalize().to_array());
-        m.uvs.push([u as f32, latitude_v(p) as f32]);
-        (m.positions.len() - 1) as u32
-    }
-
-    /// Index of point `i` with its `u` on the branch nearest `reference_u`, and that `u`.
-    fn on_branch(&mut self, i: u32, reference_u: f64) -> (u32, f64) {
-        let p = self.points[i as usize];
-        let raw = longitude_u(p);
-        // Faces span well under half a turn, so the shift is −1, 0 or +1.
-        let shift = (reference_u - raw).round().clamp(-1.0, 1.0);
-        let (slot, u) = ((shift + 1.0) as usize, raw + shift);
-        let mut index = self.copies[i as usize][slot];
-        if index == u32::MAX {
-            index = self.push(p, u);
-            self.copies[i as usize][slot] = index;
-        }
-        (index, u)
-    }
-}
-
-/// Emits the final vertices: each face takes the `u` branch of its base face, so `u` jumps
-/// only across base edges between faces on either side of −Z; poles get one copy per face.
-fn unwrap_uvs(points: &[DVec3], faces: &[[u32; 3]], reference_u: &[f64], level: u32) -> MeshData {
-    let mut sphere = UvSphere {
-        points,
-        mesh: MeshData {
-            positions: Vec::new(),
-            normals: Vec::new(),
-            uvs: Vec::new(),
-            colors: None,
-            tangents: Vec::new(),
-            indices: Vec::with_capacity(faces.len() * 3),
-        },
-        copies: vec![[u32::MAX; 3]; points.len()],
-    };
-    for (t, face) in faces.iter().enumerate() {
-        let base_u = reference_u[t >> (2 * level)];
-        let mut corners = [(u32::MAX, 0.0); 3];
-        for (corner, &i) in corners.iter_mut().zip(face) {
-            if i != NORTH && i != SOUTH {
-                *corner = sphere.on_branch(i, base_u);
-            }
-        }
-        for k in 0..3 {
-            if face[k] == NORTH || face[k] == SOUTH {
-                let u = 0.5 * (corners[(k + 1) % 3].1 + corners[(k + 2) % 3].1);
-                corners[k].0 = sphere.push(points[face[k] as usize], u);
-            }
-        }
-        sphere.mesh.indices.extend(corners.map(|(i, _)| i));
-    }
-    sphere.mesh
 }
 
 #[cfg(test)]
@@ -341,6 +290,72 @@ mod tests {
                 "level {level}: {hi}"
             );
         }
+    }
+
+    #[test]
+    fn tangents_are_the_analytic_longitude_direction() {
+        // Before: the generator left tangents empty and MikkTSpace filled them.
+        let m = icosphere(3);
+        assert_eq!(
+            m.tangents.len(),
+            m.vertex_count(),
+            "the generator makes them"
+        );
+        for (i, (p, t)) in m.positions.iter().zip(&m.tangents).enumerate() {
+            let d = direction(*p).as_dvec3();
+            let xyz = glam::DVec3::new(t[0].into(), t[1].into(), t[2].into());
+            assert!((xyz.length() - 1.0).abs() < 1e-6 && t[3] == 1.0, "{t:?}");
+            assert!(xyz.dot(d).abs() < 1e-6 && xyz.y == 0.0, "vertex {i}: {t:?}");
+            if d.y.abs() < 1.0 - 1e-9 {
+                // ∂p/∂φ by central differences of the longitude, in f64.
+                let (r, phi, e) = (d.x.hypot(d.z), d.x.atan2(d.z), 1e-6);
+                let at = |phi: f64| DVec3::new(r * phi.sin(), d.y, r * phi.cos());
+                let want = (at(phi + e) - at(phi - e)).normalize();
+                assert!((xyz - want).length() < 1e-5, "vertex {i}: {xyz} vs {want}");
+            } else {
+                // A pole copy follows the meridian of its own u.
+                let phi = TAU * (f64::from(m.uvs[i][0]) - 0.5);
+                let want = DVec3::new(phi.cos(), 0.0, -phi.sin());
+                assert!((xyz - want).length() < 1e-5, "pole {i}: {xyz} vs {want}");
+            }
+        }
+    }
+
+    /// Worst and mean angle (degrees) between the analytic and the MikkTSpace tangents,
+    /// over vertices away from the poles (|y| ≤ 0.9 r) and the seam (u within 0.02).
+    fn mikktspace_angles(level: u32) -> (f32, f32) {
+        let analytic = icosphere(level);
+        let mut mikk = analytic.clone();
+        crate::mesh::compute_tangents(&mut mikk);
+        let (mut worst, mut sum, mut count) = (0.0f32, 0.0f32, 0);
+        for (i, (a, b)) in analytic.tangents.iter().zip(&mikk.tangents).enumerate() {
+            let d = direction(analytic.positions[i]);
+            let u = analytic.uvs[i][0].rem_euclid(1.0);
+            if d.y.abs() > 0.9 || !(0.02..=0.98).contains(&u) {
+                continue;
+            }
+            assert_eq!(a[3], b[3], "level {level} vertex {i}: bitangent sign");
+            let angle = Vec3::from_slice(a).angle_between(Vec3::from_slice(b));
+            (worst, sum, count) = (worst.max(angle), sum + angle, count + 1);
+        }
+        (worst.to_degrees(), (sum / count.max(1) as f32).to_degrees())
+    }
+
+    #[test]
+    fn analytic_tangents_agree_with_mikktspace_away_from_seam_and_poles() {
+        // MikkTSpace averages the flat faces around a vertex, so it differs from the
+        // exact direction by about the faces' angular size, halving with each level
+        // (measured: worst 1.8° at level 5, 0.95° at 6; mean 0.012° and 0.003°).
+        let (worst5, mean5) = mikktspace_angles(5);
+        let (worst6, mean6) = mikktspace_angles(6);
+        assert!(
+            worst5 < 2.5 && mean5 < 0.05,
+            "level 5: worst {worst5}°, mean {mean5}°"
+        );
+        assert!(
+            worst6 < 0.6 * worst5 && mean6 < 0.5 * mean5,
+            "MikkTSpace converges to the analytic tangents: level 6 worst {worst6}°, mean {mean6}°"
+        );
     }
 
     #[test]
