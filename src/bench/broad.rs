@@ -14,6 +14,7 @@ use crate::game::physics::aabb::Aabb;
 use crate::game::physics::broad::{BroadPhase, DEFAULT_CELL_SIZE};
 use crate::game::physics::colliders::to_local;
 use crate::game::physics::controller::{Obstacles, push_out, step_move};
+use crate::headless::median;
 
 /// World sizes the suite measures, up to `--max-boxes`.
 pub const DEFAULT_COUNTS: [usize; 3] = [10_000, 100_000, 1_000_000];
@@ -375,13 +376,6 @@ pub fn build_grid(boxes: &[(u32, Aabb)], levels: usize) -> BroadPhase<u32> {
         grid.insert(id, aabb);
     }
     grid
-}
-
-/// The median of `values` (the upper one of an even count); NaN when empty.
-pub fn median(values: &[f64]) -> f64 {
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// ns per call of `query` over `regions`, one timed run.

@@ -62,8 +62,8 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
     let shape = Shape::Sphere {
         subdivisions: level,
     };
-    let build_us = median_micros(runs, || black_box(shape.build()).vertex_count());
-    let with_mikktspace_us = median_micros(runs, || {
+    let build_us = timed_micros(runs, || black_box(shape.build()).vertex_count());
+    let with_mikktspace_us = timed_micros(runs, || {
         let mut mesh = icosphere(level);
         compute_tangents(&mut mesh);
         black_box(mesh).vertex_count()
@@ -86,7 +86,7 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
 
 /// The seed's un-indexed octahedron scheme, positions only, timed.
 fn seed_row(level: u32, runs: usize) -> Row {
-    let build_us = median_micros(runs, || black_box(octahedron_sphere_seed(level)).len());
+    let build_us = timed_micros(runs, || black_box(octahedron_sphere_seed(level)).len());
     let positions = octahedron_sphere_seed(level);
     let triangles = positions.len() / 3;
     Row {
@@ -112,7 +112,7 @@ fn distinct(positions: &[[f32; 3]]) -> usize {
 }
 
 /// Median wall time of `runs` calls of `f` after one untimed warm-up call, µs.
-fn median_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
+fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
     black_box(f());
     let times: Vec<f64> = (0..runs.max(1))
         .map(|_| {

@@ -1,5 +1,6 @@
 //! The layers the architecture promises, checked in the source: the simulation knows
-//! no window library, and the light store reads only what the extract step packed.
+//! no window library, the light store reads only what the extract step packed, and
+//! helpers written once stay written once.
 
 use std::path::{Path, PathBuf};
 
@@ -55,5 +56,21 @@ fn the_light_store_takes_render_data_only() {
     assert!(
         offenders.is_empty(),
         "render/lights.rs packs nothing from the game: {offenders:?}"
+    );
+}
+
+#[test]
+fn one_median_for_every_report_and_benchmark() {
+    // Three copies of "sort, take the middle" once drifted apart (NaN or 0 when empty,
+    // lower or upper middle); `headless::median` is the one left.
+    assert_eq!(
+        mentioning("", "fn median"),
+        vec!["headless.rs".to_string()],
+        "one median helper"
+    );
+    assert_eq!(
+        mentioning("", "sort_by(f64::total_cmp)"),
+        vec!["headless.rs".to_string()],
+        "no median written out by hand"
     );
 }
