@@ -73,26 +73,85 @@ pub struct MaterialMaps {
     pub ao: Option<String>,
 }
 
+/// The kinds of map a material may have, in the order the renderer binds them: slot `i`
+/// is binding `i` of the maps group and bit `1 << i` of the "maps present" mask.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum MapSlot {
+    /// [`MaterialMaps::diffuse`].
+    Diffuse,
+    /// [`MaterialMaps::specular`].
+    Specular,
+    /// [`MaterialMaps::normal`].
+    Normal,
+    /// [`MaterialMaps::height`].
+    Height,
+    /// [`MaterialMaps::ao`].
+    Ao,
+}
+
+impl MapSlot {
+    /// Every slot in binding order: the one list that scene checks, texture loading,
+    /// bind groups and the "maps present" bits all follow.
+    pub const ALL: [MapSlot; 5] = [
+        MapSlot::Diffuse,
+        MapSlot::Specular,
+        MapSlot::Normal,
+        MapSlot::Height,
+        MapSlot::Ao,
+    ];
+
+    /// The field's name: the file stem in a generated set and the shader's `{name}_map`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MapSlot::Diffuse => "diffuse",
+            MapSlot::Specular => "specular",
+            MapSlot::Normal => "normal",
+            MapSlot::Height => "height",
+            MapSlot::Ao => "ao",
+        }
+    }
+}
+
 impl MaterialMaps {
     /// The five maps of a generated set: `{dir}/diffuse.png`, `specular.png`, … .
     pub fn set(dir: &str) -> Self {
-        let file = |name: &str| Some(format!("{dir}/{name}.png"));
-        Self {
-            diffuse: file("diffuse"),
-            specular: file("specular"),
-            normal: file("normal"),
-            height: file("height"),
-            ao: file("ao"),
+        let mut maps = Self::default();
+        for slot in MapSlot::ALL {
+            *maps.get_mut(slot) = Some(format!("{dir}/{}.png", slot.name()));
         }
+        maps
+    }
+
+    /// The file of `slot`, if set.
+    pub fn get(&self, slot: MapSlot) -> Option<&String> {
+        match slot {
+            MapSlot::Diffuse => self.diffuse.as_ref(),
+            MapSlot::Specular => self.specular.as_ref(),
+            MapSlot::Normal => self.normal.as_ref(),
+            MapSlot::Height => self.height.as_ref(),
+            MapSlot::Ao => self.ao.as_ref(),
+        }
+    }
+
+    /// The field of `slot`, to set it.
+    pub fn get_mut(&mut self, slot: MapSlot) -> &mut Option<String> {
+        match slot {
+            MapSlot::Diffuse => &mut self.diffuse,
+            MapSlot::Specular => &mut self.specular,
+            MapSlot::Normal => &mut self.normal,
+            MapSlot::Height => &mut self.height,
+            MapSlot::Ao => &mut self.ao,
+        }
+    }
+
+    /// Every slot with its file, if set, in binding order.
+    pub fn slots(&self) -> impl Iterator<Item = (MapSlot, Option<&String>)> {
+        MapSlot::ALL.into_iter().map(|slot| (slot, self.get(slot)))
     }
 
     /// Whether any map is set.
     pub fn any(&self) -> bool {
-        self.diffuse.is_some()
-            || self.specular.is_some()
-            || self.normal.is_some()
-            || self.height.is_some()
-            || self.ao.is_some()
+        self.slots().any(|(_, file)| file.is_some())
     }
 }
 
@@ -175,5 +234,25 @@ impl Materials {
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.list.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_slot_reads_and_writes_its_own_field() {
+        let maps = MaterialMaps::set("t");
+        assert_eq!(maps.diffuse.as_deref(), Some("t/diffuse.png"));
+        assert_eq!(maps.ao.as_deref(), Some("t/ao.png"));
+        for slot in MapSlot::ALL {
+            let mut one = MaterialMaps::default();
+            *one.get_mut(slot) = Some(slot.name().to_string());
+            let set: Vec<_> = one.slots().filter_map(|(s, f)| f.map(|f| (s, f.clone()))).collect();
+            assert_eq!(set, [(slot, slot.name().to_string())], "{slot:?} alone");
+            assert!(one.any());
+        }
+        assert!(!MaterialMaps::default().any());
     }
 }

@@ -13,7 +13,7 @@ use bevy_ecs::prelude::*;
 
 pub use components::*;
 pub use input::{Input, Key};
-pub use materials::{MaterialDesc, MaterialMaps, Materials};
+pub use materials::{MapSlot, MaterialDesc, MaterialMaps, Materials};
 pub use schedule::{FixedUpdate, Startup, Update};
 pub use settings::Settings;
 pub use time::{FixedTime, Time};

@@ -206,15 +206,7 @@ impl SceneFile {
 
 /// The texture paths a material names.
 fn texture_paths(m: &MaterialDesc) -> impl Iterator<Item = &String> {
-    [
-        &m.maps.diffuse,
-        &m.maps.specular,
-        &m.maps.normal,
-        &m.maps.height,
-        &m.maps.ao,
-    ]
-    .into_iter()
-    .flatten()
+    m.maps.slots().filter_map(|(_, path)| path)
 }
 
 /// Rejects texture paths that are absolute or climb out of the assets folder: a scene
