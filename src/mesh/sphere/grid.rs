@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::{
-    NORTH, RADIUS, SOUTH, TURN_FACES, icosahedron, latitude_v, longitude_u, sphere_tangent,
+    NORTH, RADIUS, SOUTH, TURN_FACES, latitude_v, longitude_u, sphere_tangent,
 };
 use crate::mesh::MeshData;
 
@@ -273,6 +273,7 @@ impl UvSphere {
 
 #[cfg(test)]
 mod tests {
+    use super::super::icosahedron;
     use super::*;
     use crate::mesh::sphere::icosphere;
     use std::f64::consts::TAU;
