@@ -104,6 +104,10 @@ pub struct CpuTimes {
     pub ui: Stat,
     /// World → RenderScene and buffer writes.
     pub extract_upload: Stat,
+    /// Waiting for textures and meshes still loading on the worker threads, so every
+    /// frame shows everything the scene asked for (offscreen only: the window never
+    /// waits and shows stand-ins instead).
+    pub asset_wait: Stat,
     /// Command recording and submission.
     pub encode_submit: Stat,
     /// Simulation + extract + upload, summed per frame (the CPU cost of the game side).
@@ -175,6 +179,7 @@ struct Samples {
     ui: Vec<f64>,
     gpu: BTreeMap<&'static str, Vec<f64>>,
     extract_upload: Vec<f64>,
+    asset_wait: Vec<f64>,
     encode_submit: Vec<f64>,
     sim_extract_upload: Vec<f64>,
     frame_total: Vec<f64>,
@@ -186,6 +191,7 @@ impl Samples {
             simulation: Stat::of(&self.simulation),
             ui: Stat::of(&self.ui),
             extract_upload: Stat::of(&self.extract_upload),
+            asset_wait: Stat::of(&self.asset_wait),
             encode_submit: Stat::of(&self.encode_submit),
             sim_extract_upload: Stat::of(&self.sim_extract_upload),
             frame_total: Stat::of(&self.frame_total),
@@ -296,6 +302,9 @@ impl Session {
         self.renderer.prepare(&inputs);
         samples.extract_upload.push(ms(t));
         samples.sim_extract_upload.push(ms(start));
+        // Deterministic output: every frame (not only the last, since the clouds'
+        // history carries over) draws all it asked for, however fast the workers were.
+        samples.asset_wait.push(self.renderer.wait_for_assets());
 
         let t = Instant::now();
         let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);

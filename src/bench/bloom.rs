@@ -90,6 +90,7 @@ fn scene_hdr(gpu: &Gpu, size: (u32, u32)) -> Result<Vec<[f32; 3]>, RunError> {
     let scene = extractor.extract(&game.world);
     let inputs = FrameInputs { scene, ui: None };
     renderer.prepare(&inputs);
+    renderer.wait_for_assets();
     let (commands, _) = renderer.encode(&inputs, &target.output);
     renderer.submit(commands);
     read_hdr(

@@ -113,6 +113,7 @@ impl Sky {
             let scene = extractor.extract(&game.world);
             let inputs = FrameInputs { scene, ui: None };
             renderer.prepare(&inputs);
+            renderer.wait_for_assets();
             let (commands, _) = renderer.encode(&inputs, &target.output);
             renderer.submit(commands);
             self.gpu

@@ -117,6 +117,8 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32, moving: bool) -> Result<SceneRow
         let inputs = crate::render::FrameInputs { scene, ui: None };
         renderer.prepare(&inputs);
         let sim_upload = start.elapsed().as_secs_f64() * 1e3;
+        // The first frame's meshes build on the workers; steady state starts later.
+        renderer.wait_for_assets();
         let t = Instant::now();
         let (commands, stats) = renderer.encode(&inputs, &target.output);
         renderer.submit(commands);

@@ -1,14 +1,23 @@
 //! Materials on the GPU: one uniform entry each (dynamic offset) and one bind group of
-//! texture maps each, with 1×1 stand-ins for the maps a material lacks.
+//! texture maps each, with 1×1 stand-ins for the maps a material lacks or that are
+//! still loading.
+//!
+//! Texture files are read and decoded on worker threads ([`crate::render::loader`]):
+//! [`MaterialBindings::upload`] only asks for them, and each frame
+//! [`MaterialBindings::poll`] uploads the ones that are ready and swaps them into the
+//! bind groups. Until then a map shows its stand-in, so the render thread never reads a
+//! file or waits; [`MaterialBindings::wait_for_assets`] is for offscreen renders.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use bytemuck::{Pod, Zeroable};
 
-use super::texture::{self, ColorSpace, TextureLoad};
+use super::loader::{Done, Pending, Workers};
+use super::texture::{self, ColorSpace, MipChain, TextureLoad};
 use super::util;
-use crate::game::{MaterialDesc, MaterialId};
+use crate::game::{MapSlot, MaterialDesc, MaterialId};
 
 /// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
 #[repr(C)]
@@ -26,24 +35,31 @@ pub struct GpuMaterial {
     pub _pad: [[f32; 4]; 12],
 }
 
-/// Bits of [`GpuMaterial::maps`]`[2]`, one per map kind.
-pub const MAP_BITS: [u32; 5] = [1, 2, 4, 8, 16];
+/// Bit of [`GpuMaterial::maps`]`[2]` saying `slot`'s map is present (the shader's
+/// `has_map`): `1 << slot`, like its binding `slot` in the maps group.
+pub fn map_bit(slot: MapSlot) -> u32 {
+    1 << slot as u32
+}
+
+/// How `slot`'s map is sampled, and the 1×1 texel that stands in for it when the
+/// material has none (or while it loads): white albedo and mask, a flat normal, full
+/// height (no parallax offset), no occlusion.
+fn slot_format(slot: MapSlot) -> (ColorSpace, [u8; 4]) {
+    match slot {
+        MapSlot::Diffuse => (ColorSpace::Srgb, [255; 4]),
+        MapSlot::Specular | MapSlot::Height | MapSlot::Ao => (ColorSpace::Linear, [255; 4]),
+        MapSlot::Normal => (ColorSpace::Normal, [128, 128, 255, 255]),
+    }
+}
 
 impl GpuMaterial {
     /// Packs a material.
     pub fn new(m: &MaterialDesc) -> Self {
-        let present = [
-            &m.maps.diffuse,
-            &m.maps.specular,
-            &m.maps.normal,
-            &m.maps.height,
-            &m.maps.ao,
-        ];
-        let bits = present
-            .iter()
-            .zip(MAP_BITS)
-            .filter(|(p, _)| p.is_some())
-            .map(|(_, b)| b)
+        let bits = m
+            .maps
+            .slots()
+            .filter(|(_, file)| file.is_some())
+            .map(|(slot, _)| map_bit(slot))
             .sum::<u32>();
         let tile = m
             .tile_size
@@ -59,14 +75,8 @@ impl GpuMaterial {
     }
 }
 
-/// The colour space each map slot is sampled in, in binding order.
-const SLOTS: [ColorSpace; 5] = [
-    ColorSpace::Srgb,
-    ColorSpace::Linear,
-    ColorSpace::Normal,
-    ColorSpace::Linear,
-    ColorSpace::Linear,
-];
+/// A texture file as sampled in one colour space: what the cache and loads are keyed by.
+type TextureKey = (String, ColorSpace);
 
 /// The uniform buffer and texture bind groups of every material.
 pub struct MaterialBindings {
@@ -78,15 +88,26 @@ pub struct MaterialBindings {
     uniform_group: wgpu::BindGroup,
     capacity: usize,
     texture_groups: Vec<wgpu::BindGroup>,
-    cache: HashMap<(String, ColorSpace), wgpu::TextureView>,
-    defaults: [wgpu::TextureView; 5],
+    cache: HashMap<TextureKey, wgpu::TextureView>,
+    /// Stand-ins per slot, in [`MapSlot::ALL`] order.
+    defaults: Vec<wgpu::TextureView>,
     sampler: wgpu::Sampler,
     assets: PathBuf,
-    /// Every texture loaded so far: time and fallbacks (for `--report`).
+    workers: Workers,
+    loading: Pending<TextureKey, (MipChain, TextureLoad)>,
+    /// When the loads now in flight began (none in flight: `None`).
+    loading_since: Option<Instant>,
+    /// The materials of the last upload, to rebuild their bind groups as maps arrive.
+    materials: Vec<MaterialDesc>,
+    /// Every texture loaded so far: time and fallbacks (for `--report`), by path.
     pub loads: Vec<TextureLoad>,
-    /// Wall time spent loading them (decode, mips and upload), ms.
+    /// Wall time textures were loading (from the first request to the last arrival,
+    /// decode and mips on the workers, upload here), summed over each batch, ms.
     pub load_ms: f64,
 }
+
+/// Binding of the sampler in the maps group, after one texture per [`MapSlot`].
+const SAMPLER_BINDING: u32 = MapSlot::ALL.len() as u32;
 
 fn uniform_buffer(device: &wgpu::Device, entries: usize) -> wgpu::Buffer {
     let size = entries.max(1) * std::mem::size_of::<GpuMaterial>();
@@ -94,12 +115,13 @@ fn uniform_buffer(device: &wgpu::Device, entries: usize) -> wgpu::Buffer {
 }
 
 impl MaterialBindings {
-    /// Creates layouts, the stand-in maps and the sampler; textures load from `assets`.
+    /// Creates layouts, the stand-in maps and the sampler; textures load from `assets`
+    /// on `workers`.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        anisotropic: bool,
-        assets: &Path,
+        (anisotropic, assets): (bool, &Path),
+        workers: Workers,
     ) -> Self {
         let uniform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material layout"),
@@ -109,22 +131,21 @@ impl MaterialBindings {
                 wgpu::ShaderStages::VERTEX_FRAGMENT,
             )],
         });
-        let mut entries: Vec<wgpu::BindGroupLayoutEntry> = (0..5)
-            .map(|binding| util::texture_entry(binding, wgpu::TextureViewDimension::D2, true))
-            .collect();
-        entries.push(util::sampler_entry(5));
+        let mut entries: Vec<wgpu::BindGroupLayoutEntry> = MapSlot::ALL
+            .map(|slot| util::texture_entry(slot as u32, wgpu::TextureViewDimension::D2, true))
+            .to_vec();
+        entries.push(util::sampler_entry(SAMPLER_BINDING));
         let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material maps layout"),
             entries: &entries,
         });
-        // What a missing map means: white albedo and mask, a flat normal, full height.
-        let defaults = [
-            texture::solid(device, queue, [255; 4], ColorSpace::Srgb),
-            texture::solid(device, queue, [255; 4], ColorSpace::Linear),
-            texture::solid(device, queue, [128, 128, 255, 255], ColorSpace::Normal),
-            texture::solid(device, queue, [255; 4], ColorSpace::Linear),
-            texture::solid(device, queue, [255; 4], ColorSpace::Linear),
-        ];
+        let defaults = MapSlot::ALL
+            .iter()
+            .map(|&slot| {
+                let (space, texel) = slot_format(slot);
+                texture::solid(device, queue, texel, space)
+            })
+            .collect();
         let buffer = uniform_buffer(device, 1);
         let uniform_group = Self::uniform_group(device, &uniform_layout, &buffer);
         Self {
@@ -138,6 +159,10 @@ impl MaterialBindings {
             defaults,
             sampler: texture::material_sampler(device, anisotropic),
             assets: assets.to_path_buf(),
+            workers,
+            loading: Pending::default(),
+            loading_since: None,
+            materials: Vec::new(),
             loads: Vec::new(),
             load_ms: 0.0,
         }
@@ -162,8 +187,9 @@ impl MaterialBindings {
         })
     }
 
-    /// Writes every material and builds its maps' bind group, loading new textures
-    /// (decoded on two threads; failures fall back to the checker).
+    /// Writes every material, asks the workers for the textures not yet loaded and
+    /// builds each material's bind group from the textures there are (stand-ins for
+    /// the rest). Never reads a file.
     pub fn upload(
         &mut self,
         device: &wgpu::Device,
@@ -179,78 +205,99 @@ impl MaterialBindings {
         if !data.is_empty() {
             queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(&data));
         }
-        self.load_missing(device, queue, materials);
-        self.texture_groups = materials
+        self.materials = materials.to_vec();
+        self.request_missing(device);
+        self.rebuild_groups(device);
+    }
+
+    /// Uploads the textures that have finished loading and swaps them into the bind
+    /// groups; returns at once when none has.
+    pub fn poll(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
+        let done = self.loading.ready();
+        self.swap_in(device, queue, done);
+    }
+
+    /// Waits for every texture still loading, then swaps them in: for offscreen
+    /// renders, whose frames must not depend on how fast the workers were.
+    pub fn wait_for_assets(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
+        let done = self.loading.wait_all();
+        self.swap_in(device, queue, done);
+    }
+
+    /// Whether textures are still loading.
+    pub fn is_loading(&self) -> bool {
+        !self.loading.is_empty()
+    }
+
+    fn request_missing(&mut self, device: &wgpu::Device) {
+        let max_size = device.limits().max_texture_dimension_2d;
+        for m in &self.materials {
+            for (slot, path) in m.maps.slots() {
+                let Some(path) = path else { continue };
+                let key = (path.clone(), slot_format(slot).0);
+                if self.cache.contains_key(&key) || self.loading.is_waiting(&key) {
+                    continue;
+                }
+                self.loading_since.get_or_insert_with(Instant::now);
+                let (file, space) = (self.assets.join(path), key.1);
+                self.loading.submit(&self.workers, key, path.clone(), move || {
+                    texture::load_or_fallback(&file, space, max_size)
+                });
+            }
+        }
+    }
+
+    /// Uploads finished loads (a failed or panicked one as the checker, for its own
+    /// slot only) and rebuilds the bind groups if any arrived.
+    fn swap_in(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        done: Vec<Done<TextureKey, (MipChain, TextureLoad)>>,
+    ) {
+        if done.is_empty() {
+            return;
+        }
+        for ((path, space), result) in done {
+            let file = self.assets.join(&path);
+            let (chain, load) =
+                result.unwrap_or_else(|why| texture::fallback(&file, space, why));
+            let view = texture::upload(device, queue, &chain, space, &path);
+            self.cache.insert((path, space), view);
+            self.loads.push(load);
+        }
+        // Arrival order depends on the workers; the report's order must not.
+        self.loads.sort_by(|a, b| a.path.cmp(&b.path));
+        if self.loading.is_empty()
+            && let Some(since) = self.loading_since.take()
+        {
+            self.load_ms += since.elapsed().as_secs_f64() * 1e3;
+        }
+        self.rebuild_groups(device);
+    }
+
+    fn rebuild_groups(&mut self, device: &wgpu::Device) {
+        self.texture_groups = self
+            .materials
             .iter()
             .map(|m| self.texture_group(device, m))
             .collect();
     }
 
-    fn slots(m: &MaterialDesc) -> [&Option<String>; 5] {
-        [
-            &m.maps.diffuse,
-            &m.maps.specular,
-            &m.maps.normal,
-            &m.maps.height,
-            &m.maps.ao,
-        ]
-    }
-
-    fn load_missing(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        materials: &[MaterialDesc],
-    ) {
-        let start = std::time::Instant::now();
-        let mut wanted: Vec<(String, ColorSpace)> = Vec::new();
-        for m in materials {
-            for (path, space) in Self::slots(m).into_iter().zip(SLOTS) {
-                if let Some(path) = path {
-                    let key = (path.clone(), space);
-                    if !self.cache.contains_key(&key) && !wanted.contains(&key) {
-                        wanted.push(key);
-                    }
-                }
-            }
-        }
-        let assets = self.assets.clone();
-        let max_size = device.limits().max_texture_dimension_2d;
-        let decoded = decode_all(&wanted, |path, space| {
-            texture::load_or_fallback(&assets.join(path), space, max_size)
-        });
-        // One result per wanted slot, in order (see `decode_all`): nothing can shift.
-        for ((path, space), result) in wanted.into_iter().zip(decoded) {
-            let (chain, load) =
-                result.unwrap_or_else(|why| texture::fallback(&assets.join(&path), space, why));
-            let view = texture::upload(device, queue, &chain, space, &path);
-            self.cache.insert((path, space), view);
-            self.loads.push(load);
-        }
-        self.load_ms += start.elapsed().as_secs_f64() * 1e3;
-    }
-
     fn texture_group(&self, device: &wgpu::Device, m: &MaterialDesc) -> wgpu::BindGroup {
-        let views: Vec<&wgpu::TextureView> = Self::slots(m)
-            .into_iter()
-            .zip(SLOTS)
-            .enumerate()
-            .map(|(i, (path, space))| {
-                path.as_ref()
-                    .and_then(|p| self.cache.get(&(p.clone(), space)))
-                    .unwrap_or(&self.defaults[i])
-            })
-            .collect();
+        let views = m.maps.slots().map(|(slot, path)| {
+            path.and_then(|p| self.cache.get(&(p.clone(), slot_format(slot).0)))
+                .unwrap_or(&self.defaults[slot as usize])
+        });
         let mut entries: Vec<wgpu::BindGroupEntry> = views
-            .iter()
-            .enumerate()
-            .map(|(i, view)| wgpu::BindGroupEntry {
-                binding: i as u32,
+            .zip(MapSlot::ALL)
+            .map(|(view, slot)| wgpu::BindGroupEntry {
+                binding: slot as u32,
                 resource: wgpu::BindingResource::TextureView(view),
             })
             .collect();
         entries.push(wgpu::BindGroupEntry {
-            binding: 5,
+            binding: SAMPLER_BINDING,
             resource: wgpu::BindingResource::Sampler(&self.sampler),
         });
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -272,79 +319,9 @@ impl MaterialBindings {
     }
 }
 
-/// Runs `load` for every wanted texture on two threads and returns one result per
-/// slot, in `wanted`'s order: a load that panics (or a thread that dies) is that
-/// slot's error, never a missing entry that would shift the others onto the wrong
-/// materials.
-fn decode_all<T: Send>(
-    wanted: &[(String, ColorSpace)],
-    load: impl Fn(&str, ColorSpace) -> T + Sync,
-) -> Vec<Result<T, String>> {
-    let one = |(path, space): &(String, ColorSpace)| {
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load(path, *space)))
-            .map_err(|panic| format!("{path}: decoding it panicked ({})", panic_text(&*panic)))
-    };
-    let one = &one;
-    std::thread::scope(|scope| {
-        let half = wanted.len().div_ceil(2).max(1);
-        let workers: Vec<_> = wanted
-            .chunks(half)
-            .map(|chunk| {
-                (
-                    chunk,
-                    scope.spawn(move || chunk.iter().map(one).collect::<Vec<_>>()),
-                )
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|(chunk, worker)| {
-                worker.join().unwrap_or_else(|_| {
-                    let lost = |(path, _): &(String, ColorSpace)| {
-                        Err(format!("{path}: the decoding thread stopped"))
-                    };
-                    chunk.iter().map(lost).collect()
-                })
-            })
-            .collect()
-    })
-}
-
-/// The message of a caught panic, when it has one.
-fn panic_text(panic: &(dyn std::any::Any + Send)) -> &str {
-    panic
-        .downcast_ref::<&str>()
-        .copied()
-        .or_else(|| panic.downcast_ref::<String>().map(String::as_str))
-        .unwrap_or("no message")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_panicking_decode_fails_its_own_slot_only() {
-        let wanted: Vec<(String, ColorSpace)> = ["a", "b", "c", "d", "e"]
-            .iter()
-            .map(|p| (p.to_string(), ColorSpace::Linear))
-            .collect();
-        // "b" panics: before, its whole thread's results vanished and the zip gave
-        // "a" and "b" the textures of "d" and "e".
-        let results = decode_all(&wanted, |path, _| {
-            assert_ne!(path, "b", "a decoder bug");
-            path.to_uppercase()
-        });
-        assert_eq!(results.len(), wanted.len(), "one result per slot");
-        assert_eq!(results[0], Ok("A".to_string()));
-        let err = results[1].clone().unwrap_err();
-        assert!(err.contains("b:") && err.contains("a decoder bug"), "{err}");
-        assert_eq!(
-            results[2..],
-            [Ok("C".into()), Ok("D".into()), Ok("E".into())]
-        );
-        assert!(decode_all(&[], |_, _| 0).is_empty());
-    }
 
     #[test]
     fn material_entries_fill_the_dynamic_offset_alignment() {
@@ -359,5 +336,24 @@ mod tests {
             [2.0, 0.05, 31.0, 0.0],
             "all five maps, 2 m per repeat"
         );
+    }
+
+    #[test]
+    fn slots_bind_in_the_shaders_order() {
+        // Slot i is binding i of group 2 and bit 1 << i in the shader: one list for both.
+        let shader = include_str!("../../shaders/mesh.wgsl");
+        for slot in MapSlot::ALL {
+            let binding = format!(
+                "@group(2) @binding({}) var {}_map:",
+                slot as u32,
+                slot.name()
+            );
+            assert!(shader.contains(&binding), "{binding}");
+        }
+        let sampler = format!("@group(2) @binding({SAMPLER_BINDING}) var map_sampler:");
+        assert!(shader.contains(&sampler), "{sampler}");
+        let mut height_only = MaterialDesc::flat("h", glam::Vec3::ONE);
+        height_only.maps.height = Some("h.png".into());
+        assert_eq!(GpuMaterial::new(&height_only).maps[2], 8.0, "the shader's has_map(8u)");
     }
 }

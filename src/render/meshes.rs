@@ -1,10 +1,15 @@
 //! GPU copies of the meshes, each vertex stream uploaded only once a material needs it.
+//!
+//! Meshes are built on worker threads ([`crate::render::loader`]) — a level-7 sphere
+//! takes a noticeable fraction of a second — and uploaded when ready; until then the
+//! batches that use one are not drawn.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use wgpu::util::DeviceExt;
 
 use super::extract::BatchKind;
+use super::loader::{Done, Pending, Workers};
 use crate::game::Shape;
 use crate::mesh::MeshData;
 
@@ -76,19 +81,75 @@ impl GpuMesh {
     }
 }
 
-/// Every mesh the scene has drawn, by shape.
-#[derive(Default)]
+/// Every mesh the scene has drawn, by shape, and the ones being built.
 pub struct MeshCache {
     meshes: HashMap<Shape, GpuMesh>,
+    workers: Workers,
+    building: Pending<Shape, MeshData>,
+    /// The streams batches asked for while their mesh was being built.
+    wanted: HashMap<Shape, HashSet<BatchKind>>,
+    /// Shapes whose build failed: never asked for again, never drawn.
+    failed: HashSet<Shape>,
 }
 
 impl MeshCache {
-    /// Makes sure `shape` is on the GPU with the streams `kind` needs.
+    /// An empty cache that builds meshes on `workers`.
+    pub fn new(workers: Workers) -> Self {
+        Self {
+            meshes: HashMap::new(),
+            workers,
+            building: Pending::default(),
+            wanted: HashMap::new(),
+            failed: HashSet::new(),
+        }
+    }
+
+    /// Makes sure `shape` has the streams `kind` needs, or is being built: never waits.
     pub fn ensure(&mut self, device: &wgpu::Device, shape: Shape, kind: BatchKind) {
-        self.meshes
-            .entry(shape)
-            .or_insert_with(|| GpuMesh::new(device, shape.build()))
-            .ensure(device, kind);
+        if let Some(mesh) = self.meshes.get_mut(&shape) {
+            mesh.ensure(device, kind);
+        } else if !self.failed.contains(&shape) {
+            self.wanted.entry(shape).or_default().insert(kind);
+            let what = format!("the {shape:?} mesh");
+            self.building
+                .submit(&self.workers, shape, what, move || shape.build());
+        }
+    }
+
+    /// Uploads the meshes that have finished building; returns at once when none has.
+    pub fn poll(&mut self, device: &wgpu::Device) {
+        let done = self.building.ready();
+        self.upload(device, done);
+    }
+
+    /// Waits for every mesh still being built and uploads them (offscreen renders).
+    pub fn wait_for_assets(&mut self, device: &wgpu::Device) {
+        let done = self.building.wait_all();
+        self.upload(device, done);
+    }
+
+    /// Whether meshes are still being built.
+    pub fn is_loading(&self) -> bool {
+        !self.building.is_empty()
+    }
+
+    fn upload(&mut self, device: &wgpu::Device, done: Vec<Done<Shape, MeshData>>) {
+        for (shape, result) in done {
+            let kinds = self.wanted.remove(&shape).unwrap_or_default();
+            match result {
+                Ok(data) => {
+                    let mut mesh = GpuMesh::new(device, data);
+                    for kind in kinds {
+                        mesh.ensure(device, kind);
+                    }
+                    self.meshes.insert(shape, mesh);
+                }
+                Err(why) => {
+                    log::error!("{why}; it is not drawn");
+                    self.failed.insert(shape);
+                }
+            }
+        }
     }
 
     /// The uploaded mesh for `shape`.

@@ -1,12 +1,14 @@
 //! Everything GPU. The world reaches it only through [`extract::RenderScene`].
 //!
-//! A frame is [`Renderer::prepare`] (uploads what changed) then [`Renderer::encode`],
+//! A frame is [`Renderer::prepare`] (uploads what changed; offscreen renders then call
+//! [`Renderer::wait_for_assets`]) then [`Renderer::encode`],
 //! which records the passes of `Passes::in_order` — cloud shadows, scene, sky,
 //! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod extract;
 pub mod gpu;
 pub mod lights;
+pub mod loader;
 pub mod materials;
 pub mod meshes;
 pub mod offscreen;
@@ -21,7 +23,9 @@ pub use passes::mesh::{CLEAR_COLOR, DrawStats};
 pub use passes::ui::UiFrame;
 pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
 
+use loader::Workers;
 use materials::MaterialBindings;
+use meshes::MeshCache;
 use passes::Pass;
 use passes::bloom::BloomPass;
 use passes::cloud_shadow::CloudShadowPass;
@@ -93,12 +97,16 @@ impl Renderer {
             .contains(wgpu::DownlevelFlags::ANISOTROPIC_FILTERING)
             && gpu.adapter.get_info().device_type != wgpu::DeviceType::Cpu;
         let assets = crate::scene::assets_dir();
-        let materials = MaterialBindings::new(&device, &gpu.queue, anisotropic, &assets);
+        // Textures decode and meshes build here, off the render thread.
+        let workers = Workers::for_assets();
+        let materials =
+            MaterialBindings::new(&device, &gpu.queue, (anisotropic, &assets), workers.clone());
+        let meshes = MeshCache::new(workers);
         let (noise, load) = crate::clouds::shared_noise();
         let clouds = CloudPass::new(&device, &gpu.queue, &frame, (&noise, load));
         let cloud_shadow = CloudShadowPass::new(&device, clouds.base_noise());
         let passes = Passes {
-            mesh: MeshPass::new(&device, materials, &cloud_shadow.map().view),
+            mesh: MeshPass::new(&device, (materials, meshes), &cloud_shadow.map().view),
             cloud_shadow,
             sky: SkyboxPass::new(&device, &gpu.queue, &assets.join("skybox")),
             clouds,
@@ -140,6 +148,21 @@ impl Renderer {
         for pass in self.passes.in_order() {
             pass.prepare(&gpu, &self.frame, inputs);
         }
+    }
+
+    /// Blocks until every texture and mesh asked for so far has loaded and is in use.
+    /// Offscreen renders call it after [`Renderer::prepare`] so each frame shows the
+    /// same thing on every run; the window never does, and shows stand-ins (1×1 maps,
+    /// no mesh) for what is still loading. Returns how long it waited, ms.
+    pub fn wait_for_assets(&mut self) -> f64 {
+        let start = std::time::Instant::now();
+        self.passes.mesh.wait_for_assets(&self.device, &self.queue);
+        start.elapsed().as_secs_f64() * 1e3
+    }
+
+    /// Whether textures or meshes are still loading (the window shows stand-ins).
+    pub fn is_loading(&self) -> bool {
+        self.passes.mesh.is_loading()
     }
 
     /// Records every enabled pass, drawing into `output`.
@@ -222,8 +245,8 @@ impl Renderer {
         loads
     }
 
-    /// Wall time spent loading textures so far (material maps on two threads, then
-    /// the six sky faces one after another), ms.
+    /// Wall time spent loading textures so far (material maps on the worker threads,
+    /// from request to arrival, then the six sky faces one after another), ms.
     pub fn texture_load_ms(&self) -> f64 {
         let sky: f64 = self.passes.sky.loads.iter().map(|l| l.ms).sum();
         self.passes.mesh.materials.load_ms + sky

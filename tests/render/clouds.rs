@@ -42,6 +42,7 @@ fn march_texels(
     let scene = extractor.extract(&game.world);
     let inputs = FrameInputs { scene, ui: None };
     renderer.prepare(&inputs);
+    renderer.wait_for_assets();
     let (commands, _) = renderer.encode(&inputs, &target.output);
     renderer.submit(commands);
     let texels = read_rgba16f(&gpu.device, &gpu.queue, renderer.cloud_texture()).expect("read");
@@ -280,6 +281,7 @@ fn the_cloud_shadow_map_matches_the_f64_model_and_darkens_the_ground() {
     let scene = extractor.extract(&game.world);
     let inputs = FrameInputs { scene, ui: None };
     renderer.prepare(&inputs);
+    renderer.wait_for_assets();
     let (commands, _) = renderer.encode(&inputs, &target.output);
     renderer.submit(commands);
     let map = read_r16f(&gpu, renderer.cloud_shadow_map());

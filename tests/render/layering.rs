@@ -74,3 +74,14 @@ fn one_median_for_every_report_and_benchmark() {
         "no median written out by hand"
     );
 }
+
+#[test]
+fn the_map_slots_are_listed_once() {
+    // The five maps were written out as `[&m.maps.diffuse, …, &m.maps.ao]` in four
+    // places; `MapSlot::ALL` is the one list now.
+    assert_eq!(
+        mentioning("", "&m.maps."),
+        Vec::<String>::new(),
+        "iterate `MaterialMaps::slots()` instead"
+    );
+}

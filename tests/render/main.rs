@@ -9,6 +9,7 @@ mod gpu_errors;
 mod images;
 mod layering;
 mod lighting;
+mod loading;
 mod materials;
 mod overlay;
 mod post;

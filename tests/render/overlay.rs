@@ -51,6 +51,7 @@ fn overlay_image(settings: Settings, w: u32, h: u32) -> image::RgbaImage {
         ui: Some(&ui),
     };
     renderer.prepare(&inputs);
+    renderer.wait_for_assets();
     let (commands, _) = renderer.encode(&inputs, &target.output);
     renderer.submit(commands);
     target.read(&gpu.device, &gpu.queue).expect("read back")

@@ -74,10 +74,11 @@ const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array!
 ];
 
 impl MeshPass {
-    /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers.
+    /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers;
+    /// meshes are built on `meshes`' workers.
     pub fn new(
         device: &wgpu::Device,
-        materials: MaterialBindings,
+        (materials, meshes): (MaterialBindings, MeshCache),
         shadow_map: &wgpu::TextureView,
     ) -> Self {
         let lights = LightBuffer::new(device, 16);
@@ -145,7 +146,7 @@ impl MeshPass {
                 wgpu::BufferUsages::VERTEX,
             ),
             instance_capacity: 0,
-            meshes: MeshCache::default(),
+            meshes,
             lights,
             shadow_map: shadow_map.clone(),
             shadow_sampler,
@@ -252,6 +253,19 @@ impl MeshPass {
         })
     }
 
+    /// Waits for the textures and meshes still loading and swaps them in, so the next
+    /// frame draws everything the scene asked for (offscreen renders; the window never
+    /// calls it).
+    pub fn wait_for_assets(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
+        self.materials.wait_for_assets(device, queue);
+        self.meshes.wait_for_assets(device);
+    }
+
+    /// Whether textures or meshes are still loading.
+    pub fn is_loading(&self) -> bool {
+        self.materials.is_loading() || self.meshes.is_loading()
+    }
+
     fn upload_instances(
         &mut self,
         device: &wgpu::Device,
@@ -322,9 +336,12 @@ impl Pass for MeshPass {
     }
 
     /// Uploads what changed: camera always, lights/materials/instances on change,
-    /// meshes the first time a batch needs them.
+    /// textures and meshes the workers have finished; asks for meshes the first time a
+    /// batch needs them. Never waits for a load.
     fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
         let (device, queue, scene) = (gpu.device, gpu.queue, inputs.scene);
+        self.materials.poll(device, queue);
+        self.meshes.poll(device);
         if self
             .lights
             .upload(device, queue, &scene.lights, scene.lights_changed)
