@@ -194,11 +194,8 @@ fn run(cli: Cli) -> Result<(), RunError> {
 }
 
 fn main() -> ExitCode {
-    for (key, value) in vidda::render::gpu::loader_environment(|key| std::env::var_os(key)) {
-        // SAFETY: the first thing the process does, on its only thread: no other
-        // thread exists yet that could read the environment while it changes.
-        unsafe { std::env::set_var(key, value) };
-    }
+    // The first thing the process does, on its only thread (see the function's docs).
+    vidda::render::gpu::quiet_vulkan_loader();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,vidda=info"))
         .init();
     match run(Cli::parse()) {

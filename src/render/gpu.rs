@@ -154,6 +154,28 @@ pub fn loader_environment(
     }
 }
 
+/// Applies [`loader_environment`] once per process, before its first instance.
+///
+/// The binary does so first thing in `main`, so this finds `NODEVICE_SELECT` set and
+/// changes nothing there. It is for the processes that never run vidda's `main` — the
+/// test harnesses, whose GPU tests (through [`Gpu::headless`]) otherwise print
+/// libwayland's "XDG_RUNTIME_DIR is invalid" line twice each — and for other programs
+/// using the library. A variable the user set, or a device choice they steer, is never
+/// overridden.
+pub fn quiet_vulkan_loader() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for (key, value) in loader_environment(|key| std::env::var_os(key)) {
+            // SAFETY: `set_var` races only with a read of the environment on another
+            // thread outside Rust's environment lock, i.e. from C. In vidda's processes
+            // the C code that reads it is the Vulkan loader and its drivers, and they
+            // first run inside an instance, which every thread creates through
+            // `Gpu::create_instance` and so after this `call_once` has returned.
+            unsafe { std::env::set_var(key, value) };
+        }
+    });
+}
+
 /// The wgpu objects every pass needs.
 pub struct Gpu {
     /// The instance (needed to create surfaces).
@@ -169,8 +191,10 @@ pub struct Gpu {
 }
 
 impl Gpu {
-    /// An instance configured from the environment (`WGPU_BACKEND` etc.).
+    /// An instance configured from the environment (`WGPU_BACKEND` etc.), the Vulkan
+    /// loader quieted first (see [`quiet_vulkan_loader`]).
     pub fn create_instance() -> wgpu::Instance {
+        quiet_vulkan_loader();
         wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
     }
 

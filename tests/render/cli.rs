@@ -217,3 +217,64 @@ fn a_clean_render_prints_nothing_on_stderr() {
     );
     assert!(png.is_file());
 }
+
+/// A GPU test run in-process by `in_process_gpu_tests_print_nothing_from_the_loader`.
+#[test]
+fn a_device_for_the_quiet_harness_test() {
+    let gpu = vidda::render::Gpu::headless().expect("a GPU adapter");
+    assert!(!gpu.adapter_summary().0.is_empty());
+    // What the parent test expects NODEVICE_SELECT to be once a device exists.
+    if let Ok(want) = std::env::var("VIDDA_EXPECT_NODEVICE_SELECT") {
+        assert_eq!(std::env::var("NODEVICE_SELECT").ok(), Some(want));
+    }
+}
+
+#[test]
+fn in_process_gpu_tests_print_nothing_from_the_loader() {
+    // This test binary runs one of its own GPU tests, in a process where nothing set
+    // NODEVICE_SELECT (as under `cargo test` on a server): the harness never runs
+    // vidda's `main`, so before, the Vulkan loader's device-select layer made
+    // libwayland print "error: XDG_RUNTIME_DIR is invalid…" into the test output.
+    let out = Command::new(std::env::current_exe().expect("the test binary"))
+        .args([
+            "cli::a_device_for_the_quiet_harness_test",
+            "--exact",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("NODEVICE_SELECT")
+        .env_remove("RUST_LOG")
+        .env("VIDDA_EXPECT_NODEVICE_SELECT", "1")
+        .output()
+        .expect("run the test binary");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(
+        out.status.success() && stdout.contains("1 passed"),
+        "{stdout}{stderr}"
+    );
+    assert!(
+        !stderr.contains("XDG_RUNTIME_DIR") && !stdout.contains("XDG_RUNTIME_DIR"),
+        "the loader stays quiet in-process: {stderr}"
+    );
+}
+
+#[test]
+fn quieting_the_loader_keeps_what_the_user_set() {
+    // The user's own NODEVICE_SELECT (here 0: keep the layer) is left as it is.
+    let out = Command::new(std::env::current_exe().expect("the test binary"))
+        .args([
+            "cli::a_device_for_the_quiet_harness_test",
+            "--exact",
+            "--test-threads=1",
+        ])
+        .env("NODEVICE_SELECT", "0")
+        .env("VIDDA_EXPECT_NODEVICE_SELECT", "0")
+        .output()
+        .expect("run the test binary");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
