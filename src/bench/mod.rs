@@ -4,6 +4,8 @@ pub mod bloom;
 pub mod broad;
 pub mod clouds;
 pub mod parallax;
+pub mod parallax_exact;
+pub mod parallax_gpu;
 pub mod physics;
 pub mod scene;
 pub mod seed_bloom;

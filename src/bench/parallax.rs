@@ -1,15 +1,33 @@
-//! `vidda bench parallax`: cost per pixel of parallax-occlusion mapping against its step
-//! count, and the visible error against a 256-step reference.
+//! `vidda bench parallax`: how far parallax-occlusion mapping's march lands from the
+//! exact height-field intersection, and what each step costs per floor pixel.
+//!
+//! Error: the shipped `parallax_uv` (run on the GPU by [`parallax_gpu`]) against the
+//! exact f64 intersection ([`parallax_exact`]) for the view rays of sample pixels of
+//! the floor, in texels of the height map. Cost: the scene pass's GPU time over parallax
+//! off, divided by the pixels the floor covers.
+//!
+//! [`parallax_gpu`]: super::parallax_gpu
+//! [`parallax_exact`]: super::parallax_exact
 
 use std::path::PathBuf;
 
-use glam::Vec3;
+use glam::{DMat3, DVec2, DVec3, Vec3};
 use serde::Serialize;
 
-use crate::game::{LightColors, Settings};
+use super::parallax_exact::{HeightField, slope};
+use super::parallax_gpu::{MarchRay, ParallaxMarch};
+use crate::game::{Game, LightColors, Settings, Shape};
 use crate::headless::{self, RenderOptions, RunError};
+use crate::render::texture::{self, ColorSpace};
+use crate::render::{Extractor, Gpu};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
-use crate::scene::{SceneDesc, default_scene};
+use crate::scene::{SceneDesc, default_scene, spawn_scene};
+
+/// The step counts measured (0: parallax off).
+const STEPS: [u32; 9] = [0, 2, 4, 8, 16, 32, 64, 128, 256];
+
+/// The shader's clamp on the view vector's `z` (`max(view_ts.z, 0.15)` in mesh.wgsl).
+const SHADER_Z_FLOOR: f64 = 0.15;
 
 /// Options of `vidda bench parallax`.
 #[derive(clap::Args, Clone, Debug)]
@@ -23,6 +41,9 @@ pub struct ParallaxBenchArgs {
     /// Frames timed per step count (the median is reported).
     #[arg(long, default_value_t = 25)]
     pub frames: u32,
+    /// Every how many pixels, across and down, a pixel is a sample for the error.
+    #[arg(long, default_value_t = 4)]
+    pub sample_stride: u32,
     /// Also write the rows as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -33,14 +54,22 @@ pub struct ParallaxBenchArgs {
 pub struct ParallaxRow {
     /// Most layers per pixel (`parallax_steps`); 0 means parallax off.
     pub steps: u32,
-    /// Median frame time, ms.
+    /// Median frame time (CPU wall, waiting for the GPU), ms.
     pub frame_ms: f64,
-    /// Extra time per pixel over parallax off, ns.
-    pub ns_per_pixel: f64,
-    /// Mean absolute difference from the 256-step image, in 8-bit levels.
-    pub mean_error: f64,
-    /// Share of pixels more than 8 levels (about 3 %) off the reference.
-    pub visible_fraction: f64,
+    /// Median GPU time of the scene pass, ms (`None`: no timestamp queries).
+    pub scene_gpu_ms: Option<f64>,
+    /// Extra scene-pass time over parallax off per pixel the floor covers, ns.
+    pub ns_per_floor_pixel: f64,
+    /// Mean distance from the exact intersection over the sample rays, texels.
+    pub mean_texels: f64,
+    /// 95th percentile of that distance, texels.
+    pub p95_texels: f64,
+    /// Largest distance, texels.
+    pub max_texels: f64,
+    /// Mean distance over the rays the shader's z clamp leaves alone (z ≥ 0.15), texels.
+    pub mean_unclamped_texels: f64,
+    /// Share of sample rays more than one texel off.
+    pub over_one_texel: f64,
 }
 
 /// A tiled floor from the default scene, seen at a grazing angle where parallax
@@ -86,16 +115,23 @@ fn grazing_floor() -> Result<SceneDesc, String> {
     file.resolve()
 }
 
-/// Median frame ms, the image, and the adapter it ran on.
-type Rendered = (f64, image::RgbaImage, String);
+/// Timings of one headless render: median frame ms, scene-pass GPU ms, the adapter.
+struct Timed {
+    frame_ms: f64,
+    scene_gpu_ms: Option<f64>,
+    adapter: String,
+}
 
-fn render(scene: &SceneDesc, args: &ParallaxBenchArgs, steps: u32) -> Result<Rendered, RunError> {
-    let settings = Settings {
+fn settings(steps: u32) -> Settings {
+    Settings {
         parallax: steps > 0,
         parallax_steps: steps.max(1) as f32,
         skybox: false,
         ..Settings::default()
-    };
+    }
+}
+
+fn render(scene: &SceneDesc, args: &ParallaxBenchArgs, steps: u32) -> Result<Timed, RunError> {
     let opts = RenderOptions {
         width: args.width,
         height: args.height,
@@ -103,32 +139,295 @@ fn render(scene: &SceneDesc, args: &ParallaxBenchArgs, steps: u32) -> Result<Ren
         dt: 1.0 / 60.0,
         scene: scene.clone(),
         input: None,
-        settings,
+        settings: settings(steps),
     };
-    let (report, image) = headless::run(&opts)?;
-    let adapter = format!("{} ({})", report.adapter, report.backend);
-    Ok((report.cpu_ms.frame_total.median, image, adapter))
+    let (report, _) = headless::run(&opts)?;
+    Ok(Timed {
+        frame_ms: report.cpu_ms.frame_total.median,
+        scene_gpu_ms: report.gpu_ms.get("scene").map(|s| s.median),
+        adapter: format!("{} ({})", report.adapter, report.backend),
+    })
+}
+
+/// The floor's top face as the mesh pass sees it: where it is and how a point on it
+/// maps to texture repeats, and its tangent frame.
+struct FloorFace {
+    centre: DVec3,
+    scale: DVec3,
+    /// Rows of `(1, x, z) → u` and `→ v` for the unit cube's top face.
+    to_uv: [DVec3; 2],
+    /// Texture repeats per unit of the cube's face (face size over tile size).
+    repeats: DVec2,
+    tangent: DVec3,
+    bitangent: DVec3,
+}
+
+impl FloorFace {
+    /// The bench scene's floor: its one mesh, an unrotated cube.
+    fn of(scene: &SceneDesc) -> Result<Self, String> {
+        let floor = scene
+            .entities
+            .iter()
+            .find(|e| e.shape == Some(Shape::Cube))
+            .ok_or("the bench scene has no floor")?;
+        let material = scene.materials.first().ok_or("the floor has no material")?;
+        let tile = f64::from(
+            material
+                .tile_size
+                .ok_or("the floor material has no tile size")?,
+        );
+        let cube = Shape::Cube.build();
+        let top: Vec<usize> = (0..cube.vertex_count())
+            .filter(|&i| cube.normals[i] == [0.0, 1.0, 0.0])
+            .collect();
+        let [a, b, c, ..] = top[..] else {
+            return Err("the cube has no top face".to_string());
+        };
+        let corner = |i: usize| cube.positions[i].map(f64::from);
+        let (pa, pb, pc) = (corner(a), corner(b), corner(c));
+        // Rows (1, x, z) of the three corners: rows · (c0, cx, cz) = their u (or v).
+        let rows = DMat3::from_cols(
+            DVec3::ONE,
+            DVec3::new(pa[0], pb[0], pc[0]),
+            DVec3::new(pa[2], pb[2], pc[2]),
+        );
+        let solve = |k: usize| {
+            let uv = DVec3::new(
+                f64::from(cube.uvs[a][k]),
+                f64::from(cube.uvs[b][k]),
+                f64::from(cube.uvs[c][k]),
+            );
+            rows.inverse() * uv
+        };
+        let scale = floor.transform.scale.as_dvec3();
+        let t = cube.tangents[a];
+        // Tangents transform with the model matrix (mesh.wgsl's vs_textured).
+        let tangent = (DVec3::new(t[0].into(), t[1].into(), t[2].into()) * scale).normalize();
+        Ok(Self {
+            centre: floor.transform.translation.as_dvec3() + DVec3::Y * 0.5 * scale.y,
+            scale,
+            to_uv: [solve(0), solve(1)],
+            repeats: DVec2::new(scale.x, scale.z) / tile,
+            tangent,
+            bitangent: DVec3::Y.cross(tangent) * f64::from(t[3]),
+        })
+    }
+
+    /// Where the ray from `eye` along `dir` meets the face, if it does.
+    fn hit(&self, eye: DVec3, dir: DVec3) -> Option<DVec3> {
+        let t = (self.centre.y - eye.y) / dir.y;
+        let p = eye + dir * t;
+        let local = (p - self.centre) / self.scale;
+        (t > 0.0 && local.x.abs() <= 0.5 && local.z.abs() <= 0.5).then_some(p)
+    }
+
+    /// The point's texture position (repeats) and the unit view vector towards `eye`
+    /// in tangent space, as `fs_textured` builds them.
+    fn ray(&self, p: DVec3, eye: DVec3) -> (DVec2, DVec3) {
+        let local = (p - self.centre) / self.scale;
+        let basis = DVec3::new(1.0, local.x, local.z);
+        let mesh_uv = DVec2::new(self.to_uv[0].dot(basis), self.to_uv[1].dot(basis));
+        let v = (eye - p).normalize();
+        let view = DVec3::new(v.dot(self.tangent), v.dot(self.bitangent), v.y);
+        (mesh_uv * self.repeats, view)
+    }
+}
+
+/// The bench camera's pixel rays that meet the floor: every pixel counted, every
+/// `stride`-th across and down kept as a sample (entry point, view vector).
+fn floor_rays(
+    scene: &SceneDesc,
+    args: &ParallaxBenchArgs,
+) -> Result<(usize, Vec<(DVec2, DVec3)>), String> {
+    let mut game = Game::new(settings(32));
+    spawn_scene(&mut game.world, scene)?;
+    game.frame(1.0 / 60.0);
+    let camera = Extractor::new(&mut game.world).extract(&game.world).camera;
+    let face = FloorFace::of(scene)?;
+    let (w, h) = (args.width, args.height);
+    let eye = camera.position.as_dvec3();
+    let forward = camera.forward.as_dvec3().normalize();
+    let right = forward.cross(DVec3::Y).normalize();
+    let up = right.cross(forward);
+    let tan = (f64::from(camera.fov_y) * 0.5).tan();
+    let aspect = f64::from(w) / f64::from(h);
+    let stride = args.sample_stride.max(1);
+    let (mut covered, mut samples) = (0, Vec::new());
+    for y in 0..h {
+        for x in 0..w {
+            let ndc_x = (f64::from(x) + 0.5) / f64::from(w) * 2.0 - 1.0;
+            let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(h) * 2.0;
+            let dir = forward + right * (ndc_x * tan * aspect) + up * (ndc_y * tan);
+            let Some(p) = face.hit(eye, dir) else {
+                continue;
+            };
+            covered += 1;
+            if x % stride == 0 && y % stride == 0 {
+                samples.push(face.ray(p, eye));
+            }
+        }
+    }
+    Ok((covered, samples))
+}
+
+/// The floor's height map, loaded as the renderer loads it.
+fn floor_height(scene: &SceneDesc) -> Result<texture::MipChain, String> {
+    let file = scene
+        .materials
+        .first()
+        .and_then(|m| m.maps.height.clone())
+        .ok_or("the floor material has no height map")?;
+    let path = crate::scene::assets_dir().join(file);
+    let (chain, load) = texture::load_or_fallback(&path, ColorSpace::Linear, 8192);
+    match load.fallback {
+        Some(why) => Err(format!("the floor's height map did not load: {why}")),
+        None => Ok(chain),
+    }
+}
+
+/// How far one step count's march lands from the exact intersections, in texels.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct MarchError {
+    /// Mean over the sample rays.
+    pub mean: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Largest.
+    pub max: f64,
+    /// Mean over the rays the shader's z clamp leaves alone (z ≥ 0.15).
+    pub mean_unclamped: f64,
+    /// Share of rays more than one texel off.
+    pub over_one: f64,
+}
+
+impl MarchError {
+    fn of(hits: &[DVec2], exact: &[DVec2], unclamped: &[bool], texels: f64) -> Self {
+        let d: Vec<f64> = hits
+            .iter()
+            .zip(exact)
+            .map(|(a, b)| (*a - *b).length() * texels)
+            .collect();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let mut sorted = d.clone();
+        sorted.sort_unstable_by(|a, b| a.total_cmp(b));
+        let free: Vec<f64> = d
+            .iter()
+            .zip(unclamped)
+            .filter_map(|(e, free)| free.then_some(*e))
+            .collect();
+        Self {
+            mean: mean(&d),
+            p95: sorted.get(sorted.len() * 95 / 100).copied().unwrap_or(0.0),
+            max: sorted.last().copied().unwrap_or(0.0),
+            mean_unclamped: mean(&free),
+            over_one: d.iter().filter(|e| **e > 1.0).count() as f64 / d.len().max(1) as f64,
+        }
+    }
+}
+
+/// The error side of the bench: the sample rays, and each step count's error.
+pub struct ErrorSweep {
+    /// Pixels the floor covers.
+    pub covered: usize,
+    /// Sample rays.
+    pub samples: usize,
+    /// Share of them the shader's z clamp leaves alone.
+    pub unclamped_share: f64,
+    /// Height-map texels across.
+    pub texels: usize,
+    /// One entry per step count of `steps`, in order (0: parallax off).
+    pub errors: Vec<(u32, MarchError)>,
+}
+
+/// Marches the bench's sample rays with each of `steps` layers (0: off) on the GPU
+/// and measures them against the exact intersections.
+pub fn march_errors(
+    gpu: &Gpu,
+    args: &ParallaxBenchArgs,
+    steps: &[u32],
+) -> Result<ErrorSweep, RunError> {
+    let scene = grazing_floor().map_err(RunError::Usage)?;
+    let (covered, samples) = floor_rays(&scene, args).map_err(RunError::Usage)?;
+    let chain = floor_height(&scene).map_err(RunError::Io)?;
+    let field = HeightField::new(
+        chain.width as usize,
+        chain.height as usize,
+        chain.levels[0].chunks_exact(4).map(|px| px[0]),
+    );
+    let depth = f64::from(scene.materials[0].parallax_depth);
+    let exact: Vec<DVec2> = samples
+        .iter()
+        .map(|(uv, view)| field.intersect(*uv, slope(*view, depth, 0.0)).1)
+        .collect();
+    let unclamped: Vec<bool> = samples.iter().map(|(_, v)| v.z >= SHADER_Z_FLOOR).collect();
+    let march = ParallaxMarch::new(gpu, &chain).map_err(RunError::Gpu)?;
+    let rays: Vec<MarchRay> = samples
+        .iter()
+        .map(|(uv, v)| MarchRay {
+            uv: uv.as_vec2().to_array(),
+            _pad: [0.0; 2],
+            view: v.as_vec3().extend(0.0).to_array(),
+        })
+        .collect();
+    let mut errors = Vec::new();
+    for &n in steps {
+        let hits: Vec<DVec2> = if n == 0 {
+            samples.iter().map(|(uv, _)| *uv).collect()
+        } else {
+            let hits = march
+                .run(gpu, &rays, n, depth as f32)
+                .map_err(RunError::Gpu)?;
+            hits.iter()
+                .map(|h| DVec2::new(h[0].into(), h[1].into()))
+                .collect()
+        };
+        let texels = field.width() as f64;
+        errors.push((n, MarchError::of(&hits, &exact, &unclamped, texels)));
+    }
+    let free = unclamped.iter().filter(|u| **u).count();
+    Ok(ErrorSweep {
+        covered,
+        samples: samples.len(),
+        unclamped_share: free as f64 / unclamped.len().max(1) as f64,
+        texels: field.width(),
+        errors,
+    })
 }
 
 /// Runs the sweep, prints the table, optionally writes JSON.
 pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     let scene = grazing_floor().map_err(RunError::Usage)?;
-    let (_, reference, adapter) = render(&scene, args, 256)?;
-    let (off_ms, ..) = render(&scene, args, 0)?;
-    let pixels = (args.width * args.height) as f64;
+    let gpu = Gpu::headless().map_err(RunError::Gpu)?;
+    let sweep = march_errors(&gpu, args, &STEPS)?;
+    // A warm-up render (pipelines, caches, the texture loads) before anything is timed.
+    render(&scene, args, STEPS[STEPS.len() / 2])?;
+    let off = render(&scene, args, 0)?;
     let mut rows = Vec::new();
-    for steps in [0, 2, 4, 8, 16, 32, 64, 128, 256] {
-        let (ms, image, _) = render(&scene, args, steps)?;
-        let (mean, visible) = error(&image, &reference);
+    for &(steps, e) in &sweep.errors {
+        let timed = if steps == 0 {
+            None
+        } else {
+            Some(render(&scene, args, steps)?)
+        };
+        let timed = timed.as_ref().unwrap_or(&off);
+        let extra_ms = match (timed.scene_gpu_ms, off.scene_gpu_ms) {
+            (Some(on), Some(base)) => on - base,
+            _ => timed.frame_ms - off.frame_ms,
+        };
         rows.push(ParallaxRow {
             steps,
-            frame_ms: ms,
-            ns_per_pixel: ((ms - off_ms) * 1e6 / pixels).max(0.0),
-            mean_error: mean,
-            visible_fraction: visible,
+            frame_ms: timed.frame_ms,
+            scene_gpu_ms: timed.scene_gpu_ms,
+            // Signed: under load a cheap setting can time below parallax off.
+            ns_per_floor_pixel: extra_ms * 1e6 / sweep.covered.max(1) as f64,
+            mean_texels: e.mean,
+            p95_texels: e.p95,
+            max_texels: e.max,
+            mean_unclamped_texels: e.mean_unclamped,
+            over_one_texel: e.over_one,
         });
     }
-    print_table(&rows, args, &adapter);
+    print_table(&rows, args, &sweep, &off.adapter);
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&rows).map_err(|e| RunError::Io(e.to_string()))?;
         headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
@@ -136,29 +435,43 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     Ok(())
 }
 
-fn error(a: &image::RgbaImage, b: &image::RgbaImage) -> (f64, f64) {
-    let (mut sum, mut visible) = (0.0, 0usize);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let d: Vec<f64> = (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).collect();
-        sum += d.iter().sum::<f64>() / 3.0;
-        if d.iter().any(|&x| x > 8.0) {
-            visible += 1;
-        }
-    }
-    let n = (a.width() * a.height()).max(1) as f64;
-    (sum / n, visible as f64 / n)
-}
-
-fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, adapter: &str) {
+fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSweep, adapter: &str) {
     println!(
-        "Parallax occlusion mapping: tiled floor at a grazing view, {}x{}, median of {} \
-         frames, on {adapter}",
-        args.width, args.height, args.frames
+        "Parallax occlusion mapping: tiled floor at a grazing view, {}x{} on {}; the floor \
+         covers {} pixels ({:.0} %)",
+        args.width,
+        args.height,
+        adapter,
+        about.covered,
+        100.0 * about.covered as f64 / f64::from(args.width * args.height).max(1.0)
     );
-    println!("  error = |image − 256-step image| in 8-bit levels; visible = pixels off by > 8");
     println!(
-        "{:>6} {:>10} {:>12} {:>11} {:>9}",
-        "steps", "frame ms", "ns/pixel", "mean error", "visible"
+        "  error: the shipped parallax_uv, run on the GPU for {} sample rays (every {}th \
+         floor pixel across and down, level 0 of the {}-texel height map), against the \
+         exact f64 intersection of the same rays with the bilinear height field, without \
+         the shader's z ≥ {SHADER_Z_FLOOR} clamp ({:.0} % of the rays are not clamped); \
+         in texels",
+        about.samples,
+        args.sample_stride.max(1),
+        about.texels,
+        100.0 * about.unclamped_share
+    );
+    println!(
+        "  cost: scene-pass GPU time (median of {} frames, after a warm-up render) over \
+         parallax off, per floor pixel; frame ms: CPU wall time of a frame",
+        args.frames
+    );
+    println!(
+        "{:>6} {:>9} {:>10} {:>12} {:>10} {:>9} {:>9} {:>14} {:>9}",
+        "steps",
+        "frame ms",
+        "scene ms",
+        "ns/floor px",
+        "mean tx",
+        "p95 tx",
+        "max tx",
+        "mean tx z≥.15",
+        "> 1 tx"
     );
     for r in rows {
         let steps = if r.steps == 0 {
@@ -166,13 +479,20 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, adapter: &str) {
         } else {
             r.steps.to_string()
         };
+        let scene = r
+            .scene_gpu_ms
+            .map_or_else(|| "—".to_string(), |ms| format!("{ms:.2}"));
         println!(
-            "{:>6} {:>10.2} {:>12.1} {:>11.3} {:>8.2}%",
+            "{:>6} {:>9.2} {:>10} {:>12.2} {:>10.3} {:>9.3} {:>9.2} {:>14.3} {:>8.2}%",
             steps,
             r.frame_ms,
-            r.ns_per_pixel,
-            r.mean_error,
-            r.visible_fraction * 100.0
+            scene,
+            r.ns_per_floor_pixel,
+            r.mean_texels,
+            r.p95_texels,
+            r.max_texels,
+            r.mean_unclamped_texels,
+            r.over_one_texel * 100.0
         );
     }
 }

@@ -12,6 +12,7 @@ mod lighting;
 mod loading;
 mod materials;
 mod overlay;
+mod parallax;
 mod post;
 mod shaders;
 mod sky;
