@@ -85,3 +85,13 @@ fn the_map_slots_are_listed_once() {
         "iterate `MaterialMaps::slots()` instead"
     );
 }
+
+#[test]
+fn the_window_never_waits_for_assets() {
+    // Only offscreen renders block on loads; the window shows stand-ins instead.
+    let waiting = mentioning("", "wait_for_assets()");
+    assert!(
+        !waiting.iter().any(|f| f == "app.rs") && waiting.iter().any(|f| f == "headless.rs"),
+        "{waiting:?}"
+    );
+}
