@@ -249,7 +249,10 @@ mod tests {
         for slot in MapSlot::ALL {
             let mut one = MaterialMaps::default();
             *one.get_mut(slot) = Some(slot.name().to_string());
-            let set: Vec<_> = one.slots().filter_map(|(s, f)| f.map(|f| (s, f.clone()))).collect();
+            let set: Vec<_> = one
+                .slots()
+                .filter_map(|(s, f)| f.map(|f| (s, f.clone())))
+                .collect();
             assert_eq!(set, [(slot, slot.name().to_string())], "{slot:?} alone");
             assert!(one.any());
         }

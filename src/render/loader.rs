@@ -136,9 +136,11 @@ where
         };
         workers.run(Box::new(move || {
             let made = std::panic::catch_unwind(std::panic::AssertUnwindSafe(make));
-            reply.send(made.map_err(|panic| {
-                format!("{what}: making it panicked ({})", panic_text(&*panic))
-            }));
+            reply.send(
+                made.map_err(|panic| {
+                    format!("{what}: making it panicked ({})", panic_text(&*panic))
+                }),
+            );
         }));
     }
 
@@ -222,7 +224,9 @@ mod tests {
         let (release, gate) = mpsc::channel::<()>();
         let mut pending = Pending::default();
         pending.submit(&workers, 1, "slow".into(), move || gate.recv().is_ok());
-        pending.submit(&workers, 1, "again".into(), || unreachable!("in flight already"));
+        pending.submit(&workers, 1, "again".into(), || {
+            unreachable!("in flight already")
+        });
         assert!(pending.ready().is_empty(), "the job waits for the gate");
         assert!(pending.is_waiting(&1) && pending.len() == 1);
         release.send(()).expect("the job holds the gate");

@@ -240,9 +240,10 @@ impl MaterialBindings {
                 }
                 self.loading_since.get_or_insert_with(Instant::now);
                 let (file, space) = (self.assets.join(path), key.1);
-                self.loading.submit(&self.workers, key, path.clone(), move || {
-                    texture::load_or_fallback(&file, space, max_size)
-                });
+                self.loading
+                    .submit(&self.workers, key, path.clone(), move || {
+                        texture::load_or_fallback(&file, space, max_size)
+                    });
             }
         }
     }
@@ -260,8 +261,7 @@ impl MaterialBindings {
         }
         for ((path, space), result) in done {
             let file = self.assets.join(&path);
-            let (chain, load) =
-                result.unwrap_or_else(|why| texture::fallback(&file, space, why));
+            let (chain, load) = result.unwrap_or_else(|why| texture::fallback(&file, space, why));
             let view = texture::upload(device, queue, &chain, space, &path);
             self.cache.insert((path, space), view);
             self.loads.push(load);
@@ -354,6 +354,10 @@ mod tests {
         assert!(shader.contains(&sampler), "{sampler}");
         let mut height_only = MaterialDesc::flat("h", glam::Vec3::ONE);
         height_only.maps.height = Some("h.png".into());
-        assert_eq!(GpuMaterial::new(&height_only).maps[2], 8.0, "the shader's has_map(8u)");
+        assert_eq!(
+            GpuMaterial::new(&height_only).maps[2],
+            8.0,
+            "the shader's has_map(8u)"
+        );
     }
 }

@@ -276,5 +276,9 @@ fn quieting_the_loader_keeps_what_the_user_set() {
         .env("VIDDA_EXPECT_NODEVICE_SELECT", "0")
         .output()
         .expect("run the test binary");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

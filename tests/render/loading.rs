@@ -122,7 +122,10 @@ fn a_frame_never_waits_for_a_texture_and_shows_it_once_it_is_ready() {
         if draws > 0 {
             break image;
         }
-        assert!(start.elapsed() < Duration::from_secs(30), "the mesh never came");
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the mesh never came"
+        );
     };
     assert!(renderer.is_loading(), "the texture is still in the pipe");
     let centre = |image: &image::RgbaImage| image.get_pixel(16, 9).0;

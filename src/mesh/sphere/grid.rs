@@ -3,9 +3,7 @@
 
 use glam::DVec3;
 
-use super::{
-    NORTH, RADIUS, SOUTH, TURN_FACES, latitude_v, longitude_u, sphere_tangent,
-};
+use super::{NORTH, RADIUS, SOUTH, TURN_FACES, latitude_v, longitude_u, sphere_tangent};
 use crate::mesh::MeshData;
 
 /// Numbers the grid points shared between base faces once: the 12 base vertices, then
