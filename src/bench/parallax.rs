@@ -400,7 +400,7 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     let gpu = Gpu::headless().map_err(RunError::Gpu)?;
     let sweep = march_errors(&gpu, args, &STEPS)?;
     // A warm-up render (pipelines, caches, the texture loads) before anything is timed.
-    render(&scene, args, STEPS[STEPS.len() / 2])?;
+    render(&scene, args, Settings::default().parallax_steps as u32)?;
     let off = render(&scene, args, 0)?;
     let mut rows = Vec::new();
     for &(steps, e) in &sweep.errors {

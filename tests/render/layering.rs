@@ -61,15 +61,21 @@ fn the_light_store_takes_render_data_only() {
 
 #[test]
 fn one_median_for_every_report_and_benchmark() {
-    // Three copies of "sort, take the middle" once drifted apart (NaN or 0 when empty,
-    // lower or upper middle); `headless::median` is the one left.
+    // Three copies of "sort, take the middle" (headless, bench/broad.rs,
+    // bench/sphere.rs) differed when empty (NaN or 0); `headless::median` is the one.
     assert_eq!(
         mentioning("", "fn median"),
         vec!["headless.rs".to_string()],
         "one median helper"
     );
+    // A median written out by hand sorts floats and takes the middle one.
+    let middle = mentioning("", "len() / 2");
+    let by_hand: Vec<String> = mentioning("", "total_cmp")
+        .into_iter()
+        .filter(|f| middle.contains(f))
+        .collect();
     assert_eq!(
-        mentioning("", "sort_by(f64::total_cmp)"),
+        by_hand,
         vec!["headless.rs".to_string()],
         "no median written out by hand"
     );
