@@ -10,6 +10,7 @@
 //! [`parallax_exact`]: super::parallax_exact
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use glam::{DMat3, DVec2, DVec3, Vec3};
 use serde::Serialize;
@@ -17,9 +18,10 @@ use serde::Serialize;
 use super::parallax_exact::{HeightField, slope};
 use super::parallax_gpu::{MarchRay, ParallaxMarch};
 use crate::game::{Game, LightColors, Settings, Shape};
-use crate::headless::{self, RenderOptions, RunError};
+use crate::headless::{self, RunError, median};
+use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::texture::{self, ColorSpace};
-use crate::render::{Extractor, Gpu};
+use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
 use crate::scene::{SceneDesc, default_scene, spawn_scene};
 
@@ -38,7 +40,7 @@ pub struct ParallaxBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 360)]
     pub height: u32,
-    /// Frames timed per step count (the median is reported).
+    /// Frames timed per step count (the median is reported; they take turns).
     #[arg(long, default_value_t = 25)]
     pub frames: u32,
     /// Every how many pixels, across and down, a pixel is a sample for the error.
@@ -115,13 +117,6 @@ fn grazing_floor() -> Result<SceneDesc, String> {
     file.resolve()
 }
 
-/// Timings of one headless render: median frame ms, scene-pass GPU ms, the adapter.
-struct Timed {
-    frame_ms: f64,
-    scene_gpu_ms: Option<f64>,
-    adapter: String,
-}
-
 fn settings(steps: u32) -> Settings {
     Settings {
         parallax: steps > 0,
@@ -131,22 +126,60 @@ fn settings(steps: u32) -> Settings {
     }
 }
 
-fn render(scene: &SceneDesc, args: &ParallaxBenchArgs, steps: u32) -> Result<Timed, RunError> {
-    let opts = RenderOptions {
-        width: args.width,
-        height: args.height,
-        frames: args.frames.max(1) + 1,
-        dt: 1.0 / 60.0,
-        scene: scene.clone(),
-        input: None,
-        settings: settings(steps),
-    };
-    let (report, _) = headless::run(&opts)?;
-    Ok(Timed {
-        frame_ms: report.cpu_ms.frame_total.median,
-        scene_gpu_ms: report.gpu_ms.get("scene").map(|s| s.median),
-        adapter: format!("{} ({})", report.adapter, report.backend),
-    })
+/// Median frame ms (CPU wall, waiting for the GPU) and scene-pass GPU ms (`None`: no
+/// timestamp queries) of each step count in `steps`.
+type Costs = Vec<(f64, Option<f64>)>;
+
+/// Times every step count in one session, in rounds: each round renders one frame of
+/// each step count in turn, so they all see the same load on a shared machine. The
+/// first round warms up and is not counted; medians over `args.frames` rounds.
+fn interleaved_costs(
+    gpu: &Gpu,
+    scene: &SceneDesc,
+    args: &ParallaxBenchArgs,
+    steps: &[u32],
+) -> Result<Costs, RunError> {
+    let (w, h) = (args.width, args.height);
+    let mut game = Game::new(settings(0));
+    spawn_scene(&mut game.world, scene).map_err(RunError::Usage)?;
+    let mut extractor = Extractor::new(&mut game.world);
+    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
+    let target = OffscreenTarget::new(&gpu.device, w, h);
+    let mut frames = vec![Vec::new(); steps.len()];
+    let mut scenes = vec![Vec::new(); steps.len()];
+    for round in 0..=args.frames.max(1) {
+        for (k, &n) in steps.iter().enumerate() {
+            *game.world.resource_mut::<Settings>() = settings(n);
+            let start = Instant::now();
+            game.frame(1.0 / 60.0);
+            let inputs = FrameInputs {
+                scene: extractor.extract(&game.world),
+                ui: None,
+            };
+            renderer.prepare(&inputs);
+            renderer.wait_for_assets();
+            let (commands, _) = renderer.encode(&inputs, &target.output);
+            renderer.submit(commands);
+            gpu.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+            gpu.errors.check().map_err(RunError::Gpu)?;
+            if round == 0 {
+                continue;
+            }
+            frames[k].push(start.elapsed().as_secs_f64() * 1e3);
+            // Waited for above, so these are this frame's timestamps.
+            let passes = renderer.gpu_pass_ms().unwrap_or_default();
+            if let Some((_, ms)) = passes.iter().find(|(name, _)| *name == "scene") {
+                scenes[k].push(*ms);
+            }
+        }
+    }
+    Ok(frames
+        .iter()
+        .zip(&scenes)
+        .map(|(f, s)| (median(f), (!s.is_empty()).then(|| median(s))))
+        .collect())
 }
 
 /// The floor's top face as the mesh pass sees it: where it is and how a point on it
@@ -399,25 +432,18 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     let scene = grazing_floor().map_err(RunError::Usage)?;
     let gpu = Gpu::headless().map_err(RunError::Gpu)?;
     let sweep = march_errors(&gpu, args, &STEPS)?;
-    // A warm-up render (pipelines, caches, the texture loads) before anything is timed.
-    render(&scene, args, Settings::default().parallax_steps as u32)?;
-    let off = render(&scene, args, 0)?;
+    let costs = interleaved_costs(&gpu, &scene, args, &STEPS)?;
+    let (off_frame, off_scene) = costs[0];
     let mut rows = Vec::new();
-    for &(steps, e) in &sweep.errors {
-        let timed = if steps == 0 {
-            None
-        } else {
-            Some(render(&scene, args, steps)?)
-        };
-        let timed = timed.as_ref().unwrap_or(&off);
-        let extra_ms = match (timed.scene_gpu_ms, off.scene_gpu_ms) {
+    for (&(steps, e), &(frame_ms, scene_gpu_ms)) in sweep.errors.iter().zip(&costs) {
+        let extra_ms = match (scene_gpu_ms, off_scene) {
             (Some(on), Some(base)) => on - base,
-            _ => timed.frame_ms - off.frame_ms,
+            _ => frame_ms - off_frame,
         };
         rows.push(ParallaxRow {
             steps,
-            frame_ms: timed.frame_ms,
-            scene_gpu_ms: timed.scene_gpu_ms,
+            frame_ms,
+            scene_gpu_ms,
             // Signed: under load a cheap setting can time below parallax off.
             ns_per_floor_pixel: extra_ms * 1e6 / sweep.covered.max(1) as f64,
             mean_texels: e.mean,
@@ -427,7 +453,8 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
             over_one_texel: e.over_one,
         });
     }
-    print_table(&rows, args, &sweep, &off.adapter);
+    let (adapter, backend) = gpu.adapter_summary();
+    print_table(&rows, args, &sweep, &format!("{adapter} ({backend})"));
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&rows).map_err(|e| RunError::Io(e.to_string()))?;
         headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
@@ -457,8 +484,9 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
         100.0 * about.unclamped_share
     );
     println!(
-        "  cost: scene-pass GPU time (median of {} frames, after a warm-up render) over \
-         parallax off, per floor pixel; frame ms: CPU wall time of a frame",
+        "  cost: scene-pass GPU time over parallax off, per floor pixel; medians of {} \
+         rounds after a warm-up round, each round one frame of every step count in turn (so \
+         all see the same load); frame ms: CPU wall time of a frame",
         args.frames
     );
     println!(
