@@ -5,6 +5,7 @@ pub mod broad;
 pub mod clouds;
 pub mod parallax;
 pub mod parallax_exact;
+mod parallax_floor;
 pub mod parallax_gpu;
 pub mod physics;
 pub mod scene;
