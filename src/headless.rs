@@ -80,13 +80,19 @@ impl Stat {
         if samples.is_empty() {
             return Self::default();
         }
-        let mut sorted = samples.to_vec();
-        sorted.sort_by(f64::total_cmp);
         Self {
-            median: sorted[sorted.len() / 2],
-            max: sorted[sorted.len() - 1],
+            median: median(samples),
+            max: samples.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         }
     }
+}
+
+/// The median of `samples` (the upper of the two middle ones for an even count); NaN
+/// when empty. The one median every report and benchmark uses.
+pub fn median(samples: &[f64]) -> f64 {
+    let mut sorted = samples.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// CPU time per frame, split by phase.
@@ -98,6 +104,10 @@ pub struct CpuTimes {
     pub ui: Stat,
     /// World → RenderScene and buffer writes.
     pub extract_upload: Stat,
+    /// Waiting for textures and meshes still loading on the worker threads, so every
+    /// frame shows everything the scene asked for (offscreen only: the window never
+    /// waits and shows stand-ins instead).
+    pub asset_wait: Stat,
     /// Command recording and submission.
     pub encode_submit: Stat,
     /// Simulation + extract + upload, summed per frame (the CPU cost of the game side).
@@ -169,6 +179,7 @@ struct Samples {
     ui: Vec<f64>,
     gpu: BTreeMap<&'static str, Vec<f64>>,
     extract_upload: Vec<f64>,
+    asset_wait: Vec<f64>,
     encode_submit: Vec<f64>,
     sim_extract_upload: Vec<f64>,
     frame_total: Vec<f64>,
@@ -180,6 +191,7 @@ impl Samples {
             simulation: Stat::of(&self.simulation),
             ui: Stat::of(&self.ui),
             extract_upload: Stat::of(&self.extract_upload),
+            asset_wait: Stat::of(&self.asset_wait),
             encode_submit: Stat::of(&self.encode_submit),
             sim_extract_upload: Stat::of(&self.sim_extract_upload),
             frame_total: Stat::of(&self.frame_total),
@@ -290,6 +302,9 @@ impl Session {
         self.renderer.prepare(&inputs);
         samples.extract_upload.push(ms(t));
         samples.sim_extract_upload.push(ms(start));
+        // Deterministic output: every frame (not only the last, since the clouds'
+        // history carries over) draws all it asked for, however fast the workers were.
+        samples.asset_wait.push(self.renderer.wait_for_assets());
 
         let t = Instant::now();
         let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
@@ -451,6 +466,12 @@ mod tests {
             }
         );
         assert_eq!(Stat::of(&[]), Stat::default());
+        assert_eq!(
+            median(&[4.0, 1.0, 3.0, 2.0]),
+            3.0,
+            "upper middle of an even count"
+        );
+        assert!(median(&[]).is_nan());
     }
 
     #[test]

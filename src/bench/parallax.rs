@@ -1,15 +1,35 @@
-//! `vidda bench parallax`: cost per pixel of parallax-occlusion mapping against its step
-//! count, and the visible error against a 256-step reference.
+//! `vidda bench parallax`: how far parallax-occlusion mapping's march lands from the
+//! exact height-field intersection, and what each step costs per floor pixel.
+//!
+//! Error: the shipped `parallax_uv` (run on the GPU by [`parallax_gpu`]) against the
+//! exact f64 intersection ([`parallax_exact`]) for the view rays of sample pixels of
+//! the floor, in texels of the height map. Cost: the scene pass's GPU time over parallax
+//! off, divided by the pixels the floor covers.
+//!
+//! [`parallax_gpu`]: super::parallax_gpu
+//! [`parallax_exact`]: super::parallax_exact
 
 use std::path::PathBuf;
+use std::time::Instant;
 
-use glam::Vec3;
+use glam::{DVec2, Vec3};
 use serde::Serialize;
 
-use crate::game::{LightColors, Settings};
-use crate::headless::{self, RenderOptions, RunError};
+use super::parallax_exact::{HeightField, slope};
+use super::parallax_floor::{floor_height, floor_rays};
+use super::parallax_gpu::{MarchRay, ParallaxMarch};
+use crate::game::{Game, LightColors, Settings};
+use crate::headless::{self, RunError, median};
+use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
-use crate::scene::{SceneDesc, default_scene};
+use crate::scene::{SceneDesc, default_scene, spawn_scene};
+
+/// The step counts measured (0: parallax off).
+const STEPS: [u32; 9] = [0, 2, 4, 8, 16, 32, 64, 128, 256];
+
+/// The shader's clamp on the view vector's `z` (`max(view_ts.z, 0.15)` in mesh.wgsl).
+const SHADER_Z_FLOOR: f64 = 0.15;
 
 /// Options of `vidda bench parallax`.
 #[derive(clap::Args, Clone, Debug)]
@@ -20,9 +40,12 @@ pub struct ParallaxBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 360)]
     pub height: u32,
-    /// Frames timed per step count (the median is reported).
+    /// Frames timed per step count (the median is reported; they take turns).
     #[arg(long, default_value_t = 25)]
     pub frames: u32,
+    /// Every how many pixels, across and down, a pixel is a sample for the error.
+    #[arg(long, default_value_t = 4)]
+    pub sample_stride: u32,
     /// Also write the rows as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -33,14 +56,22 @@ pub struct ParallaxBenchArgs {
 pub struct ParallaxRow {
     /// Most layers per pixel (`parallax_steps`); 0 means parallax off.
     pub steps: u32,
-    /// Median frame time, ms.
+    /// Median frame time (CPU wall, waiting for the GPU), ms.
     pub frame_ms: f64,
-    /// Extra time per pixel over parallax off, ns.
-    pub ns_per_pixel: f64,
-    /// Mean absolute difference from the 256-step image, in 8-bit levels.
-    pub mean_error: f64,
-    /// Share of pixels more than 8 levels (about 3 %) off the reference.
-    pub visible_fraction: f64,
+    /// Median GPU time of the scene pass, ms (`None`: no timestamp queries).
+    pub scene_gpu_ms: Option<f64>,
+    /// Extra scene-pass time over parallax off per pixel the floor covers, ns.
+    pub ns_per_floor_pixel: f64,
+    /// Mean distance from the exact intersection over the sample rays, texels.
+    pub mean_texels: f64,
+    /// 95th percentile of that distance, texels.
+    pub p95_texels: f64,
+    /// Largest distance, texels.
+    pub max_texels: f64,
+    /// Mean distance over the rays the shader's z clamp leaves alone (z ≥ 0.15), texels.
+    pub mean_unclamped_texels: f64,
+    /// Share of sample rays more than one texel off.
+    pub over_one_texel: f64,
 }
 
 /// A tiled floor from the default scene, seen at a grazing angle where parallax
@@ -86,49 +117,209 @@ fn grazing_floor() -> Result<SceneDesc, String> {
     file.resolve()
 }
 
-/// Median frame ms, the image, and the adapter it ran on.
-type Rendered = (f64, image::RgbaImage, String);
-
-fn render(scene: &SceneDesc, args: &ParallaxBenchArgs, steps: u32) -> Result<Rendered, RunError> {
-    let settings = Settings {
+/// The bench's settings at `steps` layers (0: parallax off); no skybox.
+pub(super) fn settings(steps: u32) -> Settings {
+    Settings {
         parallax: steps > 0,
         parallax_steps: steps.max(1) as f32,
         skybox: false,
         ..Settings::default()
-    };
-    let opts = RenderOptions {
-        width: args.width,
-        height: args.height,
-        frames: args.frames.max(1) + 1,
-        dt: 1.0 / 60.0,
-        scene: scene.clone(),
-        input: None,
-        settings,
-    };
-    let (report, image) = headless::run(&opts)?;
-    let adapter = format!("{} ({})", report.adapter, report.backend);
-    Ok((report.cpu_ms.frame_total.median, image, adapter))
+    }
+}
+
+/// Median frame ms (CPU wall, waiting for the GPU) and scene-pass GPU ms (`None`: no
+/// timestamp queries) of each step count in `steps`.
+type Costs = Vec<(f64, Option<f64>)>;
+
+/// Times every step count in one session, in rounds: each round renders one frame of
+/// each step count in turn, so they all see the same load on a shared machine. The
+/// first round warms up and is not counted; medians over `args.frames` rounds.
+fn interleaved_costs(
+    gpu: &Gpu,
+    scene: &SceneDesc,
+    args: &ParallaxBenchArgs,
+    steps: &[u32],
+) -> Result<Costs, RunError> {
+    let (w, h) = (args.width, args.height);
+    let mut game = Game::new(settings(0));
+    spawn_scene(&mut game.world, scene).map_err(RunError::Usage)?;
+    let mut extractor = Extractor::new(&mut game.world);
+    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
+    let target = OffscreenTarget::new(&gpu.device, w, h);
+    let mut frames = vec![Vec::new(); steps.len()];
+    let mut scenes = vec![Vec::new(); steps.len()];
+    for round in 0..=args.frames.max(1) {
+        for (k, &n) in steps.iter().enumerate() {
+            *game.world.resource_mut::<Settings>() = settings(n);
+            let start = Instant::now();
+            game.frame(1.0 / 60.0);
+            let inputs = FrameInputs {
+                scene: extractor.extract(&game.world),
+                ui: None,
+            };
+            renderer.prepare(&inputs);
+            renderer.wait_for_assets();
+            let (commands, _) = renderer.encode(&inputs, &target.output);
+            renderer.submit(commands);
+            gpu.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+            gpu.errors.check().map_err(RunError::Gpu)?;
+            if round == 0 {
+                continue;
+            }
+            frames[k].push(start.elapsed().as_secs_f64() * 1e3);
+            // Waited for above, so these are this frame's timestamps.
+            let passes = renderer.gpu_pass_ms().unwrap_or_default();
+            if let Some((_, ms)) = passes.iter().find(|(name, _)| *name == "scene") {
+                scenes[k].push(*ms);
+            }
+        }
+    }
+    Ok(frames
+        .iter()
+        .zip(&scenes)
+        .map(|(f, s)| (median(f), (!s.is_empty()).then(|| median(s))))
+        .collect())
+}
+
+/// How far one step count's march lands from the exact intersections, in texels.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct MarchError {
+    /// Mean over the sample rays.
+    pub mean: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Largest.
+    pub max: f64,
+    /// Mean over the rays the shader's z clamp leaves alone (z ≥ 0.15).
+    pub mean_unclamped: f64,
+    /// Share of rays more than one texel off.
+    pub over_one: f64,
+}
+
+impl MarchError {
+    fn of(hits: &[DVec2], exact: &[DVec2], unclamped: &[bool], texels: f64) -> Self {
+        let d: Vec<f64> = hits
+            .iter()
+            .zip(exact)
+            .map(|(a, b)| (*a - *b).length() * texels)
+            .collect();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let mut sorted = d.clone();
+        sorted.sort_unstable_by(|a, b| a.total_cmp(b));
+        let free: Vec<f64> = d
+            .iter()
+            .zip(unclamped)
+            .filter_map(|(e, free)| free.then_some(*e))
+            .collect();
+        Self {
+            mean: mean(&d),
+            p95: sorted.get(sorted.len() * 95 / 100).copied().unwrap_or(0.0),
+            max: sorted.last().copied().unwrap_or(0.0),
+            mean_unclamped: mean(&free),
+            over_one: d.iter().filter(|e| **e > 1.0).count() as f64 / d.len().max(1) as f64,
+        }
+    }
+}
+
+/// The error side of the bench: the sample rays, and each step count's error.
+pub struct ErrorSweep {
+    /// Pixels the floor covers.
+    pub covered: usize,
+    /// Sample rays.
+    pub samples: usize,
+    /// Share of them the shader's z clamp leaves alone.
+    pub unclamped_share: f64,
+    /// Height-map texels across.
+    pub texels: usize,
+    /// One entry per step count of `steps`, in order (0: parallax off).
+    pub errors: Vec<(u32, MarchError)>,
+}
+
+/// Marches the bench's sample rays with each of `steps` layers (0: off) on the GPU
+/// and measures them against the exact intersections.
+pub fn march_errors(
+    gpu: &Gpu,
+    args: &ParallaxBenchArgs,
+    steps: &[u32],
+) -> Result<ErrorSweep, RunError> {
+    let scene = grazing_floor().map_err(RunError::Usage)?;
+    let (covered, samples) = floor_rays(&scene, args).map_err(RunError::Usage)?;
+    let chain = floor_height(&scene).map_err(RunError::Io)?;
+    let field = HeightField::new(
+        chain.width as usize,
+        chain.height as usize,
+        chain.levels[0].chunks_exact(4).map(|px| px[0]),
+    );
+    let depth = f64::from(scene.materials[0].parallax_depth);
+    let exact: Vec<DVec2> = samples
+        .iter()
+        .map(|(uv, view)| field.intersect(*uv, slope(*view, depth, 0.0)).1)
+        .collect();
+    let unclamped: Vec<bool> = samples.iter().map(|(_, v)| v.z >= SHADER_Z_FLOOR).collect();
+    let march = ParallaxMarch::new(gpu, &chain).map_err(RunError::Gpu)?;
+    let rays: Vec<MarchRay> = samples
+        .iter()
+        .map(|(uv, v)| MarchRay {
+            uv: uv.as_vec2().to_array(),
+            _pad: [0.0; 2],
+            view: v.as_vec3().extend(0.0).to_array(),
+        })
+        .collect();
+    let mut errors = Vec::new();
+    for &n in steps {
+        let hits: Vec<DVec2> = if n == 0 {
+            samples.iter().map(|(uv, _)| *uv).collect()
+        } else {
+            let hits = march
+                .run(gpu, &rays, n, depth as f32)
+                .map_err(RunError::Gpu)?;
+            hits.iter()
+                .map(|h| DVec2::new(h[0].into(), h[1].into()))
+                .collect()
+        };
+        let texels = field.width() as f64;
+        errors.push((n, MarchError::of(&hits, &exact, &unclamped, texels)));
+    }
+    let free = unclamped.iter().filter(|u| **u).count();
+    Ok(ErrorSweep {
+        covered,
+        samples: samples.len(),
+        unclamped_share: free as f64 / unclamped.len().max(1) as f64,
+        texels: field.width(),
+        errors,
+    })
 }
 
 /// Runs the sweep, prints the table, optionally writes JSON.
 pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     let scene = grazing_floor().map_err(RunError::Usage)?;
-    let (_, reference, adapter) = render(&scene, args, 256)?;
-    let (off_ms, ..) = render(&scene, args, 0)?;
-    let pixels = (args.width * args.height) as f64;
+    let gpu = Gpu::headless().map_err(RunError::Gpu)?;
+    let sweep = march_errors(&gpu, args, &STEPS)?;
+    let costs = interleaved_costs(&gpu, &scene, args, &STEPS)?;
+    let (off_frame, off_scene) = costs[0];
     let mut rows = Vec::new();
-    for steps in [0, 2, 4, 8, 16, 32, 64, 128, 256] {
-        let (ms, image, _) = render(&scene, args, steps)?;
-        let (mean, visible) = error(&image, &reference);
+    for (&(steps, e), &(frame_ms, scene_gpu_ms)) in sweep.errors.iter().zip(&costs) {
+        let extra_ms = match (scene_gpu_ms, off_scene) {
+            (Some(on), Some(base)) => on - base,
+            _ => frame_ms - off_frame,
+        };
         rows.push(ParallaxRow {
             steps,
-            frame_ms: ms,
-            ns_per_pixel: ((ms - off_ms) * 1e6 / pixels).max(0.0),
-            mean_error: mean,
-            visible_fraction: visible,
+            frame_ms,
+            scene_gpu_ms,
+            // Signed: under load a cheap setting can time below parallax off.
+            ns_per_floor_pixel: extra_ms * 1e6 / sweep.covered.max(1) as f64,
+            mean_texels: e.mean,
+            p95_texels: e.p95,
+            max_texels: e.max,
+            mean_unclamped_texels: e.mean_unclamped,
+            over_one_texel: e.over_one,
         });
     }
-    print_table(&rows, args, &adapter);
+    let (adapter, backend) = gpu.adapter_summary();
+    print_table(&rows, args, &sweep, &format!("{adapter} ({backend})"));
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&rows).map_err(|e| RunError::Io(e.to_string()))?;
         headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
@@ -136,29 +327,44 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     Ok(())
 }
 
-fn error(a: &image::RgbaImage, b: &image::RgbaImage) -> (f64, f64) {
-    let (mut sum, mut visible) = (0.0, 0usize);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let d: Vec<f64> = (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).collect();
-        sum += d.iter().sum::<f64>() / 3.0;
-        if d.iter().any(|&x| x > 8.0) {
-            visible += 1;
-        }
-    }
-    let n = (a.width() * a.height()).max(1) as f64;
-    (sum / n, visible as f64 / n)
-}
-
-fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, adapter: &str) {
+fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSweep, adapter: &str) {
     println!(
-        "Parallax occlusion mapping: tiled floor at a grazing view, {}x{}, median of {} \
-         frames, on {adapter}",
-        args.width, args.height, args.frames
+        "Parallax occlusion mapping: tiled floor at a grazing view, {}x{} on {}; the floor \
+         covers {} pixels ({:.0} %)",
+        args.width,
+        args.height,
+        adapter,
+        about.covered,
+        100.0 * about.covered as f64 / f64::from(args.width * args.height).max(1.0)
     );
-    println!("  error = |image − 256-step image| in 8-bit levels; visible = pixels off by > 8");
     println!(
-        "{:>6} {:>10} {:>12} {:>11} {:>9}",
-        "steps", "frame ms", "ns/pixel", "mean error", "visible"
+        "  error: the shipped parallax_uv, run on the GPU for {} sample rays (every {}th \
+         floor pixel across and down, level 0 of the {}-texel height map), against the \
+         exact f64 intersection of the same rays with the bilinear height field, without \
+         the shader's z ≥ {SHADER_Z_FLOOR} clamp ({:.0} % of the rays are not clamped); \
+         in texels",
+        about.samples,
+        args.sample_stride.max(1),
+        about.texels,
+        100.0 * about.unclamped_share
+    );
+    println!(
+        "  cost: scene-pass GPU time over parallax off, per floor pixel; medians of {} \
+         rounds after a warm-up round, each round one frame of every step count in turn (so \
+         all see the same load); frame ms: CPU wall time of a frame",
+        args.frames
+    );
+    println!(
+        "{:>6} {:>9} {:>10} {:>12} {:>10} {:>9} {:>9} {:>14} {:>9}",
+        "steps",
+        "frame ms",
+        "scene ms",
+        "ns/floor px",
+        "mean tx",
+        "p95 tx",
+        "max tx",
+        "mean tx z≥.15",
+        "> 1 tx"
     );
     for r in rows {
         let steps = if r.steps == 0 {
@@ -166,13 +372,20 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, adapter: &str) {
         } else {
             r.steps.to_string()
         };
+        let scene = r
+            .scene_gpu_ms
+            .map_or_else(|| "—".to_string(), |ms| format!("{ms:.2}"));
         println!(
-            "{:>6} {:>10.2} {:>12.1} {:>11.3} {:>8.2}%",
+            "{:>6} {:>9.2} {:>10} {:>12.2} {:>10.3} {:>9.3} {:>9.2} {:>14.3} {:>8.2}%",
             steps,
             r.frame_ms,
-            r.ns_per_pixel,
-            r.mean_error,
-            r.visible_fraction * 100.0
+            scene,
+            r.ns_per_floor_pixel,
+            r.mean_texels,
+            r.p95_texels,
+            r.max_texels,
+            r.mean_unclamped_texels,
+            r.over_one_texel * 100.0
         );
     }
 }

@@ -1,5 +1,6 @@
 //! The layers the architecture promises, checked in the source: the simulation knows
-//! no window library, and the renderer sees lights only as extract.rs makes them.
+//! no window library, the renderer sees lights only as extract.rs makes them, and
+//! helpers written once stay written once.
 
 use std::path::{Path, PathBuf};
 
@@ -73,5 +74,48 @@ fn the_light_store_takes_render_data_only() {
     assert!(
         mentioning("render", "crate::game").contains(&extract.display().to_string()),
         "the check looks at the right files"
+    );
+}
+
+#[test]
+fn one_median_for_every_report_and_benchmark() {
+    // Three copies of "sort, take the middle" (headless, bench/broad.rs,
+    // bench/sphere.rs) differed when empty (NaN or 0); `headless::median` is the one.
+    assert_eq!(
+        mentioning("", "fn median"),
+        vec!["headless.rs".to_string()],
+        "one median helper"
+    );
+    // A median written out by hand sorts floats and takes the middle one.
+    let middle = mentioning("", "len() / 2");
+    let by_hand: Vec<String> = mentioning("", "total_cmp")
+        .into_iter()
+        .filter(|f| middle.contains(f))
+        .collect();
+    assert_eq!(
+        by_hand,
+        vec!["headless.rs".to_string()],
+        "no median written out by hand"
+    );
+}
+
+#[test]
+fn the_map_slots_are_listed_once() {
+    // The five maps were written out as `[&m.maps.diffuse, …, &m.maps.ao]` in four
+    // places; `MapSlot::ALL` is the one list now.
+    assert_eq!(
+        mentioning("", "&m.maps."),
+        Vec::<String>::new(),
+        "iterate `MaterialMaps::slots()` instead"
+    );
+}
+
+#[test]
+fn the_window_never_waits_for_assets() {
+    // Only offscreen renders block on loads; the window shows stand-ins instead.
+    let waiting = mentioning("", "wait_for_assets()");
+    assert!(
+        !waiting.iter().any(|f| f == "app.rs") && waiting.iter().any(|f| f == "headless.rs"),
+        "{waiting:?}"
     );
 }
