@@ -165,6 +165,8 @@ impl Case {
         let scene = self.extractor.extract(&self.game.world);
         let inputs = FrameInputs { scene, ui: None };
         self.renderer.prepare(&inputs);
+        // Offscreen: the first frame waits for the floor mesh the workers build.
+        self.renderer.wait_for_assets();
         let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
         self.renderer.submit(commands);
         gpu.device

@@ -70,6 +70,7 @@ impl Session {
         let scene = self.extractor.extract(&self.game.world);
         let inputs = FrameInputs { scene, ui: None };
         self.renderer.prepare(&inputs);
+        self.renderer.wait_for_assets();
         let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
         self.renderer.submit(commands);
         let hdr = &self.renderer.frame_resources().hdr.texture;
