@@ -206,6 +206,65 @@ pub fn lights_scene(lights: usize) -> SceneDesc {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::input::Key;
+    use crate::game::{Game, Player, Settings};
+    use crate::scene::spawn_scene;
+    use bevy_ecs::prelude::With;
+
+    #[test]
+    fn the_default_world_has_ground_to_the_horizon_and_walls_no_one_walks_through() {
+        let scene = default_scene();
+        let floor_id = scene
+            .materials
+            .iter()
+            .position(|m| m.name == FLOOR_MATERIAL)
+            .map(|i| i as u32);
+        let floor = scene
+            .entities
+            .iter()
+            .find(|e| e.material == floor_id)
+            .map(|e| cube_box(&e.transform))
+            .expect("a floor");
+        // From 2 m up at a wall, ground 2.9 km further on is 0.04° below the horizon:
+        // under a pixel at 720p, so the view ends in ground, never in an edge.
+        let walls: Vec<Aabb> = scene
+            .entities
+            .iter()
+            .filter(|e| e.shape.is_none() && e.hitbox.is_some_and(|h| h.solid))
+            .map(|e| cube_box(&e.transform))
+            .collect();
+        assert_eq!(walls.len(), 4, "four walls");
+        let reach = walls
+            .iter()
+            .map(|w| {
+                w.min
+                    .x
+                    .abs()
+                    .min(w.max.x.abs())
+                    .max(w.min.z.abs().min(w.max.z.abs()))
+            })
+            .fold(0.0f32, f32::max);
+        assert!(
+            floor.max.x - reach >= 2900.0 && -floor.min.z - reach >= 2900.0,
+            "floor {floor:?}, walls at {reach} m"
+        );
+        // Run at the wall as fast as the settings allow, for 20 s: the player stays in.
+        let mut game = Game::new(Settings {
+            walk_speed: 50.0,
+            ..Settings::default()
+        });
+        let mut outward = scene.clone();
+        outward.spawn = Vec3::new(0.0, 0.0, -990.0);
+        spawn_scene(&mut game.world, &outward).expect("spawns");
+        game.input_mut().press(Key::W);
+        for _ in 0..1200 {
+            game.frame(1.0 / 60.0);
+        }
+        let mut players = game.world.query_filtered::<&Transform, With<Player>>();
+        let at = players.single(&game.world).expect("one player").translation;
+        assert!(at.z > -1000.0 && at.z < -900.0, "held at the wall: {at}");
+        assert!(at.y > -0.5, "still on the ground: {at}");
+    }
 
     #[test]
     fn stress_cubes_all_stand_on_the_floor() {
