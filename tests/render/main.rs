@@ -13,6 +13,7 @@ mod light_window;
 mod lighting;
 mod loading;
 mod materials;
+mod mesh_cases;
 mod overlay;
 mod parallax;
 mod post;
