@@ -265,8 +265,8 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
 // the screen edge) or a history not yet valid (first frame, resize) takes the block's
 // fresh value instead. A still camera thus converges to one jittered full-resolution
 // ray per pixel in divisor² frames. (Blending fresh rays into the history as well was
-// measured and dropped: the bilinear history lookup blurs what it keeps, and under
-// wind or a turn that cost more than the averaging gained.)
+// measured and dropped: under wind or a turn it cost more than the averaging gained,
+// with a bilinear and with a Catmull-Rom history fetch alike.)
 @fragment
 fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let full = vec2<f32>(textureDimensions(scene_depth));
