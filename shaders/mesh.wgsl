@@ -41,6 +41,27 @@ struct Light {
     quadratic: vec4<f32>,
 };
 
+// Shadow maps (src/render/shadows.rs `ShadowUniform`): the sun's cascades fitted to
+// the view, then one map per shadowed spot light, all layers of one depth array.
+struct Shadows {
+    cascades: array<mat4x4<f32>, 4>,
+    spots: array<mat4x4<f32>, 4>,
+    // View depth where each cascade ends.
+    splits: vec4<f32>,
+    // World size of a texel, per cascade.
+    texels: vec4<f32>,
+    // tan of half each spot map's field of view.
+    spot_tans: vec4<f32>,
+    // The light slot of each spot map (u32 max: none).
+    spot_slots: vec4<u32>,
+    // x: 1 / resolution, y: filter grid side, z: depth where the sun's shadow starts to
+    // fade, w: depth where it is gone.
+    params: vec4<f32>,
+    // x: cascades (0: no sun shadow), y: the sun's slot, z: spot maps, w: 1 shows the
+    // shadow debug view.
+    counts: vec4<u32>,
+};
+
 struct Material {
     base_color: vec4<f32>,
     specular_shininess: vec4<f32>,
@@ -63,6 +84,9 @@ const USE_AO_MAPS: u32 = 8u;
 @group(0) @binding(3) var cloud_shadow_sampler: sampler;
 // Per cluster (start, length) into this same array, then the lists of light indices.
 @group(0) @binding(4) var<storage, read> clusters: array<u32>;
+@group(0) @binding(5) var shadow_maps: texture_depth_2d_array;
+@group(0) @binding(6) var shadow_sampler: sampler_comparison;
+@group(0) @binding(7) var<uniform> shadows: Shadows;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(2) @binding(0) var diffuse_map: texture_2d<f32>;
 @group(2) @binding(1) var specular_map: texture_2d<f32>;
@@ -124,12 +148,118 @@ fn cloud_shadow(p: vec3<f32>) -> f32 {
     return textureSampleLevel(cloud_shadow_map, cloud_shadow_sampler, uv, 0.0).r;
 }
 
-// The cloud shadow on light `i` at `p`: only the sun is shaded.
-fn light_shadow(i: u32, p: vec3<f32>) -> f32 {
-    if i != frame.counts.w {
+// Percentage-closer filtering: grid² comparisons a texel apart around `uv`, each a
+// bilinear 2×2 comparison by the sampler, so the edge is a smooth ramp.
+fn filtered_shadow(uv: vec2<f32>, depth: f32, layer: u32) -> f32 {
+    let grid = max(u32(shadows.params.y), 1u);
+    let texel = shadows.params.x;
+    let centre = 0.5 * f32(grid - 1u);
+    var lit = 0.0;
+    for (var j = 0u; j < grid; j++) {
+        for (var i = 0u; i < grid; i++) {
+            let offset = (vec2<f32>(f32(i), f32(j)) - centre) * texel;
+            lit += textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + offset, layer, depth);
+        }
+    }
+    return lit / f32(grid * grid);
+}
+
+// How much of the light the map of `layer` lets reach `p`; outside the map: all.
+fn map_visibility(view_proj: mat4x4<f32>, p: vec3<f32>, layer: u32) -> f32 {
+    let clip = view_proj * vec4<f32>(p, 1.0);
+    if clip.w <= 0.0 {
         return 1.0;
     }
-    return cloud_shadow(p);
+    let ndc = clip.xyz / clip.w;
+    if any(abs(ndc.xy) > vec2<f32>(1.0)) || ndc.z > 1.0 {
+        return 1.0;
+    }
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    return filtered_shadow(uv, ndc.z, layer);
+}
+
+// Normal offset: the map is read a little off the surface, along its own normal, so a
+// face lit at an angle does not shadow itself across the filter's footprint. The lift
+// needed grows with the footprint (grid/2 + 1 texels) and with sin(angle to the light).
+fn offset_for_shadow(p: vec3<f32>, ng: vec3<f32>, l: vec3<f32>, texel: f32) -> vec3<f32> {
+    let cos_l = saturate(dot(ng, l));
+    let sin_l = sqrt(1.0 - cos_l * cos_l);
+    return p + ng * texel * (0.5 * shadows.params.y + 1.0) * sin_l;
+}
+
+// The cascade the point at view depth `depth` falls in.
+fn cascade_of(depth: f32) -> u32 {
+    var c = 0u;
+    let last = shadows.counts.x - 1u;
+    while c < last && depth > shadows.splits[c] {
+        c++;
+    }
+    return c;
+}
+
+// How much sunlight the cascades let reach `p` (`l` towards the sun, `ng` the face's
+// normal), faded to fully lit at the shadow distance.
+fn sun_visibility(p: vec3<f32>, ng: vec3<f32>, l: vec3<f32>) -> f32 {
+    let depth = dot(p - frame.camera_pos.xyz, frame.view_forward.xyz);
+    if depth >= shadows.params.w {
+        return 1.0;
+    }
+    let c = cascade_of(depth);
+    let q = offset_for_shadow(p, ng, l, shadows.texels[c]);
+    let lit = map_visibility(shadows.cascades[c], q, c);
+    return mix(lit, 1.0, smoothstep(shadows.params.z, shadows.params.w, depth));
+}
+
+// How much of spot light `i` reaches the surface: its map's, if it has one.
+fn spot_shadow(i: u32, s: Surface) -> f32 {
+    for (var k = 0u; k < shadows.counts.z; k++) {
+        if shadows.spot_slots[k] != i {
+            continue;
+        }
+        let d = lights[i].position_kind.xyz - s.p;
+        let l = normalize(d);
+        if dot(s.ng, l) <= 0.0 {
+            return 1.0;
+        }
+        // A texel's size grows with the distance from the light.
+        let texel = 2.0 * length(d) * shadows.spot_tans[k] * shadows.params.x;
+        let q = offset_for_shadow(s.p, s.ng, l, texel);
+        return map_visibility(shadows.spots[k], q, shadows.counts.x + k);
+    }
+    return 1.0;
+}
+
+// The shadow on global light `i` (the sun, other directional and unbounded lights):
+// the clouds' and the cascades' on the sun, none on the others.
+fn light_shadow(i: u32, s: Surface) -> f32 {
+    var shadow = 1.0;
+    if i == frame.counts.w {
+        shadow = cloud_shadow(s.p);
+    }
+    if i == shadows.counts.y && shadows.counts.x > 0u {
+        let l = -lights[i].direction_cos_inner.xyz;
+        if dot(s.ng, l) > 0.0 {
+            shadow *= sun_visibility(s.p, s.ng, l);
+        }
+    }
+    return shadow;
+}
+
+// The shadow debug view: red the sunlight the cascades let through, green the cascade
+// (0, 1/3, 2/3, 1), blue the face turned towards the sun (n·l of the geometric normal).
+fn shadow_debug_color(s: Surface) -> vec3<f32> {
+    if shadows.counts.x == 0u {
+        return vec3<f32>(1.0, 0.0, 0.0);
+    }
+    let l = -lights[shadows.counts.y].direction_cos_inner.xyz;
+    let facing = dot(s.ng, l);
+    var lit = 1.0;
+    if facing > 0.0 {
+        lit = sun_visibility(s.p, s.ng, l);
+    }
+    let depth = dot(s.p - frame.camera_pos.xyz, frame.view_forward.xyz);
+    let cascade = f32(cascade_of(depth)) / 3.0;
+    return vec3<f32>(lit, cascade, max(facing, 0.0));
 }
 
 // Karis' window at x = distance / range: 1 at the light, exactly 0 from the range on.
@@ -270,7 +400,7 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
     var color = emission;
     let globals = min(frame.light_mode.x, frame.counts.x);
     for (var i = 0u; i < globals; i++) {
-        color += shade(i, s, light_shadow(i, s.p));
+        color += shade(i, s, light_shadow(i, s));
     }
     var visited = 0u;
     if frame.light_mode.y == 1u {
@@ -280,19 +410,22 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
         for (var k = 0u; k < visited; k++) {
             let i = clusters[start + k];
             if in_range(i, s.p) {
-                color += shade(i, s, 1.0);
+                color += shade(i, s, spot_shadow(i, s));
             }
         }
     } else {
         visited = frame.counts.x - globals;
         for (var i = globals; i < frame.counts.x; i++) {
             if in_range(i, s.p) {
-                color += shade(i, s, 1.0);
+                color += shade(i, s, spot_shadow(i, s));
             }
         }
     }
     if frame.light_mode.z == 1u {
         return light_count_color(visited, s);
+    }
+    if shadows.counts.w == 1u {
+        return shadow_debug_color(s);
     }
     return color;
 }

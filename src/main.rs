@@ -83,6 +83,9 @@ enum BenchSuite {
     Clouds(vidda::bench::clouds::CloudBenchArgs),
     /// Lights: frame time against point-light count, clustered against brute force.
     Lights(vidda::bench::lights::LightBenchArgs),
+    /// Shadow maps: cost per frame and wrong pixels against a CPU ray test, per map
+    /// size and filter taps.
+    Shadows(vidda::bench::shadows::ShadowBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -210,6 +213,7 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
         BenchSuite::Bloom(args) => vidda::bench::bloom::run(&args),
         BenchSuite::Clouds(args) => vidda::bench::clouds::run(&args, settings_from(sets)?),
         BenchSuite::Lights(args) => vidda::bench::lights::run(&args),
+        BenchSuite::Shadows(args) => vidda::bench::shadows::run(&args),
     }
 }
 

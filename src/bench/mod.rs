@@ -11,4 +11,6 @@ pub mod parallax_gpu;
 pub mod physics;
 pub mod scene;
 pub mod seed_bloom;
+pub mod shadow_reference;
+pub mod shadows;
 pub mod sphere;

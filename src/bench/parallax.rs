@@ -98,6 +98,7 @@ fn grazing_floor() -> Result<SceneDesc, String> {
                 diffuse: Vec3::splat(1.5),
                 specular: Vec3::splat(1.5),
             },
+            shadows: true,
         }),
         entities: vec![EntityFile {
             name: Some("floor".into()),
@@ -112,6 +113,7 @@ fn grazing_floor() -> Result<SceneDesc, String> {
                 solid: true,
             }),
             light: None,
+            casts_shadow: false,
         }],
     };
     file.resolve()

@@ -194,6 +194,16 @@ impl LightSwitch {
     }
 }
 
+/// Marks a drawn entity that blocks no light: it casts no shadow (a floor with
+/// nothing below it, a window pane), and the shadow maps skip it.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NotShadowCaster;
+
+/// Marks a light whose light passes through everything: no shadow map is rendered
+/// for it (fill lights, lights inside a lamp's own mesh).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowlessLight;
+
 /// An axis-aligned box around an entity for collision; `scale` is relative to the
 /// object's size, so values above 1 make "interaction" zones larger than the object.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

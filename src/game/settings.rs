@@ -91,6 +91,21 @@ pub struct Settings {
     /// list; with culling off, all): black 0, blue 1, cyan 2–3, green 4–7, yellow
     /// 8–15, orange 16–31, red 32–63, magenta 64–127, white more; default off.
     pub light_debug: bool,
+    /// Shadows from the sun (cascaded maps) and spot lights; default on.
+    pub shadows: bool,
+    /// Texels along each side of a shadow map; default 2048, range 256..=4096.
+    pub shadow_resolution: f32,
+    /// How far from the camera the sun's shadows reach, metres; default 50, range
+    /// 1..=1000.
+    pub shadow_distance: f32,
+    /// Cascades the sun's shadow distance is split into; default 3, range 1..=4.
+    pub shadow_cascades: f32,
+    /// Filter taps per shadow lookup, rounded to a square grid (1, 4, 9, 16), each a
+    /// 2×2 hardware comparison; default 4, range 1..=16.
+    pub shadow_pcf: f32,
+    /// Show the sun's shadow instead of the colour: red = light reaching the surface,
+    /// green = cascade (0, ⅓, ⅔, 1), blue = the face turned to the sun; default off.
+    pub shadow_debug: bool,
     /// The settings panel is open (F1); default off.
     pub ui: bool,
     /// The HUD (frame times, player state) is shown (F3); default off.
@@ -209,6 +224,12 @@ impl Default for Settings {
             wind_direction: 45.0,
             light_culling: LightCulling::Clustered,
             light_debug: false,
+            shadows: true,
+            shadow_resolution: 2048.0,
+            shadow_distance: 50.0,
+            shadow_cascades: 3.0,
+            shadow_pcf: 4.0,
+            shadow_debug: false,
             ui: false,
             hud: false,
         }
@@ -505,6 +526,38 @@ pub const SETTINGS: &[SettingInfo] = &[
     },
     toggle("light_debug", "colour pixels by light count", |s| {
         &mut s.light_debug
+    }),
+    toggle("shadows", "sun and spot light shadows", |s| &mut s.shadows),
+    number(
+        "shadow_resolution",
+        256.0,
+        4096.0,
+        "texels along a shadow map's side",
+        |s| &mut s.shadow_resolution,
+    ),
+    number(
+        "shadow_distance",
+        1.0,
+        1000.0,
+        "how far the sun's shadows reach, m",
+        |s| &mut s.shadow_distance,
+    ),
+    number(
+        "shadow_cascades",
+        1.0,
+        4.0,
+        "cascades of the sun's shadow",
+        |s| &mut s.shadow_cascades,
+    ),
+    number(
+        "shadow_pcf",
+        1.0,
+        16.0,
+        "filter taps per shadow lookup (1, 4, 9, 16)",
+        |s| &mut s.shadow_pcf,
+    ),
+    toggle("shadow_debug", "show the sun's shadow and cascades", |s| {
+        &mut s.shadow_debug
     }),
     toggle("ui", "settings panel (F1)", |s| &mut s.ui),
     toggle("hud", "HUD: frame times, player (F3)", |s| &mut s.hud),

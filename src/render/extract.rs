@@ -10,11 +10,12 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use super::lights::{RenderLight, RenderLightKind, derived_range};
+pub use super::shadows::ShadowSettings;
 use crate::clouds::model::CloudParams;
 use crate::game::settings::Tonemapper;
 use crate::game::{
-    Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh, Player,
-    Settings, Shape, Transform,
+    Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh,
+    NotShadowCaster, Player, Settings, ShadowlessLight, Shape, Transform,
 };
 
 /// Per-instance data: the model matrix and the normal correction for its scale.
@@ -74,6 +75,8 @@ pub struct Batch {
     pub first_instance: u32,
     /// Number of instances.
     pub count: u32,
+    /// Whether its instances are drawn into shadow maps.
+    pub casts_shadow: bool,
 }
 
 /// Where the scene is seen from.
@@ -165,6 +168,8 @@ pub struct RenderScene {
     pub clustered: bool,
     /// Pixels show how many lights they loop over instead of their colour.
     pub light_debug: bool,
+    /// Shadow maps: on or off, their size, reach, cascades and filter.
+    pub shadows: ShadowSettings,
     /// Draw batches, sorted by (shape, material).
     pub batches: Vec<Batch>,
     /// Instance data, contiguous per batch.
@@ -184,6 +189,7 @@ type DrawQuery<'w, 's> = Query<
         Ref<'static, Transform>,
         Ref<'static, Mesh>,
         Ref<'static, Material>,
+        Option<Ref<'static, NotShadowCaster>>,
     ),
 >;
 type LightQuery<'w, 's> = Query<
@@ -193,6 +199,7 @@ type LightQuery<'w, 's> = Query<
         Ref<'static, crate::game::Light>,
         Ref<'static, Transform>,
         Option<Ref<'static, LightSwitch>>,
+        Option<Ref<'static, ShadowlessLight>>,
     ),
 >;
 type CameraQuery<'w, 's> = Query<
@@ -212,6 +219,8 @@ type ExtractParams = (
     RemovedComponents<'static, 'static, Mesh>,
     RemovedComponents<'static, 'static, Material>,
     RemovedComponents<'static, 'static, crate::game::Light>,
+    RemovedComponents<'static, 'static, NotShadowCaster>,
+    RemovedComponents<'static, 'static, ShadowlessLight>,
     Res<'static, Settings>,
     Res<'static, Materials>,
     Option<Res<'static, crate::game::Time>>,
@@ -224,7 +233,7 @@ pub struct Extractor {
     draw_count: usize,
     light_count: usize,
     first: bool,
-    keyed: Vec<((Shape, MaterialId), InstanceRaw)>,
+    keyed: Vec<(DrawKey, InstanceRaw)>,
     /// Direction to the sun and its colour, from the first directional light.
     sun: Option<(Vec3, Vec3)>,
 }
@@ -252,6 +261,8 @@ impl Extractor {
             mut rm_mesh,
             mut rm_mat,
             mut rm_light,
+            mut rm_caster,
+            mut rm_shadowless,
             settings,
             materials,
             time,
@@ -276,46 +287,54 @@ impl Extractor {
             scene.materials = materials.iter().map(|(_, m)| m.clone()).collect();
         }
 
-        let removed_draws = rm_mesh.read().count() + rm_mat.read().count() > 0;
+        let removed_draws =
+            rm_mesh.read().count() + rm_mat.read().count() + rm_caster.read().count() > 0;
         let draw_count = draws.iter().len();
         scene.instances_changed = self.first
             || removed_draws
             || draw_count != self.draw_count
-            || draws
-                .iter()
-                .any(|(t, m, mat)| t.is_changed() || m.is_changed() || mat.is_changed());
+            || draws.iter().any(|(t, m, mat, no)| {
+                t.is_changed()
+                    || m.is_changed()
+                    || mat.is_changed()
+                    || no.is_some_and(|n| n.is_changed())
+            });
         if scene.instances_changed {
             self.draw_count = draw_count;
             self.keyed.clear();
-            self.keyed.extend(
-                draws
-                    .iter()
-                    .map(|(t, m, mat)| ((canonical(m.0), mat.0), InstanceRaw::from_transform(&t))),
-            );
+            self.keyed.extend(draws.iter().map(|(t, m, mat, no)| {
+                let key = (canonical(m.0), mat.0, no.is_none());
+                (key, InstanceRaw::from_transform(&t))
+            }));
             rebuild_batches(&mut self.keyed, &materials, scene);
         }
 
-        let removed_lights = rm_light.read().count() > 0;
+        let removed_lights = rm_light.read().count() + rm_shadowless.read().count() > 0;
         let light_count = lights.iter().len();
         scene.lights_changed = self.first
             || removed_lights
             || light_count != self.light_count
-            || lights.iter().any(|(l, t, s)| {
-                l.is_changed() || t.is_changed() || s.is_some_and(|s| s.is_changed())
+            || lights.iter().any(|(l, t, s, no)| {
+                l.is_changed()
+                    || t.is_changed()
+                    || s.is_some_and(|s| s.is_changed())
+                    || no.is_some_and(|n| n.is_changed())
             });
         if scene.lights_changed {
             self.light_count = light_count;
             scene.lights.clear();
-            scene.lights.extend(lights.iter().map(|(l, t, s)| {
+            scene.lights.extend(lights.iter().map(|(l, t, s, no)| {
                 let gain = s.map_or(1.0, |s| s.gain());
-                render_light(&l.scaled(gain), t.translation)
+                let mut light = render_light(&l.scaled(gain), t.translation);
+                light.shadows = no.is_none();
+                light
             }));
             // The first directional light is the sun the clouds are lit by.
             scene.sun_index = lights
                 .iter()
                 .position(|(l, ..)| matches!(l.kind, crate::game::LightKind::Directional { .. }))
                 .map(|i| i as u32);
-            self.sun = lights.iter().find_map(|(l, _, s)| match l.kind {
+            self.sun = lights.iter().find_map(|(l, _, s, _)| match l.kind {
                 crate::game::LightKind::Directional { direction } => {
                     let gain = s.map_or(1.0, |s| s.gain());
                     Some((-direction, l.colors.diffuse * gain))
@@ -354,6 +373,7 @@ fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
     scene.skybox = settings.skybox;
     scene.clustered = settings.light_culling == crate::game::settings::LightCulling::Clustered;
     scene.light_debug = settings.light_debug;
+    scene.shadows = ShadowSettings::from_settings(settings);
     scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
     let toggles = [
         settings.normal_maps,
@@ -411,6 +431,7 @@ pub fn render_light(light: &crate::game::Light, position: Vec3) -> RenderLight {
         specular: c.specular,
         attenuation: Vec3::new(att.constant, att.linear, att.quadratic),
         range: f32::INFINITY,
+        shadows: true,
     };
     if kind != RenderLightKind::Directional {
         out.range = range.unwrap_or_else(|| derived_range(out.attenuation, out.brightness()));
@@ -418,26 +439,33 @@ pub fn render_light(light: &crate::game::Light, position: Vec3) -> RenderLight {
     out
 }
 
+/// What instances must share to be drawn together: mesh, material, and whether they
+/// cast shadows.
+type DrawKey = (Shape, MaterialId, bool);
+
 fn rebuild_batches(
-    keyed: &mut [((Shape, MaterialId), InstanceRaw)],
+    keyed: &mut [(DrawKey, InstanceRaw)],
     materials: &Materials,
     scene: &mut RenderScene,
 ) {
     // Sort by a packed integer key so equal (mesh, material) pairs are contiguous;
     // pdqsort is deterministic, so frames stay reproducible.
-    keyed.sort_unstable_by_key(|((shape, material), _)| sort_key(*shape, *material));
+    keyed.sort_unstable_by_key(|(key, _)| sort_key(*key));
     scene.batches.clear();
     scene.instances.clear();
-    for (i, ((shape, material), instance)) in keyed.iter().enumerate() {
+    for (i, ((shape, material, casts), instance)) in keyed.iter().enumerate() {
         scene.instances.push(*instance);
         match scene.batches.last_mut() {
-            Some(b) if b.shape == *shape && b.material == *material => b.count += 1,
+            Some(b) if (b.shape, b.material, b.casts_shadow) == (*shape, *material, *casts) => {
+                b.count += 1
+            }
             _ => scene.batches.push(Batch {
                 shape: *shape,
                 material: *material,
                 kind: BatchKind::of(materials.get(*material)),
                 first_instance: i as u32,
                 count: 1,
+                casts_shadow: *casts,
             }),
         }
     }
@@ -453,7 +481,7 @@ fn canonical(shape: Shape) -> Shape {
     }
 }
 
-fn sort_key(shape: Shape, material: MaterialId) -> u64 {
+fn sort_key((shape, material, casts): DrawKey) -> u64 {
     let (kind, level) = match shape {
         Shape::Triangle => (0u64, 0u64),
         Shape::Rectangle => (1, 0),
@@ -461,7 +489,7 @@ fn sort_key(shape: Shape, material: MaterialId) -> u64 {
         Shape::Diamond => (3, 0),
         Shape::Sphere { subdivisions } => (4, subdivisions as u64),
     };
-    (kind << 56) | (level << 32) | material.0 as u64
+    (kind << 56) | (level << 32) | (u64::from(casts) << 31) | u64::from(material.0 & 0x7fff_ffff)
 }
 
 /// The view-projection matrix for `camera` at `aspect` (width / height): reversed-Z

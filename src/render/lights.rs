@@ -86,6 +86,8 @@ pub struct RenderLight {
     /// Distance where the light is windowed to zero, metres; infinite for directional
     /// lights and lights that never fade below the threshold (constant fall-off).
     pub range: f32,
+    /// Whether it may cast shadows (the sun's cascades, a spot light's map).
+    pub shadows: bool,
 }
 
 impl RenderLight {
@@ -328,6 +330,7 @@ mod tests {
 
     fn point(attenuation: Vec3, colour: f32, range: f32) -> RenderLight {
         RenderLight {
+            shadows: true,
             kind: RenderLightKind::Point,
             position: Vec3::ZERO,
             direction: Vec3::NEG_Y,
@@ -427,6 +430,7 @@ mod tests {
         for degrees in [1.0f32, 20.0, 44.0, 46.0, 70.0, 89.0] {
             let (cos, sin) = (degrees.to_radians().cos(), degrees.to_radians().sin());
             let light = RenderLight {
+                shadows: true,
                 kind: RenderLightKind::Spot {
                     cos_inner: 1.0,
                     cos_outer: cos,
@@ -450,6 +454,7 @@ mod tests {
     #[test]
     fn globals_come_first_and_slots_map_back() {
         let sun = RenderLight {
+            shadows: true,
             kind: RenderLightKind::Directional,
             ..point(Vec3::X, 1.0, f32::INFINITY)
         };

@@ -2,7 +2,7 @@
 //!
 //! A frame is [`Renderer::prepare`] (uploads what changed; offscreen renders then call
 //! [`Renderer::wait_for_assets`]) then [`Renderer::encode`],
-//! which records the passes of `Passes::in_order` — cloud shadows, scene, sky,
+//! which records the passes of `Passes::in_order` — cloud shadows, shadows, scene, sky,
 //! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod clusters;
@@ -14,6 +14,7 @@ pub mod materials;
 pub mod meshes;
 pub mod offscreen;
 pub mod passes;
+pub mod shadows;
 pub mod texture;
 pub mod timing;
 pub mod util;
@@ -32,14 +33,16 @@ use passes::bloom::BloomPass;
 use passes::cloud_shadow::CloudShadowPass;
 use passes::clouds::CloudPass;
 use passes::mesh::MeshPass;
+use passes::shadows::ShadowPass;
 use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
 use passes::ui::UiPass;
 use timing::GpuTimer;
 
 /// The passes in frame order, by name (the HUD and reports list them so).
-pub const PASS_NAMES: [&str; 7] = [
+pub const PASS_NAMES: [&str; 8] = [
     "cloud shadows",
+    "shadows",
     "scene",
     "sky",
     "clouds",
@@ -51,6 +54,7 @@ pub const PASS_NAMES: [&str; 7] = [
 /// Every pass of the frame.
 struct Passes {
     cloud_shadow: CloudShadowPass,
+    shadows: ShadowPass,
     mesh: MeshPass,
     sky: SkyboxPass,
     clouds: CloudPass,
@@ -62,9 +66,10 @@ struct Passes {
 impl Passes {
     /// The frame's passes, in the order they run. Adding an effect is a module under
     /// `passes/`, a field above and one entry here (and in [`PASS_NAMES`]).
-    fn in_order(&mut self) -> [&mut dyn Pass; 7] {
+    fn in_order(&mut self) -> [&mut dyn Pass; 8] {
         [
             &mut self.cloud_shadow,
+            &mut self.shadows,
             &mut self.mesh,
             &mut self.sky,
             &mut self.clouds,
@@ -106,9 +111,12 @@ impl Renderer {
         let (noise, load) = crate::clouds::shared_noise();
         let clouds = CloudPass::new(&device, &gpu.queue, &frame, (&noise, load));
         let cloud_shadow = CloudShadowPass::new(&device, clouds.base_noise());
+        let shadows = ShadowPass::new(&device);
+        let maps = (&cloud_shadow.map().view, shadows.bindings());
         let passes = Passes {
-            mesh: MeshPass::new(&device, (materials, meshes), &cloud_shadow.map().view),
+            mesh: MeshPass::new(&device, (materials, meshes), maps),
             cloud_shadow,
+            shadows,
             sky: SkyboxPass::new(&device, &gpu.queue, &assets.join("skybox")),
             clouds,
             bloom: BloomPass::new(&device, &frame),
@@ -149,6 +157,12 @@ impl Renderer {
         for pass in self.passes.in_order() {
             pass.prepare(&gpu, &self.frame, inputs);
         }
+        // The shadow maps draw the scene pass's meshes with its light order, both
+        // known only once the scene pass has prepared; they are still encoded first.
+        let passes = &mut self.passes;
+        passes
+            .shadows
+            .prepare_with(&gpu, &self.frame, inputs, &mut passes.mesh);
     }
 
     /// Blocks until every texture and mesh asked for so far has loaded and is in use.
@@ -177,6 +191,8 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        let passes = &mut self.passes;
+        passes.shadows.take_casters(&passes.mesh, inputs);
         let timing = self.timer.as_mut().is_some_and(GpuTimer::begin_frame);
         {
             let gpu = passes::Gpu {
@@ -222,6 +238,11 @@ impl Renderer {
     /// How the cloud noise was obtained this run (cache, generated, shared).
     pub fn cloud_noise_load(&self) -> &crate::clouds::cache::NoiseLoad {
         &self.passes.clouds.noise_load
+    }
+
+    /// This frame's shadow plan: map layers and the scene pass's uniform (for tests).
+    pub fn shadow_plan(&self) -> &shadows::ShadowFrame {
+        self.passes.shadows.plan()
     }
 
     /// The cloud shadow map (sunlight let through, R16Float), for tests.

@@ -152,17 +152,59 @@ pub fn read_rgba16f(
             texture.format()
         ));
     }
+    let bytes = read_texels(device, queue, texture, 8, wgpu::TextureAspect::All)?;
+    Ok(bytes
+        .chunks_exact(8)
+        .map(|px| {
+            let c = |i: usize| half::f16::from_le_bytes([px[i], px[i + 1]]).to_f32();
+            [c(0), c(2), c(4), c(6)]
+        })
+        .collect())
+}
+
+/// Reads a `Depth32Float` texture (layer 0) back as depths, row-major.
+pub fn read_depth(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<Vec<f32>, String> {
+    if texture.format() != wgpu::TextureFormat::Depth32Float {
+        return Err(format!(
+            "read_depth needs Depth32Float, not {:?}",
+            texture.format()
+        ));
+    }
+    let bytes = read_texels(device, queue, texture, 4, wgpu::TextureAspect::DepthOnly)?;
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect())
+}
+
+/// Copies layer 0 of `texture` to the CPU: `texel` bytes per texel, rows packed tight.
+fn read_texels(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    texel: u32,
+    aspect: wgpu::TextureAspect,
+) -> Result<Vec<u8>, String> {
     let (w, h) = (texture.width(), texture.height());
-    let row = (w * 8).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let row = (w * texel).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("hdr readback"),
+        label: Some("texture readback"),
         size: u64::from(row) * u64::from(h),
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
     let mut encoder = device.create_command_encoder(&Default::default());
     encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect,
+        },
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
             layout: wgpu::TexelCopyBufferLayout {
@@ -171,7 +213,11 @@ pub fn read_rgba16f(
                 rows_per_image: Some(h),
             },
         },
-        texture.size(),
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
     );
     queue.submit([encoder.finish()]);
     let (tx, rx) = std::sync::mpsc::channel();
@@ -185,12 +231,9 @@ pub fn read_rgba16f(
     let view = buffer
         .get_mapped_range(..)
         .map_err(|e| format!("readback mapping: {e:?}"))?;
-    let mut pixels = Vec::with_capacity((w * h) as usize);
+    let mut bytes = Vec::with_capacity((w * h * texel) as usize);
     for line in view.chunks(row as usize) {
-        for px in line[..w as usize * 8].chunks(8) {
-            let c = |i: usize| half::f16::from_le_bytes([px[i], px[i + 1]]).to_f32();
-            pixels.push([c(0), c(2), c(4), c(6)]);
-        }
+        bytes.extend_from_slice(&line[..(w * texel) as usize]);
     }
-    Ok(pixels)
+    Ok(bytes)
 }

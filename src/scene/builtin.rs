@@ -19,6 +19,8 @@ const SOLID: Option<Hitbox> = Some(Hitbox {
 
 fn object(shape: Shape, material: u32, transform: Transform) -> EntityDesc {
     EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform,
         shape: Some(shape),
         material: Some(material),
@@ -169,6 +171,8 @@ pub fn lights_scene(lights: usize) -> SceneDesc {
         // Golden-ratio hues: neighbours always differ.
         let colour = hue(i as f32 * 0.618_034) * 1.2;
         entities.push(EntityDesc {
+            casts_shadow: true,
+            light_shadows: true,
             transform: Transform::from_translation(Vec3::new(
                 gx * spacing - half,
                 1.0,

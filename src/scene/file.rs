@@ -34,6 +34,9 @@ pub struct SunFile {
     pub direction: Vec3,
     /// Its colours.
     pub colors: LightColors,
+    /// Whether it casts shadows (default true).
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub shadows: bool,
 }
 
 /// A light in the file; cone angles in degrees.
@@ -49,6 +52,9 @@ pub enum LightFile {
         range: Option<f32>,
         /// Colours.
         colors: LightColors,
+        /// Whether it casts shadows (default true).
+        #[serde(default = "yes", skip_serializing_if = "is_true")]
+        shadows: bool,
     },
     /// A cone from the entity.
     Spot {
@@ -65,6 +71,9 @@ pub enum LightFile {
         range: Option<f32>,
         /// Colours.
         colors: LightColors,
+        /// Whether it casts shadows (default true).
+        #[serde(default = "yes", skip_serializing_if = "is_true")]
+        shadows: bool,
     },
     /// Infinitely far away (more suns).
     Directional {
@@ -72,7 +81,18 @@ pub enum LightFile {
         direction: Vec3,
         /// Colours.
         colors: LightColors,
+        /// Whether it casts shadows (default true).
+        #[serde(default = "yes", skip_serializing_if = "is_true")]
+        shadows: bool,
     },
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(v: &bool) -> bool {
+    *v
 }
 
 fn one() -> Vec3 {
@@ -118,6 +138,9 @@ pub struct EntityFile {
     /// Light it emits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light: Option<LightFile>,
+    /// Whether its mesh casts a shadow (default true).
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub casts_shadow: bool,
 }
 
 /// A whole scene file. Every struct in it rejects fields it does not know, so a typo
@@ -184,6 +207,7 @@ impl SceneFile {
                     direction: sun.direction,
                 },
                 sun.colors,
+                sun.shadows,
             ));
         }
         for (i, e) in self.entities.iter().enumerate() {
@@ -261,8 +285,10 @@ fn check_textures_exist(m: &MaterialDesc, assets: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn light_entity(at: Vec3, kind: LightKind, colors: LightColors) -> EntityDesc {
+fn light_entity(at: Vec3, kind: LightKind, colors: LightColors, shadows: bool) -> EntityDesc {
     EntityDesc {
+        casts_shadow: true,
+        light_shadows: shadows,
         transform: Transform::from_translation(at),
         shape: None,
         material: None,
@@ -293,11 +319,14 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
             attenuation,
             range,
             colors,
+            ..
         } => Light {
             kind: LightKind::Point { attenuation, range },
             colors,
         },
-        LightFile::Directional { direction, colors } => Light {
+        LightFile::Directional {
+            direction, colors, ..
+        } => Light {
             kind: LightKind::Directional { direction },
             colors,
         },
@@ -308,6 +337,7 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
             outer,
             range,
             colors,
+            ..
         } => Light {
             kind: LightKind::Spot {
                 direction,
@@ -319,7 +349,17 @@ fn entity_desc(e: &EntityFile, materials: &HashMap<&str, u32>) -> Result<EntityD
             colors,
         },
     });
+    let light_shadows = match e.light {
+        Some(
+            LightFile::Point { shadows, .. }
+            | LightFile::Spot { shadows, .. }
+            | LightFile::Directional { shadows, .. },
+        ) => shadows,
+        None => true,
+    };
     Ok(EntityDesc {
+        casts_shadow: e.casts_shadow,
+        light_shadows,
         transform: Transform {
             translation: e.position,
             rotation,
@@ -458,6 +498,7 @@ impl SceneFile {
                 sun = Some(SunFile {
                     direction: *direction,
                     colors: *colors,
+                    shadows: e.light_shadows,
                 });
                 continue;
             }
@@ -483,10 +524,12 @@ fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
             attenuation,
             range,
             colors: l.colors,
+            shadows: e.light_shadows,
         },
         LightKind::Directional { direction } => LightFile::Directional {
             direction,
             colors: l.colors,
+            shadows: e.light_shadows,
         },
         LightKind::Spot {
             direction,
@@ -501,6 +544,7 @@ fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
             outer: outer_angle.to_degrees(),
             range,
             colors: l.colors,
+            shadows: e.light_shadows,
         },
     });
     EntityFile {
@@ -516,6 +560,7 @@ fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
         scale: e.transform.scale,
         hitbox: e.hitbox,
         light,
+        casts_shadow: e.casts_shadow,
     }
 }
 

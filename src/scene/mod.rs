@@ -33,6 +33,10 @@ pub struct EntityDesc {
     pub hitbox: Option<Hitbox>,
     /// Light it emits.
     pub light: Option<Light>,
+    /// Its mesh blocks light (off: [`crate::game::NotShadowCaster`]).
+    pub casts_shadow: bool,
+    /// Its light casts shadows (off: [`crate::game::ShadowlessLight`]).
+    pub light_shadows: bool,
 }
 
 /// A whole scene: materials, entities and where the player starts.
@@ -276,6 +280,12 @@ pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
         }
         if let Some(light) = e.light {
             entity.insert(light);
+            if !e.light_shadows {
+                entity.insert(crate::game::ShadowlessLight);
+            }
+        }
+        if !e.casts_shadow {
+            entity.insert(crate::game::NotShadowCaster);
         }
     }
     world.spawn(player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch));
@@ -289,6 +299,8 @@ mod tests {
 
     fn light(kind: LightKind) -> EntityDesc {
         EntityDesc {
+            casts_shadow: true,
+            light_shadows: true,
             transform: Transform::default(),
             shape: None,
             material: None,

@@ -60,6 +60,17 @@ const GROUPS: &[(&str, &[&str])] = &[
         ],
     ),
     ("Light culling", &["light_culling", "light_debug"]),
+    (
+        "Shadows",
+        &[
+            "shadows",
+            "shadow_resolution",
+            "shadow_distance",
+            "shadow_cascades",
+            "shadow_pcf",
+            "shadow_debug",
+        ],
+    ),
     ("Overlay", &["ui", "hud"]),
 ];
 

@@ -146,6 +146,8 @@ fn from_inside_and_above_the_layer_the_gpu_still_matches_the_model() {
 
 fn tall_box(at: Vec3, size: Vec3) -> EntityDesc {
     EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::from_translation(at).with_scale(size),
         shape: Some(Shape::Cube),
         material: Some(0),

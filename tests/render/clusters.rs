@@ -52,6 +52,9 @@ impl Session {
             clouds: false,
             bloom: false,
             skybox: false,
+            // A spot light's map reaches its range, so changing ranges (as the window
+            // test does) would change the shadows too: these tests are about lights.
+            shadows: false,
             ..Settings::default()
         };
         let mut game = Game::new(settings);
@@ -105,6 +108,8 @@ fn lit_pixels(image: &[[f32; 3]]) -> usize {
 
 fn solid(shape: Shape, at: Vec3, size: Vec3) -> EntityDesc {
     EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::from_translation(at).with_scale(size),
         shape: Some(shape),
         material: Some(0),
@@ -152,6 +157,8 @@ fn random_light(rng: &mut Rng, eye: Vec3) -> EntityDesc {
     };
     let colour = rng.vec(0.0, 0.6);
     EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::from_translation(position),
         shape: None,
         material: None,

@@ -45,7 +45,7 @@ pub fn diff(a: &image::RgbaImage, b: &image::RgbaImage) -> Diff {
     }
 }
 
-fn output_dir() -> PathBuf {
+pub fn output_dir() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("failures");
     std::fs::create_dir_all(&dir).expect("create target/tmp/failures");
     dir

@@ -56,6 +56,8 @@ fn lit_floor(light: Light, at: Vec3) -> SceneDesc {
         vec![MaterialDesc::flat("grey", Vec3::splat(0.5)).with_specular(Vec3::ZERO, 1.0)];
     scene.entities = vec![
         EntityDesc {
+            casts_shadow: true,
+            light_shadows: true,
             transform: Transform::from_translation(Vec3::new(0.0, -0.1, 0.0))
                 .with_scale(Vec3::new(40.0, 0.2, 40.0)),
             shape: Some(Shape::Cube),
@@ -64,6 +66,8 @@ fn lit_floor(light: Light, at: Vec3) -> SceneDesc {
             light: None,
         },
         EntityDesc {
+            casts_shadow: true,
+            light_shadows: true,
             transform: Transform::from_translation(at),
             shape: None,
             material: None,

@@ -24,6 +24,8 @@ fn wall_lit_from(from: Vec3) -> u8 {
         ..Default::default()
     };
     let wall = EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::from_translation(Vec3::new(0.0, 1.7, -2.0))
             .with_scale(Vec3::splat(3.0)),
         shape: Some(Shape::Rectangle),
@@ -32,6 +34,8 @@ fn wall_lit_from(from: Vec3) -> u8 {
         light: None,
     };
     let sun = EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::default(),
         shape: None,
         material: None,

@@ -16,6 +16,8 @@ fn wall_scene(texture: &std::path::Path) -> SceneDesc {
     let mut material = MaterialDesc::flat("slow", Vec3::ONE);
     material.maps.diffuse = Some(texture.display().to_string());
     let wall = EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::from_translation(Vec3::new(0.0, 1.7, -2.0))
             .with_scale(Vec3::new(8.0, 8.0, 0.2)),
         shape: Some(Shape::Cube),
@@ -24,6 +26,8 @@ fn wall_scene(texture: &std::path::Path) -> SceneDesc {
         light: None,
     };
     let sun = EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform: Transform::default(),
         shape: None,
         material: None,

@@ -18,5 +18,6 @@ mod overlay;
 mod parallax;
 mod post;
 mod shaders;
+mod shadows;
 mod sky;
 mod window;

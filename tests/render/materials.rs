@@ -38,6 +38,8 @@ fn entity(
     light: Option<Light>,
 ) -> EntityDesc {
     EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
         transform,
         shape,
         material,

@@ -67,6 +67,7 @@ fn light(rng: &mut Rng, view: &ClusterView) -> RenderLight {
         }
     };
     RenderLight {
+        shadows: true,
         kind,
         position,
         direction: rng.direction(),

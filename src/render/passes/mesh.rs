@@ -3,6 +3,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::cloud_shadow::ShadowArea;
+use super::shadows::{CasterDraw, ShadowBindings};
 use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
 use crate::render::clusters::{self, ClusterBuffer, ClusterView};
 use crate::render::extract::{self, BatchKind, InstanceRaw, RenderScene};
@@ -70,6 +71,8 @@ pub struct MeshPass {
     /// The cloud shadow map (sampled for the sun) and its sampler.
     shadow_map: wgpu::TextureView,
     shadow_sampler: wgpu::Sampler,
+    /// The shadow maps, their comparison sampler and uniform.
+    shadow_maps: ShadowBindings,
     /// Instance data writes so far (tests check static scenes are not re-sent).
     pub instance_uploads: u64,
     /// What the last encoded frame drew.
@@ -91,7 +94,7 @@ impl MeshPass {
     pub fn new(
         device: &wgpu::Device,
         (materials, meshes): (MaterialBindings, MeshCache),
-        shadow_map: &wgpu::TextureView,
+        (shadow_map, shadow_maps): (&wgpu::TextureView, &ShadowBindings),
     ) -> Self {
         let lights = LightBuffer::new(device, 16);
         let shader = util::shader(
@@ -120,6 +123,23 @@ impl MeshPass {
                     binding: 4,
                     ..storage_entry
                 },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 6,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+                util::uniform_entry(7, false, wgpu::ShaderStages::FRAGMENT),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -147,7 +167,7 @@ impl MeshPass {
             ..Default::default()
         });
         let clusters = ClusterBuffer::new(device);
-        let shadow = (shadow_map, &shadow_sampler);
+        let shadow = (shadow_map, &shadow_sampler, shadow_maps);
         let buffers = (&frame_buffer, &lights, &clusters);
         let frame_group = Self::frame_group(device, &frame_layout, buffers, shadow);
         Self {
@@ -170,6 +190,7 @@ impl MeshPass {
             clusters,
             shadow_map: shadow_map.clone(),
             shadow_sampler,
+            shadow_maps: shadow_maps.clone(),
             instance_uploads: 0,
             stats: DrawStats::default(),
         }
@@ -246,7 +267,7 @@ impl MeshPass {
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
         (frame, lights, clusters): (&wgpu::Buffer, &LightBuffer, &ClusterBuffer),
-        (shadow_map, shadow_sampler): (&wgpu::TextureView, &wgpu::Sampler),
+        (shadow_map, shadow_sampler, maps): (&wgpu::TextureView, &wgpu::Sampler, &ShadowBindings),
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame group"),
@@ -272,8 +293,52 @@ impl MeshPass {
                     binding: 4,
                     resource: clusters.buffer().as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&maps.maps),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::Sampler(&maps.sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: maps.uniform.as_entire_binding(),
+                },
             ],
         })
+    }
+
+    fn rebind(&mut self, device: &wgpu::Device) {
+        let shadow = (&self.shadow_map, &self.shadow_sampler, &self.shadow_maps);
+        let buffers = (&self.frame_buffer, &self.lights, &self.clusters);
+        self.frame_group = Self::frame_group(device, &self.frame_layout, buffers, shadow);
+    }
+
+    /// Binds new shadow maps (the shadow pass resized them).
+    pub fn set_shadow_maps(&mut self, device: &wgpu::Device, maps: &ShadowBindings) {
+        self.shadow_maps = maps.clone();
+        self.rebind(device);
+    }
+
+    /// The batches that cast shadows, as draws of their meshes' positions, and the
+    /// instance buffer they index (meshes still loading are left out, as here).
+    pub fn caster_draws(&self, scene: &RenderScene) -> (Vec<CasterDraw>, wgpu::Buffer) {
+        let draws = scene
+            .batches
+            .iter()
+            .filter(|b| b.casts_shadow)
+            .filter_map(|b| {
+                let mesh = self.meshes.get(b.shape)?;
+                Some(CasterDraw {
+                    positions: mesh.positions.clone(),
+                    indices: mesh.indices.clone(),
+                    index_count: mesh.index_count,
+                    instances: b.first_instance..b.first_instance + b.count,
+                })
+            })
+            .collect();
+        (draws, self.instance_buffer.clone())
     }
 
     /// Waits for the textures and meshes still loading and swaps them in, so the next
@@ -435,9 +500,7 @@ impl Pass for MeshPass {
             self.clusters.invalidate();
         }
         if rebind {
-            let shadow = (&self.shadow_map, &self.shadow_sampler);
-            let buffers = (&self.frame_buffer, &self.lights, &self.clusters);
-            self.frame_group = Self::frame_group(device, &self.frame_layout, buffers, shadow);
+            self.rebind(device);
         }
         let uniform = self.frame_uniform(frame, scene, &view, clustered);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));

@@ -6,6 +6,7 @@ pub mod cloud_history;
 pub mod cloud_shadow;
 pub mod clouds;
 pub mod mesh;
+pub mod shadows;
 pub mod skybox;
 pub mod tonemap;
 pub mod ui;

@@ -1,0 +1,382 @@
+//! `vidda bench shadows`: what shadow maps cost per frame and how often they are wrong,
+//! per map size and filter, on the default scene. The error is the share of pixels
+//! whose map visibility is on the other side of ½ from an f64 ray test against the
+//! casters' own triangles ([`super::shadow_reference`]), near and far.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use glam::DVec3;
+use serde::Serialize;
+
+use super::shadow_reference::{DebugFrame, Occluders, ShadowMistakes, count_mistakes};
+use crate::game::{Game, LightKind, Settings};
+use crate::headless::{self, RunError, Stat};
+use crate::render::extract::CameraView;
+use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_depth, read_hdr};
+use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
+use crate::scene::{SceneDesc, default_scene, spawn_scene};
+
+/// Options of `vidda bench shadows`.
+#[derive(Args, Clone, Debug)]
+pub struct ShadowBenchArgs {
+    /// Output width, pixels.
+    #[arg(long, default_value_t = 1280)]
+    pub width: u32,
+    /// Output height, pixels.
+    #[arg(long, default_value_t = 720)]
+    pub height: u32,
+    /// Frames timed per case, after the warm-up (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub frames: u32,
+    /// Frames drawn first and not timed.
+    #[arg(long, default_value_t = 2)]
+    pub warmup: u32,
+    /// Shadow map sizes, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [512u32, 1024, 2048, 4096])]
+    pub resolutions: Vec<u32>,
+    /// Filter taps, comma separated (rounded to 1, 4, 9 or 16).
+    #[arg(long, value_delimiter = ',', default_values_t = [1u32, 4, 9, 16])]
+    pub pcf: Vec<u32>,
+    /// Also write the report as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// A frame's cost: wall time and GPU time of the passes that shadows touch.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct FrameCost {
+    /// CPU wall time from simulation to the GPU finishing, ms.
+    pub frame_ms: Stat,
+    /// Sum of every pass's GPU time, ms (`None` without timestamp queries).
+    pub gpu_ms: Option<Stat>,
+    /// The shadow map pass, GPU ms.
+    pub shadow_pass_ms: Option<Stat>,
+    /// The scene pass (where the maps are filtered), GPU ms.
+    pub scene_pass_ms: Option<Stat>,
+}
+
+/// One map size with one filter.
+#[derive(Clone, Debug, Serialize)]
+pub struct ShadowRow {
+    /// Texels along a map's side.
+    pub resolution: u32,
+    /// Comparison taps per lookup.
+    pub pcf: u32,
+    /// What a default frame with these maps costs.
+    pub cost: FrameCost,
+    /// Pixels nearer than [`NEAR_SPLIT`] and beyond, and how many were wrong.
+    pub mistakes: MistakeCounts,
+}
+
+/// [`ShadowMistakes`] with its shares, for JSON.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MistakeCounts {
+    /// Near pixels counted.
+    pub near: usize,
+    /// Near pixels wrong, %.
+    pub near_wrong_percent: f64,
+    /// Far pixels counted.
+    pub far: usize,
+    /// Far pixels wrong, %.
+    pub far_wrong_percent: f64,
+    /// All pixels wrong, %.
+    pub wrong_percent: f64,
+}
+
+impl From<ShadowMistakes> for MistakeCounts {
+    fn from(m: ShadowMistakes) -> Self {
+        Self {
+            near: m.near,
+            near_wrong_percent: m.near_percent(),
+            far: m.far,
+            far_wrong_percent: m.far_percent(),
+            wrong_percent: m.percent(),
+        }
+    }
+}
+
+/// Everything the bench measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct ShadowReport {
+    /// Adapter and backend.
+    pub adapter: String,
+    /// Output size.
+    pub size: [u32; 2],
+    /// Timed frames per case.
+    pub frames: u32,
+    /// The default frame with shadows off.
+    pub without: FrameCost,
+    /// The default frame with the default shadows.
+    pub default: FrameCost,
+    /// Share of the default frame's time that shadows take, % (GPU time if measured,
+    /// else wall time).
+    pub default_share_percent: f64,
+    /// One row per size and filter.
+    pub rows: Vec<ShadowRow>,
+}
+
+/// View depth splitting "near" from "far" pixels, metres.
+pub const NEAR_SPLIT: f64 = 10.0;
+
+/// A game and a renderer of one scene at one size, drawing frames offscreen.
+pub struct Shot {
+    game: Game,
+    extractor: Extractor,
+    renderer: Renderer,
+    target: OffscreenTarget,
+    size: (u32, u32),
+    camera: CameraView,
+}
+
+/// Per pass GPU ms of one frame.
+type PassTimes = Vec<(&'static str, f64)>;
+
+/// A frame read back: the HDR target, the depth buffer and the camera, row-major.
+pub type ReadBack = (Vec<[f32; 3]>, Vec<f32>, CameraView);
+
+impl Shot {
+    /// Spawns `scene` with `settings` and builds a renderer of `size`.
+    pub fn new(
+        gpu: &Gpu,
+        scene: &SceneDesc,
+        settings: Settings,
+        size: (u32, u32),
+    ) -> Result<Self, RunError> {
+        let mut game = Game::new(settings);
+        spawn_scene(&mut game.world, scene).map_err(RunError::Usage)?;
+        let (renderer, target) = gpu
+            .scoped("building the passes", || {
+                let renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1);
+                (renderer, OffscreenTarget::new(&gpu.device, size.0, size.1))
+            })
+            .map_err(RunError::Gpu)?;
+        Ok(Self {
+            extractor: Extractor::new(&mut game.world),
+            game,
+            renderer,
+            target,
+            size,
+            camera: CameraView::default(),
+        })
+    }
+
+    /// The game, to move the player or change settings between frames.
+    pub fn game_mut(&mut self) -> &mut Game {
+        &mut self.game
+    }
+
+    /// The renderer (for its plan and textures).
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+
+    /// Draws one frame (after `dt` of game time) and waits for the GPU: wall ms and
+    /// the GPU ms of every pass that ran.
+    pub fn frame(&mut self, gpu: &Gpu, dt: f64) -> Result<(f64, PassTimes), RunError> {
+        let start = Instant::now();
+        self.game.frame(dt);
+        let scene = self.extractor.extract(&self.game.world);
+        self.camera = scene.camera;
+        let inputs = FrameInputs { scene, ui: None };
+        self.renderer.prepare(&inputs);
+        self.renderer.wait_for_assets();
+        let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
+        self.renderer.submit(commands);
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        gpu.errors.check().map_err(RunError::Gpu)?;
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok((ms, self.renderer.gpu_pass_ms().unwrap_or_default()))
+    }
+
+    /// The last frame's HDR target and depth buffer, and the camera it was drawn from.
+    pub fn read_back(&self, gpu: &Gpu) -> Result<ReadBack, RunError> {
+        let frame = self.renderer.frame_resources();
+        let hdr = read_hdr(&gpu.device, &gpu.queue, &frame.hdr.texture).map_err(RunError::Io)?;
+        let depth =
+            read_depth(&gpu.device, &gpu.queue, &frame.depth.texture).map_err(RunError::Io)?;
+        Ok((hdr, depth, self.camera))
+    }
+
+    /// Output size.
+    pub fn size(&self) -> (u32, u32) {
+        self.size
+    }
+}
+
+/// The unit direction towards the first directional light of `scene`.
+pub fn to_sun(scene: &SceneDesc) -> Option<DVec3> {
+    scene.entities.iter().find_map(|e| match e.light?.kind {
+        LightKind::Directional { direction } => Some(-direction.as_dvec3().normalize()),
+        _ => None,
+    })
+}
+
+/// Draws the shadow debug view of `shot`'s current view (clouds and bloom off, so the
+/// HDR target holds the view's values as written) and counts its mistakes against the
+/// ray test, at every second pixel each way.
+pub fn mistakes(
+    gpu: &Gpu,
+    shot: &mut Shot,
+    scene: &SceneDesc,
+    reach: f64,
+) -> Result<ShadowMistakes, RunError> {
+    let saved = shot.game.world.resource::<Settings>().clone();
+    *shot.game.world.resource_mut::<Settings>() = Settings {
+        shadow_debug: true,
+        clouds: false,
+        bloom: false,
+        ..saved.clone()
+    };
+    shot.frame(gpu, 0.0)?;
+    let (hdr, depth, camera) = shot.read_back(gpu)?;
+    *shot.game.world.resource_mut::<Settings>() = saved;
+    let sun = to_sun(scene).ok_or_else(|| RunError::Usage("the scene has no sun".into()))?;
+    let frame = DebugFrame {
+        hdr: &hdr,
+        depth: &depth,
+        camera: &camera,
+        size: shot.size,
+    };
+    let occluders = Occluders::of(scene);
+    let every_second = |x: u32, y: u32| x.is_multiple_of(2) && y.is_multiple_of(2);
+    Ok(count_mistakes(
+        &frame,
+        &occluders,
+        sun,
+        (NEAR_SPLIT, reach),
+        every_second,
+    ))
+}
+
+/// Times `frames` frames after `warmup` untimed ones.
+fn cost(gpu: &Gpu, shot: &mut Shot, warmup: u32, frames: u32) -> Result<FrameCost, RunError> {
+    let mut samples: [Vec<f64>; 4] = Default::default();
+    for i in 0..warmup + frames.max(1) {
+        let (ms, passes) = shot.frame(gpu, 1.0 / 60.0)?;
+        if i < warmup {
+            continue;
+        }
+        samples[0].push(ms);
+        if !passes.is_empty() {
+            samples[1].push(passes.iter().map(|(_, ms)| ms).sum());
+        }
+        for (name, k) in [("shadows", 2), ("scene", 3)] {
+            if let Some((_, ms)) = passes.iter().find(|(n, _)| *n == name) {
+                samples[k].push(*ms);
+            }
+        }
+    }
+    let stat = |s: &Vec<f64>| (!s.is_empty()).then(|| Stat::of(s));
+    Ok(FrameCost {
+        frame_ms: Stat::of(&samples[0]),
+        gpu_ms: stat(&samples[1]),
+        shadow_pass_ms: stat(&samples[2]),
+        scene_pass_ms: stat(&samples[3]),
+    })
+}
+
+/// The GPU sum if measured, else the wall time.
+fn total(cost: &FrameCost) -> f64 {
+    cost.gpu_ms.map_or(cost.frame_ms.median, |s| s.median)
+}
+
+/// Runs the suite: the default frame without and with shadows, then every size and
+/// filter; prints the tables and writes JSON if asked.
+pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
+    let gpu = Gpu::headless().map_err(RunError::Gpu)?;
+    let size = (args.width.clamp(16, 4096), args.height.clamp(16, 4096));
+    let scene = default_scene();
+    let base = Settings::default();
+    let measure = |settings: Settings| -> Result<(FrameCost, ShadowMistakes), RunError> {
+        let reach = f64::from(settings.shadow_distance) * 0.9;
+        let mut shot = Shot::new(&gpu, &scene, settings, size)?;
+        let cost = cost(&gpu, &mut shot, args.warmup, args.frames)?;
+        Ok((cost, mistakes(&gpu, &mut shot, &scene, reach)?))
+    };
+    let (without, _) = measure(Settings {
+        shadows: false,
+        ..base.clone()
+    })?;
+    let (default, _) = measure(base.clone())?;
+    let mut rows = Vec::new();
+    for &resolution in &args.resolutions {
+        for &pcf in &args.pcf {
+            let settings = Settings {
+                shadow_resolution: resolution.clamp(256, 4096) as f32,
+                shadow_pcf: pcf.clamp(1, 16) as f32,
+                ..base.clone()
+            };
+            let (cost, mistakes) = measure(settings)?;
+            println!(
+                "measured {resolution}² × {pcf} taps: {:.1} ms, {:.2} % wrong",
+                total(&cost),
+                mistakes.percent()
+            );
+            rows.push(ShadowRow {
+                resolution,
+                pcf,
+                cost,
+                mistakes: mistakes.into(),
+            });
+        }
+    }
+    let share = 100.0 * (total(&default) - total(&without)) / total(&default).max(1e-9);
+    let report = ShadowReport {
+        adapter: gpu.adapter_summary().0,
+        size: [size.0, size.1],
+        frames: args.frames,
+        without,
+        default,
+        default_share_percent: share,
+        rows,
+    };
+    print_report(&report);
+    if let Some(path) = &args.json {
+        let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
+        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+    }
+    Ok(())
+}
+
+fn print_report(r: &ShadowReport) {
+    let ms = |s: Option<Stat>| s.map_or("–".to_string(), |s| format!("{:.1}", s.median));
+    println!(
+        "\n| map | taps | shadow pass GPU ms | scene pass GPU ms | frame GPU ms | wrong near % | wrong far % | wrong all % |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    for row in &r.rows {
+        let m = &row.mistakes;
+        println!(
+            "| {}² | {} | {} | {} | {} | {:.2} ({}) | {:.2} ({}) | {:.2} |",
+            row.resolution,
+            row.pcf,
+            ms(row.cost.shadow_pass_ms),
+            ms(row.cost.scene_pass_ms),
+            ms(row.cost.gpu_ms),
+            m.near_wrong_percent,
+            m.near,
+            m.far_wrong_percent,
+            m.far,
+            m.wrong_percent,
+        );
+    }
+    println!(
+        "\nDefault frame: {} GPU ms with shadows, {} without: shadows take {:.1} % of it \
+         (wall {:.1} vs {:.1} ms).",
+        ms(r.default.gpu_ms),
+        ms(r.without.gpu_ms),
+        r.default_share_percent,
+        r.default.frame_ms.median,
+        r.without.frame_ms.median,
+    );
+    println!(
+        "{} at {}×{}, default scene from the spawn, medians of {} frames after warm-up; \
+         wrong = map visibility on the other side of ½ from an f64 ray test against the \
+         casters' triangles, at every second pixel each way that faces the sun, near < {NEAR_SPLIT} m.",
+        r.adapter, r.size[0], r.size[1], r.frames
+    );
+}

@@ -1,0 +1,284 @@
+use super::*;
+
+fn settings() -> ShadowSettings {
+    ShadowSettings::default()
+}
+
+fn camera(position: Vec3, yaw: f32, pitch: f32) -> CameraView {
+    let forward = Vec3::new(
+        -yaw.sin() * pitch.cos(),
+        pitch.sin(),
+        -yaw.cos() * pitch.cos(),
+    );
+    CameraView {
+        position,
+        forward,
+        ..CameraView::default()
+    }
+}
+
+/// A small deterministic generator (SplitMix64) for reproducible cases.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+const SUN: Vec3 = Vec3::new(0.8, -0.9, -0.5);
+
+#[test]
+fn splits_grow_to_the_shadow_distance() {
+    for count in 1..=4 {
+        for distance in [1.0, 50.0, 1000.0] {
+            let splits = cascade_splits(distance, count);
+            assert_eq!(splits.len(), count as usize);
+            assert!((splits[splits.len() - 1] - distance).abs() < distance * 1e-5);
+            assert!(splits.windows(2).all(|w| w[0] < w[1]), "{splits:?}");
+            assert!(splits[0] > 0.0);
+        }
+    }
+    // Out-of-range and NaN settings clamp to what the renderer supports.
+    let wild = Settings {
+        shadow_cascades: 9.0,
+        shadow_resolution: f32::NAN,
+        shadow_pcf: 100.0,
+        shadow_distance: f32::INFINITY,
+        ..Settings::default()
+    };
+    let s = ShadowSettings::from_settings(&wild);
+    assert_eq!((s.cascades, s.resolution, s.pcf_grid), (4, 256, 4));
+    assert_eq!(s.distance, 1000.0);
+    for (taps, grid) in [(1.0, 1), (4.0, 2), (9.0, 3), (16.0, 4), (5.0, 2)] {
+        let s = Settings {
+            shadow_pcf: taps,
+            ..Settings::default()
+        };
+        assert_eq!(ShadowSettings::from_settings(&s).pcf_grid, grid, "{taps}");
+    }
+}
+
+#[test]
+fn every_cascade_holds_its_whole_frustum_slice() {
+    let mut rng = Rng(7);
+    let s = settings();
+    for _ in 0..200 {
+        let cam = camera(
+            Vec3::new(rng.range(-500.0, 500.0), rng.range(0.0, 30.0), 0.0),
+            rng.range(-3.2, 3.2),
+            rng.range(-1.5, 1.5),
+        );
+        let aspect = rng.range(0.3, 3.0);
+        let cascades = fit_cascades(&cam, aspect, SUN, &s);
+        let (forward, right, up) = super::super::extract::view_basis(&cam);
+        let tan = (cam.fov_y * 0.5).tan();
+        let mut start = 0.0;
+        for c in &cascades {
+            for depth in [start, c.far] {
+                for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+                    let p = cam.position
+                        + forward * depth
+                        + right * (sx * tan * aspect * depth)
+                        + up * (sy * tan * depth);
+                    let q = c.view_proj.project_point3(p);
+                    assert!(
+                        q.x.abs() <= 1.0001 && q.y.abs() <= 1.0001,
+                        "corner {p} at {q} outside the cascade"
+                    );
+                    assert!((0.0..=1.0).contains(&q.z), "depth {}", q.z);
+                }
+            }
+            start = c.far;
+        }
+    }
+}
+
+/// Texel snapping: moving or turning the camera by less than a texel shifts where a
+/// world point lands in the map by whole texels only, so an edge stays where it was.
+#[test]
+fn a_camera_move_shifts_the_maps_by_whole_texels_only() {
+    let mut rng = Rng(11);
+    let s = settings();
+    for _ in 0..100 {
+        let base = camera(
+            Vec3::new(rng.range(-100.0, 100.0), 1.7, rng.range(-100.0, 100.0)),
+            rng.range(-3.2, 3.2),
+            rng.range(-0.8, 0.8),
+        );
+        let a = fit_cascades(&base, 16.0 / 9.0, SUN, &s);
+        let moved = CameraView {
+            position: base.position
+                + Vec3::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                ),
+            forward: (base.forward + Vec3::new(rng.range(-0.2, 0.2), 0.0, 0.0)).normalize(),
+            ..base
+        };
+        let b = fit_cascades(&moved, 16.0 / 9.0, SUN, &s);
+        for (ca, cb) in a.iter().zip(&b) {
+            assert_eq!(ca.radius, cb.radius, "the size does not depend on the view");
+            for _ in 0..8 {
+                let p = base.position
+                    + Vec3::new(
+                        rng.range(-5.0, 5.0),
+                        rng.range(-1.0, 3.0),
+                        rng.range(-5.0, 5.0),
+                    );
+                let ta = texel_of(&ca.view_proj, p, s.resolution);
+                let tb = texel_of(&cb.view_proj, p, s.resolution);
+                let shift = tb - ta;
+                for d in [shift.x, shift.y] {
+                    assert!(
+                        (d - d.round()).abs() < 0.02,
+                        "shift {d} texels is not whole (cascade texel {} m)",
+                        ca.texel
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn degenerate_views_and_lights_still_give_finite_maps() {
+    let s = settings();
+    let odd = [
+        (Vec3::ZERO, Vec3::NEG_Y),
+        (Vec3::Y, Vec3::ZERO),
+        (Vec3::new(f32::NAN, 0.0, 0.0), Vec3::NEG_Y),
+        (Vec3::NEG_Y, Vec3::new(0.0, -1.0, 1e-9)),
+    ];
+    for (forward, sun) in odd {
+        let cam = CameraView {
+            forward,
+            ..CameraView::default()
+        };
+        for aspect in [0.0, f32::NAN, 1e6] {
+            for c in fit_cascades(&cam, aspect, sun, &s) {
+                assert!(
+                    is_finite(&c.view_proj) || !forward.is_finite(),
+                    "{forward} {sun} {aspect}"
+                );
+            }
+        }
+    }
+}
+
+fn spot(position: Vec3, direction: Vec3, outer_degrees: f32, range: f32) -> RenderLight {
+    let cos = outer_degrees.to_radians().cos();
+    RenderLight {
+        kind: RenderLightKind::Spot {
+            cos_inner: cos,
+            cos_outer: cos,
+        },
+        position,
+        direction,
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::ONE,
+        specular: Vec3::ONE,
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+        range,
+        shadows: true,
+    }
+}
+
+#[test]
+fn a_spot_map_holds_its_cone_out_to_its_range() {
+    let light = spot(Vec3::new(1.0, 6.0, -2.0), Vec3::NEG_Y, 30.0, 10.0);
+    let (view_proj, tan) = spot_view_proj(&light).expect("a spot light has a map");
+    assert!(
+        tan > 30f32.to_radians().tan(),
+        "a little wider than the cone"
+    );
+    let axis = view_proj.project_point3(light.position + Vec3::NEG_Y * 5.0);
+    assert!(axis.x.abs() < 1e-4 && axis.y.abs() < 1e-4, "{axis}");
+    assert!((0.0..1.0).contains(&axis.z));
+    // A point on the outer cone, just inside the range, is inside the map.
+    let edge_dir = Vec3::new(30f32.to_radians().sin(), -30f32.to_radians().cos(), 0.0);
+    let edge = view_proj.project_point3(light.position + edge_dir * 9.9);
+    assert!(
+        edge.x.abs() < 1.0 && edge.y.abs() < 1.0 && edge.z < 1.0,
+        "{edge}"
+    );
+    // Nearer is smaller in depth (the comparison is "less or equal").
+    let near = view_proj.project_point3(light.position + Vec3::NEG_Y * 1.0);
+    assert!(near.z < axis.z);
+    // A point light, or a spot light without a finite range, has none.
+    let mut point = light;
+    point.kind = RenderLightKind::Point;
+    assert!(spot_view_proj(&point).is_none());
+    let mut unbounded = light;
+    unbounded.range = f32::INFINITY;
+    assert!(spot_view_proj(&unbounded).is_none());
+    let mut wide = light;
+    wide.kind = RenderLightKind::Spot {
+        cos_inner: -1.0,
+        cos_outer: -1.0,
+    };
+    let (m, _) = spot_view_proj(&wide).expect("clamped to 170°");
+    assert!(is_finite(&m));
+}
+
+#[test]
+fn the_nearest_shadowed_spots_get_the_maps() {
+    let mut lights: Vec<RenderLight> = (0..8)
+        .map(|i| spot(Vec3::new(i as f32 * 10.0, 3.0, 0.0), Vec3::NEG_Y, 30.0, 5.0))
+        .collect();
+    lights[1].shadows = false;
+    lights.push(RenderLight {
+        kind: RenderLightKind::Point,
+        ..lights[0]
+    });
+    let chosen = choose_spots(&lights, Vec3::new(31.0, 0.0, 0.0));
+    assert_eq!(chosen.len(), MAX_SPOT_SHADOWS);
+    assert_eq!(chosen[0], 3, "the one over the camera first: {chosen:?}");
+    assert!(!chosen.contains(&1), "shadows off");
+    assert!(!chosen.contains(&8), "a point light");
+    assert!(choose_spots(&[], Vec3::ZERO).is_empty());
+}
+
+#[test]
+fn the_plan_finds_the_sun_and_the_spots_in_shader_order() {
+    let sun = RenderLight {
+        kind: RenderLightKind::Directional,
+        direction: SUN.normalize(),
+        range: f32::INFINITY,
+        ..spot(Vec3::ZERO, Vec3::NEG_Y, 30.0, 5.0)
+    };
+    // A bounded spot first in the scene: the shader puts the sun (a global) first.
+    let lights = vec![spot(Vec3::new(0.0, 4.0, 0.0), Vec3::NEG_Y, 30.0, 8.0), sun];
+    let mut order = ShaderOrder::default();
+    order.sort(&lights);
+    let cam = CameraView::default();
+    let plan = ShadowFrame::plan(&settings(), &cam, 1.5, (&lights, Some(1), &order));
+    assert_eq!(plan.cascades, 3);
+    assert_eq!(plan.layers.len(), 4);
+    assert_eq!(plan.uniform.counts, [3, 0, 1, 0]);
+    assert_eq!(plan.uniform.spot_slots[0], 1);
+    assert_eq!(plan.uniform.spot_slots[1], u32::MAX);
+    // The sun with shadows off: no cascades, and no sun slot.
+    let mut dark = lights.clone();
+    dark[1].shadows = false;
+    let plan = ShadowFrame::plan(&settings(), &cam, 1.5, (&dark, Some(1), &order));
+    assert_eq!((plan.cascades, plan.uniform.counts[1]), (0, u32::MAX));
+    // Shadows off: nothing at all.
+    let off = ShadowSettings {
+        enabled: false,
+        ..settings()
+    };
+    let plan = ShadowFrame::plan(&off, &cam, 1.5, (&lights, Some(1), &order));
+    assert!(plan.layers.is_empty());
+    assert_eq!(plan.uniform, ShadowUniform::none());
+    assert_eq!(std::mem::size_of::<ShadowUniform>(), 608);
+}
