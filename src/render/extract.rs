@@ -544,7 +544,12 @@ mod tests {
         let mut extractor = Extractor::new(&mut game.world);
         let scene = extractor.extract(&game.world);
         // The default floor and bulbs cast none; everything else does.
-        let casters: u32 = scene.batches.iter().filter(|b| b.casts_shadow).map(|b| b.count).sum();
+        let casters: u32 = scene
+            .batches
+            .iter()
+            .filter(|b| b.casts_shadow)
+            .map(|b| b.count)
+            .sum();
         let all: u32 = scene.batches.iter().map(|b| b.count).sum();
         assert_eq!(all - casters, 3, "the floor and two bulbs");
         assert!(scene.lights.iter().all(|l| l.shadows));
@@ -568,16 +573,35 @@ mod tests {
         game.frame(1.0 / 60.0);
         let scene = extractor.extract(&game.world);
         assert!(scene.instances_changed && scene.lights_changed);
-        let crates: Vec<_> = scene.batches.iter().filter(|b| b.material == MaterialId(1)).collect();
+        let crates: Vec<_> = scene
+            .batches
+            .iter()
+            .filter(|b| b.material == MaterialId(1))
+            .collect();
         assert_eq!(crates.len(), 2, "casting and non-casting crates draw apart");
-        assert_eq!(crates.iter().filter(|b| !b.casts_shadow).map(|b| b.count).sum::<u32>(), 1);
+        assert_eq!(
+            crates
+                .iter()
+                .filter(|b| !b.casts_shadow)
+                .map(|b| b.count)
+                .sum::<u32>(),
+            1
+        );
         assert_eq!(scene.lights.iter().filter(|l| !l.shadows).count(), 1);
         game.world.entity_mut(crate_id).remove::<NotShadowCaster>();
         game.world.entity_mut(sun).remove::<ShadowlessLight>();
         game.frame(1.0 / 60.0);
         let scene = extractor.extract(&game.world);
-        assert!(scene.instances_changed && scene.lights_changed, "removals are seen");
-        let casters_again: u32 = scene.batches.iter().filter(|b| b.casts_shadow).map(|b| b.count).sum();
+        assert!(
+            scene.instances_changed && scene.lights_changed,
+            "removals are seen"
+        );
+        let casters_again: u32 = scene
+            .batches
+            .iter()
+            .filter(|b| b.casts_shadow)
+            .map(|b| b.count)
+            .sum();
         assert_eq!(casters_again, casters);
         assert!(scene.lights.iter().all(|l| l.shadows));
     }

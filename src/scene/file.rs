@@ -608,24 +608,42 @@ mod tests {
     fn shadow_switches_load_and_save() {
         let scene = load(&documented_example()).expect("valid");
         let floor = scene.entities.iter().find(|e| e.shape == Some(Shape::Cube));
-        assert!(floor.is_some_and(|f| !f.casts_shadow), "the floor casts none");
-        let lamp = scene.entities.iter().find(|e| {
-            matches!(e.light.map(|l| l.kind), Some(LightKind::Point { .. }))
-        });
-        assert!(lamp.is_some_and(|l| !l.light_shadows), "the lamp casts none");
-        let others = scene.entities.iter().filter(|e| e.casts_shadow && e.light_shadows);
+        assert!(
+            floor.is_some_and(|f| !f.casts_shadow),
+            "the floor casts none"
+        );
+        let lamp = scene
+            .entities
+            .iter()
+            .find(|e| matches!(e.light.map(|l| l.kind), Some(LightKind::Point { .. })));
+        assert!(
+            lamp.is_some_and(|l| !l.light_shadows),
+            "the lamp casts none"
+        );
+        let others = scene
+            .entities
+            .iter()
+            .filter(|e| e.casts_shadow && e.light_shadows);
         assert_eq!(others.count(), 4, "the rest keep the default");
         // Saved and read again, the switches survive; defaults are not written.
         let text = SceneFile::from_desc(&scene).to_ron().expect("serializes");
         assert_eq!(text.matches("casts_shadow: false").count(), 1, "{text}");
         assert_eq!(text.matches("shadows: false").count(), 1, "{text}");
-        let again = SceneFile::parse(&text, "saved.ron").and_then(|f| f.resolve()).expect("reads");
+        let again = SceneFile::parse(&text, "saved.ron")
+            .and_then(|f| f.resolve())
+            .expect("reads");
         let flags = |d: &SceneDesc| -> Vec<(bool, bool)> {
-            d.entities.iter().map(|e| (e.casts_shadow, e.light_shadows)).collect()
+            d.entities
+                .iter()
+                .map(|e| (e.casts_shadow, e.light_shadows))
+                .collect()
         };
         assert_eq!(flags(&again), flags(&scene));
         let typo = load(&variant("casts_shadow: false", "cast_shadow: false")).unwrap_err();
-        assert!(typo.contains("casts_shadow"), "the closest name is offered: {typo}");
+        assert!(
+            typo.contains("casts_shadow"),
+            "the closest name is offered: {typo}"
+        );
     }
 
     #[test]

@@ -169,6 +169,30 @@ fn shadows_fall_where_a_ray_test_against_the_casters_says() {
         );
         assert!(m.near > 5000 && m.far > 500, "{m:?}");
         assert!(shadowed > 1500, "{shadowed} in shadow");
+        // Peter-panning: on the floor within 10 cm of the cube's foot, where the ray
+        // test says shadow, the map must say so too (a shadow pushed off by the bias
+        // leaves a lit gap there).
+        let (contact, attached) = points
+            .iter()
+            .zip(&hdr)
+            .filter_map(|(p, c)| {
+                let p = (*p)?;
+                let (dx, dz) = (
+                    (p.x.abs() - 0.5).max(0.0),
+                    ((p.z + 4.0).abs() - 0.5).max(0.0),
+                );
+                let near_foot = p.y.abs() < 0.01 && dx.max(dz) > 0.0 && dx.hypot(dz) < 0.1;
+                let dark = occluders.blocked(p + to_sun * 1e-3, to_sun, f64::INFINITY);
+                (near_foot && dark && c[2] > 0.05).then_some(c[0] < 0.5)
+            })
+            .fold((0, 0), |(n, k), ok| (n + 1, k + usize::from(ok)));
+        eprintln!("contact: {attached} of {contact} floor pixels by the foot in shadow");
+        assert!(contact > 20, "the cube's foot is in view: {contact}");
+        // Measured: 82–83 of 83 here; a depth offset of 0.002 (about 20 cm) loses 5–7.
+        assert!(
+            attached * 100 >= contact * 96,
+            "{resolution}² × {pcf}: the shadow leaves the cube's foot ({attached}/{contact})"
+        );
         let good = m.near_percent() <= 1.0 && m.far_percent() <= 1.5;
         if !good {
             save(&format!("towers-{resolution}-{pcf}"), &hdr);
