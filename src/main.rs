@@ -83,6 +83,9 @@ enum BenchSuite {
     Clouds(vidda::bench::clouds::CloudBenchArgs),
     /// Lights: frame time against point-light count, clustered against brute force.
     Lights(vidda::bench::lights::LightBenchArgs),
+    /// Frame cost against object count (10 to 100,000 cubes), static and moving, per
+    /// CPU phase and GPU pass.
+    Frame(vidda::bench::frame::FrameBenchArgs),
     /// Shadow maps: cost per frame and wrong pixels against a CPU ray test, per map
     /// size and filter taps.
     Shadows(vidda::bench::shadows::ShadowBenchArgs),
@@ -214,6 +217,7 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
         BenchSuite::Clouds(args) => vidda::bench::clouds::run(&args, settings_from(sets)?),
         BenchSuite::Lights(args) => vidda::bench::lights::run(&args),
         BenchSuite::Shadows(args) => vidda::bench::shadows::run(&args),
+        BenchSuite::Frame(args) => vidda::bench::frame::run(&args),
     }
 }
 

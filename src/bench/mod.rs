@@ -3,6 +3,7 @@
 pub mod bloom;
 pub mod broad;
 pub mod clouds;
+pub mod frame;
 pub mod lights;
 pub mod parallax;
 pub mod parallax_exact;
