@@ -4,7 +4,12 @@
 //! [`Running::frame`]: input → `Game::frame` → extract → prepare → acquire → encode
 //! → submit → present.
 
+mod reload;
+mod state;
+mod watch;
+
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -22,7 +27,10 @@ use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Output, Renderer, UiFrame};
 use crate::scene::{SceneDesc, spawn_scene};
-use crate::ui::{HudStats, Overlay};
+use crate::ui::{HudStats, Overlay, Problems};
+
+pub use reload::reload_scene;
+pub use state::PlayState;
 
 /// A window event reduced to what the game needs, applied at the next frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,11 +141,32 @@ struct Running {
     surface_lost: Option<(Instant, GpuError)>,
     /// Surfaces recreated since the last frame drawn (see [`MAX_RECREATES`]).
     recreated: u32,
+    /// Frames drawn so far.
+    frames: u64,
+    /// The scene file and shaders, watched.
+    reload: reload::LiveReload,
+    /// Where `--state-file` writes, while it works.
+    state_file: Option<state::StateFile>,
+}
+
+/// What [`play`] opens.
+pub struct PlayOptions {
+    /// The scene to play.
+    pub scene: SceneDesc,
+    /// The file it came from, reloaded when it changes (`None`: built in code).
+    pub scene_file: Option<PathBuf>,
+    /// The settings to start with.
+    pub settings: Settings,
+    /// The settings file and what it holds; saved when the settings change.
+    pub persisted: Option<Persisted>,
+    /// The window's inner size, pixels.
+    pub size: (u32, u32),
+    /// Where to write the game's state while playing (see [`PlayState`]).
+    pub state_file: Option<PathBuf>,
 }
 
 struct App {
-    scene: SceneDesc,
-    settings: Settings,
+    options: PlayOptions,
     /// The settings file and what it holds; saved when the settings change.
     persisted: Option<Persisted>,
     last_save: Instant,
@@ -146,13 +175,9 @@ struct App {
     error: Option<RunError>,
 }
 
-/// Opens the window and plays `scene` until it is closed; changed settings are saved
-/// to `persisted`'s file (at most twice a second, and on exit).
-pub fn play(
-    scene: SceneDesc,
-    settings: Settings,
-    persisted: Option<Persisted>,
-) -> Result<(), RunError> {
+/// Opens the window and plays the scene until it is closed; changed settings are
+/// saved to the settings file (at most twice a second, and on exit).
+pub fn play(mut options: PlayOptions) -> Result<(), RunError> {
     let event_loop = EventLoop::new().map_err(|e| {
         RunError::Usage(format!(
             "cannot open a window ({e}): no display found.\n  Set DISPLAY or \
@@ -161,9 +186,8 @@ pub fn play(
         ))
     })?;
     let mut app = App {
-        scene,
-        settings,
-        persisted,
+        persisted: options.persisted.take(),
+        options,
         last_save: Instant::now(),
         running: None,
         events: Vec::new(),
@@ -196,7 +220,10 @@ impl App {
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Running, RunError> {
         let attributes = Window::default_attributes()
             .with_title("vidda")
-            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.options.size.0,
+                self.options.size.1,
+            ));
         let window = Arc::new(
             event_loop
                 .create_window(attributes)
@@ -219,8 +246,9 @@ impl App {
                 Renderer::new(&gpu, surface.format(), width, height)
             })
             .map_err(RunError::Gpu)?;
-        let mut game = Game::new(self.settings.clone());
-        spawn_scene(&mut game.world, &self.scene).map_err(RunError::Usage)?;
+        let mut game = Game::new(self.options.settings.clone());
+        spawn_scene(&mut game.world, &self.options.scene).map_err(RunError::Usage)?;
+        game.world.init_resource::<Problems>();
         let extractor = Extractor::new(&mut game.world);
         let overlay = Overlay::new();
         let egui_input = egui_winit::State::new(
@@ -255,6 +283,9 @@ impl App {
             paused: false,
             surface_lost: None,
             recreated: 0,
+            frames: 0,
+            reload: reload::LiveReload::new(self.options.scene_file.clone()),
+            state_file: self.options.state_file.clone().map(state::StateFile::new),
         };
         running.set_grab(!panel_open);
         Ok(running)
@@ -311,7 +342,8 @@ impl Running {
             .run(&mut self.game.world, input, self.hud.clone());
         self.egui_input.handle_platform_output(&self.window, output);
         let settings = self.game.world.resource::<Settings>();
-        let (open, shown) = (settings.ui, settings.ui || settings.hud);
+        let problems = !self.game.world.resource::<Problems>().0.is_empty();
+        let (open, shown) = (settings.ui, settings.ui || settings.hud || problems);
         if open != self.panel_open {
             self.panel_open = open;
             self.set_grab(!open);
@@ -326,6 +358,7 @@ impl Running {
             // Neither drawn nor simulated: the game waits while nobody can see it.
             return Ok(());
         }
+        self.reload.apply(&mut self.game, &mut self.renderer);
         self.apply_events(events);
         let now = Instant::now();
         let dt = (now - self.last_frame).as_secs_f64();
@@ -362,7 +395,9 @@ impl Running {
         self.renderer.submit(commands);
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
+        self.frames += 1;
         self.update_title(now);
+        self.write_state();
         self.device_state()
     }
 

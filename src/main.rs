@@ -15,11 +15,15 @@ use vidda::scene::{SceneDesc, builtin_scene};
 #[command(
     name = "vidda",
     version,
-    about = "A first-person 3D scene on bevy_ecs + wgpu"
+    about = "A first-person 3D scene on bevy_ecs + wgpu",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// The window's flags when no subcommand is given.
+    #[command(flatten)]
+    play: PlayArgs,
     /// Scene to play: default, stress, stress:N, lights, lights:N or a .ron file.
     #[arg(long, default_value = "default", global = true)]
     scene: String,
@@ -31,7 +35,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Open a window and play (the default).
-    Play,
+    Play(PlayArgs),
     /// Render offscreen and write the last frame as PNG.
     Render(RenderArgs),
     /// Run a benchmark suite.
@@ -39,6 +43,17 @@ enum Command {
         #[command(subcommand)]
         suite: BenchSuite,
     },
+}
+
+#[derive(clap::Args, Clone)]
+struct PlayArgs {
+    /// The window's inner size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Write the game's state (player, view, settings, window) as JSON here while
+    /// playing, for scripts and tests.
+    #[arg(long, value_name = "PATH")]
+    state_file: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -161,29 +176,35 @@ fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError
 
 fn run(cli: Cli) -> Result<(), RunError> {
     match cli.command {
-        None | Some(Command::Play) => {
-            // The window starts from the saved settings; `--set` overrides them for
-            // this run only.
-            let path = config::default_settings_path();
-            let (file, warnings) = path
-                .as_deref()
-                .map_or_else(|| (Settings::default(), Vec::new()), config::load);
-            for warning in warnings {
-                log::warn!("{warning}");
-            }
-            let settings = with_overrides(file.clone(), &cli.sets)?;
-            let scene = scene_from(&cli.scene)?;
-            // The window keeps the cloud noise on disk so a second start loads it.
-            vidda::clouds::use_cache_dir(vidda::clouds::cache::cache_dir(|k| {
-                std::env::var(k).ok()
-            }));
-            let persisted =
-                path.map(|p| config::Persisted::new(p, file, settings.clone(), &cli.sets));
-            vidda::app::play(scene, settings, persisted)
-        }
+        None => play(cli.play, &cli.scene, &cli.sets),
+        Some(Command::Play(args)) => play(args, &cli.scene, &cli.sets),
         Some(Command::Render(args)) => render(args, &cli.scene, &cli.sets),
         Some(Command::Bench { suite }) => bench(suite, &cli.scene, &cli.sets),
     }
+}
+
+/// Opens the window: the saved settings, then `--set` for this run only.
+fn play(args: PlayArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
+    let path = config::default_settings_path();
+    let (file, warnings) = path
+        .as_deref()
+        .map_or_else(|| (Settings::default(), Vec::new()), config::load);
+    for warning in warnings {
+        log::warn!("{warning}");
+    }
+    let settings = with_overrides(file.clone(), sets)?;
+    let desc = scene_from(scene)?;
+    // The window keeps the cloud noise on disk so a second start loads it.
+    vidda::clouds::use_cache_dir(vidda::clouds::cache::cache_dir(|k| std::env::var(k).ok()));
+    let persisted = path.map(|p| config::Persisted::new(p, file, settings.clone(), sets));
+    vidda::app::play(vidda::app::PlayOptions {
+        scene: desc,
+        scene_file: vidda::scene::scene_file(scene),
+        settings,
+        persisted,
+        size: args.size,
+        state_file: args.state_file,
+    })
 }
 
 /// Runs one suite. Only the clouds suite takes `--set` (as its base settings); the

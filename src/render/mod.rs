@@ -14,6 +14,7 @@ pub mod materials;
 pub mod meshes;
 pub mod offscreen;
 pub mod passes;
+pub mod shaders;
 pub mod texture;
 pub mod timing;
 pub mod util;
@@ -27,7 +28,6 @@ pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
 use loader::Workers;
 use materials::MaterialBindings;
 use meshes::MeshCache;
-use passes::Pass;
 use passes::bloom::BloomPass;
 use passes::cloud_shadow::CloudShadowPass;
 use passes::clouds::CloudPass;
@@ -35,6 +35,8 @@ use passes::mesh::MeshPass;
 use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
 use passes::ui::UiPass;
+use passes::{NewShader, Pass};
+use shaders::ShaderError;
 use timing::GpuTimer;
 
 /// The passes in frame order, by name (the HUD and reports list them so).
@@ -47,6 +49,10 @@ pub const PASS_NAMES: [&str; 7] = [
     "tonemap",
     "ui",
 ];
+
+/// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from
+/// (the others are compiled in only).
+pub const RELOADABLE_SHADERS: [&str; 3] = ["mesh.wgsl", "skybox.wgsl", "tonemap.wgsl"];
 
 /// Every pass of the frame.
 struct Passes {
@@ -138,6 +144,31 @@ impl Renderer {
         for pass in self.passes.in_order() {
             pass.resize(&gpu, &self.frame);
         }
+    }
+
+    /// Rebuilds the pipelines made from the file `name` of `shaders/` out of `source`
+    /// (`shown_as` names it in errors). `Ok(false)` for a file no pass reloads; on
+    /// `Err` the passes keep the pipelines they had and the frame draws as before.
+    pub fn reload_shader(
+        &mut self,
+        name: &str,
+        shown_as: &str,
+        source: &str,
+    ) -> Result<bool, ShaderError> {
+        if !RELOADABLE_SHADERS.contains(&name) {
+            return Ok(false);
+        }
+        let module = shaders::compile(&self.device, shown_as, source)?;
+        let shader = NewShader {
+            name,
+            shown_as,
+            module: &module,
+        };
+        let mut used = false;
+        for pass in self.passes.in_order() {
+            used |= pass.reload_shader(&self.device, &shader)?;
+        }
+        Ok(used)
     }
 
     /// Uploads this frame's data; only what the scene marks as changed is written.

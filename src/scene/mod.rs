@@ -4,10 +4,13 @@
 
 mod builtin;
 pub mod file;
+mod respawn;
 
 use bevy_ecs::prelude::*;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
+
+pub use respawn::respawn_scene;
 
 pub use builtin::{
     FLOOR_MATERIAL, LIGHTS_DEFAULT, LIGHTS_MAX, STRESS_DEFAULT_CUBES, default_scene, lights_scene,
@@ -252,9 +255,27 @@ pub fn builtin_scene(name: &str) -> Result<SceneDesc, String> {
     }
 }
 
+/// The file [`builtin_scene`] reads for `name`, if it reads one (live reload
+/// watches it): the default scene's file, or a `.ron` file.
+pub fn scene_file(name: &str) -> Option<std::path::PathBuf> {
+    let path = match name {
+        "default" => assets_dir().join("scenes/default.ron"),
+        _ if name.ends_with(".ron") => std::path::PathBuf::from(name),
+        _ => return None,
+    };
+    path.is_file().then_some(path)
+}
+
 /// Validates `desc` and spawns it into `world`; nothing is spawned if it is invalid.
 pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
     desc.validate()?;
+    spawn_entities(world, desc);
+    world.spawn(player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch));
+    Ok(())
+}
+
+/// Spawns `desc`'s materials and entities (not the player) into `world`.
+fn spawn_entities(world: &mut World, desc: &SceneDesc) {
     let first = {
         let mut materials = world.resource_mut::<Materials>();
         let first = materials.len() as u32;
@@ -278,8 +299,6 @@ pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
             entity.insert(light);
         }
     }
-    world.spawn(player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch));
-    Ok(())
 }
 
 #[cfg(test)]

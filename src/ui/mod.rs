@@ -40,7 +40,14 @@ pub struct OverlayState {
     pub lights: Vec<LightRow>,
     /// Numbers for the HUD.
     pub hud: HudStats,
+    /// Files that could not be used, from [`Problems`] (shown, never edited).
+    pub problems: Vec<String>,
 }
+
+/// Files the game could not use while playing (a scene or shader with an error),
+/// one line each, `file:line:column: message`; the overlay shows them until fixed.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct Problems(pub Vec<String>);
 
 /// Draws the overlay for this frame and handles its keys: F1 opens and closes the
 /// panel, F3 the HUD.
@@ -57,6 +64,11 @@ pub fn overlay_ui(ctx: &egui::Context, state: &mut OverlayState) {
     }
     if state.settings.ui {
         panel::show(ctx, state);
+    } else if !state.problems.is_empty() {
+        // The panel shows them when open; closed, a corner still does.
+        egui::Area::new(egui::Id::unique("problems"))
+            .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
+            .show(ctx, |ui| panel::problems(ui, &state.problems));
     }
 }
 
@@ -95,6 +107,14 @@ impl Overlay {
         overlay
     }
 
+    /// Where the panel drew the slider rail of setting `name` last frame, in physical
+    /// pixels (min x, min y, max x, max y); `None` before it was drawn.
+    pub fn control_rect(&self, name: &str) -> Option<[f32; 4]> {
+        let rect: egui::Rect = self.ctx.data(|d| d.get_temp(panel::control_id(name)))?;
+        let scale = self.ctx.pixels_per_point();
+        Some([rect.min.x, rect.min.y, rect.max.x, rect.max.y].map(|v| v * scale))
+    }
+
     /// The egui context (for the window integration's input handling).
     pub fn context(&self) -> &egui::Context {
         &self.ctx
@@ -113,6 +133,10 @@ impl Overlay {
             settings: world.resource::<Settings>().clone(),
             lights: light_rows(world),
             hud,
+            problems: world
+                .get_resource::<Problems>()
+                .map(|p| p.0.clone())
+                .unwrap_or_default(),
         };
         let before = state.clone();
         let output = self
@@ -199,6 +223,7 @@ mod tests {
             },
             lights: Vec::new(),
             hud: HudStats::default(),
+            problems: Vec::new(),
         }
     }
 

@@ -72,10 +72,24 @@ pub fn show(ctx: &egui::Context, state: &mut OverlayState) {
         .collapsible(false)
         .show(ctx, |ui| {
             ui.label("F1 closes this panel · F3 toggles the HUD");
+            problems(ui, &state.problems);
             egui::ScrollArea::vertical()
                 .max_height(ctx.content_rect().height() - 80.0)
                 .show(ui, |ui| contents(ui, state));
         });
+}
+
+/// Files that could not be used, one red line each (nothing when there are none).
+pub fn problems(ui: &mut egui::Ui, problems: &[String]) {
+    for problem in problems {
+        ui.colored_label(egui::Color32::from_rgb(255, 110, 100), problem);
+    }
+}
+
+/// Where [`setting`] keeps the rectangle of a slider's rail in egui's memory
+/// (the window reports it to scripts in its state file).
+pub fn control_id(name: &str) -> egui::Id {
+    egui::Id::unique(("setting control", name))
 }
 
 fn contents(ui: &mut egui::Ui, state: &mut OverlayState) {
@@ -122,13 +136,23 @@ fn setting(ui: &mut egui::Ui, settings: &mut Settings, info: &SettingInfo) {
             let value = field(settings);
             // Wide ranges that start at 0 (exposure, cloud range) need a log scale.
             let log = min >= 0.0 && max / min.max(1e-3) > 1000.0;
-            ui.add(
-                egui::Slider::new(value, min..=max)
-                    .text(info.name)
-                    .logarithmic(log)
-                    .clamping(egui::SliderClamping::Always),
-            )
-            .on_hover_text(info.doc);
+            let response = ui
+                .add(
+                    egui::Slider::new(value, min..=max)
+                        .text(info.name)
+                        .logarithmic(log)
+                        .clamping(egui::SliderClamping::Always),
+                )
+                .on_hover_text(info.doc);
+            // The rail is the row's first `slider_width` points (number box and
+            // label follow it).
+            let width = ui.spacing().slider_width;
+            let rail = egui::Rect::from_min_size(
+                response.rect.min,
+                egui::vec2(width, response.rect.height()),
+            );
+            ui.ctx()
+                .data_mut(|d| d.insert_temp(control_id(info.name), rail));
         }
         SettingKind::Toggle { field } => {
             ui.checkbox(field(settings), info.name)

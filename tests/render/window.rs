@@ -1,183 +1,242 @@
-//! The window under Xvfb, scripted from outside: a minimized window stops drawing
-//! (and simulating), and a window destroyed from outside ends the game cleanly.
+//! The window under Xvfb, played with real X input events (xdotool: keys, clicks,
+//! relative mouse motion under the grab) the way a person plays it: look, walk, jump,
+//! exposure and cloud-range keys, the panel and its exposure slider, a scene edited
+//! while playing, resize, minimise and restore, and the close button's
+//! WM_DELETE_WINDOW. After each step a screenshot of the window, read back from the X
+//! server, shows what a player would see; the game's `--state-file` gives the exact
+//! numbers. A second test destroys the window from outside.
 //!
-//! Skipped, with a message, where Xvfb, xdotool or xprop is missing. Every wait has a
-//! deadline and every process started here is killed when the test ends.
+//! Skipped, with a message, where Xvfb, xdotool, xprop or python3-xlib is missing.
+//! Screenshots are kept in the test's folder and copied to
+//! `target/tmp/failures/window/` when a test fails.
 
-use std::io::BufRead;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+mod x11;
 
-/// A child process that is stopped when dropped, however the test ends: asked to
-/// terminate first (Xvfb then removes its socket and lock file), killed after 5 s.
-struct Killed(std::process::Child);
+use std::path::Path;
+use std::time::Duration;
 
-impl Drop for Killed {
-    fn drop(&mut self) {
-        if let Ok(None) = self.0.try_wait() {
-            let _ = Command::new("kill").arg(self.0.id().to_string()).status();
-            let start = Instant::now();
-            while matches!(self.0.try_wait(), Ok(None)) && start.elapsed() < Duration::from_secs(5)
-            {
-                std::thread::sleep(Duration::from_millis(50));
-            }
-        }
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
+use x11::{Game, KeepOnFailure, Xvfb, brightness, cores_busy, crop, difference};
+
+/// A small window keeps frames fast on one rasterizer thread.
+const SIZE: &str = "480x300";
+const SECONDS: fn(u64) -> Duration = Duration::from_secs;
+
+fn horizontal(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
-fn have(tool: &str) -> bool {
-    Command::new("sh")
-        .args(["-c", &format!("command -v {tool}")])
-        .stdout(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
-/// Starts Xvfb on a free display (it picks one and writes its number) and returns
-/// it with its `DISPLAY` value.
-fn xvfb() -> (Killed, String) {
-    let mut child = Command::new("Xvfb")
-        .args([
-            "-displayfd",
-            "1",
-            "-screen",
-            "0",
-            "1280x800x24",
-            "-nolisten",
-            "tcp",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start Xvfb");
-    let stdout = child.stdout.take().expect("Xvfb's stdout");
-    let child = Killed(child);
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let mut line = String::new();
-        let _ = std::io::BufReader::new(stdout).read_line(&mut line);
-        let _ = tx.send(line);
+/// A click grabs the cursor; then relative motion turns the view.
+fn look_around(x: &Xvfb, game: &mut Game) {
+    x.xdotool(&["windowfocus", "--sync", &game.window]);
+    x.xdotool(&[
+        "mousemove",
+        "--window",
+        &game.window,
+        "240",
+        "150",
+        "click",
+        "1",
+    ]);
+    let before = game.wait("the click grabs the cursor", SECONDS(20), |s| s.grabbed);
+    let still = game.shot("0-start");
+    game.settle();
+    let noise = difference(&still, &game.shot("0-start-again"));
+    x.xdotool(&["mousemove_relative", "--", "120", "0"]);
+    let turned = game.wait("the mouse turns the view", SECONDS(20), |s| {
+        (s.yaw - before.yaw).abs() > 0.2
     });
-    let number = rx
-        .recv_timeout(Duration::from_secs(20))
-        .expect("Xvfb reports its display within 20 s");
-    (child, format!(":{}", number.trim()))
+    assert!(
+        turned.yaw < before.yaw,
+        "moving right turns right (yaw falls)"
+    );
+    game.settle();
+    let change = difference(&still, &game.shot("1-turned"));
+    eprintln!("turn: image changed {change:.4} (still: {noise:.4})");
+    assert!(
+        change > 0.04 && change > 4.0 * noise,
+        "the view turned: mean change {change:.4}, between still frames {noise:.4}"
+    );
 }
 
-/// Runs an X client to completion (each has 10 s) and returns its stdout.
-fn x(display: &str, program: &str, args: &[&str]) -> String {
-    let out = Command::new("timeout")
-        .arg("10")
-        .arg(program)
-        .args(args)
-        .env("DISPLAY", display)
-        .output()
-        .unwrap_or_else(|e| panic!("run {program}: {e}"));
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// CPU seconds (user + system) the process has used so far.
-fn cpu_seconds(pid: u32) -> f64 {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).expect("the game runs");
-    // Fields after the command name (which may hold spaces, inside parentheses).
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let ticks = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
-    // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name;
-    // Linux counts them in 1/100 s (USER_HZ).
-    (ticks(11) + ticks(12)) / 100.0
-}
-
-/// Average cores the process keeps busy over `span`.
-fn cores_busy(pid: u32, span: Duration) -> f64 {
-    let before = cpu_seconds(pid);
-    std::thread::sleep(span);
-    (cpu_seconds(pid) - before) / span.as_secs_f64()
-}
-
-fn wait_until<T>(limit: Duration, mut poll: impl FnMut() -> Option<T>) -> Option<T> {
-    let start = Instant::now();
-    while start.elapsed() < limit {
-        if let Some(value) = poll() {
-            return Some(value);
-        }
-        std::thread::sleep(Duration::from_millis(200));
-    }
-    None
-}
-
-#[test]
-fn minimizing_pauses_frames_and_closing_from_outside_ends_cleanly() {
-    let missing: Vec<&str> = ["Xvfb", "xdotool", "xprop", "timeout"]
-        .into_iter()
-        .filter(|tool| !have(tool))
-        .collect();
-    if !missing.is_empty() {
-        eprintln!(
-            "skipped: the window test needs {} (apt-get install xvfb xdotool x11-utils)",
-            missing.join(", ")
-        );
-        return;
-    }
-    let (_xvfb, display) = xvfb();
-    let scratch = tempfile::tempdir().expect("temporary folder");
-    let stderr_path = scratch.path().join("stderr.txt");
-    let game = Command::new(env!("CARGO_BIN_EXE_vidda"))
-        .env("DISPLAY", &display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env_remove("XDG_RUNTIME_DIR")
-        .env_remove("RUST_LOG")
-        // Its settings and cloud-noise cache stay in this test's folder.
-        .env("VIDDA_CONFIG", scratch.path().join("settings.conf"))
-        .env("VIDDA_CACHE", scratch.path().join("cache"))
-        // One rasterizer thread: the test measures, it need not be fast.
-        .env("LP_NUM_THREADS", "1")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&stderr_path).expect("stderr file"))
-        .spawn()
-        .expect("start vidda");
-    let pid = game.id();
-    let mut game = Killed(game);
-    let stderr = || std::fs::read_to_string(&stderr_path).unwrap_or_default();
-
-    let window = wait_until(Duration::from_secs(60), || {
-        let found = x(&display, "xdotool", &["search", "--name", "^vidda"]);
-        found.lines().next().map(str::to_string)
-    })
-    .unwrap_or_else(|| {
-        let state = game.0.try_wait();
-        panic!(
-            "no vidda window on {display} within 60 s (process: {state:?}); stderr:\n{}",
-            stderr()
-        )
+/// Holding W walks; Space jumps and the player lands again.
+fn walk_and_jump(x: &Xvfb, game: &mut Game) {
+    let start = game.settle();
+    let before = game.shot("1-turned-again");
+    x.xdotool(&["keydown", "w"]);
+    game.wait("holding W walks 1.5 m", SECONDS(30), |s| {
+        horizontal(s.position, start.position) > 1.5
     });
-    // The title shows the frame rate once frames run (after the renderer and the
-    // cloud noise are built, which keep a core busy on their own).
-    wait_until(Duration::from_secs(120), || {
-        x(&display, "xdotool", &["getwindowname", &window])
-            .contains("fps")
-            .then_some(())
-    })
-    .unwrap_or_else(|| panic!("no frames within 120 s; stderr:\n{}", stderr()));
+    x.xdotool(&["keyup", "w"]);
+    let stopped = game.settle();
+    let walked = game.shot("2-walked");
+    let change = difference(&before, &walked);
+    eprintln!("walk: image changed {change:.4}");
+    assert!(change > 0.02, "the view moved with the player: {change:.4}");
+    assert!(stopped.grounded, "walking on the floor");
 
-    // What a window manager does to minimize: the EWMH hidden state, then unmap.
-    x(
-        &display,
+    let ground = stopped.position[1];
+    x.xdotool(&["key", "space"]);
+    let up = game.wait("Space jumps", SECONDS(20), |s| s.position[1] > ground + 0.3);
+    assert!(!up.grounded, "in the air");
+    game.shot("3-jumping");
+    let landed = game.wait("and lands", SECONDS(20), |s| {
+        s.grounded && s.frame > up.frame && (s.position[1] - ground).abs() < 1e-3
+    });
+    eprintln!(
+        "jump: {:.2} m up, landed at {:.3}",
+        up.position[1] - ground,
+        landed.position[1]
+    );
+    game.settle();
+    let back = game.shot("3-landed");
+    assert!(
+        difference(&walked, &back) < 0.03,
+        "back on the ground, the view is as before the jump"
+    );
+}
+
+/// Q darkens, E brightens; 1 and 2 shorten and lengthen the cloud range.
+fn exposure_and_clouds(x: &Xvfb, game: &mut Game) {
+    let start = game.settle();
+    let normal = brightness(&game.shot("4-exposure"), u32::MAX);
+    x.xdotool(&["key", "q", "q", "q"]);
+    let darker = start.exposure / 1.1f32.powi(3);
+    game.wait("Q lowers exposure", SECONDS(20), |s| {
+        (s.exposure - darker).abs() < 1e-3
+    });
+    game.settle();
+    let dark = brightness(&game.shot("4-darker"), u32::MAX);
+    x.xdotool(&["key", "e", "e", "e", "e", "e", "e"]);
+    let brighter = start.exposure * 1.1f32.powi(3);
+    game.wait("E raises exposure", SECONDS(20), |s| {
+        (s.exposure - brighter).abs() < 1e-3
+    });
+    game.settle();
+    let bright = brightness(&game.shot("4-brighter"), u32::MAX);
+    eprintln!("exposure: brightness {normal:.3} → Q {dark:.3} → E {bright:.3}");
+    assert!(dark < normal - 0.02, "Q darkens: {normal:.3} → {dark:.3}");
+    assert!(
+        bright > normal + 0.02,
+        "E brightens: {normal:.3} → {bright:.3}"
+    );
+
+    let range = start.cloud_range;
+    x.xdotool(&["key", "1"]);
+    game.wait("1 shortens the cloud range", SECONDS(20), |s| {
+        (s.cloud_range - range / 1.25).abs() < 0.5
+    });
+    x.xdotool(&["key", "2", "2"]);
+    game.wait("2 lengthens it", SECONDS(20), |s| {
+        (s.cloud_range - range * 1.25).abs() < 0.5
+    });
+}
+
+/// F1 opens the panel; dragging the exposure slider changes exposure and its number.
+fn panel_and_slider(x: &Xvfb, game: &mut Game) {
+    let before = game.shot("5-before-panel");
+    x.xdotool(&["key", "F1"]);
+    let open = game.wait("F1 opens the panel", SECONDS(20), |s| {
+        s.panel && !s.grabbed && s.exposure_slider.is_some()
+    });
+    game.settle();
+    let panel = game.shot("5-panel");
+    let [x0, y0, x1, y1] = open.exposure_slider.unwrap_or_default().map(|v| v as u32);
+    // The panel sits at the right edge; the slider is inside it.
+    let right = [x0.saturating_sub(20), 0, 480, 300];
+    let change = difference(&crop(&before, right), &crop(&panel, right));
+    eprintln!("panel: its area changed {change:.4}; exposure rail at {x0},{y0}..{x1},{y1}");
+    assert!(change > 0.1, "the panel appeared: {change:.4}");
+    // Its number box and label follow the rail on the same row.
+    let number = [x1, y0, x1 + 60, y1];
+    let y = ((y0 + y1) / 2).to_string();
+    let at = |f: f32| ((x0 as f32 + f * (x1 - x0) as f32) as u32).to_string();
+    x.xdotool(&[
+        "mousemove",
+        "--window",
+        &game.window,
+        &at(0.3),
+        &y,
+        "mousedown",
+        "1",
+    ]);
+    game.settle();
+    x.xdotool(&["mousemove", "--window", &game.window, &at(0.6), &y]);
+    game.settle();
+    x.xdotool(&["mousemove", "--window", &game.window, &at(0.9), &y]);
+    game.settle();
+    x.xdotool(&["mouseup", "1"]);
+    let dragged = game.wait("the drag raises exposure", SECONDS(20), |s| {
+        s.exposure > open.exposure * 1.5
+    });
+    game.settle();
+    let after = game.shot("5-dragged");
+    let shown = difference(&crop(&panel, number), &crop(&after, number));
+    eprintln!(
+        "slider: exposure {:.2} → {:.2}; its number changed {shown:.4}",
+        open.exposure, dragged.exposure
+    );
+    assert!(
+        shown > 0.02,
+        "the number beside the slider changed: {shown:.4}"
+    );
+    assert!(
+        brightness(&after, x0) > brightness(&panel, x0) + 0.02,
+        "the scene left of the panel got brighter"
+    );
+    x.xdotool(&["key", "F1"]);
+    game.wait("F1 closes the panel", SECONDS(20), |s| !s.panel);
+}
+
+/// Editing the scene file while playing respawns it; the player stays put. A broken
+/// file is reported with its line and column and the old scene plays on.
+fn edit_scene(game: &mut Game, scene: &Path, text: &str) {
+    let start = game.settle();
+    let at = text.find("entities: [").expect("the scene lists entities");
+    let line = text[..at].lines().count() + 1;
+    std::fs::write(scene, text.replacen("entities: [", "entities: [ oops", 1))
+        .expect("break the scene");
+    let broken = game.wait("a broken scene is reported", SECONDS(10), |s| {
+        !s.problems.is_empty()
+    });
+    let problem = &broken.problems[0];
+    assert!(
+        problem.contains(&format!("scene.ron:{line}:")),
+        "line {line}: {problem}"
+    );
+    assert_eq!(broken.meshes, start.meshes, "the old scene plays on");
+    // The fix also takes the triangle's mesh away, so the change is countable.
+    let fewer = text.replacen("mesh: Some(Triangle),", "", 1);
+    assert_ne!(fewer, text, "the default scene has a triangle");
+    std::fs::write(scene, fewer).expect("fix the scene");
+    let fixed = game.wait("the fixed scene is respawned", SECONDS(10), |s| {
+        s.problems.is_empty() && s.reloads > start.reloads
+    });
+    assert_eq!(fixed.meshes + 1, start.meshes, "one mesh fewer");
+    assert!(
+        horizontal(fixed.position, start.position) < 0.01 && fixed.yaw == start.yaw,
+        "the player keeps place and view: {:?} → {:?}",
+        start.position,
+        fixed.position
+    );
+}
+
+/// A resize reaches the game and the screenshot has the new size; minimised, the
+/// game neither draws nor simulates, and restored it goes on.
+fn resize_minimise_restore(x: &Xvfb, game: &mut Game) {
+    x.xdotool(&["windowsize", &game.window, "400", "260"]);
+    game.wait("the resize reaches the game", SECONDS(20), |s| {
+        s.window == [400, 260]
+    });
+    game.settle();
+    assert_eq!(game.shot("7-resized").dimensions(), (400, 260));
+
+    // What a window manager does to minimise: the EWMH hidden state, then unmap.
+    let w = game.window.clone();
+    x.run(
         "xprop",
         &[
             "-id",
-            &window,
+            &w,
             "-f",
             "_NET_WM_STATE",
             "32a",
@@ -186,35 +245,79 @@ fn minimizing_pauses_frames_and_closing_from_outside_ends_cleanly() {
             "_NET_WM_STATE_HIDDEN",
         ],
     );
-    x(&display, "xdotool", &["windowunmap", &window]);
+    x.xdotool(&["windowunmap", &w]);
     std::thread::sleep(Duration::from_secs(1));
-    let hidden = cores_busy(pid, Duration::from_secs(2));
-    eprintln!("minimized: {hidden:.3} cores busy");
+    let frozen = game.state().map(|s| s.frame);
+    let hidden = cores_busy(game.pid(), SECONDS(2));
+    eprintln!("minimised: {hidden:.3} cores busy");
     assert!(
         hidden < 0.1,
-        "minimized, the game waits for events: {hidden:.2} cores busy (it drew on at \
-         about one core per rasterizer thread before)"
+        "minimised, the game waits: {hidden:.2} cores busy"
+    );
+    assert_eq!(
+        game.state().map(|s| s.frame),
+        frozen,
+        "no frames while minimised"
     );
 
-    x(
-        &display,
-        "xprop",
-        &["-id", &window, "-remove", "_NET_WM_STATE"],
-    );
-    x(&display, "xdotool", &["windowmap", &window]);
-    std::thread::sleep(Duration::from_secs(1));
-    let shown = cores_busy(pid, Duration::from_secs(2));
-    eprintln!("shown again: {shown:.3} cores busy");
+    x.run("xprop", &["-id", &w, "-remove", "_NET_WM_STATE"]);
+    x.xdotool(&["windowmap", &w]);
+    let frame = frozen.unwrap_or(0);
+    game.wait("frames resume when restored", SECONDS(20), |s| {
+        s.frame > frame + 2
+    });
+    let shown = cores_busy(game.pid(), SECONDS(2));
+    eprintln!("restored: {shown:.3} cores busy");
     assert!(
         shown > 0.15,
-        "shown again, frames resume: {shown:.2} cores busy"
+        "restored, frames go on: {shown:.2} cores busy"
     );
+    game.shot("8-restored");
+}
 
+#[test]
+fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
+    let Some(python) = x11::tools() else { return };
+    let x = Xvfb::start(python);
+    let scratch = tempfile::tempdir().expect("temporary folder");
+    let scene = scratch.path().join("scene.ron");
+    let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.ron");
+    let text = std::fs::read_to_string(default).expect("the default scene");
+    std::fs::write(&scene, &text).expect("a scene to edit");
+    let scene_arg = scene.to_string_lossy().into_owned();
+    let mut game = Game::launch(
+        &x,
+        scratch.path(),
+        &["--size", SIZE, "--scene", &scene_arg],
+        &[],
+    );
+    let _keep = KeepOnFailure(game.shots().to_path_buf());
+
+    look_around(&x, &mut game);
+    walk_and_jump(&x, &mut game);
+    exposure_and_clouds(&x, &mut game);
+    panel_and_slider(&x, &mut game);
+    edit_scene(&mut game, &scene, &text);
+    resize_minimise_restore(&x, &mut game);
+
+    // The close button: WM_DELETE_WINDOW, as a window manager sends it.
+    x.helper(&["delete", &game.window]);
+    let status = game.wait_exit(SECONDS(20));
+    let log = game.stderr();
+    assert!(status.success(), "exit {status}; stderr:\n{log}");
+    assert!(!log.contains("panicked"), "{log}");
+}
+
+#[test]
+fn a_window_destroyed_from_outside_ends_the_game_cleanly() {
+    let Some(python) = x11::tools() else { return };
+    let x = Xvfb::start(python);
+    let scratch = tempfile::tempdir().expect("temporary folder");
+    let mut game = Game::launch(&x, scratch.path(), &["--size", "160x100"], &[]);
     // XDestroyWindow from outside: a clean exit, not a panic in Surface::configure.
-    x(&display, "xdotool", &["windowclose", &window]);
-    let status = wait_until(Duration::from_secs(20), || game.0.try_wait().ok().flatten())
-        .unwrap_or_else(|| panic!("still running 20 s after its window was destroyed"));
-    let log = stderr();
+    x.xdotool(&["windowclose", &game.window]);
+    let status = game.wait_exit(SECONDS(20));
+    let log = game.stderr();
     assert!(status.success(), "exit {status}; stderr:\n{log}");
     assert!(!log.contains("panicked"), "{log}");
     assert!(

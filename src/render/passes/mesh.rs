@@ -55,6 +55,8 @@ pub struct MeshPass {
     plain: wgpu::RenderPipeline,
     colored: wgpu::RenderPipeline,
     textured: wgpu::RenderPipeline,
+    /// What the three pipelines are built on, kept to rebuild them (shader reload).
+    pipeline_layout: wgpu::PipelineLayout,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
@@ -154,6 +156,7 @@ impl MeshPass {
             plain,
             colored,
             textured,
+            pipeline_layout: layout,
             frame_layout,
             frame_buffer,
             frame_group,
@@ -466,5 +469,23 @@ impl Pass for MeshPass {
         let color = super::color_attachment(&frame.hdr.view, Some(CLEAR_COLOR));
         let mut pass = ctx.render_pass("scene pass", color, Some(depth), (true, true));
         self.stats = self.draw(&mut pass, inputs.scene);
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &super::NewShader<'_>,
+    ) -> Result<bool, crate::render::shaders::ShaderError> {
+        if shader.name != "mesh.wgsl" {
+            return Ok(false);
+        }
+        let layout = &self.pipeline_layout;
+        let kinds = [BatchKind::Plain, BatchKind::Colored, BatchKind::Textured];
+        let [plain, colored, textured] =
+            crate::render::shaders::build(device, shader.shown_as, || {
+                kinds.map(|kind| Self::pipeline(device, layout, shader.module, kind))
+            })?;
+        (self.plain, self.colored, self.textured) = (plain, colored, textured);
+        Ok(true)
     }
 }

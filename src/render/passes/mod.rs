@@ -11,6 +11,7 @@ pub mod tonemap;
 pub mod ui;
 
 use super::extract::RenderScene;
+use super::shaders::ShaderError;
 use super::timing::GpuTimer;
 
 /// Format of the HDR scene colour.
@@ -237,4 +238,24 @@ pub trait Pass {
 
     /// Records the pass.
     fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>);
+
+    /// Rebuilds the pipelines made from `shader` if this pass uses it; `Ok(false)`
+    /// when it does not. On `Err` the pass keeps the pipelines it had.
+    fn reload_shader(
+        &mut self,
+        _device: &wgpu::Device,
+        _shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        Ok(false)
+    }
+}
+
+/// A shader of `shaders/` compiled anew, for [`Pass::reload_shader`].
+pub struct NewShader<'a> {
+    /// Its file name in `shaders/` (`tonemap.wgsl`), which passes match on.
+    pub name: &'a str,
+    /// The path errors name.
+    pub shown_as: &'a str,
+    /// The compiled module.
+    pub module: &'a wgpu::ShaderModule,
 }

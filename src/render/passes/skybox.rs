@@ -5,8 +5,9 @@ use std::path::Path;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
-use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass};
 use crate::render::extract::CameraView;
+use crate::render::shaders::{self, ShaderError};
 use crate::render::texture::{self, ColorSpace, MipChain, TextureLoad};
 use crate::render::util;
 
@@ -27,6 +28,7 @@ struct SkyUniform {
 /// Pipeline, cubemap and uniform of the sky.
 pub struct SkyboxPass {
     pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
     group: wgpu::BindGroup,
     /// How the six faces loaded.
@@ -139,6 +141,32 @@ fn upload_cubemap(
 }
 
 impl SkyboxPass {
+    fn pipeline(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        layout: &wgpu::BindGroupLayout,
+    ) -> wgpu::RenderPipeline {
+        util::fullscreen_pipeline(
+            device,
+            &util::Fullscreen {
+                label: "skybox",
+                shader,
+                entry_points: ("vs_sky", "fs_sky"),
+                layout,
+                format: HDR_FORMAT,
+                depth: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(false),
+                    // Cleared depth is 0 (far); the sky at 0 passes only where it still is.
+                    depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                blend: None,
+            },
+        )
+    }
+
     /// Builds the pipeline and loads the cubemap from `dir`.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, dir: &Path) -> Self {
         let shader = util::shader(
@@ -154,25 +182,7 @@ impl SkyboxPass {
                 util::sampler_entry(2),
             ],
         });
-        let pipeline = util::fullscreen_pipeline(
-            device,
-            &util::Fullscreen {
-                label: "skybox",
-                shader: &shader,
-                entry_points: ("vs_sky", "fs_sky"),
-                layout: &layout,
-                format: HDR_FORMAT,
-                depth: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(false),
-                    // Cleared depth is 0 (far); the sky at 0 passes only where it still is.
-                    depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                blend: None,
-            },
-        );
+        let pipeline = Self::pipeline(device, &shader, &layout);
         let uniform = util::writable_buffer(
             device,
             "skybox uniform",
@@ -211,6 +221,7 @@ impl SkyboxPass {
         });
         Self {
             pipeline,
+            layout,
             uniform,
             group,
             loads,
@@ -259,6 +270,20 @@ impl Pass for SkyboxPass {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.group, &[]);
         pass.draw(0..3, 0..1);
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        if shader.name != "skybox.wgsl" {
+            return Ok(false);
+        }
+        self.pipeline = shaders::build(device, shader.shown_as, || {
+            Self::pipeline(device, shader.module, &self.layout)
+        })?;
+        Ok(true)
     }
 }
 

@@ -3,8 +3,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, Pass};
+use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass};
 use crate::game::settings::Tonemapper;
+use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
 #[repr(C)]
@@ -19,6 +20,7 @@ struct Params {
 /// The fullscreen tonemap pipeline for one output format.
 pub struct TonemapPass {
     pipeline: wgpu::RenderPipeline,
+    format: wgpu::TextureFormat,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     group: wgpu::BindGroup,
@@ -66,18 +68,7 @@ impl TonemapPass {
                 util::uniform_entry(1, false, wgpu::ShaderStages::FRAGMENT),
             ],
         });
-        let pipeline = util::fullscreen_pipeline(
-            device,
-            &util::Fullscreen {
-                label: "tonemap",
-                shader: &shader,
-                entry_points: ("vs_fullscreen", "fs_tonemap"),
-                layout: &layout,
-                format: output_format,
-                depth: None,
-                blend: None,
-            },
-        );
+        let pipeline = Self::pipeline(device, &shader, &layout, output_format);
         let params = util::writable_buffer(
             device,
             "tonemap params",
@@ -87,11 +78,32 @@ impl TonemapPass {
         let group = Self::group(device, &layout, &frame.hdr.view, &params);
         Self {
             pipeline,
+            format: output_format,
             layout,
             params,
             group,
             encode_srgb: !output_format.is_srgb(),
         }
+    }
+
+    fn pipeline(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        layout: &wgpu::BindGroupLayout,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::RenderPipeline {
+        util::fullscreen_pipeline(
+            device,
+            &util::Fullscreen {
+                label: "tonemap",
+                shader,
+                entry_points: ("vs_fullscreen", "fs_tonemap"),
+                layout,
+                format,
+                depth: None,
+                blend: None,
+            },
+        )
     }
 
     fn group(
@@ -151,6 +163,20 @@ impl Pass for TonemapPass {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.group, &[]);
         pass.draw(0..3, 0..1);
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        if shader.name != "tonemap.wgsl" {
+            return Ok(false);
+        }
+        self.pipeline = shaders::build(device, shader.shown_as, || {
+            Self::pipeline(device, shader.module, &self.layout, self.format)
+        })?;
+        Ok(true)
     }
 }
 

@@ -1,0 +1,131 @@
+//! `--state-file`: the game's state as JSON, rewritten while playing (atomically, at
+//! most 20 times a second), so scripts and tests that drive the window from outside
+//! can check exactly what happened.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+/// Shortest time between two writes.
+const EVERY: Duration = Duration::from_millis(50);
+
+/// What the state file holds.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PlayState {
+    /// Frames drawn so far.
+    pub frame: u64,
+    /// The player's feet, metres.
+    pub position: [f64; 3],
+    /// View yaw and pitch, radians.
+    pub yaw: f32,
+    /// See `yaw`.
+    pub pitch: f32,
+    /// Standing on something.
+    pub grounded: bool,
+    /// The `exposure` setting.
+    pub exposure: f32,
+    /// The `cloud_range` setting, metres.
+    pub cloud_range: f32,
+    /// The settings panel is open.
+    pub panel: bool,
+    /// Mouse look is on (the cursor is grabbed).
+    pub grabbed: bool,
+    /// The window's inner size, pixels.
+    pub window: [u32; 2],
+    /// The exposure slider's rail in window pixels (min x, min y, max x, max y),
+    /// while the panel is open.
+    pub exposure_slider: Option<[f32; 4]>,
+    /// Entities drawn with a mesh.
+    pub meshes: usize,
+    /// Files live reload applied so far.
+    pub reloads: u32,
+    /// Files that could not be used (see `ui::Problems`).
+    pub problems: Vec<String>,
+}
+
+/// Where the state goes, and when it was last written.
+pub struct StateFile {
+    path: PathBuf,
+    next: Instant,
+}
+
+impl StateFile {
+    /// Writes to `path` (its folder must exist).
+    pub fn new(path: PathBuf) -> Self {
+        Self {
+            path,
+            next: Instant::now(),
+        }
+    }
+
+    /// Writes the state `collect` gives, unless the last write was under 50 ms ago.
+    /// `false` once a write failed (the caller stops writing; it was logged).
+    pub fn write(&mut self, collect: impl FnOnce() -> PlayState) -> bool {
+        let now = Instant::now();
+        if now < self.next {
+            return true;
+        }
+        self.next = now + EVERY;
+        let written = serde_json::to_vec_pretty(&collect())
+            .map_err(|e| e.to_string())
+            .and_then(|json| crate::headless::write_atomically(&self.path, &json));
+        match written {
+            Ok(()) => true,
+            Err(e) => {
+                log::warn!("--state-file: {e}; no longer written");
+                false
+            }
+        }
+    }
+}
+
+impl super::Running {
+    /// Writes the state file, if there is one (see [`StateFile::write`]).
+    pub(super) fn write_state(&mut self) {
+        let Some(mut file) = self.state_file.take() else {
+            return;
+        };
+        if file.write(|| self.play_state()) {
+            self.state_file = Some(file);
+        }
+    }
+
+    /// The state as it is now.
+    fn play_state(&mut self) -> PlayState {
+        use crate::game::{Mesh, Settings};
+        let player = self.game.player_state();
+        let meshes = self
+            .game
+            .world
+            .query::<&Mesh>()
+            .iter(&self.game.world)
+            .count();
+        let settings = self.game.world.resource::<Settings>();
+        let panel = settings.ui;
+        let size = self.window.inner_size();
+        PlayState {
+            frame: self.frames,
+            position: player.map_or([0.0; 3], |(body, ..)| body.position.to_array()),
+            yaw: player.map_or(0.0, |(.., look)| look.yaw),
+            pitch: player.map_or(0.0, |(.., look)| look.pitch),
+            grounded: player.is_some_and(|(_, _, grounded, _)| grounded.0),
+            exposure: settings.exposure,
+            cloud_range: settings.cloud_range,
+            panel,
+            grabbed: self.grabbed,
+            window: [size.width, size.height],
+            exposure_slider: panel
+                .then(|| self.overlay.control_rect("exposure"))
+                .flatten(),
+            meshes,
+            reloads: self.reload.applied,
+            problems: self
+                .game
+                .world
+                .get_resource::<crate::ui::Problems>()
+                .map(|p| p.0.clone())
+                .unwrap_or_default(),
+        }
+    }
+}

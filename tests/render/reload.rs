@@ -1,0 +1,94 @@
+//! Live reload of a shader on the GPU: a broken file keeps the old pipeline drawing
+//! and says where it is wrong; the fixed file's change shows in the next frame.
+
+use vidda::render::extract::RenderScene;
+use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+use vidda::render::{FrameInputs, Gpu, Renderer};
+
+const TONEMAP: &str = include_str!("../../shaders/tonemap.wgsl");
+
+/// Mean red and blue of a frame of the empty scene (the clear colour, a daytime blue).
+fn red_blue(gpu: &Gpu, renderer: &mut Renderer, target: &OffscreenTarget) -> (f64, f64) {
+    let scene = RenderScene {
+        exposure: 1.0,
+        ..Default::default()
+    };
+    let inputs = FrameInputs {
+        scene: &scene,
+        ui: None,
+    };
+    renderer.prepare(&inputs);
+    let (commands, _) = renderer.encode(&inputs, &target.output);
+    renderer.submit(commands);
+    let image = target.read(&gpu.device, &gpu.queue).expect("read back");
+    let n = f64::from(image.width() * image.height());
+    let sum = |c: usize| image.pixels().map(|p| f64::from(p[c])).sum::<f64>() / n;
+    (sum(0), sum(2))
+}
+
+#[test]
+fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 16, 16);
+    let target = OffscreenTarget::new(&gpu.device, 16, 16);
+    let (red, blue) = red_blue(&gpu, &mut renderer, &target);
+    assert!(
+        blue > red + 40.0,
+        "the sky is blue: red {red:.0}, blue {blue:.0}"
+    );
+
+    // A syntax error on a known line: the message names file, line and column.
+    let broken = format!("{TONEMAP}\nfn broken() {{ let x = ; }}\n");
+    let line = broken.lines().count() as u32;
+    let column = "fn broken() { let x = ".len() as u32 + 1;
+    let err = renderer
+        .reload_shader("tonemap.wgsl", "shaders/tonemap.wgsl", &broken)
+        .expect_err("a syntax error is refused");
+    assert_eq!(err.location, Some((line, column)), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with(&format!("shaders/tonemap.wgsl:{line}:{column}: ")),
+        "{err}"
+    );
+    // Valid WGSL the pipeline cannot use (its entry point is gone): refused too.
+    let renamed = TONEMAP.replace("fn fs_tonemap(", "fn fs_renamed(");
+    let err = renderer
+        .reload_shader("tonemap.wgsl", "shaders/tonemap.wgsl", &renamed)
+        .expect_err("a missing entry point is refused");
+    assert!(
+        err.to_string().starts_with("shaders/tonemap.wgsl: "),
+        "{err}"
+    );
+    assert_eq!(
+        red_blue(&gpu, &mut renderer, &target),
+        (red, blue),
+        "the old pipeline still draws, exactly as before"
+    );
+    assert_eq!(
+        gpu.errors.count(),
+        0,
+        "nothing reached the uncaptured handler"
+    );
+
+    // The fix swaps red and blue, which the next frame shows.
+    let fixed = TONEMAP.replace(
+        "var encoded = linear_to_srgb(mapped);",
+        "var encoded = linear_to_srgb(mapped).bgr;",
+    );
+    assert_ne!(fixed, TONEMAP, "the line to change is in tonemap.wgsl");
+    assert_eq!(
+        renderer.reload_shader("tonemap.wgsl", "shaders/tonemap.wgsl", &fixed),
+        Ok(true)
+    );
+    let (new_red, new_blue) = red_blue(&gpu, &mut renderer, &target);
+    assert!(
+        (new_red - blue).abs() < 2.0 && (new_blue - red).abs() < 2.0,
+        "red and blue swapped: ({red:.0}, {blue:.0}) → ({new_red:.0}, {new_blue:.0})"
+    );
+    assert_eq!(
+        renderer.reload_shader("seed_bloom.wgsl", "shaders/seed_bloom.wgsl", "not wgsl"),
+        Ok(false),
+        "a shader the frame does not use is not compiled"
+    );
+    assert_eq!(gpu.errors.count(), 0);
+}
