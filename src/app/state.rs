@@ -103,7 +103,9 @@ impl super::Running {
             .count();
         let settings = self.game.world.resource::<Settings>();
         let panel = settings.ui;
-        let size = self.window.inner_size();
+        // The surface's size, not the window's: asking X for the latter panics in
+        // winit once the window was destroyed from outside.
+        let (width, height) = self.surface.size();
         PlayState {
             frame: self.frames,
             position: player.map_or([0.0; 3], |(body, ..)| body.position.to_array()),
@@ -114,7 +116,7 @@ impl super::Running {
             cloud_range: settings.cloud_range,
             panel,
             grabbed: self.grabbed,
-            window: [size.width, size.height],
+            window: [width, height],
             exposure_slider: panel
                 .then(|| self.overlay.control_rect("exposure"))
                 .flatten(),

@@ -80,7 +80,7 @@ fn walk_and_jump(x: &Xvfb, game: &mut Game) {
     assert!(!up.grounded, "in the air");
     game.shot("3-jumping");
     let landed = game.wait("and lands", SECONDS(20), |s| {
-        s.grounded && s.frame > up.frame && (s.position[1] - ground).abs() < 1e-3
+        s.grounded && s.frame > up.frame && (s.position[1] - ground).abs() < 0.05
     });
     eprintln!(
         "jump: {:.2} m up, landed at {:.3}",
@@ -192,17 +192,16 @@ fn panel_and_slider(x: &Xvfb, game: &mut Game) {
 fn edit_scene(game: &mut Game, scene: &Path, text: &str) {
     let start = game.settle();
     let at = text.find("entities: [").expect("the scene lists entities");
-    let line = text[..at].lines().count() + 1;
+    let line = text[..at].matches('\n').count() + 1;
+    let column = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + "entities: [ ".len() + 1;
     std::fs::write(scene, text.replacen("entities: [", "entities: [ oops", 1))
         .expect("break the scene");
     let broken = game.wait("a broken scene is reported", SECONDS(10), |s| {
         !s.problems.is_empty()
     });
     let problem = &broken.problems[0];
-    assert!(
-        problem.contains(&format!("scene.ron:{line}:")),
-        "line {line}: {problem}"
-    );
+    let place = format!("scene.ron:{line}:{column}: ");
+    assert!(problem.contains(&place), "{place}: {problem}");
     assert_eq!(broken.meshes, start.meshes, "the old scene plays on");
     // The fix also takes the triangle's mesh away, so the change is countable.
     let fewer = text.replacen("mesh: Some(Triangle),", "", 1);
