@@ -91,7 +91,7 @@ mod tests {
         std::thread::sleep(Duration::from_millis(60));
         assert!(watcher.changed().is_empty(), "nothing was written yet");
         std::fs::write(&a, "one, longer").unwrap();
-        assert_eq!(wait_for(&watcher), [a.clone()]);
+        assert_eq!(wait_for(&watcher), std::slice::from_ref(&a));
         let c = dir.path().join("c.wgsl");
         std::fs::write(&c, "new").unwrap();
         assert_eq!(wait_for(&watcher), [c]);

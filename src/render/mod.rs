@@ -50,9 +50,16 @@ pub const PASS_NAMES: [&str; 7] = [
     "ui",
 ];
 
-/// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from
-/// (the others are compiled in only).
-pub const RELOADABLE_SHADERS: [&str; 3] = ["mesh.wgsl", "skybox.wgsl", "tonemap.wgsl"];
+/// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from.
+/// The clouds' shader is compiled in only (its march, composite and history
+/// pipelines are built inside their passes' constructors).
+pub const RELOADABLE_SHADERS: [&str; 5] = [
+    "bloom.wgsl",
+    "cloud_shadow.wgsl",
+    "mesh.wgsl",
+    "skybox.wgsl",
+    "tonemap.wgsl",
+];
 
 /// Every pass of the frame.
 struct Passes {

@@ -42,11 +42,17 @@ pub fn shaders_dir() -> PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")
 }
 
-/// The first line of wgpu's message, without naga's "error: " prefix.
+/// The first line of wgpu's message, without naga's "error: " prefix or the
+/// "Shader 'label' " that repeats the file name.
 fn first_line(message: &str) -> String {
     let line = message.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
     let line = line.trim();
-    line.strip_prefix("error: ").unwrap_or(line).to_string()
+    let line = line.strip_prefix("error: ").unwrap_or(line);
+    let unnamed = line
+        .strip_prefix("Shader '")
+        .and_then(|rest| rest.split_once("' "))
+        .map_or(line, |(_, rest)| rest);
+    unnamed.to_string()
 }
 
 /// Compiles `source` (the text of `file`) into a module, or says where it is wrong.
@@ -118,5 +124,9 @@ mod tests {
         };
         assert_eq!(e.to_string(), "shaders/a.wgsl: expected ';'");
         assert_eq!(first_line("\nerror: bad thing\n  ┌─ x"), "bad thing");
+        assert_eq!(
+            first_line("Shader 'shaders/a.wgsl' parsing error: expected ';'"),
+            "parsing error: expected ';'"
+        );
     }
 }

@@ -92,3 +92,26 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
     );
     assert_eq!(gpu.errors.count(), 0);
 }
+
+#[test]
+fn every_reloadable_shader_rebuilds_its_pipelines_from_its_file() {
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 16, 16);
+    let target = OffscreenTarget::new(&gpu.device, 16, 16);
+    let before = red_blue(&gpu, &mut renderer, &target);
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for name in vidda::render::RELOADABLE_SHADERS {
+        let source = std::fs::read_to_string(dir.join(name)).expect("the shader file");
+        assert_eq!(
+            renderer.reload_shader(name, name, &source),
+            Ok(true),
+            "{name}: a pass rebuilt its pipelines"
+        );
+    }
+    assert_eq!(
+        red_blue(&gpu, &mut renderer, &target),
+        before,
+        "the same files draw the same frame"
+    );
+    assert_eq!(gpu.errors.count(), 0);
+}

@@ -219,6 +219,65 @@ fn edit_scene(game: &mut Game, scene: &Path, text: &str) {
     );
 }
 
+/// Mean red and blue of `image`, 0..255.
+fn red_blue(image: &image::RgbImage) -> (f64, f64) {
+    let n = f64::from(image.width() * image.height()).max(1.0);
+    let mean = |c: usize| image.pixels().map(|p| f64::from(p[c])).sum::<f64>() / n;
+    (mean(0), mean(2))
+}
+
+/// Saving a broken shader shows its error (file:line:column) over the game, which
+/// draws on; the fix shows at once (here: red and blue swapped), the original again.
+fn edit_shader(game: &mut Game, shaders: &Path) {
+    let file = shaders.join("tonemap.wgsl");
+    let original = std::fs::read_to_string(&file).expect("the tonemap shader");
+    let start = game.settle();
+    let before = game.shot("6-before-shader");
+    let broken = format!("{original}\nfn broken() {{ let x = ; }}\n");
+    let place = format!(
+        "tonemap.wgsl:{}:{}: ",
+        broken.lines().count(),
+        "fn broken() { let x = ".len() + 1
+    );
+    std::fs::write(&file, &broken).expect("break the shader");
+    let reported = game.wait("a broken shader is reported", SECONDS(10), |s| {
+        !s.problems.is_empty()
+    });
+    assert!(
+        reported.problems[0].contains(&place),
+        "{place}: {:?}",
+        reported.problems
+    );
+    game.settle();
+    let shown = game.shot("6-shader-error");
+    let (w, h) = shown.dimensions();
+    let corner = [0, h - 40, w / 2, h];
+    let change = difference(&crop(&before, corner), &crop(&shown, corner));
+    eprintln!("shader error: the lower left corner changed {change:.4}");
+    assert!(change > 0.01, "the error shows over the game: {change:.4}");
+
+    let swapped = original.replace(
+        "var encoded = linear_to_srgb(mapped);",
+        "var encoded = linear_to_srgb(mapped).bgr;",
+    );
+    std::fs::write(&file, swapped).expect("fix the shader");
+    game.wait("the fixed shader is used", SECONDS(10), |s| {
+        s.problems.is_empty() && s.reloads > start.reloads
+    });
+    game.settle();
+    let (red, blue) = red_blue(&before);
+    let (new_red, new_blue) = red_blue(&game.shot("6-shader-fixed"));
+    eprintln!("shader fix: red, blue ({red:.0}, {blue:.0}) → ({new_red:.0}, {new_blue:.0})");
+    assert!(
+        blue > red && new_red > new_blue,
+        "the fixed shader's swap shows: ({red:.0}, {blue:.0}) → ({new_red:.0}, {new_blue:.0})"
+    );
+    std::fs::write(&file, original).expect("restore the shader");
+    game.wait("the original shader is back", SECONDS(10), |s| {
+        s.reloads > start.reloads + 1
+    });
+}
+
 /// A resize reaches the game and the screenshot has the new size; minimised, the
 /// game neither draws nor simulates, and restored it goes on.
 fn resize_minimise_restore(x: &Xvfb, game: &mut Game) {
@@ -284,19 +343,28 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     let text = std::fs::read_to_string(default).expect("the default scene");
     std::fs::write(&scene, &text).expect("a scene to edit");
     let scene_arg = scene.to_string_lossy().into_owned();
+    // A copy of shaders/ to edit, read by the game instead of the source tree's.
+    let shaders = scratch.path().join("shaders");
+    std::fs::create_dir_all(&shaders).expect("a shader folder");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for entry in std::fs::read_dir(source).expect("shaders/").flatten() {
+        std::fs::copy(entry.path(), shaders.join(entry.file_name())).expect("copy a shader");
+    }
     let mut game = Game::launch(
         &x,
         scratch.path(),
         &["--size", SIZE, "--scene", &scene_arg],
-        &[],
+        &[("VIDDA_SHADERS", &shaders)],
     );
     let _keep = KeepOnFailure(game.shots().to_path_buf());
 
     look_around(&x, &mut game);
     walk_and_jump(&x, &mut game);
     exposure_and_clouds(&x, &mut game);
-    panel_and_slider(&x, &mut game);
     edit_scene(&mut game, &scene, &text);
+    edit_shader(&mut game, &shaders);
+    // Last before the window steps: the drag leaves a bright exposure.
+    panel_and_slider(&x, &mut game);
     resize_minimise_restore(&x, &mut game);
 
     // The close button: WM_DELETE_WINDOW, as a window manager sends it.

@@ -6,7 +6,8 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass};
+use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
 /// Format of the bloom chain.
@@ -97,34 +98,8 @@ impl BloomPass {
                 util::uniform_entry(2, false, wgpu::ShaderStages::FRAGMENT),
             ],
         });
-        let pipeline = |label, entry, format, blend| {
-            util::fullscreen_pipeline(
-                device,
-                &util::Fullscreen {
-                    label,
-                    shader: &shader,
-                    entry_points: ("vs_fullscreen", entry),
-                    layout: &layout,
-                    format,
-                    depth: None,
-                    blend,
-                },
-            )
-        };
-        let prefilter = pipeline("bloom prefilter", "fs_prefilter", BLOOM_FORMAT, None);
-        let downsample = pipeline("bloom downsample", "fs_downsample", BLOOM_FORMAT, None);
-        let upsample = pipeline(
-            "bloom upsample",
-            "fs_upsample",
-            BLOOM_FORMAT,
-            Some(ADDITIVE),
-        );
-        let composite = pipeline(
-            "bloom composite",
-            "fs_composite",
-            HDR_FORMAT,
-            Some(ADDITIVE),
-        );
+        let [prefilter, downsample, upsample, composite] =
+            Self::pipelines(device, &shader, &layout);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("bloom sampler"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -151,6 +126,44 @@ impl BloomPass {
             max_dim,
             karis: true,
         }
+    }
+
+    /// The prefilter, downsample, upsample and composite pipelines from `shader`.
+    fn pipelines(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        layout: &wgpu::BindGroupLayout,
+    ) -> [wgpu::RenderPipeline; 4] {
+        let pipeline = |label, entry, format, blend| {
+            util::fullscreen_pipeline(
+                device,
+                &util::Fullscreen {
+                    label,
+                    shader,
+                    entry_points: ("vs_fullscreen", entry),
+                    layout,
+                    format,
+                    depth: None,
+                    blend,
+                },
+            )
+        };
+        [
+            pipeline("bloom prefilter", "fs_prefilter", BLOOM_FORMAT, None),
+            pipeline("bloom downsample", "fs_downsample", BLOOM_FORMAT, None),
+            pipeline(
+                "bloom upsample",
+                "fs_upsample",
+                BLOOM_FORMAT,
+                Some(ADDITIVE),
+            ),
+            pipeline(
+                "bloom composite",
+                "fs_composite",
+                HDR_FORMAT,
+                Some(ADDITIVE),
+            ),
+        ]
     }
 
     /// Mip levels in the current chain.
@@ -315,6 +328,26 @@ impl Pass for BloomPass {
             &chain.composite,
             (false, (false, true)),
         );
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        if shader.name != "bloom.wgsl" {
+            return Ok(false);
+        }
+        let built = shaders::build(device, shader.shown_as, || {
+            Self::pipelines(device, shader.module, &self.layout)
+        })?;
+        [
+            self.prefilter,
+            self.downsample,
+            self.upsample,
+            self.composite,
+        ] = built;
+        Ok(true)
     }
 }
 

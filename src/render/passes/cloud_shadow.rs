@@ -4,8 +4,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, Pass, Target};
+use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass, Target};
 use crate::render::extract::RenderScene;
+use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
 /// Texels along each side of the map.
@@ -60,6 +61,7 @@ impl ShadowArea {
 /// The map, its pipeline and uniform.
 pub struct CloudShadowPass {
     pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
     group: wgpu::BindGroup,
     map: Target,
@@ -68,6 +70,25 @@ pub struct CloudShadowPass {
 }
 
 impl CloudShadowPass {
+    fn pipeline(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        layout: &wgpu::BindGroupLayout,
+    ) -> wgpu::RenderPipeline {
+        util::fullscreen_pipeline(
+            device,
+            &util::Fullscreen {
+                label: "cloud shadow",
+                shader,
+                entry_points: ("vs_fullscreen", "fs_shadow"),
+                layout,
+                format: SHADOW_FORMAT,
+                depth: None,
+                blend: None,
+            },
+        )
+    }
+
     /// Builds the pass over the clouds' `base_noise` volume and its repeating sampler.
     pub fn new(
         device: &wgpu::Device,
@@ -86,18 +107,7 @@ impl CloudShadowPass {
                 util::sampler_entry(2),
             ],
         });
-        let pipeline = util::fullscreen_pipeline(
-            device,
-            &util::Fullscreen {
-                label: "cloud shadow",
-                shader: &shader,
-                entry_points: ("vs_fullscreen", "fs_shadow"),
-                layout: &layout,
-                format: SHADOW_FORMAT,
-                depth: None,
-                blend: None,
-            },
-        );
+        let pipeline = Self::pipeline(device, &shader, &layout);
         let uniform = util::writable_buffer(
             device,
             "cloud shadow uniform",
@@ -134,6 +144,7 @@ impl CloudShadowPass {
         );
         Self {
             pipeline,
+            layout,
             uniform,
             group,
             map,
@@ -193,5 +204,19 @@ impl Pass for CloudShadowPass {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.group, &[]);
         pass.draw(0..3, 0..1);
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        if shader.name != "cloud_shadow.wgsl" {
+            return Ok(false);
+        }
+        self.pipeline = shaders::build(device, shader.shown_as, || {
+            Self::pipeline(device, shader.module, &self.layout)
+        })?;
+        Ok(true)
     }
 }
