@@ -103,7 +103,7 @@ pub struct PlayOptions {
     pub settings: Settings,
     /// The settings file and what it holds; saved when the settings change.
     pub persisted: Option<Persisted>,
-    /// The window's inner size, pixels.
+    /// The window's inner size, logical pixels.
     pub size: (u32, u32),
     /// Where to write the game's state while playing (see [`PlayState`]).
     pub state_file: Option<PathBuf>,
@@ -164,7 +164,7 @@ impl App {
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Running, RunError> {
         let attributes = Window::default_attributes()
             .with_title("vidda")
-            .with_inner_size(winit::dpi::PhysicalSize::new(
+            .with_inner_size(winit::dpi::LogicalSize::new(
                 self.options.size.0,
                 self.options.size.1,
             ));

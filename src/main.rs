@@ -15,13 +15,12 @@ use vidda::scene::{SceneDesc, builtin_scene};
 #[command(
     name = "vidda",
     version,
-    about = "A first-person 3D scene on bevy_ecs + wgpu",
-    args_conflicts_with_subcommands = true
+    about = "A first-person 3D scene on bevy_ecs + wgpu"
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
-    /// The window's flags when no subcommand is given.
+    /// The window's flags, also taken without `play`.
     #[command(flatten)]
     play: PlayArgs,
     /// Scene to play: default, stress, stress:N, lights, lights:N or a .ron file.
@@ -47,9 +46,9 @@ enum Command {
 
 #[derive(clap::Args, Clone)]
 struct PlayArgs {
-    /// The window's inner size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-    size: (u32, u32),
+    /// The window's inner size in logical pixels, WIDTHxHEIGHT [default: 1280x720].
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
     /// Write the game's state (player, view, settings, window) as JSON here while
     /// playing, for scripts and tests.
     #[arg(long, value_name = "PATH")]
@@ -177,7 +176,21 @@ fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError
 fn run(cli: Cli) -> Result<(), RunError> {
     match cli.command {
         None => play(cli.play, &cli.scene, &cli.sets),
-        Some(Command::Play(args)) => play(args, &cli.scene, &cli.sets),
+        Some(Command::Play(args)) => {
+            let merged = PlayArgs {
+                size: args.size.or(cli.play.size),
+                state_file: args.state_file.or(cli.play.state_file),
+            };
+            play(merged, &cli.scene, &cli.sets)
+        }
+        Some(_) if cli.play.size.is_some() || cli.play.state_file.is_some() => {
+            // Before a subcommand they would be silently ignored.
+            Err(RunError::Usage(
+                "--size and --state-file before a subcommand are the window's; give \
+                 `render` its own --size after it"
+                    .into(),
+            ))
+        }
         Some(Command::Render(args)) => render(args, &cli.scene, &cli.sets),
         Some(Command::Bench { suite }) => bench(suite, &cli.scene, &cli.sets),
     }
@@ -202,7 +215,7 @@ fn play(args: PlayArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
         scene_file: vidda::scene::scene_file(scene),
         settings,
         persisted,
-        size: args.size,
+        size: args.size.unwrap_or((1280, 720)),
         state_file: args.state_file,
     })
 }

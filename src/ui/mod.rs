@@ -68,6 +68,8 @@ pub fn overlay_ui(ctx: &egui::Context, state: &mut OverlayState) {
         // The panel shows them when open; closed, a corner still does.
         egui::Area::new(egui::Id::unique("problems"))
             .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
+            // Text only: a click there still grabs the cursor for the game.
+            .interactable(false)
             .show(ctx, |ui| panel::problems(ui, &state.problems));
     }
 }
