@@ -118,6 +118,10 @@ fn bad_flags_exit_2_with_a_message() {
         &["bench", "sphere", "--set", "exposure=2"][..],
         &["bench", "physics", "--scene", "stress"][..],
         &["bench", "clouds", "--set", "cloud_stepz=3"][..],
+        // The window's flags before a subcommand would be ignored there.
+        &["--size", "8x8", "render"][..],
+        &["--state-file", "s.json", "bench", "sphere"][..],
+        &["play", "--size", "0x3"][..],
     ] {
         let out = vidda(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

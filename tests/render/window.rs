@@ -88,10 +88,11 @@ fn walk_and_jump(x: &Xvfb, game: &mut Game) {
         landed.position[1]
     );
     game.settle();
-    let back = game.shot("3-landed");
+    let back = difference(&walked, &game.shot("3-landed"));
+    eprintln!("landed: the view differs {back:.4} from before the jump");
     assert!(
-        difference(&walked, &back) < 0.03,
-        "back on the ground, the view is as before the jump"
+        back < 0.03,
+        "back on the ground, the view is as before the jump: {back:.4}"
     );
 }
 
