@@ -105,7 +105,7 @@ fn reload_shader(renderer: &mut Renderer, path: &Path) -> Result<(), String> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
     match renderer.reload_shader(name, &shown, &source) {
         Ok(true) => log::info!("reloaded {shown}"),
-        Ok(false) => log::info!("{shown} changed; it is compiled in, not reloaded"),
+        Ok(false) => log::info!("{shown} changed; the frame does not use it"),
         Err(e) => return Err(e.to_string()),
     }
     Ok(())

@@ -50,12 +50,12 @@ pub const PASS_NAMES: [&str; 7] = [
     "ui",
 ];
 
-/// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from.
-/// The clouds' shader is compiled in only (its march, composite and history
-/// pipelines are built inside their passes' constructors).
-pub const RELOADABLE_SHADERS: [&str; 5] = [
+/// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from
+/// (all the frame's passes use).
+pub const RELOADABLE_SHADERS: [&str; 6] = [
     "bloom.wgsl",
     "cloud_shadow.wgsl",
+    "clouds.wgsl",
     "mesh.wgsl",
     "skybox.wgsl",
     "tonemap.wgsl",

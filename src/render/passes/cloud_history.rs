@@ -5,8 +5,9 @@
 
 use glam::{DVec2, Mat4};
 
-use super::clouds::CLOUD_FORMAT;
+use super::clouds::{CLOUD_FORMAT, OVER};
 use super::{Encode, FrameResources, HDR_FORMAT, Target};
+use crate::render::util;
 
 /// The 4×4 Bayer matrix: frame k marches the pixel whose entry is k mod 16, so
 /// consecutive frames spread over the block instead of sweeping it.
@@ -76,8 +77,54 @@ fn texture(sample_type: wgpu::TextureSampleType) -> wgpu::BindingType {
 }
 
 impl CloudHistory {
+    /// The resolve and composite pipelines from the clouds' `shader`.
+    pub fn pipelines(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        resolve_layout: &wgpu::BindGroupLayout,
+        composite_layout: &wgpu::BindGroupLayout,
+    ) -> [wgpu::RenderPipeline; 2] {
+        let composite_target = wgpu::ColorTargetState {
+            format: HDR_FORMAT,
+            blend: Some(OVER),
+            write_mask: wgpu::ColorWrites::ALL,
+        };
+        [
+            util::fullscreen_pipeline_into(
+                device,
+                "cloud resolve",
+                resolve_layout,
+                shader,
+                "fs_resolve",
+                &[Some(CLOUD_FORMAT.into())],
+            ),
+            util::fullscreen_pipeline_into(
+                device,
+                "cloud resolved composite",
+                composite_layout,
+                shader,
+                "fs_composite_resolved",
+                &[Some(composite_target)],
+            ),
+        ]
+    }
+
+    /// [`CloudHistory::pipelines`] on this history's layouts, for a reloaded shader.
+    pub fn pipelines_from(
+        &self,
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+    ) -> [wgpu::RenderPipeline; 2] {
+        Self::pipelines(device, shader, &self.resolve_layout, &self.composite_layout)
+    }
+
+    /// Draws with `pipelines` (resolve, composite) from now on.
+    pub fn use_pipelines(&mut self, [resolve, composite]: [wgpu::RenderPipeline; 2]) {
+        (self.resolve, self.composite) = (resolve, composite);
+    }
+
     /// Builds the resolve and composite pipelines from the clouds' `shader`.
-    pub fn new(device: &wgpu::Device, shader: &wgpu::ShaderModule, over: wgpu::BlendState) -> Self {
+    pub fn new(device: &wgpu::Device, shader: &wgpu::ShaderModule) -> Self {
         let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
         let filtered = wgpu::TextureSampleType::Float { filterable: true };
         let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -98,50 +145,8 @@ impl CloudHistory {
             label: Some("cloud resolved composite layout"),
             entries: &[entry(7, texture(filtered))],
         });
-        let pipeline = |label, layout: &wgpu::BindGroupLayout, entry_point, target| {
-            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &[Some(layout)],
-                immediate_size: 0,
-            });
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: shader,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: shader,
-                    entry_point: Some(entry_point),
-                    compilation_options: Default::default(),
-                    targets: &[Some(target)],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let resolve = pipeline(
-            "cloud resolve",
-            &resolve_layout,
-            "fs_resolve",
-            CLOUD_FORMAT.into(),
-        );
-        let composite = pipeline(
-            "cloud resolved composite",
-            &composite_layout,
-            "fs_composite_resolved",
-            wgpu::ColorTargetState {
-                format: HDR_FORMAT,
-                blend: Some(over),
-                write_mask: wgpu::ColorWrites::ALL,
-            },
-        );
+        let [resolve, composite] =
+            Self::pipelines(device, shader, &resolve_layout, &composite_layout);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("cloud history sampler"),
             mag_filter: wgpu::FilterMode::Linear,

@@ -4,11 +4,12 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::cloud_history::{CloudHistory, block_offset};
-use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass, Target};
+use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, Target};
 use crate::clouds::cache::NoiseLoad;
 use crate::clouds::model::light_march_length;
 use crate::clouds::noise::{CloudNoise, Volume};
 use crate::render::extract::{self, CameraView, CloudFrame};
+use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
 /// Format of the march's light (rgb) and transmittance (a).
@@ -117,7 +118,54 @@ fn texture(
 
 const UNFILTERED: wgpu::TextureSampleType = wgpu::TextureSampleType::Float { filterable: false };
 
+/// How clouds cover what is behind them: hdr' = cloud light + hdr · transmittance;
+/// the HDR alpha is kept.
+pub const OVER: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::SrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
 impl CloudPass {
+    /// The march and composite pipelines from `shader`.
+    fn pipelines(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        march_layout: &wgpu::BindGroupLayout,
+        composite_layout: &wgpu::BindGroupLayout,
+    ) -> [wgpu::RenderPipeline; 2] {
+        let composite_target = wgpu::ColorTargetState {
+            format: HDR_FORMAT,
+            blend: Some(OVER),
+            write_mask: wgpu::ColorWrites::ALL,
+        };
+        [
+            util::fullscreen_pipeline_into(
+                device,
+                "cloud march",
+                march_layout,
+                shader,
+                "fs_march",
+                &[Some(CLOUD_FORMAT.into()), Some(CLOUD_DEPTH_FORMAT.into())],
+            ),
+            util::fullscreen_pipeline_into(
+                device,
+                "cloud composite",
+                composite_layout,
+                shader,
+                "fs_composite",
+                &[Some(composite_target)],
+            ),
+        ]
+    }
+
     /// Builds the pipelines, uploads `noise` and makes targets for `frame`.
     pub fn new(
         device: &wgpu::Device,
@@ -157,68 +205,7 @@ impl CloudPass {
                 entry(6, texture(wgpu::TextureViewDimension::D2, UNFILTERED)),
             ],
         });
-        let layout = |l: &wgpu::BindGroupLayout| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("clouds"),
-                bind_group_layouts: &[Some(l)],
-                immediate_size: 0,
-            })
-        };
-        let pipeline = |label,
-                        l: &wgpu::PipelineLayout,
-                        entry_point,
-                        targets: &[Option<wgpu::ColorTargetState>]| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(l),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(entry_point),
-                    compilation_options: Default::default(),
-                    targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let march = pipeline(
-            "cloud march",
-            &layout(&march_layout),
-            "fs_march",
-            &[Some(CLOUD_FORMAT.into()), Some(CLOUD_DEPTH_FORMAT.into())],
-        );
-        // hdr' = cloud light + hdr · transmittance; the HDR alpha is kept.
-        let over = wgpu::BlendState {
-            color: wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::SrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            },
-            alpha: wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::Zero,
-                dst_factor: wgpu::BlendFactor::One,
-                operation: wgpu::BlendOperation::Add,
-            },
-        };
-        let composite = pipeline(
-            "cloud composite",
-            &layout(&composite_layout),
-            "fs_composite",
-            &[Some(wgpu::ColorTargetState {
-                format: HDR_FORMAT,
-                blend: Some(over),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        );
+        let [march, composite] = Self::pipelines(device, &shader, &march_layout, &composite_layout);
         let uniform = util::writable_buffer(
             device,
             "cloud uniform",
@@ -236,7 +223,7 @@ impl CloudPass {
         });
         let base = upload_volume(device, queue, &noise.base, "cloud base noise");
         let detail = upload_volume(device, queue, &noise.detail, "cloud detail noise");
-        let history = CloudHistory::new(device, &shader, over);
+        let history = CloudHistory::new(device, &shader);
         let mut pass = Self {
             targets: Targets::placeholder(device),
             history,
@@ -498,5 +485,23 @@ impl Pass for CloudPass {
         pass.set_pipeline(&self.composite);
         pass.set_bind_group(0, &targets.composite, &[]);
         pass.draw(0..3, 0..1);
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        if shader.name != "clouds.wgsl" {
+            return Ok(false);
+        }
+        let (layouts, module) = ((&self.march_layout, &self.composite_layout), shader.module);
+        let (own, history) = shaders::build(device, shader.shown_as, || {
+            let own = Self::pipelines(device, module, layouts.0, layouts.1);
+            (own, self.history.pipelines_from(device, module))
+        })?;
+        [self.march, self.composite] = own;
+        self.history.use_pipelines(history);
+        Ok(true)
     }
 }
