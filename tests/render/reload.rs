@@ -93,25 +93,67 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
     assert_eq!(gpu.errors.count(), 0);
 }
 
+/// The default scene's frames `0..frames` (clouds, bloom, sky, parallax), drawn by
+/// each renderer from the same extracted scene; the last frame of each.
+fn default_scene_frames(
+    gpu: &Gpu,
+    renderers: &mut [Renderer],
+    target: &OffscreenTarget,
+    frames: u32,
+) -> Vec<image::RgbaImage> {
+    let mut game = vidda::game::Game::new(vidda::game::Settings::default());
+    vidda::scene::spawn_scene(&mut game.world, &vidda::scene::default_scene())
+        .expect("the default scene");
+    let mut extractor = vidda::render::Extractor::new(&mut game.world);
+    let mut images = Vec::new();
+    for frame in 0..frames {
+        game.frame(1.0 / 60.0);
+        let scene = extractor.extract(&game.world);
+        let inputs = FrameInputs { scene, ui: None };
+        images.clear();
+        for renderer in renderers.iter_mut() {
+            renderer.prepare(&inputs);
+            renderer.wait_for_assets();
+            let (commands, _) = renderer.encode(&inputs, &target.output);
+            renderer.submit(commands);
+            if frame + 1 == frames {
+                images.push(target.read(&gpu.device, &gpu.queue).expect("read back"));
+            }
+        }
+    }
+    images
+}
+
 #[test]
 fn every_reloadable_shader_rebuilds_its_pipelines_from_its_file() {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 16, 16);
-    let target = OffscreenTarget::new(&gpu.device, 16, 16);
-    let before = red_blue(&gpu, &mut renderer, &target);
+    let (w, h) = (64, 36);
+    let mut renderers = [
+        Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h),
+        Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h),
+    ];
+    let target = OffscreenTarget::new(&gpu.device, w, h);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
     for name in vidda::render::RELOADABLE_SHADERS {
         let source = std::fs::read_to_string(dir.join(name)).expect("the shader file");
         assert_eq!(
-            renderer.reload_shader(name, name, &source),
+            renderers[1].reload_shader(name, name, &source),
             Ok(true),
             "{name}: a pass rebuilt its pipelines"
         );
     }
-    assert_eq!(
-        red_blue(&gpu, &mut renderer, &target),
-        before,
-        "the same files draw the same frame"
+    // Every pass of the frame draws with the reloaded pipelines in the second renderer.
+    let images = default_scene_frames(&gpu, &mut renderers, &target, 3);
+    let corner = *images[0].get_pixel(0, 0);
+    assert!(
+        images[0].pixels().filter(|p| **p != corner).count() > 1000,
+        "the frame shows a scene, not a flat colour"
+    );
+    let d = crate::compare::diff(&images[0], &images[1]);
+    assert!(
+        d.mean < 1e-4 && d.outliers == 0.0,
+        "the same files draw the same frame: mean difference {}",
+        d.mean
     );
     assert_eq!(gpu.errors.count(), 0);
 }
