@@ -13,7 +13,7 @@
 mod x11;
 
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use x11::{Game, KeepOnFailure, Xvfb, brightness, cores_busy, crop, difference};
 
@@ -208,9 +208,11 @@ fn edit_scene(game: &mut Game, scene: &Path, text: &str) {
     let fewer = text.replacen("mesh: Some(Triangle),", "", 1);
     assert_ne!(fewer, text, "the default scene has a triangle");
     std::fs::write(scene, fewer).expect("fix the scene");
+    let saved = Instant::now();
     let fixed = game.wait("the fixed scene is respawned", SECONDS(10), |s| {
         s.problems.is_empty() && s.reloads > start.reloads
     });
+    eprintln!("scene reload: seen {:?} after the save", saved.elapsed());
     assert_eq!(fixed.meshes + 1, start.meshes, "one mesh fewer");
     assert!(
         horizontal(fixed.position, start.position) < 0.01 && fixed.yaw == start.yaw,
@@ -262,9 +264,11 @@ fn edit_shader(game: &mut Game, shaders: &Path) {
         "var encoded = linear_to_srgb(mapped).bgr;",
     );
     std::fs::write(&file, swapped).expect("fix the shader");
+    let saved = Instant::now();
     game.wait("the fixed shader is used", SECONDS(10), |s| {
         s.problems.is_empty() && s.reloads > start.reloads
     });
+    eprintln!("shader reload: seen {:?} after the save", saved.elapsed());
     game.settle();
     let (red, blue) = red_blue(&before);
     let (new_red, new_blue) = red_blue(&game.shot("6-shader-fixed"));
