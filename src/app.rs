@@ -4,7 +4,12 @@
 //! [`Running::frame`]: input → `Game::frame` → extract → prepare → acquire → encode
 //! → submit → present.
 
-use std::collections::BTreeMap;
+mod keys;
+mod reload;
+mod state;
+mod watch;
+
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -13,7 +18,7 @@ use winit::application::ApplicationHandler;
 use winit::error::ExternalError;
 use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::keyboard::PhysicalKey;
 use winit::window::{CursorGrabMode, Window, WindowId};
 
 use crate::config::Persisted;
@@ -22,66 +27,13 @@ use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Output, Renderer, UiFrame};
 use crate::scene::{SceneDesc, spawn_scene};
-use crate::ui::{HudStats, Overlay};
+use crate::ui::{HudStats, Overlay, Problems};
 
-/// A window event reduced to what the game needs, applied at the next frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Buffered {
-    Press(Key),
-    Release(Key),
-    Mouse(Vec2),
-    FocusLost,
-}
+use keys::{Buffered, HeldKeys};
 
-/// Maps a physical key to a game key; `None` for keys the game ignores. Arrows and
-/// the numeric keypad double for WASD and the digits.
-pub fn key_from_winit(code: KeyCode) -> Option<Key> {
-    Some(match code {
-        KeyCode::KeyW | KeyCode::ArrowUp => Key::W,
-        KeyCode::KeyA | KeyCode::ArrowLeft => Key::A,
-        KeyCode::KeyS | KeyCode::ArrowDown => Key::S,
-        KeyCode::KeyD | KeyCode::ArrowRight => Key::D,
-        KeyCode::Space => Key::Space,
-        KeyCode::KeyQ => Key::Q,
-        KeyCode::KeyE => Key::E,
-        KeyCode::Digit1 | KeyCode::Numpad1 => Key::Digit1,
-        KeyCode::Digit2 | KeyCode::Numpad2 => Key::Digit2,
-        KeyCode::Escape => Key::Escape,
-        _ => return None,
-    })
-}
-
-/// The physical keys held down per game key: a game key bound to two (W and
-/// ArrowUp) goes up only when the last of them does.
-#[derive(Clone, Debug, Default)]
-struct HeldKeys(BTreeMap<Key, Vec<KeyCode>>);
-
-impl HeldKeys {
-    /// What a physical key going down or up means for the game, if anything.
-    fn event(&mut self, code: KeyCode, state: ElementState) -> Option<Buffered> {
-        let key = key_from_winit(code)?;
-        let codes = self.0.entry(key).or_default();
-        match state {
-            ElementState::Pressed => {
-                let first = codes.is_empty();
-                if !codes.contains(&code) {
-                    codes.push(code);
-                }
-                // Key repeat, or a second key for the same action: already down.
-                first.then_some(Buffered::Press(key))
-            }
-            ElementState::Released => {
-                codes.retain(|c| *c != code);
-                codes.is_empty().then_some(Buffered::Release(key))
-            }
-        }
-    }
-
-    /// Forgets every key (focus lost: their key-up events will never arrive).
-    fn clear(&mut self) {
-        self.0.clear();
-    }
-}
+pub use keys::key_from_winit;
+pub use reload::reload_scene;
+pub use state::PlayState;
 
 /// Grabs the cursor with `set`: Locked keeps it still (true relative motion), and
 /// where a platform lacks it, Confined. The mode that took, or why neither did.
@@ -133,11 +85,32 @@ struct Running {
     surface_lost: Option<(Instant, GpuError)>,
     /// Surfaces recreated since the last frame drawn (see [`MAX_RECREATES`]).
     recreated: u32,
+    /// Frames drawn so far.
+    frames: u64,
+    /// The scene file and shaders, watched.
+    reload: reload::LiveReload,
+    /// Where `--state-file` writes, while it works.
+    state_file: Option<state::StateFile>,
+}
+
+/// What [`play`] opens.
+pub struct PlayOptions {
+    /// The scene to play.
+    pub scene: SceneDesc,
+    /// The file it came from, reloaded when it changes (`None`: built in code).
+    pub scene_file: Option<PathBuf>,
+    /// The settings to start with.
+    pub settings: Settings,
+    /// The settings file and what it holds; saved when the settings change.
+    pub persisted: Option<Persisted>,
+    /// The window's inner size, logical pixels.
+    pub size: (u32, u32),
+    /// Where to write the game's state while playing (see [`PlayState`]).
+    pub state_file: Option<PathBuf>,
 }
 
 struct App {
-    scene: SceneDesc,
-    settings: Settings,
+    options: PlayOptions,
     /// The settings file and what it holds; saved when the settings change.
     persisted: Option<Persisted>,
     last_save: Instant,
@@ -146,13 +119,9 @@ struct App {
     error: Option<RunError>,
 }
 
-/// Opens the window and plays `scene` until it is closed; changed settings are saved
-/// to `persisted`'s file (at most twice a second, and on exit).
-pub fn play(
-    scene: SceneDesc,
-    settings: Settings,
-    persisted: Option<Persisted>,
-) -> Result<(), RunError> {
+/// Opens the window and plays the scene until it is closed; changed settings are
+/// saved to the settings file (at most twice a second, and on exit).
+pub fn play(mut options: PlayOptions) -> Result<(), RunError> {
     let event_loop = EventLoop::new().map_err(|e| {
         RunError::Usage(format!(
             "cannot open a window ({e}): no display found.\n  Set DISPLAY or \
@@ -161,9 +130,8 @@ pub fn play(
         ))
     })?;
     let mut app = App {
-        scene,
-        settings,
-        persisted,
+        persisted: options.persisted.take(),
+        options,
         last_save: Instant::now(),
         running: None,
         events: Vec::new(),
@@ -196,7 +164,10 @@ impl App {
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Running, RunError> {
         let attributes = Window::default_attributes()
             .with_title("vidda")
-            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+            .with_inner_size(winit::dpi::LogicalSize::new(
+                self.options.size.0,
+                self.options.size.1,
+            ));
         let window = Arc::new(
             event_loop
                 .create_window(attributes)
@@ -219,8 +190,9 @@ impl App {
                 Renderer::new(&gpu, surface.format(), width, height)
             })
             .map_err(RunError::Gpu)?;
-        let mut game = Game::new(self.settings.clone());
-        spawn_scene(&mut game.world, &self.scene).map_err(RunError::Usage)?;
+        let mut game = Game::new(self.options.settings.clone());
+        spawn_scene(&mut game.world, &self.options.scene).map_err(RunError::Usage)?;
+        game.world.init_resource::<Problems>();
         let extractor = Extractor::new(&mut game.world);
         let overlay = Overlay::new();
         let egui_input = egui_winit::State::new(
@@ -255,6 +227,9 @@ impl App {
             paused: false,
             surface_lost: None,
             recreated: 0,
+            frames: 0,
+            reload: reload::LiveReload::new(self.options.scene_file.clone()),
+            state_file: self.options.state_file.clone().map(state::StateFile::new),
         };
         running.set_grab(!panel_open);
         Ok(running)
@@ -311,7 +286,8 @@ impl Running {
             .run(&mut self.game.world, input, self.hud.clone());
         self.egui_input.handle_platform_output(&self.window, output);
         let settings = self.game.world.resource::<Settings>();
-        let (open, shown) = (settings.ui, settings.ui || settings.hud);
+        let problems = !self.game.world.resource::<Problems>().0.is_empty();
+        let (open, shown) = (settings.ui, settings.ui || settings.hud || problems);
         if open != self.panel_open {
             self.panel_open = open;
             self.set_grab(!open);
@@ -326,6 +302,7 @@ impl Running {
             // Neither drawn nor simulated: the game waits while nobody can see it.
             return Ok(());
         }
+        self.reload.apply(&mut self.game, &mut self.renderer);
         self.apply_events(events);
         let now = Instant::now();
         let dt = (now - self.last_frame).as_secs_f64();
@@ -362,7 +339,9 @@ impl Running {
         self.renderer.submit(commands);
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
+        self.frames += 1;
         self.update_title(now);
+        self.write_state();
         self.device_state()
     }
 
@@ -562,47 +541,6 @@ impl ApplicationHandler for App {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn winit_keys_map() {
-        assert_eq!(key_from_winit(KeyCode::KeyW), Some(Key::W));
-        assert_eq!(key_from_winit(KeyCode::ArrowUp), Some(Key::W));
-        assert_eq!(key_from_winit(KeyCode::Numpad2), Some(Key::Digit2));
-        assert_eq!(key_from_winit(KeyCode::KeyZ), None);
-    }
-
-    #[test]
-    fn a_key_bound_twice_goes_up_with_the_last_physical_key() {
-        use ElementState::{Pressed, Released};
-        let mut keys = HeldKeys::default();
-        assert_eq!(
-            keys.event(KeyCode::KeyW, Pressed),
-            Some(Buffered::Press(Key::W))
-        );
-        assert_eq!(
-            keys.event(KeyCode::ArrowUp, Pressed),
-            None,
-            "already walking"
-        );
-        assert_eq!(keys.event(KeyCode::KeyW, Pressed), None, "key repeat");
-        assert_eq!(
-            keys.event(KeyCode::KeyW, Released),
-            None,
-            "ArrowUp still holds W: keep walking"
-        );
-        assert_eq!(
-            keys.event(KeyCode::ArrowUp, Released),
-            Some(Buffered::Release(Key::W))
-        );
-        assert_eq!(keys.event(KeyCode::KeyZ, Pressed), None, "not a game key");
-        keys.event(KeyCode::KeyA, Pressed);
-        keys.clear();
-        assert_eq!(
-            keys.event(KeyCode::KeyA, Pressed),
-            Some(Buffered::Press(Key::A)),
-            "after focus loss nothing is held"
-        );
-    }
 
     #[test]
     fn the_cursor_is_grabbed_only_when_a_mode_took() {

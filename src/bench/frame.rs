@@ -157,7 +157,12 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
     let mut rows = Vec::new();
     for &cubes in &args.cubes {
         for moving in [false, true] {
-            let row = measure(&gpu, (cubes.min(1_000_000), moving), size, (args.warmup, args.frames))?;
+            let row = measure(
+                &gpu,
+                (cubes.min(1_000_000), moving),
+                size,
+                (args.warmup, args.frames),
+            )?;
             eprintln!(
                 "measured {cubes} cubes{}: {:.2} ms CPU",
                 if moving { " moving" } else { "" },
@@ -169,7 +174,8 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
     let adapter = gpu.adapter_summary().0;
     print_table(&rows, &adapter, size, args);
     if let Some(path) = &args.json {
-        let json = serde_json::json!({ "adapter": adapter, "size": [size.0, size.1], "rows": rows });
+        let json =
+            serde_json::json!({ "adapter": adapter, "size": [size.0, size.1], "rows": rows });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| RunError::Io(e.to_string()))?;
         headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
@@ -177,7 +183,9 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
 }
 
 fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameBenchArgs) {
-    println!("| cubes | cubes move | draws | triangles | sim ms | extract ms | prepare ms | encode ms | **CPU ms** | GPU ms | frame ms |");
+    println!(
+        "| cubes | cubes move | draws | triangles | sim ms | extract ms | prepare ms | encode ms | **CPU ms** | GPU ms | frame ms |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for r in rows {
         let gpu = r.gpu_ms.map_or("–".into(), |s| format!("{:.1}", s.median));

@@ -4,8 +4,9 @@
 //! `render::shadows`; the casters are the scene pass's own meshes and instances.
 
 use super::mesh::MeshPass;
-use super::{Encode, FrameInputs, FrameResources, Gpu, Pass};
+use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass};
 use crate::render::extract::InstanceRaw;
+use crate::render::shaders::ShaderError;
 use crate::render::shadows::{MAX_CASCADES, MAX_SPOT_SHADOWS, ShadowFrame, ShadowUniform};
 use crate::render::util;
 
@@ -47,6 +48,7 @@ pub struct CasterDraw {
 /// The maps, their pipeline and this frame's plan.
 pub struct ShadowPass {
     pipeline: wgpu::RenderPipeline,
+    layer_layout: wgpu::BindGroupLayout,
     layer_buffer: wgpu::Buffer,
     layer_group: wgpu::BindGroup,
     texture: wgpu::Texture,
@@ -109,6 +111,7 @@ impl ShadowPass {
         };
         Self {
             pipeline,
+            layer_layout,
             layer_buffer,
             layer_group,
             texture,
@@ -294,6 +297,21 @@ impl Pass for ShadowPass {
 
     fn enabled(&self, _inputs: &FrameInputs<'_>) -> bool {
         !self.plan.layers.is_empty()
+    }
+
+    fn reload_shader(
+        &mut self,
+        device: &wgpu::Device,
+        shader: &NewShader<'_>,
+    ) -> Result<bool, ShaderError> {
+        if shader.name != "shadow.wgsl" {
+            return Ok(false);
+        }
+        let layout = &self.layer_layout;
+        self.pipeline = crate::render::shaders::build(device, shader.shown_as, || {
+            Self::pipeline(device, layout, shader.module)
+        })?;
+        Ok(true)
     }
 
     fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
