@@ -56,9 +56,11 @@ pub struct FrameRow {
     pub extract_ms: Stat,
     /// `Renderer::prepare`: uploads, light clusters, shadow plan, ms.
     pub prepare_ms: Stat,
-    /// Recording and submitting the passes, ms.
+    /// Recording the passes, ms.
     pub encode_ms: Stat,
-    /// Sum of the four above: the CPU's share of a frame, ms.
+    /// `Queue::submit` (wgpu's validation and tracking, the driver's submit), ms.
+    pub submit_ms: Stat,
+    /// Sum of the five above: the CPU's share of a frame, ms.
     pub cpu_ms: Stat,
     /// Sum of the passes' GPU times (timestamp queries), ms.
     pub gpu_ms: Option<Stat>,
@@ -93,8 +95,8 @@ pub fn measure(
     let mut extractor = Extractor::new(&mut game.world);
     let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1);
     let target = OffscreenTarget::new(&gpu.device, size.0, size.1);
-    // sim, extract, prepare, encode, cpu, gpu, frame
-    let mut samples: [Vec<f64>; 7] = Default::default();
+    // sim, extract, prepare, encode, submit, cpu, gpu, frame
+    let mut samples: [Vec<f64>; 8] = Default::default();
     let mut stats = Default::default();
     let mut instances = 0;
     for frame in 0..warmup + frames.max(1) {
@@ -116,8 +118,10 @@ pub fn measure(
         let waited = renderer.wait_for_assets();
         let t = Instant::now();
         let (commands, draws) = renderer.encode(&inputs, &target.output);
-        renderer.submit(commands);
         let encode = ms_since(t);
+        let t = Instant::now();
+        renderer.submit(commands);
+        let submit = ms_since(t);
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
@@ -125,14 +129,17 @@ pub fn measure(
         if frame < warmup {
             continue;
         }
-        let cpu = sim + extract + prepare + encode;
-        for (k, v) in [sim, extract, prepare, encode, cpu].into_iter().enumerate() {
+        let cpu = sim + extract + prepare + encode + submit;
+        for (k, v) in [sim, extract, prepare, encode, submit, cpu]
+            .into_iter()
+            .enumerate()
+        {
             samples[k].push(v);
         }
         if let Some(passes) = renderer.gpu_pass_ms() {
-            samples[5].push(passes.iter().map(|(_, ms)| ms).sum());
+            samples[6].push(passes.iter().map(|(_, ms)| ms).sum());
         }
-        samples[6].push(ms_since(start) - waited);
+        samples[7].push(ms_since(start) - waited);
     }
     Ok(FrameRow {
         cubes,
@@ -144,9 +151,10 @@ pub fn measure(
         extract_ms: Stat::of(&samples[1]),
         prepare_ms: Stat::of(&samples[2]),
         encode_ms: Stat::of(&samples[3]),
-        cpu_ms: Stat::of(&samples[4]),
-        gpu_ms: (!samples[5].is_empty()).then(|| Stat::of(&samples[5])),
-        frame_ms: Stat::of(&samples[6]),
+        submit_ms: Stat::of(&samples[4]),
+        cpu_ms: Stat::of(&samples[5]),
+        gpu_ms: (!samples[6].is_empty()).then(|| Stat::of(&samples[6])),
+        frame_ms: Stat::of(&samples[7]),
     })
 }
 
@@ -184,13 +192,13 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
 
 fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameBenchArgs) {
     println!(
-        "| cubes | cubes move | draws | triangles | sim ms | extract ms | prepare ms | encode ms | **CPU ms** | GPU ms | frame ms |"
+        "| cubes | cubes move | draws | triangles | sim ms | extract ms | prepare ms | encode ms | submit ms | **CPU ms** | GPU ms | frame ms |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for r in rows {
         let gpu = r.gpu_ms.map_or("–".into(), |s| format!("{:.1}", s.median));
         println!(
-            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | **{:.3}** | {gpu} | {:.1} |",
+            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | **{:.3}** | {gpu} | {:.1} |",
             r.cubes,
             if r.moving { "all" } else { "no" },
             r.draw_calls,
@@ -199,6 +207,7 @@ fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameB
             r.extract_ms.median,
             r.prepare_ms.median,
             r.encode_ms.median,
+            r.submit_ms.median,
             r.cpu_ms.median,
             r.frame_ms.median,
         );
@@ -206,7 +215,7 @@ fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameB
     println!(
         "\n{adapter} at {}×{}, the stress grid with default settings (clouds, shadows, bloom), \
          medians of {} frames after {} warm-up frames; CPU = simulation + extract + \
-         prepare + encode on the main thread, GPU = the passes' timestamps summed.",
+         prepare + encode + submit on the main thread, GPU = the passes' timestamps summed.",
         size.0, size.1, args.frames, args.warmup
     );
 }

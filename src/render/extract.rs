@@ -192,6 +192,23 @@ type DrawQuery<'w, 's> = Query<
         Option<Ref<'static, NotShadowCaster>>,
     ),
 >;
+/// Drawn entities whose transform, mesh, material or shadow marker changed: a filter
+/// over change ticks, cheaper per entity than reading each component's `Ref`.
+type ChangedDraws<'w, 's> = Query<
+    'w,
+    's,
+    (),
+    (
+        With<Mesh>,
+        With<Material>,
+        Or<(
+            Changed<Transform>,
+            Changed<Mesh>,
+            Changed<Material>,
+            Changed<NotShadowCaster>,
+        )>,
+    ),
+>;
 type LightQuery<'w, 's> = Query<
     'w,
     's,
@@ -214,6 +231,7 @@ type CameraQuery<'w, 's> = Query<
 >;
 type ExtractParams = (
     DrawQuery<'static, 'static>,
+    ChangedDraws<'static, 'static>,
     LightQuery<'static, 'static>,
     CameraQuery<'static, 'static>,
     RemovedComponents<'static, 'static, Mesh>,
@@ -256,6 +274,7 @@ impl Extractor {
     pub fn extract(&mut self, world: &World) -> &RenderScene {
         let Ok((
             draws,
+            changed_draws,
             lights,
             cameras,
             mut rm_mesh,
@@ -293,12 +312,7 @@ impl Extractor {
         scene.instances_changed = self.first
             || removed_draws
             || draw_count != self.draw_count
-            || draws.iter().any(|(t, m, mat, no)| {
-                t.is_changed()
-                    || m.is_changed()
-                    || mat.is_changed()
-                    || no.is_some_and(|n| n.is_changed())
-            });
+            || !changed_draws.is_empty();
         if scene.instances_changed {
             self.draw_count = draw_count;
             self.keyed.clear();
