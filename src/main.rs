@@ -100,6 +100,8 @@ enum BenchSuite {
     /// Frame cost against object count (10 to 100,000 cubes), static and moving, per
     /// CPU phase and GPU pass.
     Frame(vidda::bench::frame::FrameBenchArgs),
+    /// Many headless frames of random play: no NaN, memory flat after the warm-up.
+    Soak(vidda::bench::soak::SoakArgs),
     /// Shadow maps: cost per frame and wrong pixels against a CPU ray test, per map
     /// size and filter taps.
     Shadows(vidda::bench::shadows::ShadowBenchArgs),
@@ -235,9 +237,11 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
             "--scene: the benchmarks build their own scenes; it has no effect here".into(),
         ));
     }
-    if !sets.is_empty() && !matches!(suite, BenchSuite::Clouds(_)) {
+    if !sets.is_empty() && !matches!(suite, BenchSuite::Clouds(_) | BenchSuite::Soak(_)) {
         return Err(RunError::Usage(
-            "--set: only `vidda bench clouds` takes settings; this suite sets its own".into(),
+            "--set: only `vidda bench clouds` and `vidda bench soak` take settings; this \
+             suite sets its own"
+                .into(),
         ));
     }
     match suite {
@@ -252,6 +256,7 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
         BenchSuite::Lights(args) => vidda::bench::lights::run(&args),
         BenchSuite::Shadows(args) => vidda::bench::shadows::run(&args),
         BenchSuite::Frame(args) => vidda::bench::frame::run(&args),
+        BenchSuite::Soak(args) => vidda::bench::soak::run(&args, settings_from(sets)?),
     }
 }
 

@@ -14,4 +14,5 @@ pub mod scene;
 pub mod seed_bloom;
 pub mod shadow_reference;
 pub mod shadows;
+pub mod soak;
 pub mod sphere;

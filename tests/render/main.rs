@@ -21,4 +21,5 @@ mod reload;
 mod shaders;
 mod shadows;
 mod sky;
+mod soak;
 mod window;

@@ -1,0 +1,43 @@
+//! A short soak: random play with scene reloads and settings changes stays finite, and
+//! memory stays flat once warm (the long run is `vidda bench soak`).
+
+use vidda::bench::soak::{SoakArgs, soak};
+use vidda::game::Settings;
+
+fn args(frames: u32, change_every: u32) -> SoakArgs {
+    SoakArgs {
+        frames,
+        width: 32,
+        height: 18,
+        seed: 7,
+        warmup: 100,
+        reload_every: 100,
+        change_every,
+        json: None,
+    }
+}
+
+#[test]
+fn random_play_with_reloads_and_panel_changes_stays_finite() {
+    // Clouds off: lavapipe's cloud march grows the driver's heap by ~1.6 MB a frame
+    // (see README, Soak), which is not this program's to fix or to measure here.
+    let settings = Settings {
+        clouds: false,
+        ..Settings::default()
+    };
+    let report = soak(&args(200, 10), settings.clone()).expect("soak runs");
+    assert_eq!(report.non_finite_frames, 0, "{:?}", report.first_non_finite);
+    assert_eq!(report.reloads, 2);
+    assert!(report.settings_changed >= 12, "{}", report.settings_changed);
+
+    // Without settings changes the GPU allocations after the warm-up must not grow:
+    // reloads free what they replace.
+    let report = soak(&args(300, 0), settings).expect("soak runs");
+    assert_eq!(report.non_finite_frames, 0);
+    let (gpu, rss) = (report.gpu_growth_mib(), report.rss_growth_mib());
+    eprintln!("after warm-up: GPU {gpu:?} MiB, resident {rss:+.1} MiB");
+    if let Some(gpu) = gpu {
+        assert!(gpu.abs() < 0.5, "GPU memory grew by {gpu:.2} MiB");
+    }
+    assert!(rss < 40.0, "resident memory grew by {rss:.1} MiB");
+}
