@@ -100,6 +100,8 @@ enum BenchSuite {
     /// Frame cost against object count (10 to 100,000 cubes), static and moving, per
     /// CPU phase and GPU pass.
     Frame(vidda::bench::frame::FrameBenchArgs),
+    /// Every suite in one run, into `docs/benchmarks.md` with plots.
+    All(vidda::bench::report::AllArgs),
     /// Many headless frames of random play: no NaN, memory flat after the warm-up.
     Soak(vidda::bench::soak::SoakArgs),
     /// Shadow maps: cost per frame and wrong pixels against a CPU ray test, per map
@@ -256,6 +258,7 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
         BenchSuite::Lights(args) => vidda::bench::lights::run(&args),
         BenchSuite::Shadows(args) => vidda::bench::shadows::run(&args),
         BenchSuite::Frame(args) => vidda::bench::frame::run(&args),
+        BenchSuite::All(args) => vidda::bench::report::run(&args),
         BenchSuite::Soak(args) => vidda::bench::soak::run(&args, settings_from(sets)?),
     }
 }

@@ -10,6 +10,8 @@ pub mod parallax_exact;
 mod parallax_floor;
 pub mod parallax_gpu;
 pub mod physics;
+pub mod plot;
+pub mod report;
 pub mod scene;
 pub mod seed_bloom;
 pub mod shadow_reference;
