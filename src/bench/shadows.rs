@@ -252,31 +252,49 @@ pub fn mistakes(
     ))
 }
 
-/// Times `frames` frames after `warmup` untimed ones.
-fn cost(gpu: &Gpu, shot: &mut Shot, warmup: u32, frames: u32) -> Result<FrameCost, RunError> {
-    let mut samples: [Vec<f64>; 4] = Default::default();
-    for i in 0..warmup + frames.max(1) {
-        let (ms, passes) = shot.frame(gpu, 1.0 / 60.0)?;
-        if i < warmup {
-            continue;
-        }
-        samples[0].push(ms);
-        if !passes.is_empty() {
-            samples[1].push(passes.iter().map(|(_, ms)| ms).sum());
-        }
-        for (name, k) in [("shadows", 2), ("scene", 3)] {
-            if let Some((_, ms)) = passes.iter().find(|(n, _)| *n == name) {
-                samples[k].push(*ms);
-            }
+/// Frame wall ms, GPU ms summed, shadow pass ms, scene pass ms.
+type CostSamples = [Vec<f64>; 4];
+
+fn record(samples: &mut CostSamples, (ms, passes): (f64, PassTimes)) {
+    samples[0].push(ms);
+    if !passes.is_empty() {
+        samples[1].push(passes.iter().map(|(_, ms)| ms).sum());
+    }
+    for (name, k) in [("shadows", 2), ("scene", 3)] {
+        if let Some((_, ms)) = passes.iter().find(|(n, _)| *n == name) {
+            samples[k].push(*ms);
         }
     }
+}
+
+fn summary(samples: &CostSamples) -> FrameCost {
     let stat = |s: &Vec<f64>| (!s.is_empty()).then(|| Stat::of(s));
-    Ok(FrameCost {
+    FrameCost {
         frame_ms: Stat::of(&samples[0]),
         gpu_ms: stat(&samples[1]),
         shadow_pass_ms: stat(&samples[2]),
         scene_pass_ms: stat(&samples[3]),
-    })
+    }
+}
+
+/// Times `frames` frames of every shot after `warmup` untimed ones, in rounds of one
+/// frame per shot, so a change in load falls on all of them alike.
+fn costs(
+    gpu: &Gpu,
+    shots: &mut [Shot],
+    warmup: u32,
+    frames: u32,
+) -> Result<Vec<FrameCost>, RunError> {
+    let mut samples: Vec<CostSamples> = shots.iter().map(|_| Default::default()).collect();
+    for round in 0..warmup + frames.max(1) {
+        for (shot, samples) in shots.iter_mut().zip(&mut samples) {
+            let frame = shot.frame(gpu, 1.0 / 60.0)?;
+            if round >= warmup {
+                record(samples, frame);
+            }
+        }
+    }
+    Ok(samples.iter().map(summary).collect())
 }
 
 /// The GPU sum if measured, else the wall time.
@@ -293,15 +311,22 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
     let base = Settings::default();
     let measure = |settings: Settings| -> Result<(FrameCost, ShadowMistakes), RunError> {
         let reach = f64::from(settings.shadow_distance) * 0.9;
-        let mut shot = Shot::new(&gpu, &scene, settings, size)?;
-        let cost = cost(&gpu, &mut shot, args.warmup, args.frames)?;
-        Ok((cost, mistakes(&gpu, &mut shot, &scene, reach)?))
+        let mut shots = [Shot::new(&gpu, &scene, settings, size)?];
+        let cost = costs(&gpu, &mut shots, args.warmup, args.frames)?.remove(0);
+        Ok((cost, mistakes(&gpu, &mut shots[0], &scene, reach)?))
     };
-    let (without, _) = measure(Settings {
+    // The share shadows take: with and without, frame by frame in turn.
+    let off = Settings {
         shadows: false,
         ..base.clone()
-    })?;
-    let (default, _) = measure(base.clone())?;
+    };
+    let mut pair = [
+        Shot::new(&gpu, &scene, base.clone(), size)?,
+        Shot::new(&gpu, &scene, off, size)?,
+    ];
+    let mut pair_costs = costs(&gpu, &mut pair, args.warmup, args.frames.max(7))?;
+    let (default, without) = (pair_costs.remove(0), pair_costs.remove(0));
+    drop(pair);
     let mut rows = Vec::new();
     for &resolution in &args.resolutions {
         for &pcf in &args.pcf {

@@ -101,7 +101,8 @@ pub struct Settings {
     /// Cascades the sun's shadow distance is split into; default 3, range 1..=4.
     pub shadow_cascades: f32,
     /// Filter taps per shadow lookup, rounded to a square grid (1, 4, 9, 16), each a
-    /// 2×2 hardware comparison; default 4, range 1..=16.
+    /// 2×2 hardware comparison; default 1 (each tap costs this CPU rasterizer about 4 %
+    /// of a 1280×720 frame), range 1..=16.
     pub shadow_pcf: f32,
     /// Show the sun's shadow instead of the colour: red = light reaching the surface,
     /// green = cascade (0, ⅓, ⅔, 1), blue = the face turned to the sun; default off.
@@ -228,7 +229,7 @@ impl Default for Settings {
             shadow_resolution: 2048.0,
             shadow_distance: 50.0,
             shadow_cascades: 3.0,
-            shadow_pcf: 4.0,
+            shadow_pcf: 1.0,
             shadow_debug: false,
             ui: false,
             hud: false,
