@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hash, Hasher};
 
-use glam::{IVec3, Vec3};
+use glam::{IVec3, Vec3, Vec4};
 
 use super::aabb::Aabb;
 
@@ -113,20 +113,47 @@ const EMPTY_RANGE: CellRange = CellRange {
 };
 
 /// A box's copy in one cell, so a query reads candidates without another lookup. Its
-/// first cell (where a query reports it) is recomputed from `aabb` rather than stored:
-/// 12 bytes less per copy is worth more than the multiply it saves.
+/// first cell (where a query reports it) is recomputed from the bounds rather than
+/// stored: 12 bytes less per copy is worth more than the multiply it saves.
 #[derive(Clone, Copy, Debug)]
 struct Listed<K> {
     id: K,
     aabb: Aabb,
 }
 
+/// A listing's x and z faces as `[min.x, min.z, −max.x, −max.z]`: one 4-lane `≤`
+/// against [`region_xz`] of a region is the exact closed-interval test on both axes
+/// (negation is exact), and most listings a query reads fail it, so they cost 16 bytes.
+fn listed_xz(aabb: &Aabb) -> Vec4 {
+    Vec4::new(aabb.min.x, aabb.min.z, -aabb.max.x, -aabb.max.z)
+}
+
+/// The region side of [`listed_xz`]'s test: `[max.x, max.z, −min.x, −min.z]`.
+fn region_xz(region: &Aabb) -> Vec4 {
+    Vec4::new(region.max.x, region.max.z, -region.min.x, -region.min.z)
+}
+
+/// The rest of a listing, read only when its x–z test passes: `min.y`, `−max.y` and
+/// the id.
+#[derive(Clone, Copy, Debug)]
+struct Tail<K> {
+    y: [f32; 2],
+    id: K,
+}
+
+impl<K: Copy> Listed<K> {
+    fn split(&self) -> (Vec4, Tail<K>) {
+        let y = [self.aabb.min.y, -self.aabb.max.y];
+        (listed_xz(&self.aabb), Tail { y, id: self.id })
+    }
+}
+
 /// Where a stored box is: its level (`levels` means the list of boxes too big for every
-/// level), its cells there and its slot in that level's box list.
+/// level) and its slot in that level's box list. Its cells are recomputed from `aabb`
+/// ([`BroadPhase::cells_of`]): a smaller entry makes bulk loads miss the cache less.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     aabb: Aabb,
-    cells: CellRange,
     level: u8,
     slot: u32,
 }
@@ -139,8 +166,12 @@ const SCAN_PER_CELL: u128 = 8;
 /// Cells a query looks up before it reads their lists.
 const PROBE_BATCH: usize = 8;
 
-/// A looked-up cell: its coordinates, its first listing (read at lookup) and the rest.
-type Probed<'a, K> = (IVec3, Listed<K>, &'a [Listed<K>]);
+/// A looked-up cell: its coordinates, its first listing's x–z faces (read at lookup, so
+/// the cache miss starts early) and its listings.
+type Probed<'a, K> = (IVec3, Vec4, Slots<'a, K>);
+
+/// One cell's listings: their x–z faces and, in the same order, the rest.
+type Slots<'a, K> = (&'a [Vec4], &'a [Tail<K>]);
 
 /// Hasher for ids (entities, integers): the same folded multiply as [`CellHasher`].
 /// Ids are not attacker-chosen, so SipHash's flood resistance buys nothing here.
@@ -171,8 +202,8 @@ impl Hasher for IdHasher {
     }
 }
 
-/// Where one cell's listings lie in [`CellLists::arena`]: a block of `cap` (a power of
-/// two) slots from `start`, the first `len` in use.
+/// Where one cell's listings lie in [`CellLists`]'s arenas: a block of `cap` (a power
+/// of two) slots from `start`, the first `len` in use.
 #[derive(Clone, Copy, Debug)]
 struct Block {
     start: u32,
@@ -180,13 +211,15 @@ struct Block {
     cap: u32,
 }
 
-/// Every cell's listings, in blocks of one shared arena: no allocation per cell, so
-/// building is cheaper and a hash bucket is 16 bytes smaller than with a `Vec` each.
-/// A full block moves to one twice its size; freed blocks are reused by size.
+/// Every cell's listings, in blocks of two parallel arenas (x–z faces, then the rest):
+/// no allocation per cell, so building is cheaper and a hash bucket is 16 bytes smaller
+/// than with a `Vec` each. A full block moves to one twice its size; freed blocks are
+/// reused by size.
 #[derive(Clone, Debug)]
 struct CellLists<K> {
     blocks: HashMap<CellKey, Block, BuildHasherDefault<CellHasher>>,
-    arena: Vec<Listed<K>>,
+    xz: Vec<Vec4>,
+    tails: Vec<Tail<K>>,
     /// Starts of free blocks, by `log2(cap)`.
     free: Vec<Vec<u32>>,
 }
@@ -195,7 +228,8 @@ impl<K> Default for CellLists<K> {
     fn default() -> Self {
         Self {
             blocks: HashMap::default(),
-            arena: Vec::new(),
+            xz: Vec::new(),
+            tails: Vec::new(),
             free: Vec::new(),
         }
     }
@@ -215,85 +249,87 @@ impl<K: Copy + Eq> CellLists<K> {
 
     fn reserve(&mut self, cells: usize) {
         self.blocks.reserve(cells);
-        self.arena.reserve(cells);
+        self.xz.reserve(cells);
+        self.tails.reserve(cells);
     }
 
     /// The listings of `key`'s cell; `None` when it is empty.
     #[inline]
-    fn get(&self, key: CellKey) -> Option<&[Listed<K>]> {
+    fn get(&self, key: CellKey) -> Option<Slots<'_, K>> {
         let b = self.blocks.get(&key)?;
-        let start = b.start as usize;
-        self.arena.get(start..start + b.len as usize)
+        let range = b.start as usize..(b.start + b.len) as usize;
+        Some((self.xz.get(range.clone())?, self.tails.get(range)?))
     }
 
     /// Adds `listed` to `key`'s cell.
     fn push(&mut self, key: CellKey, listed: Listed<K>) {
-        let Self {
-            blocks,
-            arena,
-            free,
-        } = self;
-        let block = blocks.entry(key).or_insert(Block {
+        let (xz, tail) = listed.split();
+        let block = self.blocks.entry(key).or_insert(Block {
             start: 0,
             len: 0,
             cap: 0,
         });
         if block.len == block.cap {
             let cap = (block.cap * 2).max(1);
-            let start = take_block(arena, free, cap, listed);
+            let start = take_block(&mut self.xz, &mut self.tails, &mut self.free, cap, tail);
             let old = block.start as usize..(block.start + block.len) as usize;
-            arena.copy_within(old, start as usize);
+            self.xz.copy_within(old.clone(), start as usize);
+            self.tails.copy_within(old, start as usize);
             if block.cap > 0 {
-                free_block(free, block.start, block.cap);
+                free_block(&mut self.free, block.start, block.cap);
             }
             (block.start, block.cap) = (start, cap);
         }
-        arena[(block.start + block.len) as usize] = listed;
+        let at = (block.start + block.len) as usize;
+        (self.xz[at], self.tails[at]) = (xz, tail);
         block.len += 1;
+    }
+
+    /// Slot of `id` in `block`, if listed there.
+    fn find(&self, block: &Block, id: K) -> Option<usize> {
+        let start = block.start as usize;
+        let tails = &self.tails[start..start + block.len as usize];
+        tails.iter().position(|t| t.id == id).map(|at| start + at)
     }
 
     /// Rewrites the copy of `listed.id` in `key`'s cell; false when it is not there.
     fn rewrite(&mut self, key: CellKey, listed: Listed<K>) -> bool {
-        let Some(b) = self.blocks.get(&key) else {
+        let Some(at) = self.blocks.get(&key).and_then(|b| self.find(b, listed.id)) else {
             return false;
         };
-        let slots = &mut self.arena[b.start as usize..(b.start + b.len) as usize];
-        match slots.iter_mut().find(|l| l.id == listed.id) {
-            Some(slot) => {
-                *slot = listed;
-                true
-            }
-            None => false,
-        }
+        (self.xz[at], self.tails[at]) = listed.split();
+        true
     }
 
     /// Takes `id` out of `key`'s cell; an emptied cell is dropped (and its block freed)
     /// so moving boxes leave no trail.
     fn remove(&mut self, key: CellKey, id: K) {
-        let Some(block) = self.blocks.get_mut(&key) else {
+        let Some(&block) = self.blocks.get(&key) else {
             return;
         };
-        let start = block.start as usize;
-        let slots = &mut self.arena[start..start + block.len as usize];
-        let Some(at) = slots.iter().position(|l| l.id == id) else {
+        let Some(at) = self.find(&block, id) else {
             return;
         };
-        slots.swap(at, slots.len() - 1);
-        block.len -= 1;
-        if block.len == 0 {
+        let last = (block.start + block.len - 1) as usize;
+        self.xz.swap(at, last);
+        self.tails.swap(at, last);
+        if block.len == 1 {
             free_block(&mut self.free, block.start, block.cap);
             self.blocks.remove(&key);
+        } else if let Some(b) = self.blocks.get_mut(&key) {
+            b.len -= 1;
         }
     }
 }
 
-/// A block of `cap` slots: a freed one of that size, or new ones at the arena's end
+/// A block of `cap` slots: a freed one of that size, or new ones at the arenas' end
 /// (filled with `filler` until written).
 fn take_block<K: Copy>(
-    arena: &mut Vec<Listed<K>>,
+    xz: &mut Vec<Vec4>,
+    tails: &mut Vec<Tail<K>>,
     free: &mut [Vec<u32>],
     cap: u32,
-    filler: Listed<K>,
+    filler: Tail<K>,
 ) -> u32 {
     if let Some(start) = free
         .get_mut(cap.trailing_zeros() as usize)
@@ -301,8 +337,9 @@ fn take_block<K: Copy>(
     {
         return start;
     }
-    let start = arena.len();
-    arena.resize(start + cap as usize, filler);
+    let start = xz.len();
+    xz.resize(start + cap as usize, Vec4::ZERO);
+    tails.resize(start + cap as usize, filler);
     // Four billion listings would need over 100 GB; indices stay 32-bit to keep
     // buckets small.
     u32::try_from(start).unwrap_or(u32::MAX)
@@ -407,38 +444,43 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             return;
         }
         let (level, cells) = self.place(&aabb);
-        let old = self.entries.get(&id).copied();
+        let mut entry = Entry {
+            aabb,
+            level,
+            slot: self.lists[usize::from(level)].len() as u32,
+        };
+        // One hash lookup whether `id` is new or moves.
+        let old = match self.entries.entry(id) {
+            std::collections::hash_map::Entry::Occupied(mut slot) => {
+                let old = *slot.get();
+                if old.level == level {
+                    entry.slot = old.slot;
+                }
+                slot.insert(entry);
+                Some(old)
+            }
+            std::collections::hash_map::Entry::Vacant(slot) => {
+                slot.insert(entry);
+                None
+            }
+        };
         match old {
             Some(old) if old.level == level => {
                 // Cells in both ranges keep their listing and only refresh the copy.
-                if old.cells != cells {
+                let old_cells = self.cells_of(&old);
+                if old_cells != cells {
                     self.unlist(id, &old, Some(cells));
                 }
                 self.lists[usize::from(level)][old.slot as usize].1 = aabb;
-                let entry = Entry {
-                    aabb,
-                    cells,
-                    level,
-                    slot: old.slot,
-                };
-                self.entries.insert(id, entry);
-                self.list(id, &entry, Some(old.cells));
+                self.list(id, &entry, cells, Some(old_cells));
             }
             _ => {
                 if let Some(old) = old {
                     self.unlist(id, &old, None);
                     self.unslot(&old);
                 }
-                let list = &mut self.lists[usize::from(level)];
-                let entry = Entry {
-                    aabb,
-                    cells,
-                    level,
-                    slot: list.len() as u32,
-                };
-                list.push((id, aabb));
-                self.entries.insert(id, entry);
-                self.list(id, &entry, None);
+                self.lists[usize::from(level)].push((id, aabb));
+                self.list(id, &entry, cells, None);
             }
         }
     }
@@ -485,6 +527,7 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             return;
         }
         let hit = |b: &Aabb| b.intersects_or_touches(region);
+        let query_xz = region_xz(region);
         for (level, list) in self.lists.iter().enumerate() {
             if list.is_empty() {
                 continue;
@@ -511,19 +554,26 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             let mut found: [Option<Probed<K>>; PROBE_BATCH] = [None; PROBE_BATCH];
             let mut batch = 0;
             let drain = |found: &[Option<Probed<K>>], out: &mut Vec<K>| {
-                for &(cell, first, rest) in found.iter().flatten() {
-                    for l in std::iter::once(&first).chain(rest) {
+                for &(cell, _, (xz, tails)) in found.iter().flatten() {
+                    for (faces, tail) in xz.iter().zip(tails) {
+                        if !faces.cmple(query_xz).all()
+                            || tail.y[0] > region.max.y
+                            || tail.y[1] > -region.min.y
+                        {
+                            continue;
+                        }
                         // Reported in the first cell the box and the region share only.
-                        if hit(&l.aabb) && range_of(&l.aabb, inv).lo.max(range.lo) == cell {
-                            out.push(l.id);
+                        let min = Vec3::new(faces.x, tail.y[0], faces.y);
+                        if floor_to_cells(min * inv).max(range.lo) == cell {
+                            out.push(tail.id);
                         }
                     }
                 }
             };
             probed.for_each(|cell| {
                 let listed = self.cells.get(CellKey { cell, level });
-                if let Some((&first, rest)) = listed.and_then(<[_]>::split_first) {
-                    found[batch] = Some((cell, first, rest));
+                if let Some(slots @ (&[first, ..], _)) = listed {
+                    found[batch] = Some((cell, first, slots));
                     batch += 1;
                     if batch == PROBE_BATCH {
                         drain(&found, out);
@@ -548,19 +598,26 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         (self.inv_cell.len() as u8, EMPTY_RANGE)
     }
 
-    /// Lists `id` in the cells of `entry`; in cells of `keep` it is already listed and
-    /// only its copy of the bounds is rewritten.
-    fn list(&mut self, id: K, entry: &Entry, keep: Option<CellRange>) {
+    /// The cells `entry`'s box covers on its level (none for the list of giants).
+    fn cells_of(&self, entry: &Entry) -> CellRange {
+        self.inv_cell
+            .get(usize::from(entry.level))
+            .map_or(EMPTY_RANGE, |&inv| range_of(&entry.aabb, inv))
+    }
+
+    /// Lists `id` in `range`, the cells of `entry`; in cells of `keep` it is already
+    /// listed and only its copy of the bounds is rewritten.
+    fn list(&mut self, id: K, entry: &Entry, range: CellRange, keep: Option<CellRange>) {
         if usize::from(entry.level) >= self.inv_cell.len() {
             return;
         }
         let occupied = &mut self.occupied[usize::from(entry.level)];
         *occupied = CellRange {
-            lo: occupied.lo.min(entry.cells.lo),
-            hi: occupied.hi.max(entry.cells.hi),
+            lo: occupied.lo.min(range.lo),
+            hi: occupied.hi.max(range.hi),
         };
         let (aabb, level, cells) = (entry.aabb, entry.level, &mut self.cells);
-        entry.cells.for_each(|cell| {
+        range.for_each(|cell| {
             let key = CellKey { cell, level };
             let listed = Listed { id, aabb };
             if !keep.is_some_and(|k| k.contains(cell)) || !cells.rewrite(key, listed) {
@@ -575,8 +632,9 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         if usize::from(old.level) >= self.inv_cell.len() {
             return;
         }
+        let range = self.cells_of(old);
         let (level, cells) = (old.level, &mut self.cells);
-        old.cells.for_each(|cell| {
+        range.for_each(|cell| {
             if !keep.is_some_and(|k| k.contains(cell)) {
                 cells.remove(CellKey { cell, level }, id);
             }
