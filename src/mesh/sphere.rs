@@ -2,12 +2,15 @@
 //!
 //! Why the icosahedron: see [`icosphere`].
 
-use std::f64::consts::{PI, TAU};
+#[cfg(test)]
+use std::f64::consts::PI;
+use std::f64::consts::TAU;
 
 use glam::DVec3;
 
 use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
 
+mod angle;
 mod grid;
 use grid::{FaceGrid, PointNumbers, UvSphere};
 
@@ -78,9 +81,9 @@ pub fn icosphere(level: u32) -> MeshData {
     let level = level.min(MAX_SPHERE_SUBDIVISIONS);
     let (corners, faces) = icosahedron();
     let n = 1usize << level;
-    let numbers = PointNumbers::new(&faces, n);
+    let numbers = PointNumbers::new(&corners, &faces, n);
     let vertices = icosphere_vertex_count(level);
-    let mut sphere = UvSphere::with_capacity(numbers.boundary(), vertices, faces.len() * n * n);
+    let mut sphere = UvSphere::with_capacity(&numbers, vertices, faces.len() * n * n);
     let mut grid = FaceGrid::new(n);
     for (f, face) in faces.iter().enumerate() {
         grid.emit(
@@ -99,13 +102,19 @@ pub fn icosphere(level: u32) -> MeshData {
 /// decreasing `v`, as MikkTSpace's would. At a pole `∂p/∂φ` vanishes; the limit along
 /// the meridian of the vertex's own `u` is used, `(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`.
 pub fn sphere_tangent(p: DVec3, u: f64) -> [f32; 4] {
-    let r = (p.x * p.x + p.z * p.z).sqrt();
-    if r > 0.0 {
-        [(p.z / r) as f32, 0.0, (-p.x / r) as f32, 1.0]
+    if p.x * p.x + p.z * p.z > 0.0 {
+        off_axis_tangent(p)
     } else {
         let (sin, cos) = (TAU * (u - 0.5)).sin_cos();
         [cos as f32, 0.0, -sin as f32, 1.0]
     }
+}
+
+/// [`sphere_tangent`] of a direction off the Y axis: one square root and one division.
+#[inline]
+fn off_axis_tangent(p: DVec3) -> [f32; 4] {
+    let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
+    [(p.z * inv) as f32, 0.0, (-p.x * inv) as f32, 1.0]
 }
 
 /// The 2017 seed's sphere: an un-indexed octahedron whose every triangle is split into 4
@@ -164,12 +173,15 @@ fn icosahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
     (points, faces)
 }
 
-/// `u` of a direction: 0 at −Z, 0.5 at +Z, growing towards +X from +Z; in [0, 1].
+/// `u` of a direction: 0 at −Z, 0.5 at +Z, growing towards +X from +Z; in [0, 1]
+/// (the library's `atan2`: the tests' reference for the generator's own).
+#[cfg(test)]
 pub(super) fn longitude_u(p: DVec3) -> f64 {
     p.x.atan2(p.z) / TAU + 0.5
 }
 
-/// `v` of a unit direction: 0 at +Y, 1 at −Y.
+/// `v` of a unit direction: 0 at +Y, 1 at −Y (the generator gets it from `atan2`).
+#[cfg(test)]
 pub(super) fn latitude_v(p: DVec3) -> f64 {
     p.y.clamp(-1.0, 1.0).acos() / PI
 }

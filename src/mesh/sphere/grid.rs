@@ -3,44 +3,76 @@
 
 use glam::DVec3;
 
-use super::{NORTH, RADIUS, SOUTH, TURN_FACES, latitude_v, longitude_u, sphere_tangent};
+use std::f64::consts::{PI, TAU};
+
+use super::{NORTH, RADIUS, SOUTH, TURN_FACES, angle, off_axis_tangent, sphere_tangent};
 use crate::mesh::MeshData;
 
 /// Numbers the grid points shared between base faces once: the 12 base vertices, then
-/// `n − 1` points per base edge.
+/// `n − 1` points per base edge; and knows which base edges lie on the UV seam.
 pub(super) struct PointNumbers {
     /// `edges[a][b]`: index of the base edge between vertices `a` and `b`.
     edges: [[u32; 12]; 12],
     n: usize,
     /// Base edges (30).
     edge_count: usize,
+    /// Per base face, the `u` of its centroid: the branch its vertices' `u` is kept on.
+    pub(super) reference_u: Vec<f64>,
+    /// Per base edge: its two faces keep `u` on different branches, so its points need
+    /// a copy per branch.
+    seam: Vec<bool>,
 }
 
 impl PointNumbers {
-    pub(super) fn new(faces: &[[u32; 3]], n: usize) -> Self {
+    pub(super) fn new(corners: &[DVec3], faces: &[[u32; 3]], n: usize) -> Self {
         let mut edges = [[u32::MAX; 12]; 12];
-        let mut next = 0;
-        for f in faces {
+        let mut sides: Vec<usize> = Vec::with_capacity(30);
+        let mut seam = Vec::with_capacity(30);
+        let reference_u: Vec<f64> = faces
+            .iter()
+            .map(|f| {
+                let p: DVec3 = f.iter().map(|&i| corners[i as usize]).sum();
+                angle::atan2(p.x, p.z) / TAU + 0.5
+            })
+            .collect();
+        for (face, f) in faces.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (f[k] as usize, f[(k + 1) % 3] as usize);
-                if edges[a][b] == u32::MAX {
-                    (edges[a][b], edges[b][a]) = (next, next);
-                    next += 1;
+                match edges[a][b] {
+                    u32::MAX => {
+                        (edges[a][b], edges[b][a]) = (sides.len() as u32, sides.len() as u32);
+                        sides.push(face);
+                        seam.push(false);
+                    }
+                    e => {
+                        let other = reference_u[sides[e as usize]];
+                        seam[e as usize] = (other - reference_u[face]).abs() > 0.5;
+                    }
                 }
             }
         }
         Self {
             edges,
             n,
-            edge_count: next as usize,
+            edge_count: sides.len(),
+            reference_u,
+            seam,
         }
+    }
+
+    /// Index of the base edge between `a` and `b`.
+    fn edge(&self, a: u32, b: u32) -> usize {
+        self.edges[a as usize][b as usize] as usize
+    }
+
+    /// Steps from the lower-numbered end of edge `a`–`b` of the point `t` steps from `a`.
+    fn along(&self, a: u32, b: u32, t: usize) -> usize {
+        if a < b { t } else { self.n - t }
     }
 
     /// Number of the point `t` steps (0 < t < n) from base vertex `a` towards `b`.
     fn on_edge(&self, a: u32, b: u32, t: usize) -> u32 {
-        let along = if a < b { t } else { self.n - t };
-        let edge = self.edges[a as usize][b as usize] as usize;
-        (12 + edge * (self.n - 1) + along - 1) as u32
+        (12 + self.edge(a, b) * (self.n - 1) + self.along(a, b, t) - 1) as u32
     }
 
     /// Points on base edges and corners: numbers below this.
@@ -54,9 +86,12 @@ impl PointNumbers {
 pub(super) struct FaceGrid {
     n: usize,
     points: Vec<DVec3>,
-    /// Each point's vertex on the face's `u` branch and that `u` (poles: `u32::MAX`).
-    vertices: Vec<(u32, f64)>,
-    /// `(u, v)` of the interior points of the first [`TURN_FACES`] faces.
+    /// Each point's vertex on the face's `u` branch (poles: `u32::MAX`).
+    vertices: Vec<u32>,
+    /// The face being emitted and its [`PointNumbers::reference_u`].
+    face: usize,
+    reference_u: f64,
+    /// `(u, v)` of every point of the first [`TURN_FACES`] faces, `u` in [0, 1].
     class_uv: Vec<Vec<(f64, f64)>>,
 }
 
@@ -66,7 +101,9 @@ impl FaceGrid {
         Self {
             n,
             points: vec![DVec3::ZERO; size],
-            vertices: vec![(u32::MAX, 0.0); size],
+            vertices: vec![u32::MAX; size],
+            face: 0,
+            reference_u: 0.0,
             class_uv: vec![vec![(0.0, 0.0); size]; TURN_FACES],
         }
     }
@@ -83,43 +120,88 @@ impl FaceGrid {
         (f, face): (usize, &[u32; 3]),
         corners: [DVec3; 3],
     ) {
-        let reference_u = longitude_u(corners.iter().sum());
+        let reference_u = numbers.reference_u[f];
+        (self.face, self.reference_u) = (f, reference_u);
         self.fill(corners);
-        self.assign_vertices(sphere, numbers, (f, face), reference_u);
+        if f < TURN_FACES {
+            self.measure_class_uv(f);
+        }
+        self.assign_boundary(sphere, numbers, (f, face), reference_u);
+        self.assign_interior(sphere, f, reference_u);
         self.triangles(sphere);
     }
 
     /// Fills the grid coarse to fine: each new point is the normalised sum of the two
     /// ends of the coarser edge it halves, exactly as a level-by-level split makes it.
+    /// Within a level the points are independent, so each kind (halving a vertical,
+    /// horizontal or diagonal coarse edge) gets a loop of its own with no test per point.
     fn fill(&mut self, [a, b, c]: [DVec3; 3]) {
         let n = self.n;
         let (ia, ib, ic) = (self.at(0, 0), self.at(n, 0), self.at(0, n));
-        (self.points[ia], self.points[ib], self.points[ic]) = (a, b, c);
-        let mut coarse = n;
-        while coarse > 1 {
-            let h = coarse / 2;
+        let points = &mut self.points;
+        (points[ia], points[ib], points[ic]) = (a, b, c);
+        let row = n + 1;
+        let mid = |points: &mut [DVec3], k: usize, e0: usize, e1: usize| {
+            points[k] = (points[e0] + points[e1]).normalize();
+        };
+        let mut h = n / 2;
+        while h >= 1 {
             for i in (0..=n).step_by(h) {
-                for j in (0..=n - i).step_by(h) {
-                    let (odd_i, odd_j) = ((i / h) % 2 == 1, (j / h) % 2 == 1);
-                    let ends = match (odd_i, odd_j) {
-                        (false, false) => continue,
-                        (true, true) => (self.at(i + h, j - h), self.at(i - h, j + h)),
-                        (true, false) => (self.at(i - h, j), self.at(i + h, j)),
-                        (false, true) => (self.at(i, j - h), self.at(i, j + h)),
-                    };
-                    let p = (self.points[ends.0] + self.points[ends.1]).normalize();
-                    let k = self.at(i, j);
-                    self.points[k] = p;
+                let k0 = i * row;
+                if (i / h) % 2 == 1 {
+                    for k in (k0..=k0 + n - i).step_by(2 * h) {
+                        mid(points, k, k - h * row, k + h * row);
+                    }
+                    for k in (k0 + h..=k0 + n - i).step_by(2 * h) {
+                        mid(points, k, k + h * row - h, k - h * row + h);
+                    }
+                } else {
+                    for k in (k0 + h..=k0 + n - i).step_by(2 * h) {
+                        mid(points, k, k - h, k + h);
+                    }
                 }
             }
-            coarse = h;
+            h /= 2;
         }
     }
 
-    /// Gives every grid point but the poles its vertex on the face's `u` branch: points
-    /// on base edges through [`UvSphere::on_branch`] (they may need a copy per branch),
-    /// points inside the face directly (no other face has them).
-    fn assign_vertices(
+    /// `(u, v)` of every point of class face `f` (one of the first [`TURN_FACES`]),
+    /// `v = atan2(√(x² + z²), y)/π` (the same as `acos(y)/π` on the unit sphere).
+    fn measure_class_uv(&mut self, f: usize) {
+        let n = self.n;
+        for i in 0..=n {
+            for k in self.at(i, 0)..=self.at(i, n - i) {
+                let p = self.points[k];
+                let u = angle::atan2(p.x, p.z) / TAU + 0.5;
+                let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI;
+                self.class_uv[f][k] = (u, v);
+            }
+        }
+    }
+
+    /// `(u, v)` of point `k` of face `f`, `u` in [0, 1]. Face `f` is face
+    /// `f % TURN_FACES` turned by `f / TURN_FACES` fifths of a turn about +Y (see
+    /// [`icosahedron`]), which adds a fifth to `u` and keeps `v`: only the first four
+    /// faces pay for the trigonometry, the rest reuse it.
+    #[inline]
+    fn uv(&self, f: usize, k: usize) -> (f64, f64) {
+        let (class, turns) = (f % TURN_FACES, f / TURN_FACES);
+        let (u, v) = self.class_uv[class][k];
+        let turned = u + 0.2 * turns as f64;
+        (if turned >= 1.0 { turned - 1.0 } else { turned }, v)
+    }
+
+    /// `u` of point `k` on the branch of the face being emitted.
+    fn branch_u(&self, k: usize) -> f64 {
+        let raw = self.uv(self.face, k).0;
+        raw + branch_shift(self.reference_u, raw)
+    }
+
+    /// Gives the corners and the points on base edges their vertex on the face's `u`
+    /// branch. Corners and seam edges go through [`UvSphere::on_branch`] (a copy per
+    /// branch); the first face to reach any other edge makes its points' vertices in a
+    /// row, and the face beside it takes the same ones. Poles get theirs per triangle.
+    fn assign_boundary(
         &mut self,
         sphere: &mut UvSphere,
         numbers: &PointNumbers,
@@ -128,67 +210,108 @@ impl FaceGrid {
     ) {
         let n = self.n;
         let [a, b, c] = *face;
-        for i in 0..=n {
-            for j in 0..=n - i {
-                let k = self.at(i, j);
-                let p = self.points[k];
-                let number = match (i, j) {
-                    (0, 0) => a,
-                    (i, 0) if i == n => b,
-                    (0, j) if j == n => c,
-                    (i, 0) => numbers.on_edge(a, b, i),
-                    (0, j) => numbers.on_edge(a, c, j),
-                    (i, j) if i + j == n => numbers.on_edge(b, c, j),
-                    _ => {
-                        let (raw, v) = self.interior_uv(f, k);
-                        let u = raw + branch_shift(reference_u, raw);
-                        self.vertices[k] = (sphere.push(p, u, v), u);
-                        continue;
-                    }
-                };
-                self.vertices[k] = if number == NORTH || number == SOUTH {
-                    (u32::MAX, 0.0)
-                } else {
-                    sphere.on_branch(number, p, reference_u)
-                };
+        for (k, number) in [(self.at(0, 0), a), (self.at(n, 0), b), (self.at(0, n), c)] {
+            self.vertices[k] = if number == NORTH || number == SOUTH {
+                u32::MAX
+            } else {
+                sphere.on_branch(number, self.points[k], self.uv(f, k), reference_u)
+            };
+        }
+        let row = n + 1;
+        let point = |side: usize, t: usize| match side {
+            0 => t * row,
+            1 => t,
+            _ => (n - t) * row + t,
+        };
+        for (side, (from, to)) in [(a, b), (a, c), (b, c)].into_iter().enumerate() {
+            let edge = numbers.edge(from, to);
+            if numbers.seam[edge] {
+                for t in 1..n {
+                    let k = point(side, t);
+                    let number = numbers.on_edge(from, to, t);
+                    let uv = self.uv(f, k);
+                    self.vertices[k] = sphere.on_branch(number, self.points[k], uv, reference_u);
+                }
+                continue;
+            }
+            if sphere.edge_first[edge] == u32::MAX {
+                sphere.edge_first[edge] = sphere.mesh.positions.len() as u32;
+                for along in 1..n {
+                    let k = point(side, if from < to { along } else { n - along });
+                    let (raw, v) = self.uv(f, k);
+                    let u = raw + branch_shift(reference_u, raw);
+                    sphere.push(self.points[k], u, v);
+                }
+            }
+            let first = sphere.edge_first[edge];
+            for t in 1..n {
+                let along = numbers.along(from, to, t) as u32;
+                self.vertices[point(side, t)] = first + along - 1;
             }
         }
     }
 
-    /// Longitude `u` (in [0, 1]) and `v` of interior grid point `k` of face `f`. Face
-    /// `f` is face `f % TURN_FACES` turned by `f / TURN_FACES` fifths of a turn about
-    /// +Y (see [`icosahedron`]), which adds a fifth to `u` and keeps `v`: only the first
-    /// five faces pay for the trigonometry, the rest reuse it.
-    fn interior_uv(&mut self, f: usize, k: usize) -> (f64, f64) {
+    /// Gives every point inside the face a vertex of its own (no other face has them),
+    /// a row at a time: each attribute is one `extend` over the row, which checks the
+    /// capacity once rather than per vertex.
+    fn assign_interior(&mut self, sphere: &mut UvSphere, f: usize, reference_u: f64) {
+        let n = self.n;
         let (class, turns) = (f % TURN_FACES, f / TURN_FACES);
-        if turns == 0 {
-            let p = self.points[k];
-            self.class_uv[class][k] = (longitude_u(p), latitude_v(p));
-            return self.class_uv[class][k];
+        let turn = 0.2 * turns as f64;
+        for i in 1..n.saturating_sub(1) {
+            let row = self.at(i, 1)..self.at(i, n - i);
+            let points = &self.points[row.clone()];
+            let m = &mut sphere.mesh;
+            let first = m.positions.len() as u32;
+            m.positions
+                .extend(points.iter().map(|&p| (p * RADIUS).as_vec3().to_array()));
+            // Already unit in f64: rounding to f32 is as close to unit as re-normalising.
+            m.normals
+                .extend(points.iter().map(|&p| p.as_vec3().to_array()));
+            m.tangents
+                .extend(points.iter().map(|&p| off_axis_tangent(p)));
+            m.uvs
+                .extend(self.class_uv[class][row.clone()].iter().map(|&(u, v)| {
+                    let turned = u + turn;
+                    let raw = if turned >= 1.0 { turned - 1.0 } else { turned };
+                    [(raw + branch_shift(reference_u, raw)) as f32, v as f32]
+                }));
+            for (vertex, index) in self.vertices[row].iter_mut().zip(first..) {
+                *vertex = index;
+            }
         }
-        let (u, v) = self.class_uv[class][k];
-        let turned = u + 0.2 * turns as f64;
-        (if turned >= 1.0 { turned - 1.0 } else { turned }, v)
     }
 
-    /// Emits the grid's triangles, counter-clockwise like the base face.
+    /// Emits the grid's triangles, counter-clockwise like the base face, row by row;
+    /// then gives a pole corner (only ever in the first or last triangle of row 0 or
+    /// the one triangle of row `n − 1`) a copy of its own.
     fn triangles(&self, sphere: &mut UvSphere) {
         let n = self.n;
-        let index = |k: usize| self.vertices[k].0;
+        let indices = &mut sphere.mesh.indices;
+        let start = indices.len();
         for i in 0..n {
-            for j in 0..n - i {
-                let up = [self.at(i, j), self.at(i + 1, j), self.at(i, j + 1)];
-                let corners = up.map(index);
-                if corners.contains(&u32::MAX) {
-                    sphere.triangle(up, self);
-                } else {
-                    sphere.mesh.indices.extend_from_slice(&corners);
-                }
-                if i + j + 1 < n {
-                    let down = [self.at(i + 1, j), self.at(i + 1, j + 1), self.at(i, j + 1)];
-                    sphere.mesh.indices.extend_from_slice(&down.map(index));
-                }
+            let row = &self.vertices[self.at(i, 0)..=self.at(i, n - i)];
+            let next = &self.vertices[self.at(i + 1, 0)..=self.at(i + 1, n - i - 1)];
+            // Up and down triangle of each step along the row, then the row's last up.
+            for (r, x) in row.windows(2).zip(next.windows(2)) {
+                indices.extend_from_slice(&[r[0], x[0], r[1], x[0], x[1], r[1]]);
             }
+            indices.extend_from_slice(&[row[n - i - 1], next[n - i - 1], row[n - i]]);
+        }
+        let last_of_row_0 = start + 3 * (2 * n - 2);
+        let corners = [
+            (start, [self.at(0, 0), self.at(1, 0), self.at(0, 1)]),
+            (
+                last_of_row_0,
+                [self.at(0, n - 1), self.at(1, n - 1), self.at(0, n)],
+            ),
+            (
+                start + 3 * (n * n - 1),
+                [self.at(n - 1, 0), self.at(n, 0), self.at(n - 1, 1)],
+            ),
+        ];
+        for (at, points) in corners {
+            sphere.pole_copies(at, points, self);
         }
     }
 }
@@ -212,10 +335,18 @@ pub(super) struct UvSphere {
     /// For points on base edges, by [`PointNumbers`] number, the vertex on each branch
     /// (−1, 0, +1 turns): only these lie on more than one face.
     copies: Vec<[u32; 3]>,
+    /// The `(u, v)` the first face to reach a base-edge point gave it: the faces beside
+    /// it derive theirs from different class faces, and a point on the seam must land
+    /// on the same side of `u = 0` for both, or each would pick its own copy.
+    boundary_uv: Vec<(f64, f64)>,
+    /// Per base edge off the seam, the vertex of its point one step from its
+    /// lower-numbered end (the rest follow in order); `u32::MAX` until made.
+    edge_first: Vec<u32>,
 }
 
 impl UvSphere {
-    pub(super) fn with_capacity(boundary: usize, vertices: usize, triangles: usize) -> Self {
+    pub(super) fn with_capacity(numbers: &PointNumbers, vertices: usize, triangles: usize) -> Self {
+        let boundary = numbers.boundary();
         Self {
             mesh: MeshData {
                 positions: Vec::with_capacity(vertices),
@@ -226,46 +357,57 @@ impl UvSphere {
                 indices: Vec::with_capacity(triangles * 3),
             },
             copies: vec![[u32::MAX; 3]; boundary],
+            boundary_uv: vec![(f64::NAN, f64::NAN); boundary],
+            edge_first: vec![u32::MAX; numbers.edge_count],
         }
     }
 
+    #[inline]
     fn push(&mut self, p: DVec3, u: f64, v: f64) -> u32 {
         let m = &mut self.mesh;
         m.positions.push((p * RADIUS).as_vec3().to_array());
-        m.normals.push(p.as_vec3().normalize().to_array());
+        m.normals.push(p.as_vec3().to_array());
         m.uvs.push([u as f32, v as f32]);
         m.tangents.push(sphere_tangent(p, u));
         (m.positions.len() - 1) as u32
     }
 
-    /// The vertex of base-edge point `number` (direction `p`) with its `u` on the branch
-    /// nearest `reference_u`, and that `u`.
-    fn on_branch(&mut self, number: u32, p: DVec3, reference_u: f64) -> (u32, f64) {
-        let raw = longitude_u(p);
+    /// The vertex of base-edge point `number` (direction `p`, `uv` as this face
+    /// derived it) with its `u` on the branch nearest `reference_u`.
+    fn on_branch(&mut self, number: u32, p: DVec3, uv: (f64, f64), reference_u: f64) -> u32 {
+        let number = number as usize;
+        if self.boundary_uv[number].0.is_nan() {
+            self.boundary_uv[number] = uv;
+        }
+        let (raw, v) = self.boundary_uv[number];
         let shift = branch_shift(reference_u, raw);
         let u = raw + shift;
         let slot = (shift + 1.0) as usize;
-        let mut index = self.copies[number as usize][slot];
+        let mut index = self.copies[number][slot];
         if index == u32::MAX {
-            index = self.push(p, u, latitude_v(p));
-            self.copies[number as usize][slot] = index;
+            index = self.push(p, u, v);
+            self.copies[number][slot] = index;
         }
-        (index, u)
+        index
     }
 
-    /// Emits the triangle of grid points `corners` with a pole among them: the pole gets
-    /// a copy of its own with `u` the mean of the other two.
-    fn triangle(&mut self, corners: [usize; 3], grid: &FaceGrid) {
-        let vertex = corners.map(|k| grid.vertices[k]);
-        let mut out = vertex.map(|(index, _)| index);
+    /// Gives a pole among the grid points `corners` of the triangle whose indices start
+    /// at `at` a copy of its own, with `u` the mean of the other two.
+    fn pole_copies(&mut self, at: usize, corners: [usize; 3], grid: &FaceGrid) {
         for k in 0..3 {
-            if out[k] == u32::MAX {
-                let u = 0.5 * (vertex[(k + 1) % 3].1 + vertex[(k + 2) % 3].1);
-                let p = grid.points[corners[k]];
-                out[k] = self.push(p, u, latitude_v(p));
+            // At level 0 the three corner triangles are one: patch each pole once.
+            if self.mesh.indices.get(at + k) != Some(&u32::MAX) {
+                continue;
+            }
+            let [o1, o2] = [corners[(k + 1) % 3], corners[(k + 2) % 3]];
+            let u = 0.5 * (grid.branch_u(o1) + grid.branch_u(o2));
+            let p = grid.points[corners[k]];
+            let v = if p.y > 0.0 { 0.0 } else { 1.0 };
+            let index = self.push(p, u, v);
+            if let Some(slot) = self.mesh.indices.get_mut(at + k) {
+                *slot = index;
             }
         }
-        self.mesh.indices.extend(out);
     }
 }
 
@@ -274,7 +416,6 @@ mod tests {
     use super::super::icosahedron;
     use super::*;
     use crate::mesh::sphere::icosphere;
-    use std::f64::consts::TAU;
 
     /// Level-by-level splitting with an edge map, as the generator did before the grid:
     /// the sorted corner positions of every triangle, bit for bit.
