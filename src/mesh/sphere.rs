@@ -78,13 +78,25 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 /// four, so their points' `u` and `v` are those of the first four's, shifted (no
 /// trigonometry).
 pub fn icosphere(level: u32) -> MeshData {
+    build(level, true)
+}
+
+/// [`icosphere`]'s positions and indices alone (the same ones, tested), with empty
+/// normals, UVs and tangents: what `vidda bench sphere` compares with the seed's
+/// positions-only scheme.
+pub fn icosphere_geometry(level: u32) -> MeshData {
+    build(level, false)
+}
+
+/// The icosphere at `level`, with or without the vertex attributes.
+fn build(level: u32, attributes: bool) -> MeshData {
     let level = level.min(MAX_SPHERE_SUBDIVISIONS);
     let (corners, faces) = icosahedron();
     let n = 1usize << level;
     let numbers = PointNumbers::new(&corners, &faces, n);
-    let vertices = icosphere_vertex_count(level);
-    let mut sphere = UvSphere::with_capacity(&numbers, vertices, faces.len() * n * n);
-    let mut grid = FaceGrid::new(n);
+    let (vertices, triangles) = (icosphere_vertex_count(level), faces.len() * n * n);
+    let mut sphere = UvSphere::with_capacity(&numbers, vertices, triangles, attributes);
+    let mut grid = FaceGrid::new(n, attributes);
     for (f, face) in faces.iter().enumerate() {
         grid.emit(
             &mut sphere,
@@ -229,6 +241,26 @@ mod tests {
                     "normal of {p:?}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn geometry_alone_is_the_full_builds_positions_and_indices() {
+        // The bench compares it with the seed's positions-only scheme: it must be the
+        // same mesh, not a cheaper one.
+        for level in 0..=6 {
+            let (full, geometry) = (icosphere(level), icosphere_geometry(level));
+            assert_eq!(geometry.positions, full.positions, "level {level}");
+            assert_eq!(geometry.indices, full.indices, "level {level}");
+            let attributes = [
+                geometry.normals.len(),
+                geometry.uvs.len(),
+                geometry.tangents.len(),
+            ];
+            assert_eq!(
+                attributes, [0; 3],
+                "level {level}: positions and indices only"
+            );
         }
     }
 

@@ -92,11 +92,13 @@ pub(super) struct FaceGrid {
     face: usize,
     reference_u: f64,
     /// `(u, v)` of every point of the first [`TURN_FACES`] faces, `u` in [0, 1].
-    class_uv: Vec<Vec<(f64, f64)>>,
+    /// One block of `(n + 1)²` per class face, indexed like `points`.
+    class_uv: Vec<(f64, f64)>,
 }
 
 impl FaceGrid {
-    pub(super) fn new(n: usize) -> Self {
+    /// A grid of `n` steps per edge; with `attributes` false it keeps no `(u, v)`.
+    pub(super) fn new(n: usize, attributes: bool) -> Self {
         let size = (n + 1) * (n + 1);
         Self {
             n,
@@ -104,7 +106,7 @@ impl FaceGrid {
             vertices: vec![u32::MAX; size],
             face: 0,
             reference_u: 0.0,
-            class_uv: vec![vec![(0.0, 0.0); size]; TURN_FACES],
+            class_uv: vec![(0.0, 0.0); if attributes { TURN_FACES * size } else { 0 }],
         }
     }
 
@@ -123,7 +125,7 @@ impl FaceGrid {
         let reference_u = numbers.reference_u[f];
         (self.face, self.reference_u) = (f, reference_u);
         self.fill(corners);
-        if f < TURN_FACES {
+        if f < TURN_FACES && sphere.attributes {
             self.measure_class_uv(f);
         }
         self.assign_boundary(sphere, numbers, (f, face), reference_u);
@@ -144,22 +146,31 @@ impl FaceGrid {
         let mid = |points: &mut [DVec3], k: usize, e0: usize, e1: usize| {
             points[k] = (points[e0] + points[e1]).normalize();
         };
+        // Plain `while` loops: `step_by` over inclusive ranges cost more than the sums.
         let mut h = n / 2;
         while h >= 1 {
-            for i in (0..=n).step_by(h) {
-                let k0 = i * row;
+            let mut i = 0;
+            while i <= n {
+                let (first, last) = (i * row, i * row + n - i);
                 if (i / h) % 2 == 1 {
-                    for k in (k0..=k0 + n - i).step_by(2 * h) {
+                    let mut k = first;
+                    while k <= last {
                         mid(points, k, k - h * row, k + h * row);
+                        k += 2 * h;
                     }
-                    for k in (k0 + h..=k0 + n - i).step_by(2 * h) {
+                    k = first + h;
+                    while k <= last {
                         mid(points, k, k + h * row - h, k - h * row + h);
+                        k += 2 * h;
                     }
                 } else {
-                    for k in (k0 + h..=k0 + n - i).step_by(2 * h) {
+                    let mut k = first + h;
+                    while k <= last {
                         mid(points, k, k - h, k + h);
+                        k += 2 * h;
                     }
                 }
+                i += h;
             }
             h /= 2;
         }
@@ -174,7 +185,7 @@ impl FaceGrid {
                 let p = self.points[k];
                 let u = angle::atan2(p.x, p.z) / TAU + 0.5;
                 let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI;
-                self.class_uv[f][k] = (u, v);
+                self.class_uv[f * (n + 1) * (n + 1) + k] = (u, v);
             }
         }
     }
@@ -186,7 +197,7 @@ impl FaceGrid {
     #[inline]
     fn uv(&self, f: usize, k: usize) -> (f64, f64) {
         let (class, turns) = (f % TURN_FACES, f / TURN_FACES);
-        let (u, v) = self.class_uv[class][k];
+        let (u, v) = self.class_uv[class * (self.n + 1) * (self.n + 1) + k];
         let turned = u + 0.2 * turns as f64;
         (if turned >= 1.0 { turned - 1.0 } else { turned }, v)
     }
@@ -214,7 +225,7 @@ impl FaceGrid {
             self.vertices[k] = if number == NORTH || number == SOUTH {
                 u32::MAX
             } else {
-                sphere.on_branch(number, self.points[k], self.uv(f, k), reference_u)
+                sphere.on_branch(number, self.points[k], reference_u)
             };
         }
         let row = n + 1;
@@ -229,8 +240,7 @@ impl FaceGrid {
                 for t in 1..n {
                     let k = point(side, t);
                     let number = numbers.on_edge(from, to, t);
-                    let uv = self.uv(f, k);
-                    self.vertices[k] = sphere.on_branch(number, self.points[k], uv, reference_u);
+                    self.vertices[k] = sphere.on_branch(number, self.points[k], reference_u);
                 }
                 continue;
             }
@@ -238,8 +248,12 @@ impl FaceGrid {
                 sphere.edge_first[edge] = sphere.mesh.positions.len() as u32;
                 for along in 1..n {
                     let k = point(side, if from < to { along } else { n - along });
-                    let (raw, v) = self.uv(f, k);
-                    let u = raw + branch_shift(reference_u, raw);
+                    let (u, v) = if sphere.attributes {
+                        let (raw, v) = self.uv(f, k);
+                        (raw + branch_shift(reference_u, raw), v)
+                    } else {
+                        (0.0, 0.0)
+                    };
                     sphere.push(self.points[k], u, v);
                 }
             }
@@ -258,27 +272,34 @@ impl FaceGrid {
         let n = self.n;
         let (class, turns) = (f % TURN_FACES, f / TURN_FACES);
         let turn = 0.2 * turns as f64;
+        // Empty when the grid keeps no `(u, v)` (geometry only): no row reads it then.
+        let class_uv = self
+            .class_uv
+            .get(class * (n + 1) * (n + 1)..)
+            .unwrap_or(&[]);
+        let m = &mut sphere.mesh;
         for i in 1..n.saturating_sub(1) {
             let row = self.at(i, 1)..self.at(i, n - i);
             let points = &self.points[row.clone()];
-            let m = &mut sphere.mesh;
             let first = m.positions.len() as u32;
             m.positions
                 .extend(points.iter().map(|&p| (p * RADIUS).as_vec3().to_array()));
+            for (vertex, index) in self.vertices[row.clone()].iter_mut().zip(first..) {
+                *vertex = index;
+            }
+            if !sphere.attributes {
+                continue;
+            }
             // Already unit in f64: rounding to f32 is as close to unit as re-normalising.
             m.normals
                 .extend(points.iter().map(|&p| p.as_vec3().to_array()));
             m.tangents
                 .extend(points.iter().map(|&p| off_axis_tangent(p)));
-            m.uvs
-                .extend(self.class_uv[class][row.clone()].iter().map(|&(u, v)| {
-                    let turned = u + turn;
-                    let raw = if turned >= 1.0 { turned - 1.0 } else { turned };
-                    [(raw + branch_shift(reference_u, raw)) as f32, v as f32]
-                }));
-            for (vertex, index) in self.vertices[row].iter_mut().zip(first..) {
-                *vertex = index;
-            }
+            m.uvs.extend(class_uv[row.clone()].iter().map(|&(u, v)| {
+                let turned = u + turn;
+                let raw = if turned >= 1.0 { turned - 1.0 } else { turned };
+                [(raw + branch_shift(reference_u, raw)) as f32, v as f32]
+            }));
         }
     }
 
@@ -335,29 +356,33 @@ pub(super) struct UvSphere {
     /// For points on base edges, by [`PointNumbers`] number, the vertex on each branch
     /// (−1, 0, +1 turns): only these lie on more than one face.
     copies: Vec<[u32; 3]>,
-    /// The `(u, v)` the first face to reach a base-edge point gave it: the faces beside
-    /// it derive theirs from different class faces, and a point on the seam must land
-    /// on the same side of `u = 0` for both, or each would pick its own copy.
-    boundary_uv: Vec<(f64, f64)>,
+    /// False for [`icosphere_geometry`](super::icosphere_geometry): positions and
+    /// indices only (the same ones).
+    pub(super) attributes: bool,
     /// Per base edge off the seam, the vertex of its point one step from its
     /// lower-numbered end (the rest follow in order); `u32::MAX` until made.
     edge_first: Vec<u32>,
 }
 
 impl UvSphere {
-    pub(super) fn with_capacity(numbers: &PointNumbers, vertices: usize, triangles: usize) -> Self {
+    pub(super) fn with_capacity(
+        numbers: &PointNumbers,
+        vertices: usize,
+        triangles: usize,
+        attributes: bool,
+    ) -> Self {
         let boundary = numbers.boundary();
         Self {
             mesh: MeshData {
                 positions: Vec::with_capacity(vertices),
-                normals: Vec::with_capacity(vertices),
-                uvs: Vec::with_capacity(vertices),
+                normals: Vec::with_capacity(if attributes { vertices } else { 0 }),
+                uvs: Vec::with_capacity(if attributes { vertices } else { 0 }),
                 colors: None,
-                tangents: Vec::with_capacity(vertices),
+                tangents: Vec::with_capacity(if attributes { vertices } else { 0 }),
                 indices: Vec::with_capacity(triangles * 3),
             },
             copies: vec![[u32::MAX; 3]; boundary],
-            boundary_uv: vec![(f64::NAN, f64::NAN); boundary],
+            attributes,
             edge_first: vec![u32::MAX; numbers.edge_count],
         }
     }
@@ -366,26 +391,31 @@ impl UvSphere {
     fn push(&mut self, p: DVec3, u: f64, v: f64) -> u32 {
         let m = &mut self.mesh;
         m.positions.push((p * RADIUS).as_vec3().to_array());
-        m.normals.push(p.as_vec3().to_array());
-        m.uvs.push([u as f32, v as f32]);
-        m.tangents.push(sphere_tangent(p, u));
+        if self.attributes {
+            m.normals.push(p.as_vec3().to_array());
+            m.uvs.push([u as f32, v as f32]);
+            m.tangents.push(sphere_tangent(p, u));
+        }
         (m.positions.len() - 1) as u32
     }
 
-    /// The vertex of base-edge point `number` (direction `p`, `uv` as this face
-    /// derived it) with its `u` on the branch nearest `reference_u`.
-    fn on_branch(&mut self, number: u32, p: DVec3, uv: (f64, f64), reference_u: f64) -> u32 {
+    /// The vertex of base-edge point `number` (direction `p`) with its `u` on the
+    /// branch nearest `reference_u`. `u` comes from `p` itself, not from a class face:
+    /// every face computes a base-edge point to the same bits, so the faces beside a
+    /// seam point agree on which side of `u = 0` it lies.
+    fn on_branch(&mut self, number: u32, p: DVec3, reference_u: f64) -> u32 {
         let number = number as usize;
-        if self.boundary_uv[number].0.is_nan() {
-            self.boundary_uv[number] = uv;
-        }
-        let (raw, v) = self.boundary_uv[number];
+        let raw = angle::atan2(p.x, p.z) / TAU + 0.5;
         let shift = branch_shift(reference_u, raw);
-        let u = raw + shift;
         let slot = (shift + 1.0) as usize;
         let mut index = self.copies[number][slot];
         if index == u32::MAX {
-            index = self.push(p, u, v);
+            let v = if self.attributes {
+                angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI
+            } else {
+                0.0
+            };
+            index = self.push(p, raw + shift, v);
             self.copies[number][slot] = index;
         }
         index
@@ -400,7 +430,11 @@ impl UvSphere {
                 continue;
             }
             let [o1, o2] = [corners[(k + 1) % 3], corners[(k + 2) % 3]];
-            let u = 0.5 * (grid.branch_u(o1) + grid.branch_u(o2));
+            let u = if self.attributes {
+                0.5 * (grid.branch_u(o1) + grid.branch_u(o2))
+            } else {
+                0.0
+            };
             let p = grid.points[corners[k]];
             let v = if p.y > 0.0 { 0.0 } else { 1.0 };
             let index = self.push(p, u, v);
