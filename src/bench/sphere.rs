@@ -10,7 +10,7 @@ use crate::headless::write_atomically;
 use crate::mesh::accuracy::{
     indexed_triangles, max_radial_error, relative_area_error, soup_triangles,
 };
-use crate::mesh::sphere::{RADIUS, icosphere};
+use crate::mesh::sphere::{RADIUS, icosphere, icosphere_geometry};
 use crate::mesh::{Shape, compute_tangents, octahedron_sphere_seed};
 
 /// Subdivision levels measured.
@@ -34,11 +34,18 @@ struct Row {
     max_radial_error: f64,
     /// `|Σ areas − 4πr²| / 4πr²`.
     relative_area_error: f64,
-    /// Median build time, µs: ours is `Shape::Sphere::build()` (positions, normals, UVs,
-    /// analytic tangents, indices), the seed's is its positions.
-    build_us: f64,
+    /// Median time to build the positions and indices alone, µs: ours is
+    /// `icosphere_geometry` (the same positions and indices as the full build, tested),
+    /// the seed's is its whole build (it makes positions only, un-indexed).
+    geometry_us: f64,
+    /// `geometry_us` per triangle, ns.
+    geometry_ns_per_triangle: f64,
+    /// Median full build time, µs: ours is `Shape::Sphere::build()` (positions,
+    /// normals, UVs, analytic tangents, indices); none for the seed, which makes
+    /// nothing beyond its positions.
+    build_us: Option<f64>,
     /// `build_us` per triangle, ns.
-    build_ns_per_triangle: f64,
+    build_ns_per_triangle: Option<f64>,
     /// Ours with MikkTSpace tangents instead of the analytic ones (what shipped before),
     /// µs; none for the seed, which had no tangents.
     with_mikktspace_us: Option<f64>,
@@ -62,6 +69,7 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
     let shape = Shape::Sphere {
         subdivisions: level,
     };
+    let geometry_us = timed_micros(runs, || black_box(icosphere_geometry(level)).vertex_count());
     let build_us = timed_micros(runs, || black_box(shape.build()).vertex_count());
     let with_mikktspace_us = timed_micros(runs, || {
         let mut mesh = icosphere(level);
@@ -78,15 +86,17 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
         distinct_positions: distinct(&mesh.positions),
         max_radial_error: max_radial_error(triangles(), RADIUS),
         relative_area_error: relative_area_error(triangles(), RADIUS),
-        build_us,
-        build_ns_per_triangle: build_us * 1e3 / mesh.triangle_count() as f64,
+        geometry_us,
+        geometry_ns_per_triangle: geometry_us * 1e3 / mesh.triangle_count() as f64,
+        build_us: Some(build_us),
+        build_ns_per_triangle: Some(build_us * 1e3 / mesh.triangle_count() as f64),
         with_mikktspace_us: Some(with_mikktspace_us),
     }
 }
 
 /// The seed's un-indexed octahedron scheme, positions only, timed.
 fn seed_row(level: u32, runs: usize) -> Row {
-    let build_us = timed_micros(runs, || black_box(octahedron_sphere_seed(level)).len());
+    let geometry_us = timed_micros(runs, || black_box(octahedron_sphere_seed(level)).len());
     let positions = octahedron_sphere_seed(level);
     let triangles = positions.len() / 3;
     Row {
@@ -97,8 +107,10 @@ fn seed_row(level: u32, runs: usize) -> Row {
         distinct_positions: distinct(&positions),
         max_radial_error: max_radial_error(soup_triangles(&positions), RADIUS),
         relative_area_error: relative_area_error(soup_triangles(&positions), RADIUS),
-        build_us,
-        build_ns_per_triangle: build_us * 1e3 / triangles as f64,
+        geometry_us,
+        geometry_ns_per_triangle: geometry_us * 1e3 / triangles as f64,
+        build_us: None,
+        build_ns_per_triangle: None,
         with_mikktspace_us: None,
     }
 }
@@ -124,20 +136,23 @@ fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
     median(&times)
 }
 
-/// Our build time over the seed's at the same triangle count, for each level of ours:
-/// the seed's time per triangle at its level with the next larger triangle count
-/// (its time grows linearly with the count) times our count.
-fn equal_triangle_ratios(rows: &[Row]) -> Vec<(u32, usize, f64)> {
-    let seeds: Vec<&Row> = rows
-        .iter()
-        .filter(|r| r.with_mikktspace_us.is_none())
-        .collect();
+/// Our time over the seed's at the same triangle count, for each level of ours: the
+/// seed's time per triangle at its level with the next larger triangle count (its time
+/// grows linearly with the count) times our count. Returns our level, the seed's, and
+/// the ratios of our positions + indices and of our full build to the seed's build.
+fn equal_triangle_ratios(rows: &[Row]) -> Vec<(u32, u32, f64, f64)> {
+    let seeds: Vec<&Row> = rows.iter().filter(|r| r.build_us.is_none()).collect();
     rows.iter()
-        .filter(|r| r.with_mikktspace_us.is_some())
         .filter_map(|ours| {
+            let full = ours.build_us?;
             let seed = seeds.iter().find(|s| s.triangles >= ours.triangles)?;
-            let seed_us = seed.build_ns_per_triangle * ours.triangles as f64 * 1e-3;
-            Some((ours.level, seed.level as usize, ours.build_us / seed_us))
+            let seed_us = seed.geometry_ns_per_triangle * ours.triangles as f64 * 1e-3;
+            Some((
+                ours.level,
+                seed.level,
+                ours.geometry_us / seed_us,
+                full / seed_us,
+            ))
         })
         .collect()
 }
@@ -148,15 +163,16 @@ fn print_table(rows: &[Row]) {
          runs after a warm-up run, one thread"
     );
     println!(
-        "  icosphere: Shape::Sphere build(): positions, normals, UVs, analytic tangents, \
-         indices (shared vertices); mikk = the same with MikkTSpace tangents"
+        "  icosphere: geometry = icosphere_geometry(): positions and indices only (the full \
+         build's, tested); full = Shape::Sphere build(): positions, normals, UVs, analytic \
+         tangents, indices; mikk = the same with MikkTSpace tangents"
     );
     println!(
-        "  octahedron-seed: positions only, un-indexed (3 vertices per triangle); \
-         distinct = vertices it would have if indexed"
+        "  octahedron-seed: positions only, un-indexed (3 vertices per triangle), so its \
+         build is its geometry; distinct = vertices it would have if indexed"
     );
     println!(
-        "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14} {:>13} {:>11} {:>9} {:>11}",
+        "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14} {:>13} {:>8} {:>7} {:>9} {:>7} {:>11}",
         "scheme",
         "level",
         "triangles",
@@ -164,16 +180,16 @@ fn print_table(rows: &[Row]) {
         "distinct",
         "max radial err",
         "rel area err",
-        "build µs",
+        "geom µs",
+        "ns/tri",
+        "full µs",
         "ns/tri",
         "mikk µs"
     );
+    let or_dash = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.1}"));
     for r in rows {
-        let mikk = r
-            .with_mikktspace_us
-            .map_or_else(|| "—".to_string(), |us| format!("{us:.1}"));
         println!(
-            "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14.3e} {:>13.3e} {:>11.1} {:>9.1} {:>11}",
+            "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14.3e} {:>13.3e} {:>8.1} {:>7.1} {:>9} {:>7} {:>11}",
             r.scheme,
             r.level,
             r.triangles,
@@ -181,9 +197,11 @@ fn print_table(rows: &[Row]) {
             r.distinct_positions,
             r.max_radial_error,
             r.relative_area_error,
-            r.build_us,
-            r.build_ns_per_triangle,
-            mikk
+            r.geometry_us,
+            r.geometry_ns_per_triangle,
+            or_dash(r.build_us),
+            or_dash(r.build_ns_per_triangle),
+            or_dash(r.with_mikktspace_us)
         );
     }
     println!(
@@ -191,12 +209,18 @@ fn print_table(rows: &[Row]) {
          many vertices per triangle as ours (the distinct column)."
     );
     println!(
-        "Build time against the seed's at an equal triangle count (the seed's ns/triangle \
-         from its level with the next larger count; the goal is ≤ 1):"
+        "Time against the seed's build at an equal triangle count (the seed's ns/triangle \
+         from its level with the next larger count; the goal is ≤ 1): positions + indices \
+         (like for like), and our full build:"
     );
-    for (level, seed_level, ratio) in equal_triangle_ratios(rows) {
-        let verdict = if ratio <= 1.0 { "met" } else { "NOT met" };
-        println!("  icosphere level {level} vs seed level {seed_level}: {ratio:.2}× — {verdict}");
+    let verdict = |ratio: f64| if ratio <= 1.0 { "met" } else { "NOT met" };
+    for (level, seed_level, geometry, full) in equal_triangle_ratios(rows) {
+        println!(
+            "  icosphere level {level} vs seed level {seed_level}: positions + indices \
+             {geometry:.2}× — {}; full build {full:.2}× — {}",
+            verdict(geometry),
+            verdict(full)
+        );
     }
 }
 
@@ -223,7 +247,8 @@ mod tests {
             "{}",
             ico.max_radial_error
         );
-        assert!(ico.build_us >= 0.0 && seed.build_us >= 0.0);
+        assert!(ico.geometry_us >= 0.0 && seed.geometry_us >= 0.0);
+        assert!(ico.build_us.is_some_and(|us| us >= 0.0) && seed.build_us.is_none());
         assert_eq!(seed.distinct_positions, 6, "an octahedron has 6 corners");
         assert_eq!(ico.distinct_positions, 12, "an icosahedron has 12");
     }

@@ -6,6 +6,8 @@
 use std::f64::consts::PI;
 use std::f64::consts::TAU;
 
+use std::sync::OnceLock;
+
 use glam::DVec3;
 
 use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
@@ -74,9 +76,11 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 /// Each base face is subdivided as a triangular grid of `2^level` steps per edge, filled
 /// coarse to fine with the same midpoints (and so the same points, bit for bit) as
 /// splitting triangles level by level; grid points are numbered by base edge and face, so
-/// shared vertices need no edge map. Four faces in five are turned copies of the first
-/// four, so their points' `u` and `v` are those of the first four's, shifted (no
-/// trigonometry).
+/// shared vertices need no edge map; the first face to reach a base edge off the seam
+/// makes its vertices and the face beside it reuses them. Four faces in five are turned
+/// copies of the first four, so their points' `u` and `v` are those of the first four's,
+/// shifted (no trigonometry); the first four's come from a polynomial `atan2` within
+/// 1e-12 rad of the C library's. Normals are the f64 unit directions rounded to f32.
 pub fn icosphere(level: u32) -> MeshData {
     build(level, true)
 }
@@ -90,10 +94,17 @@ pub fn icosphere_geometry(level: u32) -> MeshData {
 
 /// The icosphere at `level`, with or without the vertex attributes.
 fn build(level: u32, attributes: bool) -> MeshData {
+    // The icosahedron and its numbering do not depend on the level: constant data, made
+    // once per process (the seed's octahedron is a literal table).
+    static BASE: OnceLock<(Vec<DVec3>, Vec<[u32; 3]>, PointNumbers)> = OnceLock::new();
+    let (corners, faces, base) = BASE.get_or_init(|| {
+        let (corners, faces) = icosahedron();
+        let numbers = PointNumbers::base(&corners, &faces);
+        (corners, faces, numbers)
+    });
     let level = level.min(MAX_SPHERE_SUBDIVISIONS);
-    let (corners, faces) = icosahedron();
     let n = 1usize << level;
-    let numbers = PointNumbers::new(&corners, &faces, n);
+    let numbers = base.with_steps(n);
     let (vertices, triangles) = (icosphere_vertex_count(level), faces.len() * n * n);
     let mut sphere = UvSphere::with_capacity(&numbers, vertices, triangles, attributes);
     let mut grid = FaceGrid::new(n, attributes);

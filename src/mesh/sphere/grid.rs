@@ -9,7 +9,9 @@ use super::{NORTH, RADIUS, SOUTH, TURN_FACES, angle, off_axis_tangent, sphere_ta
 use crate::mesh::MeshData;
 
 /// Numbers the grid points shared between base faces once: the 12 base vertices, then
-/// `n − 1` points per base edge; and knows which base edges lie on the UV seam.
+/// `n − 1` points per base edge; and knows which base edges lie on the UV seam. All but
+/// `n` is the same at every level: [`PointNumbers::base`] makes it once per process.
+#[derive(Clone, Copy, Debug)]
 pub(super) struct PointNumbers {
     /// `edges[a][b]`: index of the base edge between vertices `a` and `b`.
     edges: [[u32; 12]; 12],
@@ -17,47 +19,60 @@ pub(super) struct PointNumbers {
     /// Base edges (30).
     edge_count: usize,
     /// Per base face, the `u` of its centroid: the branch its vertices' `u` is kept on.
-    pub(super) reference_u: Vec<f64>,
+    pub(super) reference_u: [f64; 20],
+    /// Per base vertex, its `u` in [0, 1].
+    corner_u: [f64; 12],
     /// Per base edge: its two faces keep `u` on different branches, so its points need
     /// a copy per branch.
-    seam: Vec<bool>,
+    seam: [bool; 30],
+}
+
+/// `u` in [0, 1] of a direction (the generator's own `atan2`).
+fn raw_u(p: DVec3) -> f64 {
+    angle::atan2(p.x, p.z) / TAU + 0.5
 }
 
 impl PointNumbers {
-    pub(super) fn new(corners: &[DVec3], faces: &[[u32; 3]], n: usize) -> Self {
+    /// The numbering of the icosahedron `corners`, `faces` (12 and 20) at one step.
+    pub(super) fn base(corners: &[DVec3], faces: &[[u32; 3]]) -> Self {
         let mut edges = [[u32::MAX; 12]; 12];
-        let mut sides: Vec<usize> = Vec::with_capacity(30);
-        let mut seam = Vec::with_capacity(30);
-        let reference_u: Vec<f64> = faces
-            .iter()
-            .map(|f| {
-                let p: DVec3 = f.iter().map(|&i| corners[i as usize]).sum();
-                angle::atan2(p.x, p.z) / TAU + 0.5
-            })
-            .collect();
+        let mut sides = [usize::MAX; 30];
+        let (mut seam, mut count) = ([false; 30], 0);
+        let (mut reference_u, mut corner_u) = ([0.0; 20], [0.0; 12]);
+        for (u, f) in reference_u.iter_mut().zip(faces) {
+            *u = raw_u(f.iter().map(|&i| corners[i as usize]).sum());
+        }
+        for (u, &p) in corner_u.iter_mut().zip(corners) {
+            *u = raw_u(p);
+        }
         for (face, f) in faces.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (f[k] as usize, f[(k + 1) % 3] as usize);
-                match edges[a][b] {
-                    u32::MAX => {
-                        (edges[a][b], edges[b][a]) = (sides.len() as u32, sides.len() as u32);
-                        sides.push(face);
-                        seam.push(false);
+                match edges[a][b] as usize {
+                    e if e < count => {
+                        seam[e] = (reference_u[sides[e]] - reference_u[face]).abs() > 0.5;
                     }
-                    e => {
-                        let other = reference_u[sides[e as usize]];
-                        seam[e as usize] = (other - reference_u[face]).abs() > 0.5;
+                    _ => {
+                        (edges[a][b], edges[b][a]) = (count as u32, count as u32);
+                        sides[count] = face;
+                        count += 1;
                     }
                 }
             }
         }
         Self {
             edges,
-            n,
-            edge_count: sides.len(),
+            n: 1,
+            edge_count: count,
             reference_u,
+            corner_u,
             seam,
         }
+    }
+
+    /// The same numbering with `n` steps per base edge.
+    pub(super) fn with_steps(self, n: usize) -> Self {
+        Self { n, ..self }
     }
 
     /// Index of the base edge between `a` and `b`.
@@ -225,7 +240,8 @@ impl FaceGrid {
             self.vertices[k] = if number == NORTH || number == SOUTH {
                 u32::MAX
             } else {
-                sphere.on_branch(number, self.points[k], reference_u)
+                let raw = numbers.corner_u[number as usize];
+                sphere.on_branch(number, self.points[k], raw, reference_u)
             };
         }
         let row = n + 1;
@@ -240,7 +256,8 @@ impl FaceGrid {
                 for t in 1..n {
                     let k = point(side, t);
                     let number = numbers.on_edge(from, to, t);
-                    self.vertices[k] = sphere.on_branch(number, self.points[k], reference_u);
+                    let (p, raw) = (self.points[k], raw_u(self.points[k]));
+                    self.vertices[k] = sphere.on_branch(number, p, raw, reference_u);
                 }
                 continue;
             }
@@ -399,13 +416,12 @@ impl UvSphere {
         (m.positions.len() - 1) as u32
     }
 
-    /// The vertex of base-edge point `number` (direction `p`) with its `u` on the
-    /// branch nearest `reference_u`. `u` comes from `p` itself, not from a class face:
-    /// every face computes a base-edge point to the same bits, so the faces beside a
-    /// seam point agree on which side of `u = 0` it lies.
-    fn on_branch(&mut self, number: u32, p: DVec3, reference_u: f64) -> u32 {
+    /// The vertex of base-edge point `number` (direction `p`, `u` in [0, 1] `raw`)
+    /// with its `u` on the branch nearest `reference_u`. `raw` must come from `p`
+    /// itself, not from a class face: every face computes a base-edge point to the same
+    /// bits, so the faces beside a seam point then agree on which side of `u = 0` it is.
+    fn on_branch(&mut self, number: u32, p: DVec3, raw: f64, reference_u: f64) -> u32 {
         let number = number as usize;
-        let raw = angle::atan2(p.x, p.z) / TAU + 0.5;
         let shift = branch_shift(reference_u, raw);
         let slot = (shift + 1.0) as usize;
         let mut index = self.copies[number][slot];
