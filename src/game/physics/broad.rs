@@ -790,6 +790,20 @@ mod tests {
     }
 
     #[test]
+    fn faces_stored_negated_still_touch_exactly() {
+        // Listings keep −max.x, −max.z: a face at 0 against a region face at −0 (and
+        // the reverse) must still touch, and a gap of one ulp must not.
+        let mut bp = BroadPhase::new(4.0);
+        bp.insert(1, b([-1.0, 0.0, -1.0], [0.0, 1.0, 0.0]));
+        bp.insert(2, b([-0.0, 0.0, -0.0], [1.0, 1.0, 1.0]));
+        assert_eq!(found(&bp, &b([-0.0, 0.5, -0.0], [0.5, 0.6, 0.5])), [1, 2]);
+        assert_eq!(found(&bp, &b([-0.5, 0.5, -0.5], [0.0, 0.6, 0.0])), [1, 2]);
+        let ulp = f32::from_bits(1);
+        assert_eq!(found(&bp, &b([ulp, 0.5, ulp], [0.5, 0.6, 0.5])), [2]);
+        assert_eq!(found(&bp, &b([-0.5, 0.5, -0.5], [-ulp, 0.6, -ulp])), [1]);
+    }
+
+    #[test]
     fn large_boxes_go_to_coarser_levels_and_only_giants_to_the_list() {
         let mut bp = BroadPhase::new(4.0);
         let floor = b([-30.0, -0.2, -30.0], [30.0, 0.0, 30.0]);
