@@ -151,41 +151,16 @@ impl FaceGrid {
     /// Fills the grid coarse to fine: each new point is the normalised sum of the two
     /// ends of the coarser edge it halves, exactly as a level-by-level split makes it.
     /// Within a level the points are independent, so each kind (halving a vertical,
-    /// horizontal or diagonal coarse edge) gets a loop of its own with no test per point.
+    /// horizontal or diagonal coarse edge) gets a loop of its own over row slices.
     fn fill(&mut self, [a, b, c]: [DVec3; 3]) {
         let n = self.n;
         let (ia, ib, ic) = (self.at(0, 0), self.at(n, 0), self.at(0, n));
         let points = &mut self.points;
         (points[ia], points[ib], points[ic]) = (a, b, c);
-        let row = n + 1;
-        let mid = |points: &mut [DVec3], k: usize, e0: usize, e1: usize| {
-            points[k] = (points[e0] + points[e1]).normalize();
-        };
-        // Plain `while` loops: `step_by` over inclusive ranges cost more than the sums.
         let mut h = n / 2;
         while h >= 1 {
-            let mut i = 0;
-            while i <= n {
-                let (first, last) = (i * row, i * row + n - i);
-                if (i / h) % 2 == 1 {
-                    let mut k = first;
-                    while k <= last {
-                        mid(points, k, k - h * row, k + h * row);
-                        k += 2 * h;
-                    }
-                    k = first + h;
-                    while k <= last {
-                        mid(points, k, k + h * row - h, k - h * row + h);
-                        k += 2 * h;
-                    }
-                } else {
-                    let mut k = first + h;
-                    while k <= last {
-                        mid(points, k, k - h, k + h);
-                        k += 2 * h;
-                    }
-                }
-                i += h;
+            for i in (0..=n).step_by(h) {
+                fill_row(points, n, i, h);
             }
             h /= 2;
         }
@@ -351,6 +326,40 @@ impl FaceGrid {
         for (at, points) in corners {
             sphere.pole_copies(at, points, self);
         }
+    }
+}
+
+/// The new points of row `i` at step `h` (see [`FaceGrid::fill`]). On a row that is an
+/// odd multiple of `h`, even steps halve the vertical edge from row `i − h` to `i + h`
+/// and odd ones the diagonal; on the other rows odd steps halve the row's own edge.
+/// Row `i` has `n − i + 1` points; `n − i` is then an odd multiple of `h`, so the
+/// vertical edges all end inside row `i + h` (which has `h` fewer points).
+fn fill_row(points: &mut [DVec3], n: usize, i: usize, h: usize) {
+    let (row, len) = (n + 1, n - i + 1);
+    let mid = |e0: DVec3, e1: DVec3| (e0 + e1).normalize();
+    if (i / h) % 2 == 0 {
+        let cur = &mut points[i * row..i * row + len];
+        let mut j = h;
+        while j < len {
+            cur[j] = mid(cur[j - h], cur[j + h]);
+            j += 2 * h;
+        }
+        return;
+    }
+    let (head, tail) = points.split_at_mut(i * row);
+    let (cur, rest) = tail.split_at_mut(row);
+    let prev = &head[(i - h) * row..(i - h) * row + len + h];
+    let next = &rest[(h - 1) * row..(h - 1) * row + len - h];
+    // `while` rather than `step_by`, which costs more than the sums here.
+    let mut j = 0;
+    while j < next.len() {
+        cur[j] = mid(prev[j], next[j]);
+        j += 2 * h;
+    }
+    j = h;
+    while j < len {
+        cur[j] = mid(next[j - h], prev[j + h]);
+        j += 2 * h;
     }
 }
 
