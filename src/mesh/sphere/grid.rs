@@ -337,7 +337,7 @@ impl FaceGrid {
 fn fill_row(points: &mut [DVec3], n: usize, i: usize, h: usize) {
     let (row, len) = (n + 1, n - i + 1);
     let mid = |e0: DVec3, e1: DVec3| (e0 + e1).normalize();
-    if (i / h) % 2 == 0 {
+    if (i / h).is_multiple_of(2) {
         let cur = &mut points[i * row..i * row + len];
         let mut j = h;
         while j < len {
