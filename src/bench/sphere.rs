@@ -54,8 +54,15 @@ struct Row {
 /// Measures both schemes at levels 0..=6, prints a table, and with `json` also writes the
 /// rows there as a JSON array (atomically: a temporary file in the same folder, renamed).
 pub fn run(json: Option<&Path>) -> Result<(), String> {
+    let times = interleaved_times(RUNS);
     let rows: Vec<Row> = LEVELS
-        .flat_map(|level| [icosphere_row(level, RUNS), seed_row(level, RUNS)])
+        .zip(&times)
+        .flat_map(|(level, &[geometry, full, seed])| {
+            [
+                icosphere_row(level, RUNS, geometry, full),
+                seed_row(level, seed),
+            ]
+        })
         .collect();
     print_table(&rows);
     match json {
@@ -64,13 +71,50 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
     }
 }
 
-/// Our sphere: `Shape::Sphere::build()`, tangents included, timed.
-fn icosphere_row(level: u32, runs: usize) -> Row {
+/// Runs of one build in a row, after a warm-up run of its own, before the next build
+/// takes its turn.
+const BLOCK_RUNS: usize = 5;
+
+/// Median µs of our positions + indices, our full build and the seed's build at every
+/// level of [`LEVELS`], from `runs` timed runs each. The builds take turns in blocks of
+/// [`BLOCK_RUNS`] (each after a warm-up run, so the allocator reaches its steady state
+/// for that build's sizes): a burst of load on a shared machine then slows every row
+/// alike rather than the one being measured.
+fn interleaved_times(runs: usize) -> Vec<[f64; 3]> {
+    let levels: Vec<u32> = LEVELS.collect();
+    let mut times = vec![[const { Vec::new() }; 3]; levels.len()];
+    for _ in 0..runs.max(1).div_ceil(BLOCK_RUNS) {
+        for (&level, slots) in levels.iter().zip(&mut times) {
+            let shape = Shape::Sphere {
+                subdivisions: level,
+            };
+            let builds: [&dyn Fn() -> usize; 3] = [
+                &|| black_box(icosphere_geometry(level)).vertex_count(),
+                &|| black_box(shape.build()).vertex_count(),
+                &|| black_box(octahedron_sphere_seed(level)).len(),
+            ];
+            for (build, slot) in builds.iter().zip(slots.iter_mut()) {
+                black_box(build());
+                for _ in 0..BLOCK_RUNS {
+                    let start = Instant::now();
+                    black_box(build());
+                    slot.push(start.elapsed().as_secs_f64() * 1e6);
+                }
+            }
+        }
+    }
+    times
+        .iter()
+        .map(|slots| slots.each_ref().map(|t| median(t)))
+        .collect()
+}
+
+/// Our sphere at `level`, with its measured times (µs) of positions + indices and of
+/// the full `Shape::Sphere::build()`; the MikkTSpace variant is timed here.
+fn icosphere_row(level: u32, runs: usize, geometry_us: f64, build_us: f64) -> Row {
     let shape = Shape::Sphere {
         subdivisions: level,
     };
-    let geometry_us = timed_micros(runs, || black_box(icosphere_geometry(level)).vertex_count());
-    let build_us = timed_micros(runs, || black_box(shape.build()).vertex_count());
     let with_mikktspace_us = timed_micros(runs, || {
         let mut mesh = icosphere(level);
         compute_tangents(&mut mesh);
@@ -94,9 +138,8 @@ fn icosphere_row(level: u32, runs: usize) -> Row {
     }
 }
 
-/// The seed's un-indexed octahedron scheme, positions only, timed.
-fn seed_row(level: u32, runs: usize) -> Row {
-    let geometry_us = timed_micros(runs, || black_box(octahedron_sphere_seed(level)).len());
+/// The seed's un-indexed octahedron scheme, positions only, with its measured time (µs).
+fn seed_row(level: u32, geometry_us: f64) -> Row {
     let positions = octahedron_sphere_seed(level);
     let triangles = positions.len() / 3;
     Row {
@@ -137,15 +180,25 @@ fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
 }
 
 /// Our time over the seed's at the same triangle count, for each level of ours: the
-/// seed's time per triangle at its level with the next larger triangle count (its time
-/// grows linearly with the count) times our count. Returns our level, the seed's, and
-/// the ratios of our positions + indices and of our full build to the seed's build.
+/// seed's time per triangle times our count, taking the lower per-triangle time of the
+/// seed's two levels that bracket our count (its time per triangle is nearly flat, but
+/// its largest level can pay for fresh pages: the lower one is the harder bar; a level
+/// of ours above the seed's largest gets no ratio). Returns
+/// our level, the seed's level used, and the ratios of our positions + indices and of
+/// our full build to it.
 fn equal_triangle_ratios(rows: &[Row]) -> Vec<(u32, u32, f64, f64)> {
     let seeds: Vec<&Row> = rows.iter().filter(|r| r.build_us.is_none()).collect();
     rows.iter()
         .filter_map(|ours| {
             let full = ours.build_us?;
-            let seed = seeds.iter().find(|s| s.triangles >= ours.triangles)?;
+            // Both brackets or none: one alone would be an extrapolation.
+            let below = seeds.iter().rev().find(|s| s.triangles <= ours.triangles)?;
+            let above = seeds.iter().find(|s| s.triangles >= ours.triangles)?;
+            let cheaper = |a: &&&Row, b: &&&Row| {
+                a.geometry_ns_per_triangle
+                    .total_cmp(&b.geometry_ns_per_triangle)
+            };
+            let seed = [below, above].into_iter().min_by(cheaper)?;
             let seed_us = seed.geometry_ns_per_triangle * ours.triangles as f64 * 1e-3;
             Some((
                 ours.level,
@@ -160,7 +213,8 @@ fn equal_triangle_ratios(rows: &[Row]) -> Vec<(u32, u32, f64, f64)> {
 fn print_table(rows: &[Row]) {
     println!(
         "Sphere tessellation, radius {RADIUS}: errors exact in f64; times: median of {RUNS} \
-         runs after a warm-up run, one thread"
+         runs, one thread, in blocks of {BLOCK_RUNS} after a warm-up run, the builds and \
+         levels taking turns block by block"
     );
     println!(
         "  icosphere: geometry = icosphere_geometry(): positions and indices only (the full \
@@ -209,9 +263,9 @@ fn print_table(rows: &[Row]) {
          many vertices per triangle as ours (the distinct column)."
     );
     println!(
-        "Time against the seed's build at an equal triangle count (the seed's ns/triangle \
-         from its level with the next larger count; the goal is ≤ 1): positions + indices \
-         (like for like), and our full build:"
+        "Time against the seed's build at an equal triangle count (the lower seed ns/triangle \
+         of its two levels around our count; the goal is ≤ 1): positions + indices (like \
+         for like), and our full build:"
     );
     let verdict = |ratio: f64| if ratio <= 1.0 { "met" } else { "NOT met" };
     for (level, seed_level, geometry, full) in equal_triangle_ratios(rows) {
@@ -236,7 +290,7 @@ mod tests {
 
     #[test]
     fn rows_report_counts_and_exact_level_zero_errors() {
-        let (ico, seed) = (icosphere_row(0, 1), seed_row(0, 1));
+        let (ico, seed) = (icosphere_row(0, 1, 1.0, 2.0), seed_row(0, 0.5));
         assert_eq!((ico.triangles, seed.triangles, seed.vertices), (20, 8, 24));
         // Octahedron faces lie at r/√3; icosahedron faces at r·0.7947 (its inradius ratio).
         assert!((seed.max_radial_error - RADIUS * (1.0 - 1.0 / 3f64.sqrt())).abs() < 1e-7);
@@ -254,10 +308,47 @@ mod tests {
     }
 
     #[test]
+    fn ratios_use_the_cheaper_bracketing_seed_level_and_never_extrapolate() {
+        let row = |level, triangles, geometry_ns: f64, full: Option<f64>| Row {
+            scheme: if full.is_some() {
+                "icosphere"
+            } else {
+                "octahedron-seed"
+            },
+            level,
+            triangles,
+            vertices: 0,
+            distinct_positions: 0,
+            max_radial_error: 0.0,
+            relative_area_error: 0.0,
+            geometry_us: geometry_ns * triangles as f64 * 1e-3,
+            geometry_ns_per_triangle: geometry_ns,
+            build_us: full,
+            build_ns_per_triangle: None,
+            with_mikktspace_us: full,
+        };
+        let rows = [
+            row(5, 8192, 3.0, None),
+            row(5, 20480, 6.0, Some(20480.0 * 12.0 * 1e-3)),
+            row(6, 32768, 40.0, None),
+            row(6, 81920, 1.0, Some(1.0)),
+        ];
+        // Level 5 lies between the seed's 5 (3 ns) and 6 (40 ns): the 3 ns is the bar.
+        let ratios = equal_triangle_ratios(&rows);
+        assert_eq!(ratios.len(), 1, "level 6 has no seed level above it");
+        let (level, seed, geometry, full) = ratios[0];
+        assert_eq!((level, seed), (5, 5));
+        assert!(
+            (geometry - 2.0).abs() < 1e-9 && (full - 4.0).abs() < 1e-9,
+            "{ratios:?}"
+        );
+    }
+
+    #[test]
     fn json_is_written_atomically_and_parses_back() {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("sphere.json");
-        let rows = vec![seed_row(0, 1)];
+        let rows = vec![seed_row(0, 0.5)];
         write_json(&path, &rows).expect("write");
         let text = std::fs::read_to_string(&path).expect("read back");
         let parsed: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
