@@ -149,10 +149,18 @@ impl<K: Copy> Listed<K> {
 }
 
 /// Where a stored box is: its level (`levels` means the list of boxes too big for every
-/// level) and its slot in that level's box list. Its cells are recomputed from `aabb`
-/// ([`BroadPhase::cells_of`]): a smaller entry makes bulk loads miss the cache less.
+/// level) and its slot in that level's box list, which holds the box. Eight bytes: the
+/// bounds and cells are looked up or recomputed ([`BroadPhase::placed`]), and a small
+/// entry makes bulk loads miss the cache less.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
+    level: u8,
+    slot: u32,
+}
+
+/// An [`Entry`] with its box.
+#[derive(Clone, Copy, Debug)]
+struct Placed {
     aabb: Aabb,
     level: u8,
     slot: u32,
@@ -445,7 +453,6 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         }
         let (level, cells) = self.place(&aabb);
         let mut entry = Entry {
-            aabb,
             level,
             slot: self.lists[usize::from(level)].len() as u32,
         };
@@ -463,6 +470,13 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
                 slot.insert(entry);
                 None
             }
+        };
+        // The old box is still in its list slot: nothing below has moved it yet.
+        let old = old.map(|old| self.placed(old));
+        let entry = Placed {
+            aabb,
+            level,
+            slot: entry.slot,
         };
         match old {
             Some(old) if old.level == level => {
@@ -496,6 +510,7 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
     pub fn remove(&mut self, id: K) -> bool {
         match self.entries.remove(&id) {
             Some(old) => {
+                let old = self.placed(old);
                 self.unlist(id, &old, None);
                 self.unslot(&old);
                 true
@@ -516,7 +531,9 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
 
     /// The box stored for `id`; `None` when absent (or rejected as non-finite).
     pub fn get(&self, id: K) -> Option<Aabb> {
-        self.entries.get(&id).map(|e| e.aabb)
+        let e = self.entries.get(&id)?;
+        let list = self.lists.get(usize::from(e.level))?;
+        list.get(e.slot as usize).map(|&(_, aabb)| aabb)
     }
 
     /// Every id whose box intersects-or-touches `region`, sorted ascending, no duplicates.
@@ -598,8 +615,15 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         (self.inv_cell.len() as u8, EMPTY_RANGE)
     }
 
+    /// `entry` with its box, from its level's list.
+    fn placed(&self, entry: Entry) -> Placed {
+        let (level, slot) = (entry.level, entry.slot);
+        let aabb = self.lists[usize::from(level)][slot as usize].1;
+        Placed { aabb, level, slot }
+    }
+
     /// The cells `entry`'s box covers on its level (none for the list of giants).
-    fn cells_of(&self, entry: &Entry) -> CellRange {
+    fn cells_of(&self, entry: &Placed) -> CellRange {
         self.inv_cell
             .get(usize::from(entry.level))
             .map_or(EMPTY_RANGE, |&inv| range_of(&entry.aabb, inv))
@@ -607,7 +631,7 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
 
     /// Lists `id` in `range`, the cells of `entry`; in cells of `keep` it is already
     /// listed and only its copy of the bounds is rewritten.
-    fn list(&mut self, id: K, entry: &Entry, range: CellRange, keep: Option<CellRange>) {
+    fn list(&mut self, id: K, entry: &Placed, range: CellRange, keep: Option<CellRange>) {
         if usize::from(entry.level) >= self.inv_cell.len() {
             return;
         }
@@ -628,7 +652,7 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
 
     /// Undoes [`Self::list`] for `old`, except in the cells of `keep`; emptied cells are
     /// dropped so moving boxes leave no trail.
-    fn unlist(&mut self, id: K, old: &Entry, keep: Option<CellRange>) {
+    fn unlist(&mut self, id: K, old: &Placed, keep: Option<CellRange>) {
         if usize::from(old.level) >= self.inv_cell.len() {
             return;
         }
@@ -643,7 +667,7 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
 
     /// Takes `old`'s box out of its level's list; the box moved into its slot gets the
     /// slot recorded.
-    fn unslot(&mut self, old: &Entry) {
+    fn unslot(&mut self, old: &Placed) {
         let list = &mut self.lists[usize::from(old.level)];
         let slot = old.slot as usize;
         list.swap_remove(slot);
