@@ -255,10 +255,10 @@ impl<K: Copy + Eq> CellLists<K> {
         self.blocks.is_empty()
     }
 
-    fn reserve(&mut self, cells: usize) {
+    fn reserve(&mut self, cells: usize, listings: usize) {
         self.blocks.reserve(cells);
-        self.xz.reserve(cells);
-        self.tails.reserve(cells);
+        self.xz.reserve(listings);
+        self.tails.reserve(listings);
     }
 
     /// The listings of `key`'s cell; `None` when it is empty.
@@ -436,11 +436,14 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         self.cell_size
     }
 
-    /// Makes room for `boxes` more boxes of a few cells each, so a bulk load does not
-    /// rehash as it grows.
+    /// Makes room for `boxes` more boxes of a few cells each, so a bulk load rehashes
+    /// less as it grows. Cells are reserved for one per box, not one per listing: where
+    /// boxes share cells (a dense level) a larger table is mostly empty buckets that a
+    /// bulk load scatters its writes over (measured: three per box made the 100k-box
+    /// sparse build slower, not faster).
     pub fn reserve(&mut self, boxes: usize) {
         self.entries.reserve(boxes);
-        self.cells.reserve(boxes.saturating_mul(3));
+        self.cells.reserve(boxes, boxes.saturating_mul(2));
         self.lists[0].reserve(boxes);
     }
 
