@@ -14,7 +14,9 @@ use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
 
 mod angle;
 mod grid;
-use grid::{FaceGrid, PointNumbers, UvSphere};
+mod numbers;
+use grid::{FaceGrid, UvSphere};
+use numbers::PointNumbers;
 
 /// Radius of the generated spheres.
 pub const RADIUS: f64 = 0.5;
