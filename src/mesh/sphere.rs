@@ -2,14 +2,21 @@
 //!
 //! Why the icosahedron: see [`icosphere`].
 
-use std::f64::consts::{PI, TAU};
+#[cfg(test)]
+use std::f64::consts::PI;
+use std::f64::consts::TAU;
+
+use std::sync::OnceLock;
 
 use glam::DVec3;
 
 use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
 
+mod angle;
 mod grid;
-use grid::{FaceGrid, PointNumbers, UvSphere};
+mod numbers;
+use grid::{FaceGrid, UvSphere};
+use numbers::PointNumbers;
 
 /// Radius of the generated spheres.
 pub const RADIUS: f64 = 0.5;
@@ -71,17 +78,38 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 /// Each base face is subdivided as a triangular grid of `2^level` steps per edge, filled
 /// coarse to fine with the same midpoints (and so the same points, bit for bit) as
 /// splitting triangles level by level; grid points are numbered by base edge and face, so
-/// shared vertices need no edge map. Four faces in five are turned copies of the first
-/// four, so their points' `u` and `v` are those of the first four's, shifted (no
-/// trigonometry).
+/// shared vertices need no edge map; the first face to reach a base edge off the seam
+/// makes its vertices and the face beside it reuses them. Four faces in five are turned
+/// copies of the first four, so their points' `u` and `v` are those of the first four's,
+/// shifted (no trigonometry); the first four's come from a polynomial `atan2` within
+/// 1e-12 rad of the C library's. Normals are the f64 unit directions rounded to f32.
 pub fn icosphere(level: u32) -> MeshData {
+    build(level, true)
+}
+
+/// [`icosphere`]'s positions and indices alone (the same ones, tested), with empty
+/// normals, UVs and tangents: what `vidda bench sphere` compares with the seed's
+/// positions-only scheme.
+pub fn icosphere_geometry(level: u32) -> MeshData {
+    build(level, false)
+}
+
+/// The icosphere at `level`, with or without the vertex attributes.
+fn build(level: u32, attributes: bool) -> MeshData {
+    // The icosahedron and its numbering do not depend on the level: constant data, made
+    // once per process (the seed's octahedron is a literal table).
+    static BASE: OnceLock<(Vec<DVec3>, Vec<[u32; 3]>, PointNumbers)> = OnceLock::new();
+    let (corners, faces, base) = BASE.get_or_init(|| {
+        let (corners, faces) = icosahedron();
+        let numbers = PointNumbers::base(&corners, &faces);
+        (corners, faces, numbers)
+    });
     let level = level.min(MAX_SPHERE_SUBDIVISIONS);
-    let (corners, faces) = icosahedron();
     let n = 1usize << level;
-    let numbers = PointNumbers::new(&faces, n);
-    let vertices = icosphere_vertex_count(level);
-    let mut sphere = UvSphere::with_capacity(numbers.boundary(), vertices, faces.len() * n * n);
-    let mut grid = FaceGrid::new(n);
+    let numbers = base.with_steps(n);
+    let (vertices, triangles) = (icosphere_vertex_count(level), faces.len() * n * n);
+    let mut sphere = UvSphere::with_capacity(&numbers, vertices, triangles, attributes);
+    let mut grid = FaceGrid::new(n, attributes);
     for (f, face) in faces.iter().enumerate() {
         grid.emit(
             &mut sphere,
@@ -99,13 +127,19 @@ pub fn icosphere(level: u32) -> MeshData {
 /// decreasing `v`, as MikkTSpace's would. At a pole `∂p/∂φ` vanishes; the limit along
 /// the meridian of the vertex's own `u` is used, `(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`.
 pub fn sphere_tangent(p: DVec3, u: f64) -> [f32; 4] {
-    let r = (p.x * p.x + p.z * p.z).sqrt();
-    if r > 0.0 {
-        [(p.z / r) as f32, 0.0, (-p.x / r) as f32, 1.0]
+    if p.x * p.x + p.z * p.z > 0.0 {
+        off_axis_tangent(p)
     } else {
         let (sin, cos) = (TAU * (u - 0.5)).sin_cos();
         [cos as f32, 0.0, -sin as f32, 1.0]
     }
+}
+
+/// [`sphere_tangent`] of a direction off the Y axis: one square root and one division.
+#[inline]
+fn off_axis_tangent(p: DVec3) -> [f32; 4] {
+    let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
+    [(p.z * inv) as f32, 0.0, (-p.x * inv) as f32, 1.0]
 }
 
 /// The 2017 seed's sphere: an un-indexed octahedron whose every triangle is split into 4
@@ -164,12 +198,15 @@ fn icosahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
     (points, faces)
 }
 
-/// `u` of a direction: 0 at −Z, 0.5 at +Z, growing towards +X from +Z; in [0, 1].
+/// `u` of a direction: 0 at −Z, 0.5 at +Z, growing towards +X from +Z; in [0, 1]
+/// (the library's `atan2`: the tests' reference for the generator's own).
+#[cfg(test)]
 pub(super) fn longitude_u(p: DVec3) -> f64 {
     p.x.atan2(p.z) / TAU + 0.5
 }
 
-/// `v` of a unit direction: 0 at +Y, 1 at −Y.
+/// `v` of a unit direction: 0 at +Y, 1 at −Y (the generator gets it from `atan2`).
+#[cfg(test)]
 pub(super) fn latitude_v(p: DVec3) -> f64 {
     p.y.clamp(-1.0, 1.0).acos() / PI
 }
@@ -217,6 +254,26 @@ mod tests {
                     "normal of {p:?}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn geometry_alone_is_the_full_builds_positions_and_indices() {
+        // The bench compares it with the seed's positions-only scheme: it must be the
+        // same mesh, not a cheaper one.
+        for level in 0..=6 {
+            let (full, geometry) = (icosphere(level), icosphere_geometry(level));
+            assert_eq!(geometry.positions, full.positions, "level {level}");
+            assert_eq!(geometry.indices, full.indices, "level {level}");
+            let attributes = [
+                geometry.normals.len(),
+                geometry.uvs.len(),
+                geometry.tangents.len(),
+            ];
+            assert_eq!(
+                attributes, [0; 3],
+                "level {level}: positions and indices only"
+            );
         }
     }
 
