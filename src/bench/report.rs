@@ -20,7 +20,8 @@ pub struct AllArgs {
     /// rasterizer: run `vidda bench soak` for it).
     #[arg(long, default_value_t = 3_000)]
     pub soak_frames: u32,
-    /// Only these suites, comma separated (default: every one).
+    /// Only these suites, comma separated (default: every one); their sections replace
+    /// the same sections of an existing report, the others are kept.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
 }
@@ -80,7 +81,12 @@ fn suites(args: &AllArgs) -> Vec<Suite> {
         ),
         Suite {
             name: "soak",
-            args: vec!["--frames".into(), args.soak_frames.to_string()],
+            args: vec![
+                "--frames".into(),
+                args.soak_frames.to_string(),
+                "--reload-every".into(),
+                "1000".into(),
+            ],
             sets: &["clouds=false"],
             about: "Random play, panel changes, reloads and dt spikes: NaN check and memory after the warm-up (clouds off: see the README's note on lavapipe's cloud march).",
         },
@@ -399,6 +405,20 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
             adapter
         },
     );
+    let mut header = header;
+    if !args.only.is_empty() {
+        let old = std::fs::read_to_string(&args.out).unwrap_or_default();
+        if let Some((old_header, _)) = old.split_once("\n## ") {
+            let list = args.only.join(",");
+            header = format!(
+                "{}\n\n_Re-run on {y}-{m:02}-{d:02} with `vidda bench all --only {list}`: \
+                 {}._\n",
+                old_header.trim_end(),
+                args.only.join(", ")
+            );
+        }
+        sections = merged_sections(&old, sections);
+    }
     let report = format!("{header}\n{}\n", sections.join("\n\n"));
     write_atomically(&args.out, report.as_bytes()).map_err(RunError::Io)?;
     println!("wrote {} ({} suites)", args.out.display(), sections.len());
@@ -412,9 +432,49 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
     }
 }
 
+/// The `## name` sections of `old` in their order, each replaced by the new section of
+/// the same name; new sections it lacks go at the end.
+fn merged_sections(old: &str, new: Vec<String>) -> Vec<String> {
+    let name = |section: &str| section.lines().next().unwrap_or("").to_string();
+    let mut new: Vec<Option<String>> = new.into_iter().map(Some).collect();
+    let mut out: Vec<String> = old
+        .split("\n## ")
+        .skip(1)
+        .map(|s| format!("## {}", s.trim_end()))
+        .map(|section| {
+            let fresh = new
+                .iter_mut()
+                .find(|n| n.as_deref().is_some_and(|n| name(n) == name(&section)));
+            fresh.and_then(Option::take).unwrap_or(section)
+        })
+        .collect();
+    out.extend(new.into_iter().flatten());
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_partial_run_replaces_only_its_sections() {
+        let old =
+            "# Benchmarks\n\nheader\n\n## physics\n\nold physics\n\n## clouds\n\nold clouds\n";
+        let new = vec![
+            "## clouds\n\nnew clouds".to_string(),
+            "## frame\n\nnew".to_string(),
+        ];
+        let merged = merged_sections(old, new);
+        assert_eq!(
+            merged,
+            [
+                "## physics\n\nold physics",
+                "## clouds\n\nnew clouds",
+                "## frame\n\nnew"
+            ]
+        );
+        assert_eq!(merged_sections("", vec!["## a".into()]), ["## a"]);
+    }
 
     #[test]
     fn civil_dates_match_known_days() {
