@@ -98,20 +98,12 @@ impl SoakReport {
     }
 }
 
-/// SplitMix64: a small, fixed generator, so a seed replays the same play.
-struct Rng(u64);
+/// The play's random choices: a seed replays the same play.
+struct Rng(super::broad::SplitMix);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
     fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     fn chance(&mut self, p: f64) -> bool {
@@ -119,7 +111,7 @@ impl Rng {
     }
 
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        (self.0.next_u64() % n.max(1) as u64) as usize
     }
 }
 
@@ -251,7 +243,7 @@ pub fn soak(args: &SoakArgs, settings: Settings) -> Result<SoakReport, RunError>
     let mut extractor = Extractor::new(&mut game.world);
     let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, size.0, size.1);
     let target = OffscreenTarget::new(&gpu.device, size.0, size.1);
-    let mut rng = Rng(args.seed);
+    let mut rng = Rng(super::broad::SplitMix(args.seed));
     let (mut times, mut samples) = (Vec::new(), Vec::new());
     let (mut bad, mut first_bad, mut changed, mut reloads) = (0, None, 0, 0);
     let mut counts = [0u32; 3];

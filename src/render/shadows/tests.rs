@@ -1,4 +1,5 @@
 use super::*;
+use crate::bench::broad::SplitMix as Rng;
 
 fn settings() -> ShadowSettings {
     ShadowSettings::default()
@@ -14,23 +15,6 @@ fn camera(position: Vec3, yaw: f32, pitch: f32) -> CameraView {
         position,
         forward,
         ..CameraView::default()
-    }
-}
-
-/// A small deterministic generator (SplitMix64) for reproducible cases.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.next()
     }
 }
 
