@@ -9,7 +9,7 @@
 //! and shadow edges do not swim when the camera moves.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 
 use super::extract::CameraView;
 use super::lights::{RenderLight, RenderLightKind, ShaderOrder};
@@ -334,13 +334,6 @@ pub fn texel_of(view_proj: &Mat4, p: Vec3, resolution: u32) -> Vec3 {
     let ndc = clip.truncate() / clip.w;
     let res = resolution as f32;
     Vec3::new((ndc.x * 0.5 + 0.5) * res, (0.5 - ndc.y * 0.5) * res, ndc.z)
-}
-
-/// Whether every column of `m` is finite (a degenerate view gives NaN).
-pub fn is_finite(m: &Mat4) -> bool {
-    [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
-        .iter()
-        .all(|c: &Vec4| c.is_finite())
 }
 
 #[cfg(test)]

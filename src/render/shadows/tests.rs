@@ -151,7 +151,7 @@ fn degenerate_views_and_lights_still_give_finite_maps() {
         for aspect in [0.0, f32::NAN, 1e6] {
             for c in fit_cascades(&cam, aspect, sun, &s) {
                 assert!(
-                    is_finite(&c.view_proj) || !forward.is_finite(),
+                    c.view_proj.is_finite() || !forward.is_finite(),
                     "{forward} {sun} {aspect}"
                 );
             }
@@ -211,7 +211,7 @@ fn a_spot_map_holds_its_cone_out_to_its_range() {
         cos_outer: -1.0,
     };
     let (m, _) = spot_view_proj(&wide).expect("clamped to 170°");
-    assert!(is_finite(&m));
+    assert!(m.is_finite());
 }
 
 #[test]
