@@ -79,11 +79,14 @@ const USE_PARALLAX: u32 = 4u;
 const USE_AO_MAPS: u32 = 8u;
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var<storage, read> lights: array<Light>;
+// A light per row, six RGBA32F texels in the order of `Light`'s fields; the cluster
+// lists a u32 per texel, row after row. Textures, not storage buffers: a CPU rasterizer
+// gathers texels in SIMD but loads storage words lane by lane (src/render/data_texture.rs).
+@group(0) @binding(1) var light_data: texture_2d<f32>;
 @group(0) @binding(2) var cloud_shadow_map: texture_2d<f32>;
 @group(0) @binding(3) var cloud_shadow_sampler: sampler;
 // Per cluster (start, length) into this same array, then the lists of light indices.
-@group(0) @binding(4) var<storage, read> clusters: array<u32>;
+@group(0) @binding(4) var cluster_data: texture_2d<u32>;
 @group(0) @binding(5) var shadow_maps: texture_depth_2d_array;
 @group(0) @binding(6) var shadow_sampler: sampler_comparison;
 @group(0) @binding(7) var<uniform> shadows: Shadows;
@@ -135,6 +138,24 @@ fn vs_colored(
     inst: Instance,
 ) -> VertexOut {
     return transform_vertex(position, normal, color, inst);
+}
+
+// Field `field` (0–5, in `Light`'s order) of light `i`.
+fn light_field(i: u32, field: i32) -> vec4<f32> {
+    return textureLoad(light_data, vec2<i32>(field, i32(i)), 0);
+}
+
+fn light_at(i: u32) -> Light {
+    return Light(
+        light_field(i, 0), light_field(i, 1), light_field(i, 2),
+        light_field(i, 3), light_field(i, 4), light_field(i, 5),
+    );
+}
+
+// Word `i` of the cluster lists (src/render/clusters `ClusterLists::data`).
+fn cluster_word(i: u32) -> u32 {
+    let row = textureDimensions(cluster_data).x;
+    return textureLoad(cluster_data, vec2<u32>(i % row, i / row), 0).r;
 }
 
 // Sunlight the clouds let through to `p` (see shaders/cloud_shadow.wgsl): the map is
@@ -216,7 +237,7 @@ fn spot_shadow(i: u32, s: Surface) -> f32 {
         if shadows.spot_slots[k] != i {
             continue;
         }
-        let d = lights[i].position_kind.xyz - s.p;
+        let d = light_field(i, 0).xyz - s.p;
         let l = normalize(d);
         if dot(s.ng, l) <= 0.0 {
             return 1.0;
@@ -237,7 +258,7 @@ fn light_shadow(i: u32, s: Surface) -> f32 {
         shadow = cloud_shadow(s.p);
     }
     if i == shadows.counts.y && shadows.counts.x > 0u {
-        let l = -lights[i].direction_cos_inner.xyz;
+        let l = -light_field(i, 1).xyz;
         if dot(s.ng, l) > 0.0 {
             shadow *= sun_visibility(s.p, s.ng, l);
         }
@@ -251,7 +272,7 @@ fn shadow_debug_color(s: Surface) -> vec3<f32> {
     if shadows.counts.x == 0u {
         return vec3<f32>(1.0, 0.0, 0.0);
     }
-    let l = -lights[shadows.counts.y].direction_cos_inner.xyz;
+    let l = -light_field(shadows.counts.y, 1).xyz;
     let facing = dot(s.ng, l);
     var lit = 1.0;
     if facing > 0.0 {
@@ -355,13 +376,13 @@ struct Surface {
 };
 
 fn shade(light: u32, s: Surface, shadow: f32) -> vec3<f32> {
-    return shade_light(lights[light], s.n, s.ng, s.v, s.p, s.albedo, s.spec_mask, s.ao, shadow);
+    return shade_light(light_at(light), s.n, s.ng, s.v, s.p, s.albedo, s.spec_mask, s.ao, shadow);
 }
 
 // Whether light `i` can reach `p`, from two of its fields: a light out of range costs
 // this test, not the load of the whole light.
 fn in_range(i: u32, p: vec3<f32>) -> bool {
-    let d = (lights[i].position_kind.xyz - p) * lights[i].quadratic.y;
+    let d = (light_field(i, 0).xyz - p) * light_field(i, 5).y;
     return dot(d, d) < 1.0;
 }
 
@@ -405,10 +426,10 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
     var visited = 0u;
     if frame.light_mode.y == 1u {
         let cluster = cluster_of(frag, s.p);
-        let start = clusters[2u * cluster];
-        visited = clusters[2u * cluster + 1u];
+        let start = cluster_word(2u * cluster);
+        visited = cluster_word(2u * cluster + 1u);
         for (var k = 0u; k < visited; k++) {
-            let i = clusters[start + k];
+            let i = cluster_word(start + k);
             if in_range(i, s.p) {
                 color += shade(i, s, spot_shadow(i, s));
             }

@@ -1,4 +1,4 @@
-//! Lights as the renderer sees them, their range, and the light storage buffer.
+//! Lights as the renderer sees them, their range, and the light texture.
 //!
 //! [`RenderLight`] is plain render data: the extract step (`render::extract`) makes it
 //! from the game's lights, so nothing here knows the game's types. The buffer packs
@@ -9,6 +9,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use super::clusters::{Cone, LightBounds};
+use super::data_texture::DataTexture;
 
 /// The brightest a light may still be at its derived range (HDR, exposure 1), before
 /// the window takes its share: see [`WINDOW_LOSS`].
@@ -254,33 +255,34 @@ impl ShaderOrder {
     }
 }
 
-/// GPU copy of the scene's lights, in [`ShaderOrder`].
+/// Texels of one light in the light texture (`GpuLight` is six RGBA32F texels).
+pub const LIGHT_TEXELS: u32 = (std::mem::size_of::<GpuLight>() / 16) as u32;
+
+/// GPU copy of the scene's lights, in [`ShaderOrder`]: a light per row of a texture
+/// (see [`DataTexture`] for why not a storage buffer).
 pub struct LightBuffer {
-    buffer: wgpu::Buffer,
-    capacity: usize,
+    texture: DataTexture,
+    /// Rows the device allows: lights past it are not drawn.
+    max_lights: usize,
     order: ShaderOrder,
     /// How many times lights were written (tests check that unchanged lights are not).
     pub uploads: u64,
 }
 
 impl LightBuffer {
-    /// A buffer with room for `capacity` lights (at least one: empty bindings are invalid).
+    /// Room for `capacity` lights (at least one: empty bindings are invalid).
     pub fn new(device: &wgpu::Device, capacity: usize) -> Self {
-        let capacity = capacity.max(1);
+        let format = wgpu::TextureFormat::Rgba32Float;
+        let rows = u32::try_from(capacity).unwrap_or(u32::MAX);
         Self {
-            buffer: Self::create(device, capacity),
-            capacity,
+            texture: DataTexture::new(device, "lights", format, LIGHT_TEXELS, rows),
+            max_lights: DataTexture::max_rows(device) as usize,
             order: ShaderOrder::default(),
             uploads: 0,
         }
     }
 
-    fn create(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
-        let size = capacity * std::mem::size_of::<GpuLight>();
-        super::util::writable_buffer(device, "lights", size, wgpu::BufferUsages::STORAGE)
-    }
-
-    /// Writes `lights` if `changed`; returns true when the buffer was reallocated
+    /// Writes `lights` if `changed`; returns true when the texture was reallocated
     /// (bind groups that use it must be rebuilt).
     pub fn upload(
         &mut self,
@@ -292,25 +294,28 @@ impl LightBuffer {
         if !changed {
             return false;
         }
-        self.order.sort(lights);
-        let mut grown = false;
-        if lights.len() > self.capacity {
-            self.capacity = lights.len().next_power_of_two();
-            self.buffer = Self::create(device, self.capacity);
-            grown = true;
+        if lights.len() > self.max_lights {
+            log::warn!(
+                "{} lights; this adapter draws the first {} (one texture row each)",
+                lights.len(),
+                self.max_lights
+            );
         }
-        if lights.is_empty() {
-            queue.write_buffer(&self.buffer, 0, bytemuck::bytes_of(&NO_LIGHT));
+        self.order
+            .sort(&lights[..lights.len().min(self.max_lights)]);
+        let packed = self.order.packed();
+        let bytes: &[u8] = if packed.is_empty() {
+            bytemuck::bytes_of(&NO_LIGHT)
         } else {
-            queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(self.order.packed()));
-        }
+            bytemuck::cast_slice(packed)
+        };
         self.uploads += 1;
-        grown
+        self.texture.write(device, queue, bytes)
     }
 
-    /// The buffer to bind.
-    pub fn buffer(&self) -> &wgpu::Buffer {
-        &self.buffer
+    /// The texture to bind.
+    pub fn view(&self) -> &wgpu::TextureView {
+        self.texture.view()
     }
 
     /// Number of valid lights in it.

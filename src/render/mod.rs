@@ -6,6 +6,7 @@
 //! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod clusters;
+pub mod data_texture;
 pub mod extract;
 pub mod gpu;
 pub mod lights;
@@ -25,6 +26,8 @@ pub use gpu::{Gpu, GpuError};
 pub use passes::mesh::{CLEAR_COLOR, DrawStats};
 pub use passes::ui::UiFrame;
 pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
+
+use std::path::Path;
 
 use loader::Workers;
 use materials::MaterialBindings;
@@ -137,12 +140,35 @@ impl Renderer {
             tonemap: TonemapPass::new(&device, format, &frame),
             ui: UiPass::new(&device, format.remove_srgb_suffix()),
         };
-        Self {
+        let mut renderer = Self {
             passes,
             timer: GpuTimer::new(&device, &gpu.queue, &PASS_NAMES),
             device,
             queue: gpu.queue.clone(),
             frame,
+        };
+        if let Some(dir) = std::env::var_os("VIDDA_SHADERS") {
+            renderer.load_shaders_from(Path::new(&dir));
+        }
+        renderer
+    }
+
+    /// Replaces the compiled-in shaders with those in `dir` (`$VIDDA_SHADERS`), so a
+    /// shader edit can be tried with any headless command or bench without a rebuild.
+    /// A file that is missing or rejected keeps the compiled-in copy, with a warning.
+    fn load_shaders_from(&mut self, dir: &Path) {
+        for name in RELOADABLE_SHADERS {
+            let path = dir.join(name);
+            let shown = path.display().to_string();
+            let result = std::fs::read_to_string(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|source| {
+                    self.reload_shader(name, &shown, &source)
+                        .map_err(|e| e.to_string())
+                });
+            if let Err(e) = result {
+                log::warn!("{shown}: {e}; using the built-in {name}");
+            }
         }
     }
 

@@ -1,9 +1,10 @@
-//! The cluster lists on the GPU, rebuilt and written only when the view or the lights
+//! The cluster lists on the GPU (a texture), rebuilt and written only when the view or the lights
 //! changed since the last build.
 
 use std::time::Instant;
 
 use super::{CLUSTERS, ClusterLists, ClusterView, MAX_INDICES};
+use crate::render::data_texture::DataTexture;
 use crate::render::lights::ShaderOrder;
 
 /// What the latest frame did with the cluster lists (for reports and the bench).
@@ -23,11 +24,13 @@ pub struct ClusterStats {
     pub longest: u32,
 }
 
-/// The storage buffer the mesh shader reads its cluster lists from.
+/// Words per row of the cluster texture (the shader finds word i at (i % width, i / width)).
+pub const CLUSTER_ROW: u32 = 4096;
+
+/// The texture the mesh shader reads its cluster lists from, a u32 word per texel
+/// (see [`DataTexture`] for why not a storage buffer).
 pub struct ClusterBuffer {
-    buffer: wgpu::Buffer,
-    /// Room in the buffer, in u32 words.
-    capacity: usize,
+    texture: DataTexture,
     lists: ClusterLists,
     /// The view of the last build; `None` forces the next one.
     built_for: Option<ClusterView>,
@@ -43,14 +46,15 @@ pub struct ClusterBuffer {
 }
 
 impl ClusterBuffer {
-    /// Empty lists, with an index budget the device's binding size allows.
+    /// Empty lists, with an index budget the device's texture size allows.
     pub fn new(device: &wgpu::Device) -> Self {
-        let words = device.limits().max_storage_buffer_binding_size / 4;
+        let width = CLUSTER_ROW.min(DataTexture::max_rows(device));
+        let words = u64::from(width) * u64::from(DataTexture::max_rows(device));
         let limit = usize::try_from(words).unwrap_or(usize::MAX);
-        let capacity = 2 * CLUSTERS;
+        let rows = (2 * CLUSTERS).div_ceil(width as usize) as u32;
+        let format = wgpu::TextureFormat::R32Uint;
         Self {
-            buffer: Self::create(device, capacity),
-            capacity,
+            texture: DataTexture::new(device, "light clusters", format, width, rows),
             lists: ClusterLists::default(),
             built_for: None,
             max_indices: MAX_INDICES.min(limit.saturating_sub(2 * CLUSTERS)),
@@ -61,13 +65,8 @@ impl ClusterBuffer {
         }
     }
 
-    fn create(device: &wgpu::Device, words: usize) -> wgpu::Buffer {
-        let usage = wgpu::BufferUsages::STORAGE;
-        crate::render::util::writable_buffer(device, "light clusters", words * 4, usage)
-    }
-
     /// Rebuilds and writes the lists when `view` or the lights changed; returns true
-    /// when the buffer was reallocated (bind groups that use it must be rebuilt).
+    /// when the texture was reallocated (bind groups that use it must be rebuilt).
     pub fn update(
         &mut self,
         gpu: (&wgpu::Device, &wgpu::Queue),
@@ -88,16 +87,8 @@ impl ClusterBuffer {
         self.builds += 1;
         self.built_for = Some(*view);
         self.in_use = !self.lists.overflowed();
-        let data = self.lists.data();
-        let mut grown = false;
-        if data.len() > self.capacity {
-            self.capacity = data.len().next_power_of_two();
-            self.buffer = Self::create(gpu.0, self.capacity);
-            grown = true;
-        }
-        gpu.1
-            .write_buffer(&self.buffer, 0, bytemuck::cast_slice(data));
-        grown
+        let data = bytemuck::cast_slice(self.lists.data());
+        self.texture.write(gpu.0, gpu.1, data)
     }
 
     /// Makes the next [`ClusterBuffer::update`] build (after frames that used none).
@@ -106,9 +97,9 @@ impl ClusterBuffer {
         (self.rebuilt, self.in_use) = (false, false);
     }
 
-    /// The buffer to bind.
-    pub fn buffer(&self) -> &wgpu::Buffer {
-        &self.buffer
+    /// The texture to bind.
+    pub fn view(&self) -> &wgpu::TextureView {
+        self.texture.view()
     }
 
     /// What the latest frame did with the lists.

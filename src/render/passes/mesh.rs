@@ -104,13 +104,13 @@ impl MeshPass {
             "mesh.wgsl",
             include_str!("../../../shaders/mesh.wgsl"),
         );
-        let storage_entry = wgpu::BindGroupLayoutEntry {
-            binding: 1,
+        let cluster_entry = wgpu::BindGroupLayoutEntry {
+            binding: 4,
             visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: false,
-                min_binding_size: None,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
             },
             count: None,
         };
@@ -118,13 +118,10 @@ impl MeshPass {
             label: Some("frame layout"),
             entries: &[
                 util::uniform_entry(0, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
-                storage_entry,
+                util::texture_entry(1, wgpu::TextureViewDimension::D2, false),
                 util::texture_entry(2, wgpu::TextureViewDimension::D2, true),
                 util::sampler_entry(3),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    ..storage_entry
-                },
+                cluster_entry,
                 wgpu::BindGroupLayoutEntry {
                     binding: 5,
                     visibility: wgpu::ShaderStages::FRAGMENT,
@@ -282,7 +279,7 @@ impl MeshPass {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: lights.buffer().as_entire_binding(),
+                    resource: wgpu::BindingResource::TextureView(lights.view()),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
@@ -294,7 +291,7 @@ impl MeshPass {
                 },
                 wgpu::BindGroupEntry {
                     binding: 4,
-                    resource: clusters.buffer().as_entire_binding(),
+                    resource: wgpu::BindingResource::TextureView(clusters.view()),
                 },
                 wgpu::BindGroupEntry {
                     binding: 5,
