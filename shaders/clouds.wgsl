@@ -22,7 +22,8 @@ struct Clouds {
     shape: vec4<f32>,
     // wind offset x, z (m), light march length (m), unused.
     wind: vec4<f32>,
-    // primary steps, light steps, resolution divisor, unused.
+    // primary steps, light steps, resolution divisor, 1 when a full-resolution
+    // image is filtered (pixels narrow enough: src/render/passes/clouds.rs).
     counts: vec4<u32>,
     // Temporal mode: xy this frame's ray offset inside each block (pixels), z 1 when
     // the history is usable, w 1 when temporal accumulation is on.
@@ -316,7 +317,47 @@ fn reproject(dir: vec3<f32>, cloud_t: f32) -> vec2<f32> {
 // Temporal mode's composite: the resolved clouds are at full resolution already.
 @fragment
 fn fs_composite_resolved(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    if u.counts.w == 1u {
+        return filtered_cross(history, vec2<i32>(pos.xy));
+    }
     return textureLoad(history, vec2<i32>(pos.xy), 0);
+}
+
+// The scene's view depth at `pixel` (reversed-Z, infinite far), 1e6 for the sky.
+fn view_depth(pixel: vec2<i32>) -> f32 {
+    let d = textureLoad(scene_depth, pixel, 0);
+    return select(1e6, min(u.camera.w / d, 1e6), d > 0.0);
+}
+
+// How much a neighbour at depth `there` counts for a pixel at depth `here`: about 1 on
+// the same surface, falling off across an object's edge.
+fn depth_weight(here: f32, there: f32) -> f32 {
+    return 1.0 / (1.0 + 50.0 * abs(there - here) / max(min(there, here), 1.0));
+}
+
+// A full-resolution cloud image filtered with its four edge neighbours (the pixel
+// itself counts twice; each weight × depth similarity, so no cloud bleeds over an
+// object's edge). The jitter's interleaved gradient noise gives neighbours well-spread
+// march offsets, so this averages five of them: measured at 32 steps, 2.57 → 1.75 %
+// RMSE for a fifth of the cost of 64 steps; a 3×3 tent reached 1.66 % at twice the
+// filter's cost.
+fn filtered_cross(image: texture_2d<f32>, pixel: vec2<i32>) -> vec4<f32> {
+    let last = vec2<i32>(textureDimensions(image)) - vec2<i32>(1);
+    let here = view_depth(pixel);
+    var sum = vec4<f32>(0.0);
+    var total = 0.0;
+    var offsets = array<vec2<i32>, 5>(
+        vec2<i32>(0, 0), vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1),
+    );
+    for (var k = 0; k < 5; k++) {
+        let o = offsets[k];
+        let q = clamp(pixel + o, vec2<i32>(0), last);
+        let tent = select(1.0, 2.0, k == 0);
+        let w = tent * depth_weight(here, view_depth(q)) + 1e-5;
+        sum += w * textureLoad(image, q, 0);
+        total += w;
+    }
+    return sum / total;
 }
 
 fn size_from_counts(full: vec2<f32>) -> vec2<f32> {
@@ -324,7 +365,9 @@ fn size_from_counts(full: vec2<f32>) -> vec2<f32> {
     return max(ceil(full / divisor), vec2<f32>(1.0));
 }
 
-// Depth-aware upsampling: of the 2×2 low-resolution texels around a pixel, those whose
+// Full resolution: the cross filter above where pixels are narrow, else the ray's own
+// texel. Lower ones, depth-aware upsampling: of the
+// 2×2 low-resolution texels around a pixel, those whose
 // ray stopped at about this pixel's distance count (bilinear weights × a depth
 // similarity), so a cloud never bleeds over the edge of an object in front of it.
 @fragment
@@ -336,6 +379,12 @@ fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let base = floor(p);
     let f = p - base;
     let pixel = vec2<i32>(pos.xy);
+    if all(low == full) {
+        if u.counts.w == 1u {
+            return filtered_cross(cloud_color, pixel);
+        }
+        return textureLoad(cloud_color, pixel, 0);
+    }
     let near_point = u.inv_view_proj * vec4<f32>((pos.x / full.x) * 2.0 - 1.0, 1.0 - (pos.y / full.y) * 2.0, 1.0, 1.0);
     let dir = normalize(near_point.xyz / near_point.w);
     let here = min(scene_distance(pixel, dir), 1e6);
@@ -346,8 +395,7 @@ fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         let q = clamp(vec2<i32>(base) + o, vec2<i32>(0), vec2<i32>(low) - vec2<i32>(1));
         let bilinear = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
         let there = min(textureLoad(cloud_depth, q, 0).r, 1e6);
-        let similar = 1.0 / (1.0 + 50.0 * abs(there - here) / max(min(there, here), 1.0));
-        let w = bilinear * similar + 1e-5;
+        let w = bilinear * depth_weight(here, there) + 1e-5;
         sum += w * textureLoad(cloud_color, q, 0);
         total += w;
     }

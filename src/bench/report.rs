@@ -199,7 +199,8 @@ fn plots_for(name: &str, v: &Value) -> Vec<Plot> {
             "Clouds: error against cost",
             "cloud pass GPU ms",
             "RMSE, % of mean cloud luminance",
-            (true, false),
+            // 8 steps are ~80 % off: on a linear axis the rest would lie flat.
+            (true, true),
             grouped(
                 rows(v, Some("rows")),
                 |r| text(r, "resolution"),

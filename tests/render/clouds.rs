@@ -7,7 +7,7 @@ use vidda::game::settings::CloudResolution;
 use vidda::game::{Game, Settings, Shape, Transform};
 use vidda::headless::{RenderOptions, run};
 use vidda::render::extract::{CloudFrame, view_projection};
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_rgba16f};
+use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr, read_rgba16f};
 use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
 use vidda::scene::{EntityDesc, SceneDesc, default_scene, spawn_scene};
 
@@ -21,17 +21,32 @@ fn open_sky(pitch_degrees: f32) -> SceneDesc {
     scene
 }
 
+/// The march's texels (light, transmittance), the HDR image after the composite, the
+/// cloud frame and the camera of one rendered frame.
+type Rendered = (
+    Vec<[f32; 4]>,
+    Vec<[f32; 3]>,
+    CloudFrame,
+    vidda::render::extract::CameraView,
+);
+
 /// Renders `scene` with `settings`; returns the march's texels (light, transmittance),
 /// the cloud frame it used and the camera.
 fn march_texels(
     scene: &SceneDesc,
     settings: Settings,
-    (w, h): (u32, u32),
+    size: (u32, u32),
 ) -> (
     Vec<[f32; 4]>,
     CloudFrame,
     vidda::render::extract::CameraView,
 ) {
+    let (texels, _, clouds, camera) = render_clouds(scene, settings, size);
+    (texels, clouds, camera)
+}
+
+/// One frame of `scene` with `settings`, read back (see [`Rendered`]).
+fn render_clouds(scene: &SceneDesc, settings: Settings, (w, h): (u32, u32)) -> Rendered {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let mut game = Game::new(settings);
     spawn_scene(&mut game.world, scene).expect("scene");
@@ -46,7 +61,9 @@ fn march_texels(
     let (commands, _) = renderer.encode(&inputs, &target.output);
     renderer.submit(commands);
     let texels = read_rgba16f(&gpu.device, &gpu.queue, renderer.cloud_texture()).expect("read");
-    (texels, scene.clouds, scene.camera)
+    let hdr = &renderer.frame_resources().hdr.texture;
+    let hdr = read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image");
+    (texels, hdr, scene.clouds, scene.camera)
 }
 
 fn luminance(c: DVec3) -> f64 {
@@ -115,6 +132,78 @@ fn gpu_clouds_match_the_f64_reference() {
     );
     assert!(rmse < 5.0, "RMSE is {rmse:.1} % of the mean {mean:.4}");
     assert!(t_err < 0.08, "largest transmittance difference {t_err}");
+}
+
+/// Composited luminance RMSE of the single rays (the march's texels over the clear
+/// sky) and of the image the composite drew, both against the f64 model, as % of the
+/// mean cloud luminance: one frame of `open_sky(35°)` at `size`, 32 steps.
+fn rays_and_drawn_error((w, h): (u32, u32)) -> (f64, f64) {
+    let settings = Settings {
+        cloud_steps: 32.0,
+        bloom: false,
+        ..reference_settings()
+    };
+    let scene = open_sky(35.0);
+    let clear = Settings {
+        clouds: false,
+        ..settings.clone()
+    };
+    let (_, sky, ..) = render_clouds(&scene, clear, (w, h));
+    let (texels, hdr, clouds, camera) = render_clouds(&scene, settings, (w, h));
+    let (noise, _) = shared_noise();
+    let at_origin = vidda::render::extract::CameraView {
+        position: Vec3::ZERO,
+        ..camera
+    };
+    let inv = view_projection(&at_origin, w as f32 / h as f32)
+        .inverse()
+        .as_dmat4();
+    let rgb = |c: [f32; 3]| DVec3::new(c[0].into(), c[1].into(), c[2].into());
+    let (mut rays2, mut drawn2, mut lum, mut n) = (0.0, 0.0, 0.0, 0.0);
+    // 36 × 45 sample pixels wherever the size, so both sizes weigh the same sky.
+    for j in (2..h).step_by((h / 36) as usize) {
+        for i in (3..w).step_by((w / 45) as usize) {
+            let ndc = [
+                (f64::from(i) + 0.5) / f64::from(w) * 2.0 - 1.0,
+                1.0 - (f64::from(j) + 0.5) / f64::from(h) * 2.0,
+            ];
+            let p = inv * DVec4::new(ndc[0], ndc[1], 1.0, 1.0);
+            let dir = (p.truncate() / p.w).normalize();
+            let steps = (2048, clouds.light_steps, 0.5);
+            let position = camera.position.as_dvec3();
+            let model = march(&noise, &clouds.params, position, dir, f64::INFINITY, steps);
+            let k = (j * w + i) as usize;
+            let behind = rgb(sky[k]);
+            let want = luminance(model.light + behind * model.transmittance);
+            let ray = texels[k];
+            let one_ray = rgb([ray[0], ray[1], ray[2]]) + behind * f64::from(ray[3]);
+            rays2 += (luminance(one_ray) - want).powi(2);
+            drawn2 += (luminance(rgb(hdr[k])) - want).powi(2);
+            lum += luminance(model.light);
+            n += 1.0;
+        }
+    }
+    assert!(lum / n > 0.02, "the test sky has clouds: mean {}", lum / n);
+    let percent = |e2: f64| 100.0 * (e2 / n).sqrt() / (lum / n);
+    (percent(rays2), percent(drawn2))
+}
+
+/// At 1280x720 the full-resolution composite filters each pixel with its neighbours,
+/// which averages the jitter's offsets: what it draws must be nearer the f64 model
+/// than the rays it is made of (measured 1.60 → 0.92 %). At 320x180, where that blur
+/// would cost more than it gains (1.74 → 2.63 % measured), it draws the rays as they are.
+#[test]
+fn the_full_resolution_composite_averages_the_jitter_where_pixels_are_narrow() {
+    let (rays, drawn) = rays_and_drawn_error((1280, 720));
+    assert!(
+        drawn < 0.75 * rays,
+        "1280x720: the composite ({drawn:.2} % RMSE) is not nearer the model than its rays ({rays:.2} %)"
+    );
+    let (rays, drawn) = rays_and_drawn_error((320, 180));
+    assert!(
+        (drawn - rays).abs() < 0.05,
+        "320x180: the composite ({drawn:.2} % RMSE) should draw the rays ({rays:.2} %) unfiltered"
+    );
 }
 
 #[test]

@@ -143,7 +143,11 @@ impl CloudHistory {
         });
         let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("cloud resolved composite layout"),
-            entries: &[entry(7, texture(filtered))],
+            entries: &[
+                crate::render::util::uniform_entry(0, false, wgpu::ShaderStages::FRAGMENT),
+                entry(1, texture(wgpu::TextureSampleType::Depth)),
+                entry(7, texture(filtered)),
+            ],
         });
         let [resolve, composite] =
             Self::pipelines(device, shader, &resolve_layout, &composite_layout);
@@ -200,10 +204,11 @@ impl CloudHistory {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("cloud resolved composite group"),
                 layout: &self.composite_layout,
-                entries: &[bind(
-                    7,
-                    wgpu::BindingResource::TextureView(&history[i].view),
-                )],
+                entries: &[
+                    bind(0, uniform.as_entire_binding()),
+                    bind(1, wgpu::BindingResource::TextureView(&frame.depth.view)),
+                    bind(7, wgpu::BindingResource::TextureView(&history[i].view)),
+                ],
             })
         });
         self.targets = Some(Targets {

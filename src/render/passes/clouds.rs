@@ -355,6 +355,21 @@ impl Targets {
     }
 }
 
+/// The widest a pixel may be (radians, vertically) for a full-resolution composite to
+/// filter it with its neighbours. Measured at 32 steps against the f64 model (test
+/// `the_full_resolution_composite_averages_the_jitter_towards_the_model`'s sky, fov
+/// 70°): the filter cut the RMSE 1.60 → 0.92 % at 1280x720 (0.0019 rad a pixel) and
+/// 1.50 → 1.30 % at 640x360 (0.0039), but raised it 1.74 → 2.63 % at 320x180 (0.0078),
+/// where its blur costs more detail than the noise it removes.
+const FILTER_MAX_PIXEL_ANGLE: f32 = 0.005;
+
+/// Whether a full-resolution cloud image `height` pixels high under a vertical field
+/// of view `fov_y` is filtered (see [`FILTER_MAX_PIXEL_ANGLE`]).
+fn filters_rays(fov_y: f32, height: u32) -> bool {
+    let pixel = 2.0 * (0.5 * fov_y).tan() / height.max(1) as f32;
+    pixel <= FILTER_MAX_PIXEL_ANGLE
+}
+
 /// The uniform for `clouds` seen from `camera` at `aspect`.
 fn uniform(clouds: &CloudFrame, camera: &CameraView, aspect: f32) -> Uniform {
     let p = &clouds.params;
@@ -431,6 +446,8 @@ impl Pass for CloudPass {
             self.rebuild(gpu.device, frame, divisor, clouds.temporal);
         }
         let mut u = uniform(clouds, &inputs.scene.camera, frame.aspect());
+        let full_size = divisor == 1 || clouds.temporal;
+        u.counts[3] = u32::from(full_size && filters_rays(inputs.scene.camera.fov_y, frame.size.1));
         let view_proj = extract::view_projection(&inputs.scene.camera, frame.aspect());
         if self.temporal {
             let offset = block_offset(self.history.frame, self.targets.divisor);
@@ -503,5 +520,25 @@ impl Pass for CloudPass {
         [self.march, self.composite] = own;
         self.history.use_pipelines(history);
         Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_narrow_pixels_are_filtered() {
+        let fov = 70f32.to_radians();
+        assert!(filters_rays(fov, 720) && filters_rays(fov, 360));
+        assert!(!filters_rays(fov, 180), "320x180's pixels are too wide");
+        assert!(
+            !filters_rays(fov, 0),
+            "a zero height is one pixel, not a division by 0"
+        );
+        assert!(
+            !filters_rays(f32::NAN, 720),
+            "a NaN field of view filters nothing"
+        );
     }
 }
