@@ -10,7 +10,7 @@ use wgpu::util::DeviceExt;
 
 use super::extract::BatchKind;
 use super::loader::{Done, Pending, Workers};
-use crate::game::Shape;
+use crate::mesh::Shape;
 use crate::mesh::MeshData;
 
 /// A mesh's buffers; colour, UV and tangent streams exist only if some batch used them.
