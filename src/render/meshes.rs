@@ -10,8 +10,8 @@ use wgpu::util::DeviceExt;
 
 use super::extract::BatchKind;
 use super::loader::{Done, Pending, Workers};
-use crate::mesh::Shape;
 use crate::mesh::MeshData;
+use crate::mesh::Shape;
 
 /// A mesh's buffers; colour, UV and tangent streams exist only if some batch used them.
 pub struct GpuMesh {

@@ -66,6 +66,27 @@ fn render_clouds(scene: &SceneDesc, settings: Settings, (w, h): (u32, u32)) -> R
     (texels, hdr, scene.clouds, scene.camera)
 }
 
+/// The unit view direction through the centre of pixel `(i, j)` of a `w × h` image
+/// seen from `camera`, in f64.
+fn pixel_directions(
+    camera: &vidda::render::extract::CameraView,
+    (w, h): (u32, u32),
+) -> impl Fn(u32, u32) -> DVec3 {
+    let at_origin = vidda::render::extract::CameraView {
+        position: Vec3::ZERO,
+        ..*camera
+    };
+    let inv = view_projection(&at_origin, w as f32 / h as f32)
+        .inverse()
+        .as_dmat4();
+    move |i, j| {
+        let x = (f64::from(i) + 0.5) / f64::from(w) * 2.0 - 1.0;
+        let y = 1.0 - (f64::from(j) + 0.5) / f64::from(h) * 2.0;
+        let p = inv * DVec4::new(x, y, 1.0, 1.0);
+        (p.truncate() / p.w).normalize()
+    }
+}
+
 fn luminance(c: DVec3) -> f64 {
     c.dot(DVec3::new(0.2126, 0.7152, 0.0722))
 }
@@ -77,22 +98,11 @@ fn error_against_the_model(scene: &SceneDesc, settings: Settings) -> (f64, f64, 
     let (w, h) = (160u32, 90u32);
     let (texels, clouds, camera) = march_texels(scene, settings, (w, h));
     let (noise, _) = shared_noise();
-    let at_origin = vidda::render::extract::CameraView {
-        position: Vec3::ZERO,
-        ..camera
-    };
-    let inv = view_projection(&at_origin, w as f32 / h as f32)
-        .inverse()
-        .as_dmat4();
+    let direction = pixel_directions(&camera, (w, h));
     let (mut err2, mut lum, mut n, mut t_err) = (0.0, 0.0, 0, 0.0f64);
     for j in (3..h).step_by(7) {
         for i in (5..w).step_by(11) {
-            let ndc = [
-                (f64::from(i) + 0.5) / f64::from(w) * 2.0 - 1.0,
-                1.0 - (f64::from(j) + 0.5) / f64::from(h) * 2.0,
-            ];
-            let p = inv * DVec4::new(ndc[0], ndc[1], 1.0, 1.0);
-            let dir = (p.truncate() / p.w).normalize();
+            let dir = direction(i, j);
             let reference = march(
                 &noise,
                 &clouds.params,
@@ -151,24 +161,13 @@ fn rays_and_drawn_error((w, h): (u32, u32)) -> (f64, f64) {
     let (_, sky, ..) = render_clouds(&scene, clear, (w, h));
     let (texels, hdr, clouds, camera) = render_clouds(&scene, settings, (w, h));
     let (noise, _) = shared_noise();
-    let at_origin = vidda::render::extract::CameraView {
-        position: Vec3::ZERO,
-        ..camera
-    };
-    let inv = view_projection(&at_origin, w as f32 / h as f32)
-        .inverse()
-        .as_dmat4();
+    let direction = pixel_directions(&camera, (w, h));
     let rgb = |c: [f32; 3]| DVec3::new(c[0].into(), c[1].into(), c[2].into());
     let (mut rays2, mut drawn2, mut lum, mut n) = (0.0, 0.0, 0.0, 0.0);
     // 36 × 45 sample pixels wherever the size, so both sizes weigh the same sky.
     for j in (2..h).step_by((h / 36) as usize) {
         for i in (3..w).step_by((w / 45) as usize) {
-            let ndc = [
-                (f64::from(i) + 0.5) / f64::from(w) * 2.0 - 1.0,
-                1.0 - (f64::from(j) + 0.5) / f64::from(h) * 2.0,
-            ];
-            let p = inv * DVec4::new(ndc[0], ndc[1], 1.0, 1.0);
-            let dir = (p.truncate() / p.w).normalize();
+            let dir = direction(i, j);
             let steps = (2048, clouds.light_steps, 0.5);
             let position = camera.position.as_dvec3();
             let model = march(&noise, &clouds.params, position, dir, f64::INFINITY, steps);
