@@ -35,6 +35,26 @@ struct Clouds {
 };
 
 @group(0) @binding(0) var<uniform> u: Clouds;
+
+// lavapipe (Mesa 22.3, the CPU adapter CI runs on) makes every branch or loop bound
+// that depends on uniform values alone a constant, compiling a copy of the shader at
+// draw time — on every draw, and never freeing it: the clouds grew the process by
+// ~2.4 MB a frame. A condition that also depends on the pixel is left alone, so the
+// uniform values that steer control flow pass through `steer`, which adds a zero the
+// compiler cannot prove is zero. Each fragment entry point sets it first.
+var<private> pixel_zero: u32;
+
+fn start_pixel(pos: vec4<f32>) {
+    pixel_zero = u32(pos.x < 0.0);
+}
+
+fn steer(x: f32) -> f32 {
+    return x + f32(pixel_zero);
+}
+
+fn steer_u(x: u32) -> u32 {
+    return x + pixel_zero;
+}
 @group(0) @binding(1) var scene_depth: texture_depth_2d;
 @group(0) @binding(2) var base_noise: texture_3d<f32>;
 @group(0) @binding(3) var detail_noise: texture_3d<f32>;
@@ -105,8 +125,9 @@ fn density(x: vec3<f32>) -> f32 {
 
 // [near, far] of t ≥ 0 inside the slab, far < near when the ray misses it.
 fn slab_interval(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
-    if abs(dir.y) < 1e-7 {
-        if origin.y >= u.layer.x && origin.y <= u.layer.y {
+    if steer(abs(dir.y)) < 1e-7 {
+        let y = steer(origin.y);
+        if y >= u.layer.x && y <= u.layer.y {
             return vec2<f32>(0.0, 1e30);
         }
         return vec2<f32>(1.0, 0.0);
@@ -122,7 +143,7 @@ fn slab_interval(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
 // and by Jensen's inequality the mean of e^(−noisy depth) is brighter than the truth
 // (measured: jittered light samples averaged over frames drifted ~3 % too bright).
 fn sun_optical_depth(x: vec3<f32>) -> f32 {
-    let steps = u.counts.y;
+    let steps = steer_u(u.counts.y);
     if steps == 0u {
         return 0.0;
     }
@@ -181,9 +202,10 @@ struct MarchOut {
 
 @fragment
 fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
+    start_pixel(pos);
     let full = vec2<f32>(textureDimensions(scene_depth));
     var uv = pos.xy / size_from_counts(full);
-    if u.temporal.w > 0.5 {
+    if steer(u.temporal.w) > 0.5 {
         // One pixel of each block, a different one every frame (see fs_resolve).
         let divisor = f32(max(u.counts.z, 1u));
         uv = (floor(pos.xy) * divisor + u.temporal.xy + 0.5) / full;
@@ -201,14 +223,14 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
     let slab = slab_interval(origin, dir);
     let t0 = slab.x;
     let t1 = min(min(slab.y, u.shape.w), scene_t);
-    if !(t1 > t0) || u.counts.x == 0u {
+    let steps = steer_u(u.counts.x);
+    if !(t1 > t0) || steps == 0u {
         return out;
     }
     // Two speeds (the sample budget goes where the cloud is): inside cloud, steps of
     // dt = L / (2·steps); through empty space, steps 4·dt long on the coarse density
     // alone. Meeting cloud on a long step backs up and walks that stretch finely; 6
     // empty fine steps in a row switch back to long ones.
-    let steps = u.counts.x;
     let dt = (t1 - t0) / f32(2u * steps);
     let long_dt = 4.0 * dt;
     let cos_theta = dot(dir, u.sun_dir.xyz);
@@ -270,6 +292,7 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
 // with a bilinear and with a Catmull-Rom history fetch alike.)
 @fragment
 fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    start_pixel(pos);
     let full = vec2<f32>(textureDimensions(scene_depth));
     let divisor = max(u.counts.z, 1u);
     let pixel = vec2<u32>(pos.xy);
@@ -287,7 +310,7 @@ fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     if scene_distance(vec2<i32>(pixel), dir) < entry.x || entry.y < entry.x {
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
-    if u.temporal.z < 0.5 {
+    if steer(u.temporal.z) < 0.5 {
         return fresh;
     }
     let prev = reproject(dir, cloud_t);
@@ -317,7 +340,8 @@ fn reproject(dir: vec3<f32>, cloud_t: f32) -> vec2<f32> {
 // Temporal mode's composite: the resolved clouds are at full resolution already.
 @fragment
 fn fs_composite_resolved(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
-    if u.counts.w == 1u {
+    start_pixel(pos);
+    if steer_u(u.counts.w) == 1u {
         return filtered_cross(history, vec2<i32>(pos.xy));
     }
     return textureLoad(history, vec2<i32>(pos.xy), 0);
@@ -372,6 +396,7 @@ fn size_from_counts(full: vec2<f32>) -> vec2<f32> {
 // similarity), so a cloud never bleeds over the edge of an object in front of it.
 @fragment
 fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    start_pixel(pos);
     let full = vec2<f32>(textureDimensions(scene_depth));
     let low = vec2<f32>(textureDimensions(cloud_color));
     let scale = low / full;
@@ -380,7 +405,7 @@ fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let f = p - base;
     let pixel = vec2<i32>(pos.xy);
     if all(low == full) {
-        if u.counts.w == 1u {
+        if steer_u(u.counts.w) == 1u {
             return filtered_cross(cloud_color, pixel);
         }
         return textureLoad(cloud_color, pixel, 0);
