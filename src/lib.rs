@@ -11,6 +11,7 @@ pub mod clouds;
 pub mod config;
 pub mod game;
 pub mod headless;
+pub mod material;
 pub mod mesh;
 pub mod render;
 pub mod scene;

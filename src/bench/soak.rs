@@ -42,6 +42,10 @@ pub struct SoakArgs {
     /// Also write the report as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Frames between progress lines on stderr, each also rewriting `--json` with the
+    /// report so far, so a long run can be read (or stopped) half-way (0: never).
+    #[arg(long, default_value_t = 5_000)]
+    pub progress_every: u32,
 }
 
 /// Memory at one point of the run.
@@ -248,6 +252,29 @@ pub fn soak(args: &SoakArgs, settings: Settings) -> Result<SoakReport, RunError>
     let (mut bad, mut first_bad, mut changed, mut reloads) = (0, None, 0, 0);
     let mut counts = [0u32; 3];
     let start = Instant::now();
+    let adapter = gpu.adapter_summary().0;
+    let report = |frames: u32, times: &[f64], samples: &[MemorySample], counts: [u32; 5]| {
+        let baseline = samples
+            .iter()
+            .find(|s| s.frame >= args.warmup.min(args.frames))
+            .copied()
+            .unwrap_or_default();
+        let [bad, changed, reloads, spikes, first_bad] = counts;
+        SoakReport {
+            adapter: adapter.clone(),
+            frames,
+            seconds: start.elapsed().as_secs_f64(),
+            frame_ms: Stat::of(times),
+            non_finite_frames: bad,
+            first_non_finite: (bad > 0).then_some(first_bad),
+            settings_changed: changed,
+            reloads,
+            spikes,
+            baseline,
+            end: samples.last().copied().unwrap_or_default(),
+            samples: samples.to_vec(),
+        }
+    };
     for frame in 0..args.frames {
         let t = Instant::now();
         let dt = play(&mut rng, &mut game, &mut counts);
@@ -281,26 +308,36 @@ pub fn soak(args: &SoakArgs, settings: Settings) -> Result<SoakReport, RunError>
         if (frame + 1) % 100 == 0 || frame + 1 == args.frames || frame + 1 == args.warmup {
             samples.push(memory(&gpu, frame + 1));
         }
+        let tally = [bad, changed, reloads, counts[2], first_bad.unwrap_or(0)];
+        if args.progress_every > 0 && (frame + 1) % args.progress_every == 0 {
+            progress(args, &report(frame + 1, &times, &samples, tally));
+        }
     }
-    let baseline = samples
-        .iter()
-        .find(|s| s.frame >= args.warmup.min(args.frames))
-        .copied()
-        .unwrap_or_default();
-    Ok(SoakReport {
-        adapter: gpu.adapter_summary().0,
-        frames: args.frames,
-        seconds: start.elapsed().as_secs_f64(),
-        frame_ms: Stat::of(&times),
-        non_finite_frames: bad,
-        first_non_finite: first_bad,
-        settings_changed: changed,
-        reloads,
-        spikes: counts[2],
-        baseline,
-        end: samples.last().copied().unwrap_or_default(),
-        samples,
-    })
+    let tally = [bad, changed, reloads, counts[2], first_bad.unwrap_or(0)];
+    Ok(report(args.frames, &times, &samples, tally))
+}
+
+/// One progress line on stderr, and the report so far written to `--json` (a failed
+/// write is reported and the run goes on: the final write reports it as an error).
+fn progress(args: &SoakArgs, so_far: &SoakReport) {
+    eprintln!(
+        "soak: {} of {} frames, {:.0} s, resident {:.1} MiB ({:+.1} since the warm-up), \
+         {} non-finite",
+        so_far.frames,
+        args.frames,
+        so_far.seconds,
+        so_far.end.rss_mib,
+        so_far.rss_growth_mib(),
+        so_far.non_finite_frames
+    );
+    if let Some(path) = &args.json {
+        let written = serde_json::to_vec_pretty(so_far)
+            .map_err(|e| e.to_string())
+            .and_then(|bytes| headless::write_atomically(path, &bytes));
+        if let Err(e) = written {
+            eprintln!("soak: could not write {}: {e}", path.display());
+        }
+    }
 }
 
 /// Runs the soak from `settings` (the defaults with `--set` applied), prints the

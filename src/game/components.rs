@@ -61,9 +61,7 @@ impl Transform {
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Mesh(pub Shape);
 
-/// Index of a material in the [`Materials`](crate::game::Materials) resource.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct MaterialId(pub u32);
+pub use crate::material::MaterialId;
 
 /// Which material an entity is drawn with; entities sharing mesh and material are
 /// drawn instanced in one call.

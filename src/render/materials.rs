@@ -17,7 +17,7 @@ use bytemuck::{Pod, Zeroable};
 use super::loader::{Done, Pending, Workers};
 use super::texture::{self, ColorSpace, MipChain, TextureLoad};
 use super::util;
-use crate::game::{MapSlot, MaterialDesc, MaterialId};
+use crate::material::{MapSlot, MaterialDesc, MaterialId};
 
 /// Material data as the shader reads it (uniform, padded to 256 bytes per entry).
 #[repr(C)]

@@ -13,7 +13,6 @@ use glam::{Mat4, Vec3};
 
 use super::extract::CameraView;
 use super::lights::{RenderLight, RenderLightKind, ShaderOrder};
-use crate::game::Settings;
 
 /// Most cascades of the sun's shadow.
 pub const MAX_CASCADES: usize = 4;
@@ -46,42 +45,6 @@ pub struct ShadowSettings {
     pub pcf_grid: u32,
     /// The scene pass shows visibility, cascade and facing instead of colour.
     pub debug: bool,
-}
-
-impl Default for ShadowSettings {
-    fn default() -> Self {
-        Self::from_settings(&Settings::default())
-    }
-}
-
-impl ShadowSettings {
-    /// The settings' shadow fields, rounded and clamped (NaN takes the low end).
-    pub fn from_settings(s: &Settings) -> Self {
-        let round = |v: f32, lo: f32, hi: f32| {
-            if v.is_nan() {
-                lo
-            } else {
-                v.round().clamp(lo, hi)
-            }
-        };
-        let taps = if s.shadow_pcf.is_nan() {
-            1.0
-        } else {
-            s.shadow_pcf.clamp(1.0, 16.0)
-        };
-        Self {
-            enabled: s.shadows,
-            resolution: round(s.shadow_resolution, 256.0, 4096.0) as u32,
-            distance: if s.shadow_distance.is_nan() {
-                1.0
-            } else {
-                s.shadow_distance.clamp(1.0, 1000.0)
-            },
-            cascades: round(s.shadow_cascades, 1.0, MAX_CASCADES as f32) as u32,
-            pcf_grid: taps.sqrt().round().clamp(1.0, 4.0) as u32,
-            debug: s.shadow_debug,
-        }
-    }
 }
 
 /// One cascade: the light's view-projection over a slice of the camera's frustum.

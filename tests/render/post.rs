@@ -1,11 +1,11 @@
 //! Bloom and tone mapping on the GPU against CPU references: energy, broken pixels,
 //! symmetry, the bright pass and each tone curve.
 
-use vidda::game::settings::Tonemapper;
 use vidda::render::Gpu;
 use vidda::render::extract::{BloomParams, RenderScene};
 use vidda::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use vidda::render::passes::bloom::BloomPass;
+use vidda::render::passes::tonemap::ToneCurve;
 use vidda::render::passes::tonemap::{TonemapPass, curve};
 use vidda::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
 
@@ -80,10 +80,10 @@ impl Post {
     }
 }
 
-fn scene(bloom: BloomParams, tonemapper: Tonemapper, exposure: f32) -> RenderScene {
+fn scene(bloom: BloomParams, tone_curve: ToneCurve, exposure: f32) -> RenderScene {
     RenderScene {
         exposure,
-        tonemapper,
+        tone_curve,
         dither: false,
         bloom,
         ..Default::default()
@@ -137,7 +137,7 @@ fn bloom_adds_exactly_the_light_above_the_threshold() {
     let input = blob(w, h, 20.0, 14.0);
     let (after, _) = post.run(
         &input,
-        &scene(bloom(1.0, 0.5, 1.0), Tonemapper::Exponential, 1.0),
+        &scene(bloom(1.0, 0.5, 1.0), ToneCurve::Exponential, 1.0),
     );
     let glow = added(&after, &input);
     for c in 0..3 {
@@ -164,7 +164,7 @@ fn an_inf_and_a_nan_pixel_spread_nothing() {
     let (inf, nan) = (5 * w as usize + 5, 80 * w as usize + 150);
     broken[inf] = [f32::INFINITY; 3];
     broken[nan] = [f32::NAN, 0.0, 0.0];
-    let params = scene(bloom(1.0, 0.5, 1.0), Tonemapper::Exponential, 1.0);
+    let params = scene(bloom(1.0, 0.5, 1.0), ToneCurve::Exponential, 1.0);
     let (reference, _) = post.run(&clean, &params);
     let (after, image) = post.run(&broken, &params);
     for (i, (a, r)) in after.iter().zip(&reference).enumerate() {
@@ -195,7 +195,7 @@ fn the_glow_of_a_point_is_round() {
     input[(90 * w + 90) as usize] = [2000.0; 3];
     let (after, _) = post.run(
         &input,
-        &scene(bloom(0.0, 0.0, 1.0), Tonemapper::Exponential, 1.0),
+        &scene(bloom(0.0, 0.0, 1.0), ToneCurve::Exponential, 1.0),
     );
     let at = |x: i32, y: i32| after[(y * w as i32 + x) as usize][0] as f64;
     for r in [3, 6, 12, 24, 48] {
@@ -233,7 +233,7 @@ fn bright_pass_and_tone_map_match_a_cpu_reference() {
         let input = vec![[value, 0.5 * value, 0.25 * value]; 24 * 16];
         let params = scene(
             bloom(threshold, knee, intensity),
-            Tonemapper::Exponential,
+            ToneCurve::Exponential,
             exposure,
         );
         let (after, image) = post.run(&input, &params);
@@ -246,7 +246,7 @@ fn bright_pass_and_tone_map_match_a_cpu_reference() {
                 (got - hdr).abs() <= 2e-3 * hdr.max(1.0),
                 "value {value} channel {c}: {got} vs {hdr}"
             );
-            let display = srgb(curve(Tonemapper::Exponential, hdr * f64::from(exposure)));
+            let display = srgb(curve(ToneCurve::Exponential, hdr * f64::from(exposure)));
             let pixel = f64::from(image.get_pixel(12, 8)[c]);
             assert!(
                 (pixel - display).abs() <= 1.0,
@@ -272,7 +272,7 @@ fn each_tone_curve_matches_its_formula_on_the_gpu() {
     let values: Vec<f32> = (0..64).map(|i| (i as f32 / 4.0 - 10.0).exp2()).collect();
     let mut post = Post::new(64, 1);
     let input: Vec<[f32; 3]> = values.iter().map(|v| [*v, *v, *v]).collect();
-    for tm in Tonemapper::ALL {
+    for tm in ToneCurve::ALL {
         let off = BloomParams::default();
         for exposure in [0.0f32, 1.0, 3.0] {
             let (_, image) = post.run(&input, &scene(off, tm, exposure));
@@ -308,7 +308,7 @@ fn bloom_off_leaves_the_hdr_image_untouched() {
         },
         bloom(1.0, 0.5, 0.0),
     ] {
-        let (after, _) = post.run(&input, &scene(off, Tonemapper::Exponential, 1.0));
+        let (after, _) = post.run(&input, &scene(off, ToneCurve::Exponential, 1.0));
         for (a, b) in after.iter().zip(&input) {
             for c in 0..3 {
                 // Exact up to the f16 storage of the input.
@@ -326,7 +326,7 @@ fn tiny_odd_and_very_wide_outputs_bloom_without_error() {
         let input = vec![[30.0f32, 10.0, 5.0]; (w * h) as usize];
         let (after, _) = post.run(
             &input,
-            &scene(bloom(1.0, 0.5, 1.0), Tonemapper::Exponential, 1.0),
+            &scene(bloom(1.0, 0.5, 1.0), ToneCurve::Exponential, 1.0),
         );
         let added = f64::from(after[0][0]) - 30.0;
         // Uniform light above the threshold: bloom adds intensity · (30 − 1) everywhere.

@@ -14,17 +14,17 @@ fn args(frames: u32, change_every: u32) -> SoakArgs {
         reload_every: 100,
         change_every,
         json: None,
+        progress_every: 0,
     }
 }
 
 #[test]
 fn random_play_with_reloads_and_panel_changes_stays_finite() {
-    // Clouds off: lavapipe's cloud march grows the driver's heap by ~1.6 MB a frame
-    // (see README, Soak), which is not this program's to fix or to measure here.
-    let settings = Settings {
-        clouds: false,
-        ..Settings::default()
-    };
+    // Clouds on (the default): before shaders/clouds.wgsl steered its branches past
+    // lavapipe's uniform inlining, every cloud draw compiled a new shader copy and the
+    // process grew ~2.4 MB a frame (~700 MB over these 300 frames).
+    let settings = Settings::default();
+    assert!(settings.clouds);
     let report = soak(&args(200, 10), settings.clone()).expect("soak runs");
     assert_eq!(report.non_finite_frames, 0, "{:?}", report.first_non_finite);
     assert_eq!(report.reloads, 2);

@@ -4,7 +4,6 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass};
-use crate::game::settings::Tonemapper;
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
@@ -27,17 +26,35 @@ pub struct TonemapPass {
     encode_srgb: bool,
 }
 
-/// The tone curve a [`Tonemapper`] selects, in f64: the CPU reference the GPU is
-/// tested against (`x` is exposure · HDR value, the result is linear display light).
-pub fn curve(tonemapper: Tonemapper, x: f64) -> f64 {
+/// The tone curves `shaders/tonemap.wgsl` knows; the discriminant is the shader's
+/// curve index. The extract step maps the game's setting onto one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ToneCurve {
+    /// `1 − exp(−x)`, the seed's operator.
+    #[default]
+    Exponential = 0,
+    /// Narkowicz's fit of the ACES filmic curve.
+    Aces = 1,
+    /// AgX (Sobotka), with Wrensch's polynomial fit.
+    Agx = 2,
+}
+
+impl ToneCurve {
+    /// Every curve, in shader-index order.
+    pub const ALL: [ToneCurve; 3] = [Self::Exponential, Self::Aces, Self::Agx];
+}
+
+/// The tone curve `tone` in f64: the CPU reference the GPU is tested against (`x` is
+/// exposure · HDR value, the result is linear display light).
+pub fn curve(tone: ToneCurve, x: f64) -> f64 {
     let x = x.clamp(0.0, 65504.0);
-    match tonemapper {
-        Tonemapper::Exponential => 1.0 - (-x).exp(),
-        Tonemapper::Aces => {
+    match tone {
+        ToneCurve::Exponential => 1.0 - (-x).exp(),
+        ToneCurve::Aces => {
             ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
         }
         // A grey input stays grey through AgX's matrices (their rows sum to 1).
-        Tonemapper::Agx => {
+        ToneCurve::Agx => {
             let (min_ev, max_ev) = (-12.47393, 4.026069);
             let e = ((x.max(1e-10).log2() - min_ev) / (max_ev - min_ev)).clamp(0.0, 1.0);
             let p = 15.5 * e.powi(6) - 40.14 * e.powi(5) + 31.96 * e.powi(4) - 6.868 * e.powi(3)
@@ -149,7 +166,7 @@ impl Pass for TonemapPass {
         let params = Params {
             exposure,
             encode_srgb: self.encode_srgb as u32,
-            tonemapper: scene.tonemapper as u32,
+            tonemapper: scene.tone_curve as u32,
             dither: scene.dither as u32,
         };
         gpu.queue
@@ -186,7 +203,7 @@ mod tests {
 
     #[test]
     fn every_curve_is_black_at_zero_white_at_huge_and_monotonic() {
-        for tm in Tonemapper::ALL {
+        for tm in ToneCurve::ALL {
             assert!(
                 curve(tm, 0.0) < 0.5 / 255.0,
                 "{tm:?} at 0: {}",
@@ -206,13 +223,13 @@ mod tests {
     #[test]
     fn curves_match_their_published_values() {
         // The seed's operator: 1 − e^(−1) at 1.
-        assert!((curve(Tonemapper::Exponential, 1.0) - 0.632_120_558).abs() < 1e-9);
+        assert!((curve(ToneCurve::Exponential, 1.0) - 0.632_120_558).abs() < 1e-9);
         // Narkowicz's fit: f(1) = 2.54 / 3.16, and it saturates at 2.51 / 2.43 > 1.
-        assert!((curve(Tonemapper::Aces, 1.0) - 2.54 / 3.16).abs() < 1e-12);
-        assert!((curve(Tonemapper::Aces, 0.18) - 0.2670).abs() < 1e-3);
+        assert!((curve(ToneCurve::Aces, 1.0) - 2.54 / 3.16).abs() < 1e-12);
+        assert!((curve(ToneCurve::Aces, 0.18) - 0.2670).abs() < 1e-3);
         // AgX: mid-grey 0.18 sits at log2(0.18) = −2.47 EV, 0.6060 along the
         // [−12.47, 4.03] EV range, where the polynomial gives ≈ 0.5 display value.
-        let grey = curve(Tonemapper::Agx, 0.18).powf(1.0 / 2.2);
+        let grey = curve(ToneCurve::Agx, 0.18).powf(1.0 / 2.2);
         assert!((grey - 0.50).abs() < 0.03, "AgX mid-grey {grey}");
     }
 }

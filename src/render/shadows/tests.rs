@@ -31,24 +31,6 @@ fn splits_grow_to_the_shadow_distance() {
             assert!(splits[0] > 0.0);
         }
     }
-    // Out-of-range and NaN settings clamp to what the renderer supports.
-    let wild = Settings {
-        shadow_cascades: 9.0,
-        shadow_resolution: f32::NAN,
-        shadow_pcf: 100.0,
-        shadow_distance: f32::INFINITY,
-        ..Settings::default()
-    };
-    let s = ShadowSettings::from_settings(&wild);
-    assert_eq!((s.cascades, s.resolution, s.pcf_grid), (4, 256, 4));
-    assert_eq!(s.distance, 1000.0);
-    for (taps, grid) in [(1.0, 1), (4.0, 2), (9.0, 3), (16.0, 4), (5.0, 2)] {
-        let s = Settings {
-            shadow_pcf: taps,
-            ..Settings::default()
-        };
-        assert_eq!(ShadowSettings::from_settings(&s).pcf_grid, grid, "{taps}");
-    }
 }
 
 #[test]

@@ -9,10 +9,12 @@ use bevy_ecs::system::SystemState;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
-use super::lights::{RenderLight, RenderLightKind, derived_range};
+mod settings;
+
+use super::lights::RenderLight;
+use super::passes::tonemap::ToneCurve;
 pub use super::shadows::ShadowSettings;
 use crate::clouds::model::CloudParams;
-use crate::game::settings::Tonemapper;
 use crate::game::{
     Camera, LightSwitch, Look, Material, MaterialDesc, MaterialId, Materials, Mesh,
     NotShadowCaster, Player, Settings, ShadowlessLight, Shape, Transform,
@@ -143,7 +145,7 @@ pub struct RenderScene {
     /// Tone-mapping exposure.
     pub exposure: f32,
     /// The tone curve.
-    pub tonemapper: Tonemapper,
+    pub tone_curve: ToneCurve,
     /// Dither before the 8-bit write.
     pub dither: bool,
     /// Bloom settings.
@@ -372,86 +374,8 @@ impl Extractor {
     }
 }
 
-/// Copies the render settings: exposure, tone curve, bloom, sky, map toggles and
-/// parallax steps.
-fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
-    scene.exposure = settings.exposure;
-    scene.tonemapper = settings.tonemapper;
-    scene.dither = settings.dither;
-    scene.bloom = BloomParams {
-        enabled: settings.bloom,
-        threshold: settings.bloom_threshold,
-        knee: settings.bloom_knee,
-        intensity: settings.bloom_intensity,
-    };
-    scene.skybox = settings.skybox;
-    scene.clustered = settings.light_culling == crate::game::settings::LightCulling::Clustered;
-    scene.light_debug = settings.light_debug;
-    scene.shadows = ShadowSettings::from_settings(settings);
-    scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;
-    let toggles = [
-        settings.normal_maps,
-        settings.specular_maps,
-        settings.parallax,
-        settings.ao_maps,
-    ];
-    scene.toggles = toggles
-        .iter()
-        .enumerate()
-        .map(|(i, on)| (*on as u32) << i)
-        .sum();
-}
-
-/// The render form of a game light at `position`: the renderer only ever sees this.
-/// A zero direction falls back to straight down; a light without a range gets the
-/// one its fall-off and colours give (`lights::derived_range`).
-pub fn render_light(light: &crate::game::Light, position: Vec3) -> RenderLight {
-    use crate::game::LightKind;
-    let no_att = crate::game::Attenuation {
-        constant: 1.0,
-        linear: 0.0,
-        quadratic: 0.0,
-    };
-    let (kind, direction, att, range) = match light.kind {
-        LightKind::Directional { direction } => {
-            (RenderLightKind::Directional, direction, no_att, None)
-        }
-        LightKind::Point { attenuation, range } => {
-            (RenderLightKind::Point, Vec3::NEG_Y, attenuation, range)
-        }
-        LightKind::Spot {
-            direction,
-            attenuation,
-            inner_angle,
-            outer_angle,
-            range,
-        } => (
-            RenderLightKind::Spot {
-                cos_inner: inner_angle.cos(),
-                cos_outer: outer_angle.cos(),
-            },
-            direction,
-            attenuation,
-            range,
-        ),
-    };
-    let c = &light.colors;
-    let mut out = RenderLight {
-        kind,
-        position,
-        direction: direction.normalize_or(Vec3::NEG_Y),
-        ambient: c.ambient,
-        diffuse: c.diffuse,
-        specular: c.specular,
-        attenuation: Vec3::new(att.constant, att.linear, att.quadratic),
-        range: f32::INFINITY,
-        shadows: true,
-    };
-    if kind != RenderLightKind::Directional {
-        out.range = range.unwrap_or_else(|| derived_range(out.attenuation, out.brightness()));
-    }
-    out
-}
+use settings::apply_settings;
+pub use settings::{render_light, shadow_settings, tone_curve};
 
 /// What instances must share to be drawn together: mesh, material, and whether they
 /// cast shadows.
@@ -539,218 +463,4 @@ pub fn view_basis(camera: &CameraView) -> (Vec3, Vec3, Vec3) {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::game::Game;
-    use crate::scene::{default_scene, spawn_scene};
-
-    fn game() -> Game {
-        let mut game = Game::new(Settings::default());
-        spawn_scene(&mut game.world, &default_scene()).expect("default scene");
-        game.frame(1.0 / 60.0);
-        game
-    }
-
-    #[test]
-    fn shadow_markers_split_batches_and_switch_lights_both_ways() {
-        use crate::game::{NotShadowCaster, ShadowlessLight};
-        let mut game = game();
-        let mut extractor = Extractor::new(&mut game.world);
-        let scene = extractor.extract(&game.world);
-        // The default floor and bulbs cast none; everything else does.
-        let casters: u32 = scene
-            .batches
-            .iter()
-            .filter(|b| b.casts_shadow)
-            .map(|b| b.count)
-            .sum();
-        let all: u32 = scene.batches.iter().map(|b| b.count).sum();
-        assert_eq!(all - casters, 3, "the floor and two bulbs");
-        assert!(scene.lights.iter().all(|l| l.shadows));
-        // Mark one crate and the sun; then take the marks off again.
-        let crate_id = {
-            let mut q = game.world.query::<(Entity, &Material)>();
-            q.iter(&game.world)
-                .find(|(_, m)| m.0 == MaterialId(1))
-                .map(|(e, _)| e)
-                .expect("a crate")
-        };
-        let sun = {
-            let mut q = game.world.query::<(Entity, &crate::game::Light)>();
-            q.iter(&game.world)
-                .find(|(_, l)| matches!(l.kind, crate::game::LightKind::Directional { .. }))
-                .map(|(e, _)| e)
-                .expect("the sun")
-        };
-        game.world.entity_mut(crate_id).insert(NotShadowCaster);
-        game.world.entity_mut(sun).insert(ShadowlessLight);
-        game.frame(1.0 / 60.0);
-        let scene = extractor.extract(&game.world);
-        assert!(scene.instances_changed && scene.lights_changed);
-        let crates: Vec<_> = scene
-            .batches
-            .iter()
-            .filter(|b| b.material == MaterialId(1))
-            .collect();
-        assert_eq!(crates.len(), 2, "casting and non-casting crates draw apart");
-        assert_eq!(
-            crates
-                .iter()
-                .filter(|b| !b.casts_shadow)
-                .map(|b| b.count)
-                .sum::<u32>(),
-            1
-        );
-        assert_eq!(scene.lights.iter().filter(|l| !l.shadows).count(), 1);
-        game.world.entity_mut(crate_id).remove::<NotShadowCaster>();
-        game.world.entity_mut(sun).remove::<ShadowlessLight>();
-        game.frame(1.0 / 60.0);
-        let scene = extractor.extract(&game.world);
-        assert!(
-            scene.instances_changed && scene.lights_changed,
-            "removals are seen"
-        );
-        let casters_again: u32 = scene
-            .batches
-            .iter()
-            .filter(|b| b.casts_shadow)
-            .map(|b| b.count)
-            .sum();
-        assert_eq!(casters_again, casters);
-        assert!(scene.lights.iter().all(|l| l.shadows));
-    }
-
-    #[test]
-    fn lights_are_marked_changed_only_when_they_change() {
-        let mut game = game();
-        let mut extractor = Extractor::new(&mut game.world);
-        let first = extractor.extract(&game.world);
-        assert!(first.lights_changed, "the first extract uploads lights");
-        let n = first.lights.len();
-        assert_eq!(n, 4, "the sun, two bulbs and a spot");
-        game.frame(1.0 / 60.0);
-        assert!(
-            !extractor.extract(&game.world).lights_changed,
-            "nothing changed: no upload"
-        );
-        let mut q = game.world.query::<&mut crate::game::Light>();
-        if let Some(mut light) = q.iter_mut(&mut game.world).next() {
-            light.colors.diffuse = Vec3::ONE;
-        }
-        game.frame(1.0 / 60.0);
-        assert!(
-            extractor.extract(&game.world).lights_changed,
-            "a changed light uploads"
-        );
-        game.frame(1.0 / 60.0);
-        assert!(!extractor.extract(&game.world).lights_changed);
-        let e = game
-            .world
-            .query_filtered::<Entity, With<crate::game::Light>>()
-            .iter(&game.world)
-            .next()
-            .unwrap();
-        game.world.entity_mut(e).remove::<crate::game::Light>();
-        game.frame(1.0 / 60.0);
-        let scene = extractor.extract(&game.world);
-        assert!(scene.lights_changed, "a removed light uploads");
-        assert_eq!(scene.lights.len(), n - 1);
-    }
-
-    #[test]
-    fn instances_are_batched_by_mesh_and_material() {
-        let mut game = game();
-        let mut extractor = Extractor::new(&mut game.world);
-        let scene = extractor.extract(&game.world).clone();
-        let total: u32 = scene.batches.iter().map(|b| b.count).sum();
-        assert_eq!(total as usize, scene.instances.len());
-        let mut seen = std::collections::HashSet::new();
-        for b in &scene.batches {
-            assert!(
-                seen.insert((b.shape, b.material)),
-                "one batch per pair: {b:?}"
-            );
-        }
-        let crates = scene
-            .batches
-            .iter()
-            .find(|b| b.material == MaterialId(1))
-            .unwrap();
-        assert_eq!(crates.count, 3, "three crates share one draw");
-        game.frame(1.0 / 60.0);
-        assert!(!extractor.extract(&game.world).instances_changed);
-    }
-
-    #[test]
-    fn light_packing_normalizes_and_handles_zero_direction() {
-        use crate::game::{Attenuation, LightColors, LightKind};
-        let light = crate::game::Light {
-            kind: LightKind::Spot {
-                direction: Vec3::ZERO,
-                attenuation: Attenuation {
-                    constant: 1.0,
-                    linear: 0.1,
-                    quadratic: 0.01,
-                },
-                inner_angle: 0.2,
-                outer_angle: 0.3,
-                range: None,
-            },
-            colors: LightColors {
-                ambient: Vec3::ZERO,
-                diffuse: Vec3::ONE,
-                specular: Vec3::ONE,
-            },
-        };
-        let g = render_light(&light, Vec3::ONE).pack();
-        assert_eq!(g.position_kind, [1.0, 1.0, 1.0, 2.0]);
-        assert_eq!(&g.direction_cos_inner[..3], &[0.0, -1.0, 0.0]);
-        assert!(
-            g.direction_cos_inner[3] > g.ambient_cos_outer[3],
-            "cos inner > cos outer"
-        );
-        let derived = render_light(&light, Vec3::ONE).range;
-        let want = derived_range(Vec3::new(1.0, 0.1, 0.01), 2.0);
-        assert!(
-            derived.is_finite() && derived == want,
-            "{derived} vs {want}"
-        );
-        let mut given = light;
-        if let crate::game::LightKind::Spot { range, .. } = &mut given.kind {
-            *range = Some(4.0);
-        }
-        assert_eq!(
-            render_light(&given, Vec3::ONE).range,
-            4.0,
-            "a given range is kept"
-        );
-        let dimmed = render_light(&light.scaled(0.25), Vec3::ONE).range;
-        assert!(dimmed < derived, "a dimmed light reaches less far");
-    }
-
-    #[test]
-    fn projection_is_reversed_z_and_survives_degenerate_views() {
-        let cam = CameraView::default();
-        let vp = view_projection(&cam, 16.0 / 9.0);
-        let near = vp.project_point3(cam.position + cam.forward * cam.near);
-        let far = vp.project_point3(cam.position + cam.forward * 1e7);
-        assert!(
-            (near.z - 1.0).abs() < 1e-4,
-            "near plane maps to depth 1, got {}",
-            near.z
-        );
-        assert!(
-            far.z >= 0.0 && far.z < 1e-6,
-            "far away tends to 0, got {}",
-            far.z
-        );
-        let up = CameraView {
-            forward: Vec3::Y,
-            ..cam
-        };
-        assert!(
-            view_projection(&up, 0.0).is_finite(),
-            "straight up and zero aspect"
-        );
-    }
-}
+mod tests;
