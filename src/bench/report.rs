@@ -87,8 +87,8 @@ fn suites(args: &AllArgs) -> Vec<Suite> {
                 "--reload-every".into(),
                 "1000".into(),
             ],
-            sets: &["clouds=false"],
-            about: "Random play, panel changes, reloads and dt spikes: NaN check and memory after the warm-up (clouds off: see the README's note on lavapipe's cloud march).",
+            sets: &[],
+            about: "Random play, panel changes, reloads and dt spikes, default settings (clouds on): NaN check and memory after the warm-up.",
         },
     ]
 }
