@@ -1,5 +1,5 @@
 //! The layers the architecture promises, checked in the source: the simulation knows
-//! no window library, the renderer sees lights only as extract.rs makes them, and
+//! no window library, the renderer sees the game only through render/extract/, and
 //! helpers written once stay written once.
 
 use std::path::{Path, PathBuf};
@@ -57,22 +57,36 @@ fn the_game_knows_no_window_library() {
 }
 
 #[test]
-fn the_light_store_takes_render_data_only() {
-    // Lights reach the renderer as `RenderLight`s made in extract.rs; no other file
-    // under render/ may name the game's light types.
-    let extract = Path::new("render").join("extract.rs");
-    for needle in ["game::Light", "LightKind", "LightSwitch", "Attenuation"] {
-        let offenders: Vec<String> = mentioning("render", needle)
+fn the_renderer_reads_the_game_only_in_extract() {
+    // The renderer gets plain render data from the extract step: no file under render/
+    // but those in render/extract/ may import the game or name its light, material
+    // or setting types (before 2026-12-17 shadows.rs, materials.rs and the tone pass did).
+    let seam = Path::new("render").join("extract");
+    let outside = |files: Vec<String>| -> Vec<String> {
+        files
             .into_iter()
-            .filter(|f| Path::new(f) != extract)
-            .collect();
+            .filter(|f| !Path::new(f).starts_with(&seam))
+            .collect()
+    };
+    for needle in [
+        "crate::game",
+        "game::Light",
+        "LightKind",
+        "LightSwitch",
+        "Attenuation",
+        "Tonemapper",
+        "Settings",
+    ] {
+        let offenders = outside(mentioning("render", needle));
         assert!(
             offenders.is_empty(),
-            "only render/extract.rs knows the game's {needle}: {offenders:?}"
+            "only render/extract/ knows the game's {needle}: {offenders:?}"
         );
     }
     assert!(
-        mentioning("render", "crate::game").contains(&extract.display().to_string()),
+        mentioning("render", "crate::game")
+            .iter()
+            .any(|f| Path::new(f).starts_with(&seam)),
         "the check looks at the right files"
     );
 }
