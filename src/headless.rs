@@ -311,10 +311,7 @@ impl Session {
         self.renderer.submit(commands);
         samples.encode_submit.push(ms(t));
         (report.draw_calls, report.triangles) = (stats.draw_calls, stats.triangles);
-        let polled = gpu.device.poll(wgpu::PollType::wait_indefinitely());
-        // Loss and rejected work surface here, once per frame, with what wgpu said.
-        gpu.errors.check().map_err(RunError::Gpu)?;
-        polled.map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        gpu.wait_idle().map_err(RunError::Gpu)?;
         samples.frame_total.push(ms(start));
         self.hud.push_frame(ms(start) as f32);
         self.hud.cpu_ms = vec![

@@ -14,7 +14,7 @@ use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr, writ
 use crate::render::passes::bloom::BloomPass;
 use crate::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
 use crate::render::timing::GpuTimer;
-use crate::render::{Extractor, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, Gpu, Renderer};
 use crate::scene::{default_scene, spawn_scene};
 
 /// Options of `vidda bench bloom`.
@@ -153,10 +153,7 @@ impl Bench {
         self.timer.resolve(&mut encoder);
         self.gpu.queue.submit([encoder.finish()]);
         self.timer.after_submit();
-        self.gpu
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        self.gpu.wait_idle().map_err(RunError::Gpu)?;
         Ok(self.timer.latest().first().map_or(f64::NAN, |(_, ms)| *ms))
     }
 

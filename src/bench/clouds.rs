@@ -17,7 +17,7 @@ use crate::game::{Game, Settings};
 use crate::headless::{self, RenderOptions, RunError, Stat};
 use crate::render::extract::{CameraView, CloudFrame, view_projection};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{FLOOR_MATERIAL, SceneDesc, default_scene, spawn_scene};
 
 /// Frames of the temporal rows: every pixel marched eight times over.
@@ -131,10 +131,7 @@ impl Sky {
             renderer.wait_for_assets();
             let (commands, _) = renderer.encode(&inputs, &target.output);
             renderer.submit(commands);
-            self.gpu
-                .device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+            self.gpu.wait_idle().map_err(RunError::Gpu)?;
             let clouds = renderer
                 .gpu_pass_ms()
                 .and_then(|p| p.iter().find(|(n, _)| *n == "clouds").map(|(_, ms)| *ms));

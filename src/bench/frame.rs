@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::game::{Game, Mesh, Settings, Transform};
 use crate::headless::{self, RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{spawn_scene, stress_scene};
 
 /// Options of `vidda bench frame`.
@@ -122,9 +122,7 @@ pub fn measure(
         let t = Instant::now();
         renderer.submit(commands);
         let submit = ms_since(t);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
+        gpu.wait_idle().map_err(RunError::Gpu)?;
         stats = draws;
         if frame < warmup {
             continue;

@@ -13,7 +13,7 @@ use crate::headless::{self, RunError, Stat};
 use crate::render::clusters::{ClusterLists, ClusterView, MAX_INDICES};
 use crate::render::lights::ShaderOrder;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{lights_scene, spawn_scene};
 
 /// Options of `vidda bench lights`.
@@ -112,10 +112,6 @@ fn bob_lights(world: &mut World, frame: u32) {
     }
 }
 
-fn device_error(e: impl std::fmt::Display) -> RunError {
-    RunError::Gpu(GpuError::Device(e.to_string()))
-}
-
 /// One light count with one method: its own game and renderer, and its samples.
 struct Case {
     lights: usize,
@@ -169,10 +165,7 @@ impl Case {
         self.renderer.wait_for_assets();
         let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
         self.renderer.submit(commands);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(device_error)?;
-        gpu.errors.check().map_err(RunError::Gpu)?;
+        gpu.wait_idle().map_err(RunError::Gpu)?;
         if !timed {
             return Ok(());
         }

@@ -21,7 +21,7 @@ use super::parallax_gpu::{MarchRay, ParallaxMarch};
 use crate::game::{Game, LightColors, Settings};
 use crate::headless::{self, RunError, median};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
 use crate::scene::{SceneDesc, default_scene, spawn_scene};
 
@@ -163,10 +163,7 @@ fn interleaved_costs(
             renderer.wait_for_assets();
             let (commands, _) = renderer.encode(&inputs, &target.output);
             renderer.submit(commands);
-            gpu.device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
-            gpu.errors.check().map_err(RunError::Gpu)?;
+            gpu.wait_idle().map_err(RunError::Gpu)?;
             if round == 0 {
                 continue;
             }

@@ -123,9 +123,7 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32, moving: bool) -> Result<SceneRow
         let (commands, stats) = renderer.encode(&inputs, &target.output);
         renderer.submit(commands);
         let encode = t.elapsed().as_secs_f64() * 1e3;
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Io(e.to_string()))?;
+        gpu.wait_idle().map_err(RunError::Gpu)?;
         draw_calls = stats.draw_calls;
         // The first frames upload meshes and warm caches; they are not steady state.
         if frame >= 5 {

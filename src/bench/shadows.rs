@@ -15,7 +15,7 @@ use crate::game::{Game, LightKind, Settings};
 use crate::headless::{self, RunError, Stat};
 use crate::render::extract::CameraView;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_depth, read_hdr};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{SceneDesc, default_scene, spawn_scene};
 
 /// Options of `vidda bench shadows`.
@@ -184,10 +184,7 @@ impl Shot {
         self.renderer.wait_for_assets();
         let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
         self.renderer.submit(commands);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
-        gpu.errors.check().map_err(RunError::Gpu)?;
+        gpu.wait_idle().map_err(RunError::Gpu)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
         Ok((ms, self.renderer.gpu_pass_ms().unwrap_or_default()))
     }

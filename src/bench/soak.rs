@@ -12,7 +12,7 @@ use serde::Serialize;
 use crate::game::{Game, Key, Player, Settings, Transform, Velocity};
 use crate::headless::{self, RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, RenderScene, Renderer};
+use crate::render::{Extractor, FrameInputs, Gpu, RenderScene, Renderer};
 use crate::scene::{default_scene, respawn_scene, spawn_scene};
 
 /// Options of `vidda bench soak`.
@@ -300,10 +300,7 @@ pub fn soak(args: &SoakArgs, settings: Settings) -> Result<SoakReport, RunError>
         renderer.prepare(&inputs);
         let (commands, _) = renderer.encode(&inputs, &target.output);
         renderer.submit(commands);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RunError::Gpu(GpuError::Device(e.to_string())))?;
-        gpu.errors.check().map_err(RunError::Gpu)?;
+        gpu.wait_idle().map_err(RunError::Gpu)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
         if (frame + 1) % 100 == 0 || frame + 1 == args.frames || frame + 1 == args.warmup {
             samples.push(memory(&gpu, frame + 1));

@@ -191,6 +191,16 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    /// Waits for everything submitted, then reports device loss or rejected work with
+    /// what wgpu said: how every offscreen frame ends, so none goes on after an error.
+    pub fn wait_idle(&self) -> Result<(), GpuError> {
+        let polled = self.device.poll(wgpu::PollType::wait_indefinitely());
+        self.errors.check()?;
+        polled
+            .map(|_| ())
+            .map_err(|e| GpuError::Device(e.to_string()))
+    }
+
     /// An instance configured from the environment (`WGPU_BACKEND` etc.), the Vulkan
     /// loader quieted first (see [`quiet_vulkan_loader`]).
     pub fn create_instance() -> wgpu::Instance {
