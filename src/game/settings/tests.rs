@@ -1,0 +1,73 @@
+use super::*;
+
+#[test]
+fn set_by_name() {
+    let mut s = Settings::default();
+    s.apply_assignment("exposure=2.5").expect("valid");
+    assert_eq!(s.exposure, 2.5);
+    s.apply_assignment(" fov = 90 ").expect("spaces are fine");
+    assert_eq!(s.fov_degrees, 90.0);
+}
+
+#[test]
+fn bad_input_is_named_and_lists_keys() {
+    let mut s = Settings::default();
+    let err = s.apply_assignment("exposur=2").unwrap_err();
+    assert_eq!(err, SettingError::UnknownKey("exposur".into()));
+    let text = err.to_string();
+    assert!(
+        text.contains("exposur") && text.contains("walk_speed"),
+        "{text}"
+    );
+    for bad in [
+        "exposure=NaN",
+        "exposure=-1",
+        "exposure=abc",
+        "exposure=inf",
+    ] {
+        let err = s.apply_assignment(bad).unwrap_err();
+        assert!(matches!(err, SettingError::BadValue { .. }), "{bad}: {err}");
+    }
+    assert!(matches!(
+        s.apply_assignment("exposure"),
+        Err(SettingError::Malformed(_))
+    ));
+    assert_eq!(s, Settings::default(), "rejected values change nothing");
+}
+
+#[test]
+fn toggles_take_words_and_digits() {
+    let mut s = Settings::default();
+    s.apply_assignment("skybox=false").expect("valid");
+    s.apply_assignment("parallax=off").expect("valid");
+    s.apply_assignment("ao_maps=0").expect("valid");
+    assert!(!s.skybox && !s.parallax && !s.ao_maps);
+    let err = s.apply_assignment("normal_maps=maybe").unwrap_err();
+    assert!(err.to_string().contains("true or false"), "{err}");
+}
+
+#[test]
+fn map_lists_every_setting() {
+    let map = Settings::default().to_map();
+    assert_eq!(map.len(), SETTINGS.len());
+    assert_eq!(map["exposure"], SettingValue::Number(1.0));
+    assert_eq!(map["skybox"], SettingValue::Toggle(true));
+    assert_eq!(map["tonemapper"], SettingValue::Choice("exponential"));
+}
+
+#[test]
+fn choices_take_their_names_only() {
+    let mut s = Settings::default();
+    s.apply_assignment("tonemapper=agx").expect("valid");
+    assert_eq!(s.tonemapper, Tonemapper::Agx);
+    let err = s.apply_assignment("tonemapper=filmic").unwrap_err();
+    assert!(err.to_string().contains("exponential, aces, agx"), "{err}");
+    assert_eq!(s.tonemapper, Tonemapper::Agx, "a bad name changes nothing");
+    let info = SETTINGS.iter().find(|i| i.name == "tonemapper");
+    let Some(SettingKind::Choice { names, .. }) = info.map(|i| i.kind) else {
+        panic!("tonemapper is a choice");
+    };
+    for (name, tm) in names.iter().zip(Tonemapper::ALL) {
+        assert_eq!(*name, tm.name(), "menu order matches the enum");
+    }
+}
