@@ -18,7 +18,7 @@ struct Frame {
     // xy: sun.x / sun.y, sun.z / sun.y (projects a point along the sun onto y = 0).
     sun_slope: vec4<f32>,
     // x: lights every pixel computes (the first ones), y: 1 when the cluster lists are
-    // used (else every light), z: 1 shows the light count instead of the colour.
+    // used (else every light).
     light_mode: vec4<u32>,
     // xyz: tiles across, tiles down, depth slices.
     cluster_dims: vec4<u32>,
@@ -57,8 +57,7 @@ struct Shadows {
     // x: 1 / resolution, y: filter grid side, z: depth where the sun's shadow starts to
     // fade, w: depth where it is gone.
     params: vec4<f32>,
-    // x: cascades (0: no sun shadow), y: the sun's slot, z: spot maps, w: 1 shows the
-    // shadow debug view.
+    // x: cascades (0: no sun shadow), y: the sun's slot, z: spot maps.
     counts: vec4<u32>,
 };
 
@@ -71,6 +70,14 @@ struct Material {
     // 8 height, 16 AO).
     maps: vec4<f32>,
 };
+
+// Debug views, set per pipeline (src/render/passes/mesh/pipelines.rs `MeshVariant`):
+// a CPU rasterizer runs both sides of a branch, so a view read from a uniform would
+// cost every pixel its price even when off; an override is compiled out.
+// Pixels show how many lights they loop over (`light_debug`).
+override LIGHT_DEBUG: bool = false;
+// Pixels show the sun's shadow and cascades (`shadow_debug`).
+override SHADOW_DEBUG: bool = false;
 
 // Toggle bits in frame.counts.y.
 const USE_NORMAL_MAPS: u32 = 1u;
@@ -423,29 +430,29 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
     for (var i = 0u; i < globals; i++) {
         color += shade(i, s, light_shadow(i, s));
     }
-    var visited = 0u;
-    if frame.light_mode.y == 1u {
+    // One loop for both ways of finding the bounded lights: a CPU rasterizer runs both
+    // sides of a branch under a mask, so two loops would shade every light twice.
+    let use_lists = frame.light_mode.y == 1u;
+    var first = globals;
+    var visited = frame.counts.x - globals;
+    if use_lists {
         let cluster = cluster_of(frag, s.p);
-        let start = cluster_word(2u * cluster);
+        first = cluster_word(2u * cluster);
         visited = cluster_word(2u * cluster + 1u);
-        for (var k = 0u; k < visited; k++) {
-            let i = cluster_word(start + k);
-            if in_range(i, s.p) {
-                color += shade(i, s, spot_shadow(i, s));
-            }
+    }
+    for (var k = 0u; k < visited; k++) {
+        var i = first + k;
+        if use_lists {
+            i = cluster_word(i);
         }
-    } else {
-        visited = frame.counts.x - globals;
-        for (var i = globals; i < frame.counts.x; i++) {
-            if in_range(i, s.p) {
-                color += shade(i, s, spot_shadow(i, s));
-            }
+        if in_range(i, s.p) {
+            color += shade(i, s, spot_shadow(i, s));
         }
     }
-    if frame.light_mode.z == 1u {
+    if LIGHT_DEBUG {
         return light_count_color(visited, s);
     }
-    if shadows.counts.w == 1u {
+    if SHADOW_DEBUG {
         return shadow_debug_color(s);
     }
     return color;

@@ -205,8 +205,8 @@ pub struct ShadowUniform {
     /// x: 1 / resolution, y: filter grid side, z: depth where the sun's shadow starts
     /// to fade, w: depth where it is gone.
     pub params: [f32; 4],
-    /// x: cascades (0: no sun shadow), y: the sun's slot, z: spot maps, w: 1 for the
-    /// debug view.
+    /// x: cascades (0: no sun shadow), y: the sun's slot, z: spot maps (the debug
+    /// view is a pipeline constant, see `MeshVariant`).
     pub counts: [u32; 4],
 }
 
@@ -257,7 +257,6 @@ impl ShadowFrame {
             settings.distance * (1.0 - FADE_SHARE),
             settings.distance,
         ];
-        u.counts[3] = u32::from(settings.debug);
         let sun = sun
             .and_then(|i| lights.get(i as usize).map(|l| (i, l)))
             .filter(|(_, l)| l.shadows && l.kind == RenderLightKind::Directional);

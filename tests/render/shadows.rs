@@ -457,3 +457,41 @@ fn shadows_off_and_a_sunless_scene_render_as_before() {
     shot.frame(&gpu, 0.0).expect("frame");
     assert!(shot.renderer().shadow_plan().layers.is_empty());
 }
+
+/// The debug views are pipeline constants (`MeshVariant`): turning one on or off while
+/// running recompiles the pipelines, and the frame then equals one rendered with that
+/// setting from the start.
+#[test]
+fn debug_views_switched_while_running_match_a_fresh_start() {
+    let gpu = gpu();
+    let scene = tower_scene();
+    let render_fresh = |settings: Settings| {
+        let mut shot = Shot::new(&gpu, &scene, settings, SIZE).expect("renderer");
+        shot.frame(&gpu, 0.0).expect("frame");
+        shot.read_back(&gpu).expect("read back").0
+    };
+    let lit = render_fresh(plain(|_| {}));
+    let shadow_view = render_fresh(plain(|s| s.shadow_debug = true));
+    let light_view = render_fresh(plain(|s| s.light_debug = true));
+    assert_ne!(lit, shadow_view, "the shadow view shows something else");
+    assert_ne!(lit, light_view, "the light-count view shows something else");
+    assert_ne!(shadow_view, light_view);
+    let mut shot = Shot::new(&gpu, &scene, plain(|_| {}), SIZE).expect("renderer");
+    // (what, shadow view, light view, the frame it should give)
+    let steps = [
+        ("shadow view on", true, false, &shadow_view),
+        ("shadow view off", false, false, &lit),
+        ("light view on", false, true, &light_view),
+        ("light view off", false, false, &lit),
+    ];
+    for (what, shadow_debug, light_debug, expected) in steps {
+        let mut settings = shot.game_mut().world.resource_mut::<Settings>();
+        (settings.shadow_debug, settings.light_debug) = (shadow_debug, light_debug);
+        shot.frame(&gpu, 0.0).expect("frame");
+        let hdr = shot.read_back(&gpu).expect("read back").0;
+        assert!(
+            &hdr == expected,
+            "{what}: the frame differs from a fresh start"
+        );
+    }
+}

@@ -1,16 +1,19 @@
 //! The forward pass: lit, instanced meshes into the HDR target.
 
+mod pipelines;
+
 use bytemuck::{Pod, Zeroable};
 
 use super::cloud_shadow::ShadowArea;
 use super::shadows::{CasterDraw, ShadowBindings};
-use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, Pass};
+use super::{Encode, FrameInputs, FrameResources, Gpu, Pass};
 use crate::render::clusters::{self, ClusterBuffer, ClusterView};
 use crate::render::extract::{self, BatchKind, InstanceRaw, RenderScene};
 use crate::render::lights::LightBuffer;
 use crate::render::materials::MaterialBindings;
 use crate::render::meshes::MeshCache;
 use crate::render::util;
+pub use pipelines::{MeshPipelines, MeshVariant};
 
 /// Colour behind everything when the skybox is off: a clear daytime blue (linear HDR).
 pub const CLEAR_COLOR: wgpu::Color = wgpu::Color {
@@ -31,8 +34,8 @@ struct FrameUniform {
     shadow: [f32; 4],
     /// The sun's slope for projecting onto y = 0: sun.x / sun.y, sun.z / sun.y.
     sun_slope: [f32; 4],
-    /// Lights every pixel computes, 1 when cluster lists are used, 1 for the
-    /// light-count view.
+    /// Lights every pixel computes, 1 when cluster lists are used (the light-count
+    /// view is a pipeline constant, see `MeshVariant`).
     light_mode: [u32; 4],
     /// Tiles across, tiles down, depth slices.
     cluster_dims: [u32; 4],
@@ -53,11 +56,11 @@ pub struct DrawStats {
 
 /// Pipelines and buffers of the forward pass.
 pub struct MeshPass {
-    plain: wgpu::RenderPipeline,
-    colored: wgpu::RenderPipeline,
-    textured: wgpu::RenderPipeline,
-    /// What the three pipelines are built on, kept to rebuild them (shader reload).
+    pipelines: MeshPipelines,
+    /// What the pipelines are built from, kept to rebuild them (another variant, a
+    /// reloaded shader).
     pipeline_layout: wgpu::PipelineLayout,
+    shader: wgpu::ShaderModule,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
@@ -81,15 +84,6 @@ pub struct MeshPass {
     pub stats: DrawStats,
 }
 
-const POSITION_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
-const NORMAL_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
-const COLOR_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
-const UV_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x2];
-const TANGENT_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![3 => Float32x4];
-const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
-    4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4, 8 => Float32x4
-];
-
 impl MeshPass {
     /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers;
     /// meshes are built on `meshes`' workers.
@@ -102,7 +96,7 @@ impl MeshPass {
         let shader = util::shader(
             device,
             "mesh.wgsl",
-            include_str!("../../../shaders/mesh.wgsl"),
+            include_str!("../../../../shaders/mesh.wgsl"),
         );
         let cluster_entry = wgpu::BindGroupLayoutEntry {
             binding: 4,
@@ -150,9 +144,7 @@ impl MeshPass {
             ],
             immediate_size: 0,
         });
-        let plain = Self::pipeline(device, &layout, &shader, BatchKind::Plain);
-        let colored = Self::pipeline(device, &layout, &shader, BatchKind::Colored);
-        let textured = Self::pipeline(device, &layout, &shader, BatchKind::Textured);
+        let pipelines = MeshPipelines::new(device, &layout, &shader, MeshVariant::default());
         let frame_buffer = util::writable_buffer(
             device,
             "frame uniform",
@@ -170,10 +162,9 @@ impl MeshPass {
         let buffers = (&frame_buffer, &lights, &clusters);
         let frame_group = Self::frame_group(device, &frame_layout, buffers, shadow);
         Self {
-            plain,
-            colored,
-            textured,
+            pipelines,
             pipeline_layout: layout,
+            shader,
             frame_layout,
             frame_buffer,
             frame_group,
@@ -194,73 +185,6 @@ impl MeshPass {
             instance_uploads: 0,
             stats: DrawStats::default(),
         }
-    }
-
-    fn pipeline(
-        device: &wgpu::Device,
-        layout: &wgpu::PipelineLayout,
-        shader: &wgpu::ShaderModule,
-        kind: BatchKind,
-    ) -> wgpu::RenderPipeline {
-        let stream = |stride, attributes| wgpu::VertexBufferLayout {
-            array_stride: stride,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes,
-        };
-        let (position, normal) = (
-            stream(12, &POSITION_ATTRIBUTE[..]),
-            stream(12, &NORMAL_ATTRIBUTE[..]),
-        );
-        let instance = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<InstanceRaw>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &INSTANCE_ATTRIBUTES,
-        };
-        let mut buffers = vec![Some(position), Some(normal)];
-        let (label, vs, fs) = match kind {
-            BatchKind::Plain => ("mesh plain", "vs_main", "fs_main"),
-            BatchKind::Colored => {
-                buffers.push(Some(stream(16, &COLOR_ATTRIBUTE[..])));
-                ("mesh colored", "vs_colored", "fs_main")
-            }
-            BatchKind::Textured => {
-                buffers.push(Some(stream(8, &UV_ATTRIBUTE[..])));
-                buffers.push(Some(stream(16, &TANGENT_ATTRIBUTE[..])));
-                ("mesh textured", "vs_textured", "fs_textured")
-            }
-        };
-        buffers.push(Some(instance));
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(label),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module: shader,
-                entry_point: Some(vs),
-                compilation_options: Default::default(),
-                buffers: &buffers,
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: Some(wgpu::Face::Back),
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                // Reversed-Z: nearer is larger.
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: shader,
-                entry_point: Some(fs),
-                compilation_options: Default::default(),
-                targets: &[Some(HDR_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
     }
 
     fn frame_group(
@@ -414,12 +338,7 @@ impl MeshPass {
                 f32::from(u8::from(area.enabled)),
             ],
             sun_slope: [slope[0], slope[1], 0.0, 0.0],
-            light_mode: [
-                order.globals(),
-                u32::from(use_lists),
-                u32::from(scene.light_debug),
-                0,
-            ],
+            light_mode: [order.globals(), u32::from(use_lists), 0, 0],
             cluster_dims: [clusters::TILES_X, clusters::TILES_Y, clusters::SLICES, 0],
             cluster_params: [
                 frame.size.0 as f32,
@@ -428,6 +347,25 @@ impl MeshPass {
                 slicing.scale,
             ],
             view_forward: view.forward.extend(0.0).to_array(),
+        }
+    }
+
+    /// Recompiles the pipelines when the frame needs another variant (a debug view
+    /// turned on or off). A shader that cannot be compiled for it (a reloaded one
+    /// without the constants) keeps the pipelines it has, and says why once.
+    fn specialise(&mut self, device: &wgpu::Device, variant: MeshVariant) {
+        if variant == self.pipelines.variant {
+            return;
+        }
+        let (layout, shader) = (&self.pipeline_layout, &self.shader);
+        match crate::render::shaders::build(device, "mesh.wgsl", || {
+            MeshPipelines::new(device, layout, shader, variant)
+        }) {
+            Ok(pipelines) => self.pipelines = pipelines,
+            Err(e) => {
+                log::warn!("cannot specialise the mesh shader for {variant:?}: {e}");
+                self.pipelines.variant = variant;
+            }
         }
     }
 
@@ -448,18 +386,18 @@ impl MeshPass {
             // it is then drawn plain rather than not at all.
             let instance_slot = match (batch.kind, &mesh.colors, &mesh.uvs_tangents) {
                 (BatchKind::Colored, Some(colors), _) => {
-                    pass.set_pipeline(&self.colored);
+                    pass.set_pipeline(&self.pipelines.colored);
                     pass.set_vertex_buffer(2, colors.slice(..));
                     3
                 }
                 (BatchKind::Textured, _, Some((uvs, tangents))) => {
-                    pass.set_pipeline(&self.textured);
+                    pass.set_pipeline(&self.pipelines.textured);
                     pass.set_vertex_buffer(2, uvs.slice(..));
                     pass.set_vertex_buffer(3, tangents.slice(..));
                     4
                 }
                 _ => {
-                    pass.set_pipeline(&self.plain);
+                    pass.set_pipeline(&self.pipelines.plain);
                     2
                 }
             };
@@ -513,6 +451,7 @@ impl Pass for MeshPass {
         for batch in &scene.batches {
             self.meshes.ensure(device, batch.shape, batch.kind);
         }
+        self.specialise(device, MeshVariant::of(scene));
     }
 
     fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>) {
@@ -539,13 +478,11 @@ impl Pass for MeshPass {
         if shader.name != "mesh.wgsl" {
             return Ok(false);
         }
-        let layout = &self.pipeline_layout;
-        let kinds = [BatchKind::Plain, BatchKind::Colored, BatchKind::Textured];
-        let [plain, colored, textured] =
-            crate::render::shaders::build(device, shader.shown_as, || {
-                kinds.map(|kind| Self::pipeline(device, layout, shader.module, kind))
-            })?;
-        (self.plain, self.colored, self.textured) = (plain, colored, textured);
+        let (layout, variant) = (&self.pipeline_layout, self.pipelines.variant);
+        self.pipelines = crate::render::shaders::build(device, shader.shown_as, || {
+            MeshPipelines::new(device, layout, shader.module, variant)
+        })?;
+        self.shader = shader.module.clone();
         Ok(true)
     }
 }

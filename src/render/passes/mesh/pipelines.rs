@@ -1,0 +1,148 @@
+//! The forward pass's three pipelines (plain, vertex-coloured, textured), specialised
+//! on the switches that hold for a whole frame.
+
+use super::super::{DEPTH_FORMAT, HDR_FORMAT};
+use crate::render::extract::{BatchKind, InstanceRaw, RenderScene};
+
+/// What `mesh.wgsl` is compiled for: its `override` constants. Code a switch turns
+/// off is compiled out instead of skipped per pixel, which matters on a CPU rasterizer:
+/// llvmpipe runs both sides of a branch under a mask, so a debug view that is off still
+/// costs its full price in every pixel unless the compiler removes it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct MeshVariant {
+    /// Pixels show how many lights they loop over instead of their colour.
+    pub light_debug: bool,
+    /// Pixels show the sun's shadow and cascades instead of their colour.
+    pub shadow_debug: bool,
+}
+
+impl MeshVariant {
+    /// The variant a frame of `scene` needs.
+    pub fn of(scene: &RenderScene) -> Self {
+        Self {
+            light_debug: scene.light_debug,
+            shadow_debug: scene.shadows.debug,
+        }
+    }
+
+    /// The pipeline constants, by their names in `mesh.wgsl`.
+    fn constants(self) -> [(&'static str, f64); 2] {
+        [
+            ("LIGHT_DEBUG", f64::from(u8::from(self.light_debug))),
+            ("SHADOW_DEBUG", f64::from(u8::from(self.shadow_debug))),
+        ]
+    }
+}
+
+/// The forward pass's pipelines for one variant.
+pub struct MeshPipelines {
+    /// Untextured materials.
+    pub plain: wgpu::RenderPipeline,
+    /// Untextured materials with vertex colours.
+    pub colored: wgpu::RenderPipeline,
+    /// Materials with maps.
+    pub textured: wgpu::RenderPipeline,
+    /// What they were compiled for.
+    pub variant: MeshVariant,
+}
+
+const POSITION_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+const NORMAL_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
+const COLOR_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
+const UV_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x2];
+const TANGENT_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![3 => Float32x4];
+const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+    4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4, 8 => Float32x4
+];
+
+impl MeshPipelines {
+    /// Compiles the three pipelines of `shader` for `variant`.
+    pub fn new(
+        device: &wgpu::Device,
+        layout: &wgpu::PipelineLayout,
+        shader: &wgpu::ShaderModule,
+        variant: MeshVariant,
+    ) -> Self {
+        let [plain, colored, textured] =
+            [BatchKind::Plain, BatchKind::Colored, BatchKind::Textured]
+                .map(|kind| pipeline(device, layout, shader, kind, variant));
+        Self {
+            plain,
+            colored,
+            textured,
+            variant,
+        }
+    }
+}
+
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    shader: &wgpu::ShaderModule,
+    kind: BatchKind,
+    variant: MeshVariant,
+) -> wgpu::RenderPipeline {
+    let stream = |stride, attributes| wgpu::VertexBufferLayout {
+        array_stride: stride,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes,
+    };
+    let (position, normal) = (
+        stream(12, &POSITION_ATTRIBUTE[..]),
+        stream(12, &NORMAL_ATTRIBUTE[..]),
+    );
+    let instance = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<InstanceRaw>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &INSTANCE_ATTRIBUTES,
+    };
+    let mut buffers = vec![Some(position), Some(normal)];
+    let (label, vs, fs) = match kind {
+        BatchKind::Plain => ("mesh plain", "vs_main", "fs_main"),
+        BatchKind::Colored => {
+            buffers.push(Some(stream(16, &COLOR_ATTRIBUTE[..])));
+            ("mesh colored", "vs_colored", "fs_main")
+        }
+        BatchKind::Textured => {
+            buffers.push(Some(stream(8, &UV_ATTRIBUTE[..])));
+            buffers.push(Some(stream(16, &TANGENT_ATTRIBUTE[..])));
+            ("mesh textured", "vs_textured", "fs_textured")
+        }
+    };
+    buffers.push(Some(instance));
+    let constants = variant.constants();
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some(vs),
+            compilation_options: Default::default(),
+            buffers: &buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            // Reversed-Z: nearer is larger.
+            depth_compare: Some(wgpu::CompareFunction::Greater),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: shader,
+            entry_point: Some(fs),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
+            targets: &[Some(HDR_FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
