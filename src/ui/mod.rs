@@ -92,10 +92,17 @@ impl Default for Overlay {
 }
 
 impl Overlay {
-    /// A context with egui's dark style.
+    /// A context with egui's dark style, less the windows' drop shadows: over a 3D
+    /// scene they add nothing readable, and each is a blurred rectangle larger than its
+    /// window that a CPU rasterizer blends pixel by pixel (the HUD and panel: ui pass
+    /// 64 -> 43 ms at 1280×720 on llvmpipe).
     pub fn new() -> Self {
         let ctx = egui::Context::default();
-        ctx.set_visuals(egui::Visuals::dark());
+        ctx.set_visuals(egui::Visuals {
+            window_shadow: egui::Shadow::NONE,
+            popup_shadow: egui::Shadow::NONE,
+            ..egui::Visuals::dark()
+        });
         Self { ctx }
     }
 
