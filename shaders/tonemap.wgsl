@@ -5,12 +5,17 @@
 
 struct Params {
     exposure: f32,
-    // 1: the target is a plain UNORM format, so encode sRGB here.
-    encode_srgb: u32,
-    tonemapper: u32,
-    // 1: add ±1 LSB triangular noise before the 8-bit write, against banding.
-    dither: u32,
 };
+
+// Set per pipeline (src/render/passes/tonemap.rs `ToneVariant`): a CPU rasterizer runs
+// both sides of every branch, so choices read from a uniform would cost every pixel
+// all three curves; an override is compiled out.
+// The curve, by the index above.
+override TONE_CURVE: u32 = 0u;
+// Add ±1 LSB triangular noise before the 8-bit write, against banding.
+override DITHER: bool = true;
+// The target is a plain UNORM format, so encode sRGB here.
+override ENCODE_SRGB: bool = false;
 
 @group(0) @binding(0) var hdr: texture_2d<f32>;
 @group(0) @binding(1) var<uniform> params: Params;
@@ -76,7 +81,7 @@ fn agx(c: vec3<f32>) -> vec3<f32> {
 }
 
 fn tone_map(x: vec3<f32>) -> vec3<f32> {
-    switch params.tonemapper {
+    switch TONE_CURVE {
         case 1u: {
             return aces_fitted(x);
         }
@@ -89,9 +94,19 @@ fn tone_map(x: vec3<f32>) -> vec3<f32> {
     }
 }
 
-// Interleaved gradient noise (Jimenez 2014) in [0, 1) from a pixel position.
-fn ign(p: vec2<f32>) -> f32 {
-    return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
+// PCG hash (Jarzynski & Olano 2020): a well-mixed u32 from a u32.
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+// Uniform noise in [0, 1) for pixel `p`, stream `k`: independent between pixels and
+// streams, so the difference of two streams is triangular (TPDF) and the dithered
+// mean is the undithered value (interleaved gradient noise at two offsets is not
+// independent enough: it moved a flat grey by half a code).
+fn white(p: vec2<u32>, k: u32) -> f32 {
+    return f32(pcg(p.x ^ pcg(p.y ^ pcg(k))) >> 8u) / 16777216.0;
 }
 
 @fragment
@@ -105,14 +120,15 @@ fn fs_tonemap(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let clamped = clamp(hdr_color, vec3<f32>(0.0), vec3<f32>(65504.0));
     let mapped = clamp(tone_map(clamped * params.exposure), vec3<f32>(0.0), vec3<f32>(1.0));
     var encoded = linear_to_srgb(mapped);
-    if params.dither == 1u {
+    if DITHER {
         // Triangular noise of ±1 LSB: two uniform samples, difference. Pure black and
         // pure white stay exact.
-        let n = ign(pos.xy) - ign(pos.xy + vec2<f32>(17.0, 59.0));
+        let pixel = vec2<u32>(pos.xy);
+        let n = white(pixel, 0u) - white(pixel, 1u);
         let inside = encoded > vec3<f32>(0.0) & encoded < vec3<f32>(1.0);
         encoded = select(encoded, clamp(encoded + n / 255.0, vec3<f32>(0.0), vec3<f32>(1.0)), inside);
     }
-    if params.encode_srgb == 1u {
+    if ENCODE_SRGB {
         return vec4<f32>(encoded, 1.0);
     }
     return vec4<f32>(srgb_to_linear(encoded), 1.0);

@@ -67,6 +67,7 @@ impl SeedBloom {
                     format: HDR_FORMAT,
                     depth: None,
                     blend,
+                    constants: &[],
                 },
             )
         };

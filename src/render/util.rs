@@ -87,6 +87,8 @@ pub struct Fullscreen<'a> {
     pub depth: Option<wgpu::DepthStencilState>,
     /// Blending with what the target holds (`None`: replace).
     pub blend: Option<wgpu::BlendState>,
+    /// Values of the fragment shader's `override` constants, by name.
+    pub constants: &'a [(&'a str, f64)],
 }
 
 /// A pipeline drawing one screen-covering triangle (3 vertices, no buffers).
@@ -111,7 +113,10 @@ pub fn fullscreen_pipeline(device: &wgpu::Device, desc: &Fullscreen<'_>) -> wgpu
         fragment: Some(wgpu::FragmentState {
             module: desc.shader,
             entry_point: Some(desc.entry_points.1),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: desc.constants,
+                ..Default::default()
+            },
             targets: &[Some(wgpu::ColorTargetState {
                 format: desc.format,
                 blend: desc.blend,

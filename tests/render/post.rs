@@ -337,3 +337,42 @@ fn tiny_odd_and_very_wide_outputs_bloom_without_error() {
         );
     }
 }
+
+/// Dithering is a pipeline constant (`ToneVariant`): switched on and off on one pass, a
+/// flat grey gains ±1 LSB of noise whose mean is the exact (unrounded) level, then
+/// loses it again.
+#[test]
+fn dither_switches_on_and_off_and_keeps_the_mean() {
+    let (w, h) = (64, 64);
+    let mut post = Post::new(w, h);
+    let input = vec![[0.3f32; 3]; (w * h) as usize];
+    let off = BloomParams::default();
+    let plain = scene(off, ToneCurve::Exponential, 1.0);
+    let dithered = RenderScene {
+        dither: true,
+        ..scene(off, ToneCurve::Exponential, 1.0)
+    };
+    let reds =
+        |image: &image::RgbaImage| image.pixels().map(|p| i32::from(p[0])).collect::<Vec<_>>();
+    let flat = reds(&post.run(&input, &plain).1);
+    let noisy = reds(&post.run(&input, &dithered).1);
+    let again = reds(&post.run(&input, &plain).1);
+    let level = flat[0];
+    assert!(flat.iter().all(|&v| v == level), "undithered grey is flat");
+    assert_eq!(again, flat, "dither off again gives the flat image");
+    assert!(
+        noisy.iter().all(|&v| (v - level).abs() <= 1),
+        "±1 LSB at most"
+    );
+    let moved = noisy.iter().filter(|&&v| v != level).count();
+    assert!(moved > noisy.len() / 4, "dither moves many pixels: {moved}");
+    let mean = noisy.iter().map(|&v| f64::from(v)).sum::<f64>() / noisy.len() as f64;
+    let exact = srgb(curve(ToneCurve::Exponential, f64::from(0.3f32)));
+    assert!(
+        (exact - f64::from(level)).abs() > 0.2,
+        "the test needs a level between two codes"
+    );
+    eprintln!("dithered mean {mean:.3}, exact {exact:.3}, undithered {level}");
+    // Interleaved gradient noise at two offsets gave 138.72 here: half a code low.
+    assert!((mean - exact).abs() < 0.1, "mean {mean} vs {exact:.3}");
+}

@@ -145,6 +145,7 @@ impl BloomPass {
                     format,
                     depth: None,
                     blend,
+                    constants: &[],
                 },
             )
         };

@@ -85,6 +85,7 @@ impl CloudShadowPass {
                 format: SHADOW_FORMAT,
                 depth: None,
                 blend: None,
+                constants: &[],
             },
         )
     }

@@ -163,6 +163,7 @@ impl SkyboxPass {
                     bias: Default::default(),
                 }),
                 blend: None,
+                constants: &[],
             },
         )
     }

@@ -11,19 +11,40 @@ use crate::render::util;
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct Params {
     exposure: f32,
-    encode_srgb: u32,
-    tonemapper: u32,
-    dither: u32,
+    _pad: [f32; 3],
+}
+
+/// What `tonemap.wgsl` is compiled for: its `override` constants. The curve and the
+/// dither change rarely, so they select code at pipeline creation instead of per pixel
+/// (a CPU rasterizer runs every branch under a mask: reading them from the uniform made
+/// the pass ~1.5× slower on llvmpipe).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct ToneVariant {
+    curve: ToneCurve,
+    dither: bool,
+    /// The target is a plain UNORM format, so the shader encodes sRGB itself.
+    encode_srgb: bool,
+}
+
+impl ToneVariant {
+    fn constants(self) -> [(&'static str, f64); 3] {
+        [
+            ("TONE_CURVE", f64::from(self.curve as u8)),
+            ("DITHER", f64::from(u8::from(self.dither))),
+            ("ENCODE_SRGB", f64::from(u8::from(self.encode_srgb))),
+        ]
+    }
 }
 
 /// The fullscreen tonemap pipeline for one output format.
 pub struct TonemapPass {
     pipeline: wgpu::RenderPipeline,
+    variant: ToneVariant,
+    shader: wgpu::ShaderModule,
     format: wgpu::TextureFormat,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     group: wgpu::BindGroup,
-    encode_srgb: bool,
 }
 
 /// The tone curves `shaders/tonemap.wgsl` knows; the discriminant is the shader's
@@ -85,7 +106,12 @@ impl TonemapPass {
                 util::uniform_entry(1, false, wgpu::ShaderStages::FRAGMENT),
             ],
         });
-        let pipeline = Self::pipeline(device, &shader, &layout, output_format);
+        let variant = ToneVariant {
+            curve: ToneCurve::default(),
+            dither: true,
+            encode_srgb: !output_format.is_srgb(),
+        };
+        let pipeline = Self::pipeline(device, (&shader, variant), &layout, output_format);
         let params = util::writable_buffer(
             device,
             "tonemap params",
@@ -95,20 +121,22 @@ impl TonemapPass {
         let group = Self::group(device, &layout, &frame.hdr.view, &params);
         Self {
             pipeline,
+            variant,
+            shader,
             format: output_format,
             layout,
             params,
             group,
-            encode_srgb: !output_format.is_srgb(),
         }
     }
 
     fn pipeline(
         device: &wgpu::Device,
-        shader: &wgpu::ShaderModule,
+        (shader, variant): (&wgpu::ShaderModule, ToneVariant),
         layout: &wgpu::BindGroupLayout,
         format: wgpu::TextureFormat,
     ) -> wgpu::RenderPipeline {
+        let constants = variant.constants();
         util::fullscreen_pipeline(
             device,
             &util::Fullscreen {
@@ -119,6 +147,7 @@ impl TonemapPass {
                 format,
                 depth: None,
                 blend: None,
+                constants: &constants,
             },
         )
     }
@@ -155,9 +184,32 @@ impl Pass for TonemapPass {
         self.group = Self::group(gpu.device, &self.layout, &frame.hdr.view, &self.params);
     }
 
-    /// Writes this frame's exposure (negative or NaN exposure draws black) and curve.
+    /// Writes this frame's exposure (negative or NaN exposure draws black); rebuilds
+    /// the pipeline when the curve or the dither changed.
     fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &FrameInputs<'_>) {
         let scene = inputs.scene;
+        let variant = ToneVariant {
+            curve: scene.tone_curve,
+            dither: scene.dither,
+            ..self.variant
+        };
+        if variant != self.variant {
+            // The built-in shader (or a reloaded one that compiled with the old
+            // constants) has them all; a failure keeps the old pipeline.
+            let built = shaders::build(gpu.device, "tonemap.wgsl", || {
+                Self::pipeline(
+                    gpu.device,
+                    (&self.shader, variant),
+                    &self.layout,
+                    self.format,
+                )
+            });
+            match built {
+                Ok(pipeline) => self.pipeline = pipeline,
+                Err(e) => log::warn!("cannot build the tone pass for {variant:?}: {e}"),
+            }
+            self.variant = variant;
+        }
         let exposure = if scene.exposure.is_finite() {
             scene.exposure.max(0.0)
         } else {
@@ -165,9 +217,7 @@ impl Pass for TonemapPass {
         };
         let params = Params {
             exposure,
-            encode_srgb: self.encode_srgb as u32,
-            tonemapper: scene.tone_curve as u32,
-            dither: scene.dither as u32,
+            _pad: [0.0; 3],
         };
         gpu.queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
@@ -191,8 +241,14 @@ impl Pass for TonemapPass {
             return Ok(false);
         }
         self.pipeline = shaders::build(device, shader.shown_as, || {
-            Self::pipeline(device, shader.module, &self.layout, self.format)
+            Self::pipeline(
+                device,
+                (shader.module, self.variant),
+                &self.layout,
+                self.format,
+            )
         })?;
+        self.shader = shader.module.clone();
         Ok(true)
     }
 }
