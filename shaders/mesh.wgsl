@@ -71,13 +71,15 @@ struct Material {
     maps: vec4<f32>,
 };
 
-// Debug views, set per pipeline (src/render/passes/mesh/pipelines.rs `MeshVariant`):
-// a CPU rasterizer runs both sides of a branch, so a view read from a uniform would
-// cost every pixel its price even when off; an override is compiled out.
+// Set per pipeline (src/render/passes/mesh/pipelines.rs `MeshVariant`): a CPU
+// rasterizer runs both sides of a branch, so code steered by a uniform would cost every
+// pixel its price even when off; code an override turns off is compiled out.
 // Pixels show how many lights they loop over (`light_debug`).
 override LIGHT_DEBUG: bool = false;
 // Pixels show the sun's shadow and cascades (`shadow_debug`).
 override SHADOW_DEBUG: bool = false;
+// Some spot light has a shadow map this frame.
+override SPOT_MAPS: bool = true;
 
 // Toggle bits in frame.counts.y.
 const USE_NORMAL_MAPS: u32 = 1u;
@@ -238,23 +240,23 @@ fn sun_visibility(p: vec3<f32>, ng: vec3<f32>, l: vec3<f32>) -> f32 {
     return mix(lit, 1.0, smoothstep(shadows.params.z, shadows.params.w, depth));
 }
 
-// How much of spot light `i` reaches the surface: its map's, if it has one.
-fn spot_shadow(i: u32, s: Surface) -> f32 {
-    for (var k = 0u; k < shadows.counts.z; k++) {
-        if shadows.spot_slots[k] != i {
-            continue;
-        }
-        let d = light_field(i, 0).xyz - s.p;
-        let l = normalize(d);
-        if dot(s.ng, l) <= 0.0 {
-            return 1.0;
-        }
-        // A texel's size grows with the distance from the light.
-        let texel = 2.0 * length(d) * shadows.spot_tans[k] * shadows.params.x;
-        let q = offset_for_shadow(s.p, s.ng, l, texel);
-        return map_visibility(shadows.spots[k], q, shadows.counts.x + k);
+// How much of spot light `i`, whose map is `k`, reaches the surface.
+fn spot_shadow(k: u32, i: u32, s: Surface) -> f32 {
+    let d = light_field(i, 0).xyz - s.p;
+    let l = normalize(d);
+    if dot(s.ng, l) <= 0.0 {
+        return 1.0;
     }
-    return 1.0;
+    // A texel's size grows with the distance from the light.
+    let texel = 2.0 * length(d) * shadows.spot_tans[k] * shadows.params.x;
+    let q = offset_for_shadow(s.p, s.ng, l, texel);
+    return map_visibility(shadows.spots[k], q, shadows.counts.x + k);
+}
+
+// Whether light `i` has a spot map this frame (it is then shaded in a loop of its own).
+fn has_spot_map(i: u32) -> bool {
+    let used = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(shadows.counts.z);
+    return any(select(vec4<bool>(false), shadows.spot_slots == vec4<u32>(i), used));
 }
 
 // The shadow on global light `i` (the sun, other directional and unbounded lights):
@@ -445,8 +447,19 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
         if use_lists {
             i = cluster_word(i);
         }
-        if in_range(i, s.p) {
-            color += shade(i, s, spot_shadow(i, s));
+        // The few lights with a spot map are shaded after the lists, so the lists'
+        // loop holds no shadow lookup: a CPU rasterizer would run one, masked, for
+        // every light of every list.
+        if in_range(i, s.p) && !(SPOT_MAPS && has_spot_map(i)) {
+            color += shade(i, s, 1.0);
+        }
+    }
+    if SPOT_MAPS {
+        for (var k = 0u; k < shadows.counts.z; k++) {
+            let i = shadows.spot_slots[k];
+            if in_range(i, s.p) {
+                color += shade(i, s, spot_shadow(k, i, s));
+            }
         }
     }
     if LIGHT_DEBUG {

@@ -166,6 +166,15 @@ pub fn spot_view_proj(light: &RenderLight) -> Option<(Mat4, f32)> {
     Some((proj * view, (fov * 0.5).tan()))
 }
 
+/// Whether a frame with `settings` and `lights` has any spot map: then
+/// [`ShadowFrame::plan`] maps at least one (the nearest of these lights).
+pub fn any_spot_maps(settings: &ShadowSettings, lights: &[RenderLight]) -> bool {
+    settings.enabled
+        && lights
+            .iter()
+            .any(|l| l.shadows && spot_view_proj(l).is_some())
+}
+
 /// Up to [`MAX_SPOT_SHADOWS`] spot lights that get a map this frame, by index in
 /// `lights`: those with shadows on whose reach is nearest the camera (ties by index).
 pub fn choose_spots(lights: &[RenderLight], camera: Vec3) -> Vec<u32> {

@@ -248,3 +248,48 @@ fn the_plan_finds_the_sun_and_the_spots_in_shader_order() {
     assert_eq!(plan.uniform, ShadowUniform::none());
     assert_eq!(std::mem::size_of::<ShadowUniform>(), 608);
 }
+
+#[test]
+fn any_spot_maps_agrees_with_the_plan() {
+    let sun = RenderLight {
+        kind: RenderLightKind::Directional,
+        direction: SUN.normalize(),
+        range: f32::INFINITY,
+        ..spot(Vec3::ZERO, Vec3::NEG_Y, 30.0, 5.0)
+    };
+    let shadowed = spot(Vec3::new(0.0, 4.0, 0.0), Vec3::NEG_Y, 30.0, 8.0);
+    let unlit = RenderLight {
+        shadows: false,
+        ..shadowed
+    };
+    let unbounded = RenderLight {
+        range: f32::INFINITY,
+        ..shadowed
+    };
+    let point = RenderLight {
+        kind: RenderLightKind::Point,
+        ..shadowed
+    };
+    let off = ShadowSettings {
+        enabled: false,
+        ..settings()
+    };
+    let cases: [(&[RenderLight], bool); 6] = [
+        (&[], false),
+        (&[sun], false),
+        (&[sun, unlit, unbounded, point], false),
+        (&[sun, shadowed], true),
+        (&[point, unlit, shadowed], true),
+        (&[shadowed; 9], true),
+    ];
+    for (lights, expected) in cases {
+        let mut order = ShaderOrder::default();
+        order.sort(lights);
+        for (s, on) in [(settings(), true), (off, false)] {
+            let plan = ShadowFrame::plan(&s, &CameraView::default(), 1.5, (lights, None, &order));
+            let planned = plan.uniform.counts[2] > 0;
+            assert_eq!(any_spot_maps(&s, lights), planned, "{lights:?}");
+            assert_eq!(planned, expected && on, "{lights:?}");
+        }
+    }
+}

@@ -3,17 +3,21 @@
 
 use super::super::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::render::extract::{BatchKind, InstanceRaw, RenderScene};
+use crate::render::shadows::any_spot_maps;
 
 /// What `mesh.wgsl` is compiled for: its `override` constants. Code a switch turns
 /// off is compiled out instead of skipped per pixel, which matters on a CPU rasterizer:
-/// llvmpipe runs both sides of a branch under a mask, so a debug view that is off still
-/// costs its full price in every pixel unless the compiler removes it.
+/// llvmpipe runs both sides of a branch under a mask, so a debug view that is off, or
+/// the spot-map lookup of a scene without spot maps, still costs its full price in
+/// every pixel unless the compiler removes it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct MeshVariant {
     /// Pixels show how many lights they loop over instead of their colour.
     pub light_debug: bool,
     /// Pixels show the sun's shadow and cascades instead of their colour.
     pub shadow_debug: bool,
+    /// Some spot light has a shadow map (see [`any_spot_maps`]).
+    pub spot_maps: bool,
 }
 
 impl MeshVariant {
@@ -22,14 +26,17 @@ impl MeshVariant {
         Self {
             light_debug: scene.light_debug,
             shadow_debug: scene.shadows.debug,
+            spot_maps: any_spot_maps(&scene.shadows, &scene.lights),
         }
     }
 
     /// The pipeline constants, by their names in `mesh.wgsl`.
-    fn constants(self) -> [(&'static str, f64); 2] {
+    fn constants(self) -> [(&'static str, f64); 3] {
+        let flag = |on: bool| f64::from(u8::from(on));
         [
-            ("LIGHT_DEBUG", f64::from(u8::from(self.light_debug))),
-            ("SHADOW_DEBUG", f64::from(u8::from(self.shadow_debug))),
+            ("LIGHT_DEBUG", flag(self.light_debug)),
+            ("SHADOW_DEBUG", flag(self.shadow_debug)),
+            ("SPOT_MAPS", flag(self.spot_maps)),
         ]
     }
 }
@@ -42,7 +49,8 @@ pub struct MeshPipelines {
     pub colored: wgpu::RenderPipeline,
     /// Materials with maps.
     pub textured: wgpu::RenderPipeline,
-    /// What they were compiled for.
+    /// What they were compiled for; after a failed rebuild, what was asked for, so the
+    /// rebuild is not retried every frame (a shader reload tries it again).
     pub variant: MeshVariant,
 }
 
