@@ -153,7 +153,7 @@ pub fn spot_view_proj(light: &RenderLight) -> Option<(Mat4, f32)> {
     let RenderLightKind::Spot { cos_outer, .. } = light.kind else {
         return None;
     };
-    if !light.range.is_finite() || light.range <= 0.0 {
+    if !has_spot_frustum(light) {
         return None;
     }
     let half = cos_outer.clamp(-1.0, 1.0).acos() * 1.05 + 0.01;
@@ -166,13 +166,24 @@ pub fn spot_view_proj(light: &RenderLight) -> Option<(Mat4, f32)> {
     Some((proj * view, (fov * 0.5).tan()))
 }
 
+/// Whether [`spot_view_proj`] gives `light` a frustum (a spot light with a finite,
+/// positive range), without building it.
+fn has_spot_frustum(light: &RenderLight) -> bool {
+    matches!(light.kind, RenderLightKind::Spot { .. })
+        && light.range.is_finite()
+        && light.range > 0.0
+}
+
+/// Whether `light` may get a spot map: shadows on and a frustum.
+fn wants_spot_map(light: &RenderLight) -> bool {
+    light.shadows && has_spot_frustum(light)
+}
+
 /// Whether a frame with `settings` and `lights` has any spot map: then
-/// [`ShadowFrame::plan`] maps at least one (the nearest of these lights).
+/// [`ShadowFrame::plan`] maps at least one (the nearest of these lights). Called every
+/// frame, so it builds no frustum.
 pub fn any_spot_maps(settings: &ShadowSettings, lights: &[RenderLight]) -> bool {
-    settings.enabled
-        && lights
-            .iter()
-            .any(|l| l.shadows && spot_view_proj(l).is_some())
+    settings.enabled && lights.iter().any(wants_spot_map)
 }
 
 /// Up to [`MAX_SPOT_SHADOWS`] spot lights that get a map this frame, by index in
@@ -181,7 +192,7 @@ pub fn choose_spots(lights: &[RenderLight], camera: Vec3) -> Vec<u32> {
     let mut spots: Vec<(f32, u32)> = lights
         .iter()
         .enumerate()
-        .filter(|(_, l)| l.shadows && spot_view_proj(l).is_some())
+        .filter(|(_, l)| wants_spot_map(l))
         .map(|(i, l)| {
             (
                 ((l.position - camera).length() - l.range).max(0.0),
