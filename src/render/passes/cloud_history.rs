@@ -5,6 +5,7 @@
 
 use glam::{DVec2, Mat4};
 
+use super::cloud_rows::{NO_CLOUD, draw_rows};
 use super::clouds::{CLOUD_FORMAT, OVER};
 use super::{Encode, FrameResources, HDR_FORMAT, Target};
 use crate::render::util;
@@ -229,25 +230,38 @@ impl CloudHistory {
         self.valid = false;
     }
 
-    /// Resolves this frame into the current history and composites it onto HDR.
-    pub fn encode(&mut self, ctx: &mut Encode<'_>) {
+    /// Resolves this frame's `resolved` rows into the current history (the rest is
+    /// no cloud) and composites its `shown` rows onto HDR.
+    pub fn encode(
+        &mut self,
+        ctx: &mut Encode<'_>,
+        resolved: Option<(u32, u32)>,
+        shown: Option<(u32, u32)>,
+    ) {
         let Some(targets) = &self.targets else {
             return;
         };
         let i = self.current;
+        let width = ctx.frame.size.0;
         {
-            let color = super::color_attachment(&targets.history[i].view, Some(wgpu::Color::BLACK));
+            let color = super::color_attachment(&targets.history[i].view, Some(NO_CLOUD));
             let mut pass = ctx.render_pass("cloud resolve", color, None, (false, false));
-            pass.set_pipeline(&self.resolve);
-            pass.set_bind_group(0, &targets.resolve[i], &[]);
-            pass.draw(0..3, 0..1);
+            if let Some(span) = resolved {
+                draw_rows(&mut pass, width, span);
+                pass.set_pipeline(&self.resolve);
+                pass.set_bind_group(0, &targets.resolve[i], &[]);
+                pass.draw(0..3, 0..1);
+            }
         }
         let frame = ctx.frame;
         let color = super::color_attachment(&frame.hdr.view, None);
         let mut pass = ctx.render_pass("cloud composite", color, None, (false, true));
-        pass.set_pipeline(&self.composite);
-        pass.set_bind_group(0, &targets.composite[i], &[]);
-        pass.draw(0..3, 0..1);
+        if let Some(span) = shown {
+            draw_rows(&mut pass, width, span);
+            pass.set_pipeline(&self.composite);
+            pass.set_bind_group(0, &targets.composite[i], &[]);
+            pass.draw(0..3, 0..1);
+        }
         self.current = 1 - i;
         self.valid = true;
         self.frame = self.frame.wrapping_add(1);

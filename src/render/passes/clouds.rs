@@ -1,14 +1,13 @@
 //! Volumetric clouds (`shaders/clouds.wgsl`): a ray march into a low-resolution
 //! target, stopped by the scene's depth, then a depth-aware composite onto HDR.
 
-use bytemuck::{Pod, Zeroable};
-
 use super::cloud_history::{CloudHistory, block_offset};
+use super::cloud_rows::{NO_CLOUD, NOTHING_MET, cloud_rows, draw_rows, target_rows};
+use super::cloud_uniform::{Uniform, filters_rays, uniform};
 use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, Target};
 use crate::clouds::cache::NoiseLoad;
-use crate::clouds::model::light_march_length;
 use crate::clouds::noise::{CloudNoise, Volume};
-use crate::render::extract::{self, CameraView, CloudFrame};
+use crate::render::extract;
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
@@ -16,24 +15,6 @@ use crate::render::util;
 pub const CLOUD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// Format of the distances each low-resolution ray stopped at and first met cloud.
 pub const CLOUD_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct Uniform {
-    inv_view_proj: [[f32; 4]; 4],
-    camera: [f32; 4],
-    forward: [f32; 4],
-    sun_dir: [f32; 4],
-    sun_color: [f32; 4],
-    ambient: [f32; 4],
-    layer: [f32; 4],
-    shape: [f32; 4],
-    wind: [f32; 4],
-    counts: [u32; 4],
-    temporal: [f32; 4],
-    prev_view_proj: [[f32; 4]; 4],
-    motion: [f32; 4],
-}
 
 /// The low-resolution targets and the bind groups that use them.
 struct Targets {
@@ -58,6 +39,8 @@ pub struct CloudPass {
     history: CloudHistory,
     /// Whether the targets were built for temporal accumulation.
     temporal: bool,
+    /// Rows of the image whose rays can meet the layer this frame (see `cloud_rows`).
+    rows: Option<(u32, u32)>,
     /// How the noise was obtained (cache or generated) and how long it took.
     pub noise_load: NoiseLoad,
 }
@@ -228,6 +211,7 @@ impl CloudPass {
             targets: Targets::placeholder(device),
             history,
             temporal: false,
+            rows: None,
             march,
             composite,
             march_layout,
@@ -355,66 +339,6 @@ impl Targets {
     }
 }
 
-/// The widest a pixel may be (radians, vertically) for a full-resolution composite to
-/// filter it with its neighbours. Measured at 32 steps against the f64 model (test
-/// `the_full_resolution_composite_averages_the_jitter_towards_the_model`'s sky, fov
-/// 70°): the filter cut the RMSE 1.60 → 0.92 % at 1280x720 (0.0019 rad a pixel) and
-/// 1.50 → 1.30 % at 640x360 (0.0039), but raised it 1.74 → 2.63 % at 320x180 (0.0078),
-/// where its blur costs more detail than the noise it removes.
-const FILTER_MAX_PIXEL_ANGLE: f32 = 0.005;
-
-/// Whether a full-resolution cloud image `height` pixels high under a vertical field
-/// of view `fov_y` is filtered (see [`FILTER_MAX_PIXEL_ANGLE`]).
-fn filters_rays(fov_y: f32, height: u32) -> bool {
-    let pixel = 2.0 * (0.5 * fov_y).tan() / height.max(1) as f32;
-    pixel <= FILTER_MAX_PIXEL_ANGLE
-}
-
-/// The uniform for `clouds` seen from `camera` at `aspect`.
-fn uniform(clouds: &CloudFrame, camera: &CameraView, aspect: f32) -> Uniform {
-    let p = &clouds.params;
-    let at_origin = CameraView {
-        position: glam::Vec3::ZERO,
-        ..*camera
-    };
-    let inv = extract::view_projection(&at_origin, aspect).inverse();
-    let v4 = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
-    Uniform {
-        inv_view_proj: inv.to_cols_array_2d(),
-        camera: camera.position.extend(camera.near).to_array(),
-        forward: camera
-            .forward
-            .normalize_or(glam::Vec3::NEG_Z)
-            .extend(clouds.frame as f32)
-            .to_array(),
-        sun_dir: v4(p.sun_dir, p.g_forward),
-        sun_color: v4(p.sun_color, p.g_back),
-        ambient: v4(p.ambient, p.back_weight),
-        layer: [
-            p.bottom as f32,
-            p.top as f32,
-            p.coverage as f32,
-            p.extinction as f32,
-        ],
-        shape: [
-            p.base_scale as f32,
-            p.detail_scale as f32,
-            p.detail_strength as f32,
-            p.range as f32,
-        ],
-        wind: [
-            p.wind.x as f32,
-            p.wind.y as f32,
-            light_march_length(p) as f32,
-            0.0,
-        ],
-        counts: [clouds.steps, clouds.light_steps, clouds.divisor.max(1), 0],
-        temporal: [0.0; 4],
-        prev_view_proj: glam::Mat4::IDENTITY.to_cols_array_2d(),
-        motion: [0.0; 4],
-    }
-}
-
 impl Pass for CloudPass {
     fn name(&self) -> &'static str {
         "clouds"
@@ -446,6 +370,13 @@ impl Pass for CloudPass {
             self.rebuild(gpu.device, frame, divisor, clouds.temporal);
         }
         let mut u = uniform(clouds, &inputs.scene.camera, frame.aspect());
+        let p = &clouds.params;
+        self.rows = cloud_rows(
+            glam::Mat4::from_cols_array_2d(&u.inv_view_proj),
+            inputs.scene.camera.position.y,
+            (p.bottom as f32, p.top as f32, p.range as f32),
+            frame.size,
+        );
         let full_size = divisor == 1 || clouds.temporal;
         u.counts[3] = u32::from(full_size && filters_rays(inputs.scene.camera.fov_y, frame.size.1));
         let view_proj = extract::view_projection(&inputs.scene.camera, frame.aspect());
@@ -476,32 +407,45 @@ impl Pass for CloudPass {
 
     fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
         let targets = &self.targets;
+        let (width, height) = ctx.frame.size;
+        let rows = self.rows;
+        // What each stage must draw for the composite's rows: the resolve one row more
+        // either side (the neighbour filter), the march a texel more (the upsampling).
+        let resolved = rows.map(|r| target_rows(r, 1, 2, height));
+        let marched = match (self.temporal, resolved) {
+            (true, Some(r)) => Some(target_rows(r, targets.divisor, 1, height)),
+            (false, Some(_)) => rows.map(|r| target_rows(r, targets.divisor, 2, height)),
+            (_, None) => None,
+        };
         {
             let colors = [
-                Some(super::color_attachment(
-                    &targets.color.view,
-                    Some(wgpu::Color::BLACK),
-                )),
+                Some(super::color_attachment(&targets.color.view, Some(NO_CLOUD))),
                 Some(super::color_attachment(
                     &targets.depth.view,
-                    Some(wgpu::Color::BLACK),
+                    Some(NOTHING_MET),
                 )),
             ];
             let mut pass = ctx.render_pass_into("cloud march", &colors, None, (true, false));
-            pass.set_pipeline(&self.march);
-            pass.set_bind_group(0, &targets.march, &[]);
-            pass.draw(0..3, 0..1);
+            if let Some(span) = marched {
+                draw_rows(&mut pass, width.div_ceil(targets.divisor.max(1)), span);
+                pass.set_pipeline(&self.march);
+                pass.set_bind_group(0, &targets.march, &[]);
+                pass.draw(0..3, 0..1);
+            }
         }
         if self.temporal {
-            self.history.encode(ctx);
+            self.history.encode(ctx, resolved, rows);
             return;
         }
         let frame = ctx.frame;
         let color = super::color_attachment(&frame.hdr.view, None);
         let mut pass = ctx.render_pass("cloud composite", color, None, (false, true));
-        pass.set_pipeline(&self.composite);
-        pass.set_bind_group(0, &targets.composite, &[]);
-        pass.draw(0..3, 0..1);
+        if let Some(span) = rows {
+            draw_rows(&mut pass, width, span);
+            pass.set_pipeline(&self.composite);
+            pass.set_bind_group(0, &targets.composite, &[]);
+            pass.draw(0..3, 0..1);
+        }
     }
 
     fn reload_shader(
@@ -520,25 +464,5 @@ impl Pass for CloudPass {
         [self.march, self.composite] = own;
         self.history.use_pipelines(history);
         Ok(true)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn only_narrow_pixels_are_filtered() {
-        let fov = 70f32.to_radians();
-        assert!(filters_rays(fov, 720) && filters_rays(fov, 360));
-        assert!(!filters_rays(fov, 180), "320x180's pixels are too wide");
-        assert!(
-            !filters_rays(fov, 0),
-            "a zero height is one pixel, not a division by 0"
-        );
-        assert!(
-            !filters_rays(f32::NAN, 720),
-            "a NaN field of view filters nothing"
-        );
     }
 }

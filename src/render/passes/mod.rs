@@ -3,7 +3,9 @@
 
 pub mod bloom;
 pub mod cloud_history;
+pub mod cloud_rows;
 pub mod cloud_shadow;
+mod cloud_uniform;
 pub mod clouds;
 pub mod mesh;
 pub mod shadows;
