@@ -116,8 +116,10 @@ struct Instance {
     @location(8) inv_scale_sq: vec4<f32>,
 };
 
+// Positions are `@invariant`: the depth prepass (`vs_depth`) must compute exactly the
+// depth the lit pass then tests against with ≥.
 struct VertexOut {
-    @builtin(position) clip: vec4<f32>,
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,
@@ -132,6 +134,14 @@ fn transform_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>, in
     out.normal = (model * vec4<f32>(normal * inst.inv_scale_sq.xyz, 0.0)).xyz;
     out.color = color;
     return out;
+}
+
+// The depth prepass: positions only, the same arithmetic as `transform_vertex`.
+@vertex
+fn vs_depth(@location(0) position: vec3<f32>, inst: Instance) -> @builtin(position) @invariant vec4<f32> {
+    let model = mat4x4<f32>(inst.m0, inst.m1, inst.m2, inst.m3);
+    let world = model * vec4<f32>(position, 1.0);
+    return frame.view_proj * world;
 }
 
 @vertex
@@ -486,7 +496,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
 // ---- Textured materials -------------------------------------------------------------
 
 struct TexturedOut {
-    @builtin(position) clip: vec4<f32>,
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) tangent: vec4<f32>,

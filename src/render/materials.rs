@@ -307,6 +307,11 @@ impl MaterialBindings {
         })
     }
 
+    /// Whether material `id` is known (and so [`MaterialBindings::bind`] draws it).
+    pub fn has(&self, id: MaterialId) -> bool {
+        (id.0 as usize) < self.texture_groups.len()
+    }
+
     /// Binds material `id`'s uniform (group 1) and maps (group 2); false if unknown.
     pub fn bind(&self, pass: &mut wgpu::RenderPass<'_>, id: MaterialId) -> bool {
         let Some(maps) = self.texture_groups.get(id.0 as usize) else {

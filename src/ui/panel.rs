@@ -59,7 +59,10 @@ const GROUPS: &[(&str, &[&str])] = &[
             "step_height",
         ],
     ),
-    ("Light culling", &["light_culling", "light_debug"]),
+    (
+        "Culling",
+        &["depth_prepass", "light_culling", "light_debug"],
+    ),
     (
         "Shadows",
         &[

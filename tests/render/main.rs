@@ -17,6 +17,7 @@ mod mesh_cases;
 mod overlay;
 mod parallax;
 mod post;
+mod prepass;
 mod reload;
 mod shaders;
 mod shadows;

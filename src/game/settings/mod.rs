@@ -89,6 +89,9 @@ pub struct Settings {
     pub wind_direction: f32,
     /// How pixels find their lights; default [`LightCulling::Clustered`].
     pub light_culling: LightCulling,
+    /// Draw the scene's depth first, so each pixel is shaded once however many
+    /// surfaces cover it; default on.
+    pub depth_prepass: bool,
     /// Colour pixels by how many point and spot lights they test (their cluster's
     /// list; with culling off, all): black 0, blue 1, cyan 2–3, green 4–7, yellow
     /// 8–15, orange 16–31, red 32–63, magenta 64–127, white more; default off.
@@ -226,6 +229,7 @@ impl Default for Settings {
             wind_speed: 10.0,
             wind_direction: 45.0,
             light_culling: LightCulling::Clustered,
+            depth_prepass: true,
             light_debug: false,
             shadows: true,
             shadow_resolution: 2048.0,

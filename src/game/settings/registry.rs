@@ -293,6 +293,11 @@ pub const SETTINGS: &[SettingInfo] = &[
             set: |s, i| s.light_culling = LightCulling::ALL[i.min(LightCulling::ALL.len() - 1)],
         },
     },
+    toggle(
+        "depth_prepass",
+        "draw depth first, shade each pixel once",
+        |s| &mut s.depth_prepass,
+    ),
     toggle("light_debug", "colour pixels by light count", |s| {
         &mut s.light_debug
     }),

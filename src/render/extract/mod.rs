@@ -148,6 +148,8 @@ pub struct RenderScene {
     pub tone_curve: ToneCurve,
     /// Dither before the 8-bit write.
     pub dither: bool,
+    /// Depth is drawn before the lit pass, which then shades only visible surfaces.
+    pub depth_prepass: bool,
     /// Bloom settings.
     pub bloom: BloomParams,
     /// Cloud settings.

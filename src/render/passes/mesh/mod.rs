@@ -1,5 +1,6 @@
 //! The forward pass: lit, instanced meshes into the HDR target.
 
+mod draw;
 mod pipelines;
 
 use bytemuck::{Pod, Zeroable};
@@ -8,7 +9,7 @@ use super::cloud_shadow::ShadowArea;
 use super::shadows::{CasterDraw, ShadowBindings};
 use super::{Encode, FrameInputs, FrameResources, Gpu, Pass};
 use crate::render::clusters::{self, ClusterBuffer, ClusterView};
-use crate::render::extract::{self, BatchKind, InstanceRaw, RenderScene};
+use crate::render::extract::{self, InstanceRaw, RenderScene};
 use crate::render::lights::LightBuffer;
 use crate::render::materials::MaterialBindings;
 use crate::render::meshes::MeshCache;
@@ -60,6 +61,8 @@ pub struct MeshPass {
     /// What the pipelines are built from, kept to rebuild them (another variant, a
     /// reloaded shader).
     pipeline_layout: wgpu::PipelineLayout,
+    /// The prepass's layout: the frame group alone.
+    depth_layout: wgpu::PipelineLayout,
     shader: wgpu::ShaderModule,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
@@ -144,7 +147,13 @@ impl MeshPass {
             ],
             immediate_size: 0,
         });
-        let pipelines = MeshPipelines::new(device, &layout, &shader, MeshVariant::default());
+        let depth_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mesh depth prepass layout"),
+            bind_group_layouts: &[Some(&frame_layout)],
+            immediate_size: 0,
+        });
+        let layouts = (&layout, &depth_layout);
+        let pipelines = MeshPipelines::new(device, layouts, &shader, MeshVariant::default());
         let frame_buffer = util::writable_buffer(
             device,
             "frame uniform",
@@ -164,6 +173,7 @@ impl MeshPass {
         Self {
             pipelines,
             pipeline_layout: layout,
+            depth_layout,
             shader,
             frame_layout,
             frame_buffer,
@@ -357,9 +367,9 @@ impl MeshPass {
         if variant == self.pipelines.variant {
             return;
         }
-        let (layout, shader) = (&self.pipeline_layout, &self.shader);
+        let (layouts, shader) = ((&self.pipeline_layout, &self.depth_layout), &self.shader);
         match crate::render::shaders::build(device, "mesh.wgsl", || {
-            MeshPipelines::new(device, layout, shader, variant)
+            MeshPipelines::new(device, layouts, shader, variant)
         }) {
             Ok(pipelines) => self.pipelines = pipelines,
             Err(e) => {
@@ -367,48 +377,6 @@ impl MeshPass {
                 self.pipelines.variant = variant;
             }
         }
-    }
-
-    /// Records one instanced draw per batch.
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {
-        let mut stats = DrawStats::default();
-        pass.set_bind_group(0, &self.frame_group, &[]);
-        for batch in &scene.batches {
-            let Some(mesh) = self.meshes.get(batch.shape) else {
-                continue;
-            };
-            if !self.materials.bind(pass, batch.material) {
-                continue;
-            }
-            pass.set_vertex_buffer(0, mesh.positions.slice(..));
-            pass.set_vertex_buffer(1, mesh.normals.slice(..));
-            // A material may ask for a stream the mesh lacks (vertex colours on a cube):
-            // it is then drawn plain rather than not at all.
-            let instance_slot = match (batch.kind, &mesh.colors, &mesh.uvs_tangents) {
-                (BatchKind::Colored, Some(colors), _) => {
-                    pass.set_pipeline(&self.pipelines.colored);
-                    pass.set_vertex_buffer(2, colors.slice(..));
-                    3
-                }
-                (BatchKind::Textured, _, Some((uvs, tangents))) => {
-                    pass.set_pipeline(&self.pipelines.textured);
-                    pass.set_vertex_buffer(2, uvs.slice(..));
-                    pass.set_vertex_buffer(3, tangents.slice(..));
-                    4
-                }
-                _ => {
-                    pass.set_pipeline(&self.pipelines.plain);
-                    2
-                }
-            };
-            pass.set_vertex_buffer(instance_slot, self.instance_buffer.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            let instances = batch.first_instance..batch.first_instance + batch.count;
-            pass.draw_indexed(0..mesh.index_count, 0, instances);
-            stats.draw_calls += 1;
-            stats.triangles += (mesh.index_count / 3) as u64 * batch.count as u64;
-        }
-        stats
     }
 }
 
@@ -456,17 +424,25 @@ impl Pass for MeshPass {
 
     fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>) {
         let frame = ctx.frame;
-        let depth = wgpu::RenderPassDepthStencilAttachment {
+        let prepass = self.pipelines.variant.prepass;
+        let depth = |load| wgpu::RenderPassDepthStencilAttachment {
             view: &frame.depth.view,
-            // Reversed-Z: clear to the far plane, which is 0; kept for later passes.
             depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(0.0),
+                load,
                 store: wgpu::StoreOp::Store,
             }),
             stencil_ops: None,
         };
+        // Reversed-Z: clear to the far plane, which is 0; kept for later passes.
+        let clear = wgpu::LoadOp::Clear(0.0);
+        if prepass {
+            let mut pass =
+                ctx.render_pass_into("depth prepass", &[], Some(depth(clear)), (true, false));
+            self.draw_depth(&mut pass, inputs.scene);
+        }
+        let load = if prepass { wgpu::LoadOp::Load } else { clear };
         let color = super::color_attachment(&frame.hdr.view, Some(CLEAR_COLOR));
-        let mut pass = ctx.render_pass("scene pass", color, Some(depth), (true, true));
+        let mut pass = ctx.render_pass("scene pass", color, Some(depth(load)), (!prepass, true));
         self.stats = self.draw(&mut pass, inputs.scene);
     }
 
@@ -478,9 +454,10 @@ impl Pass for MeshPass {
         if shader.name != "mesh.wgsl" {
             return Ok(false);
         }
-        let (layout, variant) = (&self.pipeline_layout, self.pipelines.variant);
+        let layouts = (&self.pipeline_layout, &self.depth_layout);
+        let variant = self.pipelines.variant;
         self.pipelines = crate::render::shaders::build(device, shader.shown_as, || {
-            MeshPipelines::new(device, layout, shader.module, variant)
+            MeshPipelines::new(device, layouts, shader.module, variant)
         })?;
         self.shader = shader.module.clone();
         Ok(true)

@@ -18,6 +18,9 @@ pub struct MeshVariant {
     pub shadow_debug: bool,
     /// Some spot light has a shadow map (see [`any_spot_maps`]).
     pub spot_maps: bool,
+    /// A depth prepass ran: the lit pass tests depth for equality (≥ on reversed-Z)
+    /// and writes none.
+    pub prepass: bool,
 }
 
 impl MeshVariant {
@@ -27,10 +30,12 @@ impl MeshVariant {
             light_debug: scene.light_debug,
             shadow_debug: scene.shadows.debug,
             spot_maps: any_spot_maps(&scene.shadows, &scene.lights),
+            prepass: scene.depth_prepass,
         }
     }
 
-    /// The pipeline constants, by their names in `mesh.wgsl`.
+    /// The pipeline constants, by their names in `mesh.wgsl` (the prepass is
+    /// pipeline state, not a constant).
     fn constants(self) -> [(&'static str, f64); 3] {
         let flag = |on: bool| f64::from(u8::from(on));
         [
@@ -49,6 +54,8 @@ pub struct MeshPipelines {
     pub colored: wgpu::RenderPipeline,
     /// Materials with maps.
     pub textured: wgpu::RenderPipeline,
+    /// The depth prepass: every batch, positions only, no colour.
+    pub depth: wgpu::RenderPipeline,
     /// What they were compiled for; after a failed rebuild, what was asked for, so the
     /// rebuild is not retried every frame (a shader reload tries it again).
     pub variant: MeshVariant,
@@ -64,10 +71,11 @@ const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array!
 ];
 
 impl MeshPipelines {
-    /// Compiles the three pipelines of `shader` for `variant`.
+    /// Compiles the pipelines of `shader` for `variant`: the lit ones on `layout`,
+    /// the prepass on `depth_layout` (the frame group only).
     pub fn new(
         device: &wgpu::Device,
-        layout: &wgpu::PipelineLayout,
+        (layout, depth_layout): (&wgpu::PipelineLayout, &wgpu::PipelineLayout),
         shader: &wgpu::ShaderModule,
         variant: MeshVariant,
     ) -> Self {
@@ -78,9 +86,65 @@ impl MeshPipelines {
             plain,
             colored,
             textured,
+            depth: depth_pipeline(device, depth_layout, shader),
             variant,
         }
     }
+}
+
+/// Reversed-Z depth: nearer is larger. After a prepass the depth buffer already holds
+/// the nearest surface, so the lit pass shades only fragments at exactly that depth.
+fn depth_state(prepass: bool) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(!prepass),
+        depth_compare: Some(if prepass {
+            wgpu::CompareFunction::GreaterEqual
+        } else {
+            wgpu::CompareFunction::Greater
+        }),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
+fn instance_stream() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<InstanceRaw>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &INSTANCE_ATTRIBUTES,
+    }
+}
+
+fn depth_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    shader: &wgpu::ShaderModule,
+) -> wgpu::RenderPipeline {
+    let position = wgpu::VertexBufferLayout {
+        array_stride: 12,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &POSITION_ATTRIBUTE,
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("mesh depth prepass"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_depth"),
+            compilation_options: Default::default(),
+            buffers: &[Some(position), Some(instance_stream())],
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
+        depth_stencil: Some(depth_state(false)),
+        multisample: Default::default(),
+        fragment: None,
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 fn pipeline(
@@ -99,11 +163,7 @@ fn pipeline(
         stream(12, &POSITION_ATTRIBUTE[..]),
         stream(12, &NORMAL_ATTRIBUTE[..]),
     );
-    let instance = wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<InstanceRaw>() as u64,
-        step_mode: wgpu::VertexStepMode::Instance,
-        attributes: &INSTANCE_ATTRIBUTES,
-    };
+    let instance = instance_stream();
     let mut buffers = vec![Some(position), Some(normal)];
     let (label, vs, fs) = match kind {
         BatchKind::Plain => ("mesh plain", "vs_main", "fs_main"),
@@ -132,14 +192,7 @@ fn pipeline(
             cull_mode: Some(wgpu::Face::Back),
             ..Default::default()
         },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            // Reversed-Z: nearer is larger.
-            depth_compare: Some(wgpu::CompareFunction::Greater),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
+        depth_stencil: Some(depth_state(variant.prepass)),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module: shader,
