@@ -263,10 +263,12 @@ fn spot_shadow(k: u32, i: u32, s: Surface) -> f32 {
     return map_visibility(shadows.spots[k], q, shadows.counts.x + k);
 }
 
-// Whether light `i` has a spot map this frame (it is then shaded in a loop of its own).
-fn has_spot_map(i: u32) -> bool {
+// Which spot maps belong to light `i` this frame, as bits (map k: bit k); such a
+// light is shaded in a loop of its own.
+fn spot_map_bits(i: u32) -> u32 {
     let used = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(shadows.counts.z);
-    return any(select(vec4<bool>(false), shadows.spot_slots == vec4<u32>(i), used));
+    let mine = used & (shadows.spot_slots == vec4<u32>(i));
+    return dot(select(vec4<u32>(0u), vec4<u32>(1u, 2u, 4u, 8u), mine), vec4<u32>(1u));
 }
 
 // The shadow on global light `i` (the sun, other directional and unbounded lights):
@@ -452,24 +454,33 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
         first = cluster_word(2u * cluster);
         visited = cluster_word(2u * cluster + 1u);
     }
+    var spot_maps = 0u;
     for (var k = 0u; k < visited; k++) {
         var i = first + k;
         if use_lists {
             i = cluster_word(i);
         }
-        // The few lights with a spot map are shaded after the lists, so the lists'
-        // loop holds no shadow lookup: a CPU rasterizer would run one, masked, for
-        // every light of every list.
-        if in_range(i, s.p) && !(SPOT_MAPS && has_spot_map(i)) {
+        // The few lights with a spot map are only noted here and shaded after the
+        // list, so this loop holds no shadow lookup: a CPU rasterizer would run one,
+        // masked, for every light of every list.
+        var mapped = 0u;
+        if SPOT_MAPS {
+            mapped = spot_map_bits(i);
+            spot_maps |= mapped;
+        }
+        if in_range(i, s.p) && mapped == 0u {
             color += shade(i, s, 1.0);
         }
     }
-    if SPOT_MAPS {
-        for (var k = 0u; k < shadows.counts.z; k++) {
-            let i = shadows.spot_slots[k];
-            if in_range(i, s.p) {
-                color += shade(i, s, spot_shadow(k, i, s));
-            }
+    // Only the spot maps this pixel's list names: a loop ends once no lane has work,
+    // so pixels away from every shadowed spot (most of them) skip it, where an `if`
+    // would cost them its full price.
+    while SPOT_MAPS && spot_maps != 0u {
+        let k = firstTrailingBit(spot_maps);
+        spot_maps &= spot_maps - 1u;
+        let i = shadows.spot_slots[k];
+        if in_range(i, s.p) {
+            color += shade(i, s, spot_shadow(k, i, s));
         }
     }
     if LIGHT_DEBUG {
