@@ -4,6 +4,7 @@
 //! [`Running::frame`]: input → `Game::frame` → extract → prepare → acquire → encode
 //! → submit → present.
 
+mod handler;
 mod keys;
 mod reload;
 mod state;
@@ -13,16 +14,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use glam::Vec2;
-use winit::application::ApplicationHandler;
 use winit::error::ExternalError;
-use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::PhysicalKey;
-use winit::window::{CursorGrabMode, Window, WindowId};
+use winit::window::{CursorGrabMode, Window};
 
 use crate::config::Persisted;
-use crate::game::{Game, Key, Settings};
+use crate::game::{Game, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Output, Renderer, UiFrame};
@@ -430,111 +427,6 @@ impl Running {
         event_loop.set_control_flow(ControlFlow::Wait);
         self.window.request_redraw();
         Ok(())
-    }
-}
-
-impl ApplicationHandler for App {
-    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.running.is_some() {
-            return;
-        }
-        match self.start(event_loop) {
-            Ok(running) => self.running = Some(running),
-            Err(e) => {
-                self.error = Some(e);
-                event_loop.exit();
-            }
-        }
-    }
-
-    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
-        let Some(running) = self.running.as_mut() else {
-            return;
-        };
-        // egui sees every event first; what it consumes (a click on the panel, typing
-        // into a field) never reaches the game.
-        let consumed = running
-            .egui_input
-            .on_window_event(&running.window, &event)
-            .consumed;
-        match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
-            WindowEvent::Destroyed => {
-                // Closed from outside (XDestroyWindow): nothing of it may be touched
-                // again, so the settings are saved and everything is dropped now.
-                log::info!("the window was closed");
-                self.save_settings();
-                self.running = None;
-                event_loop.exit();
-            }
-            WindowEvent::Resized(size) => running.resize(size.width, size.height),
-            WindowEvent::Occluded(occluded) => {
-                running.occluded = occluded;
-                // Shown again: look at the minimized state now, not in up to 250 ms.
-                running.next_state_check = Instant::now();
-            }
-            WindowEvent::Focused(focused) => {
-                running.next_state_check = Instant::now();
-                if !focused {
-                    running.keys.clear();
-                    self.events.push(Buffered::FocusLost);
-                    running.set_grab(false);
-                }
-            }
-            WindowEvent::MouseInput {
-                state: ElementState::Pressed,
-                button: MouseButton::Left,
-                ..
-            } if !running.grabbed && !consumed && !running.panel_open => running.set_grab(true),
-            WindowEvent::KeyboardInput { .. } if consumed => {}
-            WindowEvent::KeyboardInput { event, .. } => {
-                let PhysicalKey::Code(code) = event.physical_key else {
-                    return;
-                };
-                let Some(buffered) = running.keys.event(code, event.state) else {
-                    return;
-                };
-                if buffered == Buffered::Press(Key::Escape) {
-                    running.set_grab(false);
-                }
-                self.events.push(buffered);
-            }
-            WindowEvent::RedrawRequested => {
-                if let Err(e) = running.frame(&mut self.events) {
-                    self.error = Some(RunError::Gpu(e));
-                    event_loop.exit();
-                    return;
-                }
-                if self.last_save.elapsed().as_secs_f32() >= 0.5 {
-                    self.last_save = Instant::now();
-                    self.save_settings();
-                }
-            }
-            _ => {}
-        }
-    }
-
-    fn device_event(&mut self, _: &ActiveEventLoop, _: DeviceId, event: DeviceEvent) {
-        if let (Some(running), DeviceEvent::MouseMotion { delta }) = (&self.running, event)
-            && running.grabbed
-        {
-            self.events
-                .push(Buffered::Mouse(Vec2::new(delta.0 as f32, delta.1 as f32)));
-        }
-    }
-
-    fn exiting(&mut self, _: &ActiveEventLoop) {
-        self.save_settings();
-    }
-
-    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(running) = self.running.as_mut() else {
-            return;
-        };
-        if let Err(e) = running.schedule(event_loop) {
-            self.error = Some(RunError::Gpu(e));
-            event_loop.exit();
-        }
     }
 }
 

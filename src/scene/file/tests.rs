@@ -1,3 +1,4 @@
+use super::errors::{closest_name, edit_distance};
 use super::*;
 use crate::scene::{assets_dir, default_scene};
 
