@@ -412,10 +412,10 @@ impl Pass for CloudPass {
         // What each stage must draw for the composite's rows: the resolve one row more
         // either side (the neighbour filter), the march a texel more (the upsampling).
         let resolved = rows.map(|r| target_rows(r, 1, 2, height));
-        let marched = match (self.temporal, resolved) {
-            (true, Some(r)) => Some(target_rows(r, targets.divisor, 1, height)),
-            (false, Some(_)) => rows.map(|r| target_rows(r, targets.divisor, 2, height)),
-            (_, None) => None,
+        let marched = if self.temporal {
+            resolved.map(|r| target_rows(r, targets.divisor, 1, height))
+        } else {
+            rows.map(|r| target_rows(r, targets.divisor, 2, height))
         };
         {
             let colors = [
