@@ -424,7 +424,8 @@ impl Pass for MeshPass {
 
     fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>) {
         let frame = ctx.frame;
-        let prepass = self.pipelines.variant.prepass;
+        // As built: lit pipelines made for a prepass draw nothing without one.
+        let prepass = self.pipelines.prepass;
         let depth = |load| wgpu::RenderPassDepthStencilAttachment {
             view: &frame.depth.view,
             depth_ops: Some(wgpu::Operations {

@@ -59,6 +59,9 @@ pub struct MeshPipelines {
     /// What they were compiled for; after a failed rebuild, what was asked for, so the
     /// rebuild is not retried every frame (a shader reload tries it again).
     pub variant: MeshVariant,
+    /// Whether the lit pipelines test against a prepass's depth (what they were built
+    /// for, which `variant` may not say after a failed rebuild).
+    pub prepass: bool,
 }
 
 const POSITION_ATTRIBUTE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
@@ -88,6 +91,7 @@ impl MeshPipelines {
             textured,
             depth: depth_pipeline(device, depth_layout, shader),
             variant,
+            prepass: variant.prepass,
         }
     }
 }
