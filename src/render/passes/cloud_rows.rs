@@ -13,7 +13,7 @@ use glam::{Mat4, Vec3, Vec4};
 /// side of drawing.
 const SLOPE_SLACK: f32 = 2e-4;
 
-/// Rows `[first, end)` of a `size`-pixel image whose rays can meet the slab
+/// Rows `[first, end)` of an image `height` pixels high whose rays can meet the slab
 /// `bottom..top` within `range` of an eye at height `eye_y`, or `None` when no row
 /// can. `inv_view_proj` maps clip space to directions from the eye (the clouds'
 /// uniform matrix, camera at the origin). Rows are whole pixels, one row of margin
@@ -22,9 +22,9 @@ pub fn cloud_rows(
     inv_view_proj: Mat4,
     eye_y: f32,
     (bottom, top, range): (f32, f32, f32),
-    size: (u32, u32),
+    height: u32,
 ) -> Option<(u32, u32)> {
-    let height = size.1.max(1);
+    let height = height.max(1);
     // NaN anywhere fails one of these, and then no row can see the layer.
     let sane = range > 0.0 && top > bottom && eye_y.is_finite();
     if !sane {
@@ -39,17 +39,16 @@ pub fn cloud_rows(
     } else {
         ((eye_y - top) / range, -1.0)
     };
-    let reaches = |y_ndc: f32| steepest_climb(inv_view_proj, y_ndc, sign) > slope - SLOPE_SLACK;
-    // A row qualifies if its top edge, centre or bottom edge does (the direction's
-    // height is smooth across a row, so its extremes are at the edges).
-    let row_reaches = |row: u32| {
-        [0.0, 0.5, 1.0].iter().any(|&f| {
-            let y = row as f32 + f;
-            reaches(1.0 - 2.0 * y / height as f32)
-        })
+    // Row boundary k is the top edge of row k. The direction's height is smooth and
+    // monotonic across one row, so a row can see the layer if one of its two edges can.
+    let edge_reaches = |k: u32| {
+        let y_ndc = 1.0 - 2.0 * k as f32 / height as f32;
+        steepest_climb(inv_view_proj, y_ndc, sign) > slope - SLOPE_SLACK
     };
-    let first = (0..height).find(|&r| row_reaches(r))?;
-    let last = (first..height).rev().find(|&r| row_reaches(r))?;
+    let mut reaching = (0..=height).filter(|&k| edge_reaches(k));
+    let first_edge = reaching.next()?;
+    let last_edge = reaching.next_back().unwrap_or(first_edge);
+    let (first, last) = (first_edge.saturating_sub(1), last_edge.min(height - 1));
     Some((first.saturating_sub(1), (last + 2).min(height)))
 }
 
@@ -62,7 +61,8 @@ fn steepest_climb(inv_view_proj: Mat4, y_ndc: f32, sign: f32) -> f32 {
         let p = inv_view_proj * Vec4::new(x, y_ndc, 1.0, 1.0);
         p.truncate() / p.w
     };
-    let (a, b) = (unproject(0.0), unproject(1.0) - unproject(0.0));
+    let a = unproject(0.0);
+    let b = unproject(1.0) - a;
     let nearest = if b.length_squared() > 0.0 {
         (-a.dot(b) / b.length_squared()).clamp(-1.0, 1.0)
     } else {
@@ -70,7 +70,7 @@ fn steepest_climb(inv_view_proj: Mat4, y_ndc: f32, sign: f32) -> f32 {
     };
     [-1.0, nearest, 1.0]
         .iter()
-        .map(|&x| sign * unproject(x).normalize_or_zero().y)
+        .map(|&x| sign * (a + x * b).normalize_or_zero().y)
         .fold(f32::NEG_INFINITY, f32::max)
 }
 
@@ -158,7 +158,7 @@ mod tests {
                     let (p, w) = (pitch.to_radians(), yaw.to_radians());
                     let forward = Vec3::new(p.cos() * w.sin(), p.sin(), -p.cos() * w.cos());
                     let inv = inverse_at_origin(forward, 70.0, 16.0 / 9.0);
-                    let rows = cloud_rows(inv, eye_y, slab, size);
+                    let rows = cloud_rows(inv, eye_y, slab, size.1);
                     for y in 0..size.1 {
                         let inside = rows.is_some_and(|(a, b)| (a..b).contains(&y));
                         for x in 0..size.0 {
@@ -198,7 +198,7 @@ mod tests {
     fn the_default_view_draws_clouds_in_its_upper_third_only() {
         let pitch = -2.864789f32.to_radians();
         let inv = inverse_at_origin(Vec3::new(0.0, pitch.sin(), -pitch.cos()), 70.0, 16.0 / 9.0);
-        let (first, end) = cloud_rows(inv, 1.7, (900.0, 2000.0, 4000.0), (1280, 720)).unwrap();
+        let (first, end) = cloud_rows(inv, 1.7, (900.0, 2000.0, 4000.0), 720).unwrap();
         assert_eq!(first, 0);
         assert!((180..260).contains(&end), "rows 0..{end}");
     }
@@ -207,20 +207,14 @@ mod tests {
     fn inside_the_layer_every_row_and_with_no_range_none() {
         let inv = inverse_at_origin(Vec3::NEG_Z, 70.0, 1.0);
         assert_eq!(
-            cloud_rows(inv, 1000.0, (900.0, 2000.0, 10.0), (8, 8)),
+            cloud_rows(inv, 1000.0, (900.0, 2000.0, 10.0), 8),
             Some((0, 8))
         );
-        assert_eq!(cloud_rows(inv, 1.7, (900.0, 2000.0, 0.0), (8, 8)), None);
-        assert_eq!(
-            cloud_rows(inv, f32::NAN, (900.0, 2000.0, 4000.0), (8, 8)),
-            None
-        );
-        assert_eq!(
-            cloud_rows(inv, 1.7, (900.0, 2000.0, f32::NAN), (8, 8)),
-            None
-        );
+        assert_eq!(cloud_rows(inv, 1.7, (900.0, 2000.0, 0.0), 8), None);
+        assert_eq!(cloud_rows(inv, f32::NAN, (900.0, 2000.0, 4000.0), 8), None);
+        assert_eq!(cloud_rows(inv, 1.7, (900.0, 2000.0, f32::NAN), 8), None);
         // Looking level from the ground with a short range: the layer is out of reach.
-        assert_eq!(cloud_rows(inv, 1.7, (900.0, 2000.0, 100.0), (8, 8)), None);
+        assert_eq!(cloud_rows(inv, 1.7, (900.0, 2000.0, 100.0), 8), None);
     }
 
     #[test]

@@ -375,7 +375,7 @@ impl Pass for CloudPass {
             glam::Mat4::from_cols_array_2d(&u.inv_view_proj),
             inputs.scene.camera.position.y,
             (p.bottom as f32, p.top as f32, p.range as f32),
-            frame.size,
+            frame.size.1,
         );
         let full_size = divisor == 1 || clouds.temporal;
         u.counts[3] = u32::from(full_size && filters_rays(inputs.scene.camera.fov_y, frame.size.1));
