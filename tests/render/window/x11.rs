@@ -72,18 +72,50 @@ pub fn tools() -> Option<&'static str> {
     python.filter(|_| missing.is_empty())
 }
 
+/// One window test at a time: two servers starting and stopping side by side have
+/// left a test with a server that never answered (CI, session 8), and the minimised
+/// window's CPU check must not count another test's game.
+static ONE_SERVER_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// An Xvfb server on a free display (it picks one and writes its number).
 pub struct Xvfb {
     _server: Killed,
     /// Its `DISPLAY` value.
     pub display: String,
     python: &'static str,
+    // Declared last so the server has stopped before the next test may start one.
+    _turn: std::sync::MutexGuard<'static, ()>,
 }
 
 impl Xvfb {
-    /// Starts the server; `python` runs the helper script.
+    /// Starts the server; `python` runs the helper script. A server that exits or
+    /// does not answer is started again (three tries), and the last failure is shown.
     pub fn start(python: &'static str) -> Self {
-        let mut child = Command::new("Xvfb")
+        // A test that failed while holding the turn does not stop the others.
+        let turn = ONE_SERVER_AT_A_TIME
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut why = String::new();
+        for _ in 0..3 {
+            match Self::try_start() {
+                Ok((server, display)) => {
+                    return Self {
+                        _server: server,
+                        display,
+                        python,
+                        _turn: turn,
+                    };
+                }
+                Err(e) => why = e,
+            }
+        }
+        panic!("no Xvfb server in three tries; the last: {why}")
+    }
+
+    /// One Xvfb, once it has written its display number and a client can connect.
+    fn try_start() -> Result<(Killed, String), String> {
+        let log = tempfile::NamedTempFile::new().map_err(|e| format!("log file: {e}"))?;
+        let child = Command::new("Xvfb")
             .args([
                 "-displayfd",
                 "1",
@@ -94,25 +126,43 @@ impl Xvfb {
                 "tcp",
             ])
             .stdout(Stdio::piped())
-            .stderr(Stdio::null())
+            .stderr(log.reopen().map_err(|e| format!("log file: {e}"))?)
             .spawn()
-            .expect("start Xvfb");
-        let stdout = child.stdout.take().expect("Xvfb's stdout");
-        let server = Killed(child);
+            .map_err(|e| format!("start Xvfb: {e}"))?;
+        let mut server = Killed(child);
+        let log_text = || std::fs::read_to_string(log.path()).unwrap_or_default();
+        let stdout = server.0.stdout.take().ok_or("no stdout from Xvfb")?;
         let (tx, rx) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let mut line = String::new();
             let _ = std::io::BufReader::new(stdout).read_line(&mut line);
             let _ = tx.send(line);
         });
-        let number = rx
+        // An Xvfb that exits before choosing a display closes its stdout: an empty line.
+        let line = rx
             .recv_timeout(Duration::from_secs(20))
-            .expect("Xvfb reports its display within 20 s");
-        Self {
-            _server: server,
-            display: format!(":{}", number.trim()),
-            python,
+            .map_err(|_| format!("no display number within 20 s; log:\n{}", log_text()))?;
+        let number: u32 = line.trim().parse().map_err(|_| {
+            let status = server.0.try_wait();
+            format!(
+                "display number {line:?} (Xvfb: {status:?}); log:\n{}",
+                log_text()
+            )
+        })?;
+        let display = format!(":{number}");
+        let answers = || {
+            Command::new("timeout")
+                .args(["5", "xdotool", "getdisplaygeometry"])
+                .env("DISPLAY", &display)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status()
+                .is_ok_and(|s| s.success())
+        };
+        if wait_until(Duration::from_secs(20), || answers().then_some(())).is_none() {
+            return Err(format!("{display} does not answer; log:\n{}", log_text()));
         }
+        Ok((server, display))
     }
 
     /// Runs an X client to completion (each has 10 s) and returns its stdout.
@@ -208,11 +258,19 @@ impl<'x> Game<'x> {
             stderr_path,
             shots,
         };
-        game.window = wait_until(Duration::from_secs(60), || {
+        let window = wait_until(Duration::from_secs(60), || {
+            // A game that ended before its window is reported now, not after 60 s.
+            if !matches!(game.process.0.try_wait(), Ok(None)) {
+                return Some(None);
+            }
             let found = x.xdotool(&["search", "--name", "^vidda"]);
-            found.lines().next().map(str::to_string)
-        })
-        .unwrap_or_else(|| game.fail("no vidda window within 60 s"));
+            found.lines().next().map(|id| Some(id.to_string()))
+        });
+        game.window = match window {
+            Some(Some(window)) => window,
+            Some(None) => game.fail("the game ended before its window was seen"),
+            None => game.fail("no vidda window within 60 s"),
+        };
         // Frames run once the renderer and the cloud noise are built.
         game.wait("the first frames", Duration::from_secs(120), |s| {
             s.frame >= 3
