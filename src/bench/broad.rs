@@ -372,9 +372,7 @@ pub fn scan_query(boxes: &[(u32, Aabb)], region: &Aabb, out: &mut Vec<u32>) {
 pub fn build_grid(boxes: &[(u32, Aabb)], levels: usize) -> BroadPhase<u32> {
     let mut grid = BroadPhase::with_levels(DEFAULT_CELL_SIZE, levels);
     grid.reserve(boxes.len());
-    for &(id, aabb) in boxes {
-        grid.insert(id, aabb);
-    }
+    grid.extend(boxes.iter().copied());
     grid
 }
 

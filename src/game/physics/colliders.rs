@@ -63,6 +63,17 @@ impl Colliders {
         self.solid.insert(entity, collider.solid);
     }
 
+    /// Adds or moves each collider in order, as [`Colliders::insert`] would; into an
+    /// empty set (a scene loading) in bulk, see [`BroadPhase::extend`].
+    pub fn extend(&mut self, colliders: impl IntoIterator<Item = (Entity, Collider)>) {
+        let solid = &mut self.solid;
+        self.broad
+            .extend(colliders.into_iter().map(|(entity, collider)| {
+                solid.insert(entity, collider.solid);
+                (entity, collider.aabb)
+            }));
+    }
+
     /// Removes a collider (no-op if absent).
     pub fn remove(&mut self, entity: Entity) {
         self.broad.remove(entity);
@@ -144,16 +155,11 @@ type ChangedHitboxes<'w, 's> = Query<
 /// Change detection compares each component's change tick with this system's last run,
 /// so a move made on a frame that runs no fixed step is still seen by the next step.
 pub fn sync_colliders(mut colliders: ResMut<Colliders>, changed: ChangedHitboxes) {
-    for (entity, transform, hitbox, mesh) in &changed {
+    colliders.extend(changed.iter().map(|(entity, transform, hitbox, mesh)| {
         let aabb = hitbox_aabb(transform, hitbox, mesh);
-        colliders.insert(
-            entity,
-            Collider {
-                aabb,
-                solid: hitbox.solid,
-            },
-        );
-    }
+        let solid = hitbox.solid;
+        (entity, Collider { aabb, solid })
+    }));
 }
 
 /// Observer: takes a hitbox out of the broad phase the moment it is removed or its

@@ -3,7 +3,7 @@
 //! by size class).
 
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hash, Hasher};
+use std::hash::{BuildHasher, BuildHasherDefault, Hash, Hasher};
 
 use glam::{IVec3, Vec4};
 
@@ -195,6 +195,9 @@ pub(super) struct Block {
     pub(super) cap: u32,
 }
 
+/// Bits of [`CellLists::marked`]: 64 KiB, which stays in the L2 cache.
+const MARK_BITS: usize = 1 << 19;
+
 /// Every cell's listings, in blocks of two parallel arenas (x–z faces, then the rest):
 /// no allocation per cell, so building is cheaper and a hash bucket is 16 bytes smaller
 /// than with a `Vec` each. A full block moves to one twice its size; freed blocks are
@@ -202,6 +205,11 @@ pub(super) struct Block {
 #[derive(Clone, Debug)]
 pub(super) struct CellLists<K> {
     pub(super) blocks: HashMap<CellKey, Block, BuildHasherDefault<CellHasher>>,
+    /// One bit per hash of every cell ever listed (a Bloom filter of one hash): most
+    /// cells a query covers are empty, and a clear bit answers that from a small table
+    /// where the block table would miss the cache. Bits are never cleared, so a cell
+    /// emptied since only costs its lookup.
+    marked: Vec<u64>,
     pub(super) xz: Vec<Vec4>,
     pub(super) tails: Vec<Tail<K>>,
     /// Starts of free blocks, by `log2(cap)`.
@@ -212,6 +220,7 @@ impl<K> Default for CellLists<K> {
     fn default() -> Self {
         Self {
             blocks: HashMap::default(),
+            marked: Vec::new(),
             xz: Vec::new(),
             tails: Vec::new(),
             free: Vec::new(),
@@ -237,9 +246,29 @@ impl<K: Copy + Eq> CellLists<K> {
         self.tails.reserve(listings);
     }
 
+    /// Where `key`'s bit is in [`Self::marked`]: a word and a mask.
+    #[inline]
+    fn mark_of(&self, key: CellKey) -> (usize, u64) {
+        let bit = (self.blocks.hasher().hash_one(key) >> 32) as usize & (MARK_BITS - 1);
+        (bit / 64, 1 << (bit % 64))
+    }
+
+    /// Marks `key`'s cell as listed (see [`Self::marked`]).
+    fn mark(&mut self, key: CellKey) {
+        if self.marked.is_empty() {
+            self.marked = vec![0; MARK_BITS / 64];
+        }
+        let (word, mask) = self.mark_of(key);
+        self.marked[word] |= mask;
+    }
+
     /// The listings of `key`'s cell; `None` when it is empty.
     #[inline]
     pub(super) fn get(&self, key: CellKey) -> Option<Slots<'_, K>> {
+        let (word, mask) = self.mark_of(key);
+        if self.marked.get(word)? & mask == 0 {
+            return None;
+        }
         let b = self.blocks.get(&key)?;
         let range = b.start as usize..(b.start + b.len) as usize;
         Some((self.xz.get(range.clone())?, self.tails.get(range)?))
@@ -247,6 +276,7 @@ impl<K: Copy + Eq> CellLists<K> {
 
     /// Adds `listed` to `key`'s cell.
     pub(super) fn push(&mut self, key: CellKey, listed: Listed<K>) {
+        self.mark(key);
         let (xz, tail) = listed.split();
         let block = self.blocks.entry(key).or_insert(Block {
             start: 0,
@@ -303,6 +333,84 @@ impl<K: Copy + Eq> CellLists<K> {
         } else if let Some(b) = self.blocks.get_mut(&key) {
             b.len -= 1;
         }
+    }
+}
+
+/// Listings gathered for [`CellLists::fill`]: each cell's block holds its number (in
+/// `start`) until the counts are known.
+pub(super) struct CellFill<K> {
+    blocks: HashMap<CellKey, Block, BuildHasherDefault<CellHasher>>,
+    counts: Vec<u32>,
+    listings: Vec<(u32, Listed<K>)>,
+}
+
+impl<K: Copy> CellFill<K> {
+    /// Gathers into the (empty) block table of `cells`, keeping what
+    /// [`CellLists::reserve`] made room for, with room for `listings`.
+    pub(super) fn new(cells: &mut CellLists<K>, listings: usize) -> Self {
+        let mut blocks = std::mem::take(&mut cells.blocks);
+        blocks.clear();
+        Self {
+            blocks,
+            counts: Vec::with_capacity(listings),
+            listings: Vec::with_capacity(listings),
+        }
+    }
+
+    /// Notes `listed` for `key`'s cell.
+    pub(super) fn count(&mut self, key: CellKey, listed: Listed<K>) {
+        let next = self.counts.len() as u32;
+        let number = self
+            .blocks
+            .entry(key)
+            .or_insert(Block {
+                start: next,
+                len: 0,
+                cap: 0,
+            })
+            .start;
+        if number == next {
+            self.counts.push(0);
+        }
+        self.counts[number as usize] += 1;
+        self.listings.push((number, listed));
+    }
+}
+
+impl<K: Copy + Eq> CellLists<K> {
+    /// Replaces empty cell lists by `fill`'s listings: one block per cell, its size the
+    /// power of two at or above its count (what [`CellLists::push`] grows by).
+    pub(super) fn fill(&mut self, fill: CellFill<K>) {
+        let CellFill {
+            mut blocks,
+            counts,
+            listings,
+        } = fill;
+        let Some(&(_, first)) = listings.first() else {
+            return;
+        };
+        let mut starts = Vec::with_capacity(counts.len());
+        let mut total = 0u32;
+        for &count in &counts {
+            starts.push(total);
+            total = total.saturating_add(count.next_power_of_two());
+        }
+        for (&key, block) in blocks.iter_mut() {
+            self.mark(key);
+            let number = block.start as usize;
+            (block.len, block.cap) = (counts[number], counts[number].next_power_of_two());
+            block.start = starts[number];
+        }
+        let (_, filler) = first.split();
+        self.xz = vec![Vec4::ZERO; total as usize];
+        self.tails = vec![filler; total as usize];
+        for (number, listed) in listings {
+            let at = &mut starts[number as usize];
+            (self.xz[*at as usize], self.tails[*at as usize]) = listed.split();
+            *at += 1;
+        }
+        self.blocks = blocks;
+        self.free.clear();
     }
 }
 

@@ -125,8 +125,33 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
     /// Inserts `id` with `aabb`, or moves it there if present (incrementally, as
     /// [`BroadPhase::update`]). A non-finite `aabb` removes `id` instead.
     pub fn insert(&mut self, id: K, aabb: Aabb) {
+        self.insert_with(id, aabb, true);
+    }
+
+    /// The same as [`BroadPhase::insert`] of each box in order. Into an empty broad
+    /// phase (a level loading) the cells are filled in one go afterwards: every cell's
+    /// listings are counted, then written once into a block of the right size, instead
+    /// of growing each block listing by listing.
+    pub fn extend(&mut self, boxes: impl IntoIterator<Item = (K, Aabb)>) {
+        let bulk = self.is_empty();
+        for (id, aabb) in boxes {
+            self.insert_with(id, aabb, !bulk);
+        }
+        if bulk {
+            self.list_all();
+        }
+    }
+
+    /// [`BroadPhase::insert`]; with `listing` false the box goes into its level's list
+    /// and the id map only, and [`Self::list_all`] lists its cells later.
+    fn insert_with(&mut self, id: K, aabb: Aabb, listing: bool) {
         if !aabb.is_finite() {
-            self.remove(id);
+            if listing {
+                self.remove(id);
+            } else if let Some(old) = self.entries.remove(&id) {
+                let old = self.placed(old);
+                self.unslot(&old);
+            }
             return;
         }
         let (level, cells) = self.place(&aabb);
@@ -157,6 +182,15 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             slot: entry.slot,
         };
         match old {
+            Some(old) if !listing => {
+                if old.level == level {
+                    self.lists[usize::from(level)][old.slot as usize].1 = aabb;
+                } else {
+                    self.unslot(&old);
+                    self.lists[usize::from(level)].push((id, aabb));
+                }
+            }
+            None if !listing => self.lists[usize::from(level)].push((id, aabb)),
             Some(old) if old.level == level => {
                 // Cells in both ranges keep their listing and only refresh the copy.
                 let old_cells = self.cells_of(&old);
@@ -326,6 +360,27 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
                 cells.push(key, listed);
             }
         });
+    }
+
+    /// Lists every box of every grid level in its cells, into empty cell lists (see
+    /// [`BroadPhase::extend`]).
+    fn list_all(&mut self) {
+        let boxes: usize = self.lists.iter().map(Vec::len).sum();
+        // Small boxes cover 1–8 cells; most cover one or two.
+        let mut fill = CellFill::new(&mut self.cells, boxes.saturating_mul(2));
+        for (level, (list, &inv)) in self.lists.iter().zip(&self.inv_cell).enumerate() {
+            let occupied = &mut self.occupied[level];
+            for &(id, aabb) in list {
+                let range = range_of(&aabb, inv);
+                *occupied = CellRange {
+                    lo: occupied.lo.min(range.lo),
+                    hi: occupied.hi.max(range.hi),
+                };
+                let level = level as u8;
+                range.for_each(|cell| fill.count(CellKey { cell, level }, Listed { id, aabb }));
+            }
+        }
+        self.cells.fill(fill);
     }
 
     /// Undoes [`Self::list`] for `old`, except in the cells of `keep`; emptied cells are

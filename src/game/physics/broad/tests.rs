@@ -264,27 +264,75 @@ proptest! {
         levels in 1usize..=6,
         ops in prop::collection::vec(op(), 1..80),
     ) {
-        let mut bp = BroadPhase::with_levels(size, levels);
-        let mut model: BTreeMap<u16, Aabb> = BTreeMap::new();
-        let (mut got, mut want) = (Vec::new(), Vec::new());
-        for op in ops {
-            match op {
-                Op::Insert(id, b) | Op::Update(id, b) => {
-                    if matches!(op, Op::Insert(..)) { bp.insert(id, b) } else { bp.update(id, b) }
-                    if b.is_finite() { model.insert(id, b); } else { model.remove(&id); }
+        let bp = BroadPhase::with_levels(size, levels);
+        check_ops(bp, BTreeMap::new(), ops)?;
+    }
+
+    /// A bulk load (repeated ids, non-finite boxes, slabs and giants included) answers
+    /// as inserting the boxes one by one, and keeps answering so through later edits.
+    #[test]
+    fn extend_matches_inserting_one_by_one(
+        size in prop_oneof![Just(4.0f32), Just(0.5), Just(37.0)],
+        levels in 1usize..=6,
+        batch in prop::collection::vec((0u16..40, any_box()), 0..60),
+        ops in prop::collection::vec(op(), 1..40),
+    ) {
+        let mut bulk = BroadPhase::with_levels(size, levels);
+        bulk.reserve(batch.len());
+        bulk.extend(batch.iter().copied());
+        let mut model = BTreeMap::new();
+        for &(id, b) in &batch {
+            if b.is_finite() { model.insert(id, b); } else { model.remove(&id); }
+        }
+        // A second batch into a filled broad phase goes box by box.
+        let mut again = bulk.clone();
+        again.extend(batch.iter().rev().copied());
+        let mut model_again = model.clone();
+        for &(id, b) in batch.iter().rev() {
+            if b.is_finite() { model_again.insert(id, b); } else { model_again.remove(&id); }
+        }
+        check_ops(again, model_again, ops.clone())?;
+        check_ops(bulk, model, ops)?;
+    }
+}
+
+/// Runs `ops` on `bp` and on `model` (what `bp` holds), checking every query against
+/// the brute-force oracle, the count after every op, and every id's box at the end.
+fn check_ops(
+    mut bp: BroadPhase<u16>,
+    mut model: BTreeMap<u16, Aabb>,
+    ops: Vec<Op>,
+) -> Result<(), TestCaseError> {
+    let (mut got, mut want) = (Vec::new(), Vec::new());
+    for id in 0..40 {
+        prop_assert_eq!(bp.get(id), model.get(&id).copied());
+    }
+    for op in ops {
+        match op {
+            Op::Insert(id, b) | Op::Update(id, b) => {
+                if matches!(op, Op::Insert(..)) {
+                    bp.insert(id, b)
+                } else {
+                    bp.update(id, b)
                 }
-                Op::Remove(id) => prop_assert_eq!(bp.remove(id), model.remove(&id).is_some()),
-                Op::Query(region) => {
-                    let boxes: Vec<(u16, Aabb)> = model.iter().map(|(&k, &b)| (k, b)).collect();
-                    bp.query(&region, &mut got);
-                    brute_force_query(&boxes, &region, &mut want);
-                    prop_assert_eq!(&got, &want, "region {:?}", region);
+                if b.is_finite() {
+                    model.insert(id, b);
+                } else {
+                    model.remove(&id);
                 }
             }
-            prop_assert_eq!(bp.len(), model.len());
+            Op::Remove(id) => prop_assert_eq!(bp.remove(id), model.remove(&id).is_some()),
+            Op::Query(region) => {
+                let boxes: Vec<(u16, Aabb)> = model.iter().map(|(&k, &b)| (k, b)).collect();
+                bp.query(&region, &mut got);
+                brute_force_query(&boxes, &region, &mut want);
+                prop_assert_eq!(&got, &want, "region {:?}", region);
+            }
         }
-        for id in 0..40 {
-            prop_assert_eq!(bp.get(id), model.get(&id).copied());
-        }
+        prop_assert_eq!(bp.len(), model.len());
     }
+    for id in 0..40 {
+        prop_assert_eq!(bp.get(id), model.get(&id).copied());
+    }
+    Ok(())
 }
