@@ -17,6 +17,7 @@ pub(super) struct CellKey {
 }
 
 impl Hash for CellKey {
+    #[inline]
     fn hash<H: Hasher>(&self, state: &mut H) {
         // Odd multipliers spread neighbouring cells; the hasher folds the result.
         let [x, y, z] = self.cell.to_array().map(|v| v as u32 as u64);
@@ -35,6 +36,7 @@ impl Hash for CellKey {
 pub(super) struct CellHasher(u64);
 
 impl Hasher for CellHasher {
+    #[inline]
     fn finish(&self) -> u64 {
         let wide = u128::from(self.0) * 0x5851_F42D_4C95_7F2D_u128;
         (wide as u64) ^ ((wide >> 64) as u64)
@@ -47,6 +49,7 @@ impl Hasher for CellHasher {
         }
     }
 
+    #[inline]
     fn write_u64(&mut self, v: u64) {
         self.0 = self.0.rotate_left(23) ^ v;
     }
@@ -61,6 +64,7 @@ pub(super) struct CellRange {
 
 impl CellRange {
     /// Number of cells, exact even for ranges spanning all of `i32` (0 when empty).
+    #[inline]
     pub(super) fn count(&self) -> u128 {
         let span = |a: usize| (i64::from(self.hi[a]) - i64::from(self.lo[a]) + 1).max(0) as u128;
         span(0) * span(1) * span(2)
@@ -71,6 +75,7 @@ impl CellRange {
     }
 
     /// Calls `f` for every cell of the range.
+    #[inline]
     pub(super) fn for_each(&self, mut f: impl FnMut(IVec3)) {
         for x in self.lo.x..=self.hi.x {
             for y in self.lo.y..=self.hi.y {
@@ -163,6 +168,7 @@ pub(super) type Slots<'a, K> = (&'a [Vec4], &'a [Tail<K>]);
 pub(super) struct IdHasher(u64);
 
 impl Hasher for IdHasher {
+    #[inline]
     fn finish(&self) -> u64 {
         CellHasher(self.0).finish()
     }
@@ -173,14 +179,17 @@ impl Hasher for IdHasher {
         }
     }
 
+    #[inline]
     fn write_u32(&mut self, v: u32) {
         self.write_u64(u64::from(v));
     }
 
+    #[inline]
     fn write_u64(&mut self, v: u64) {
         self.0 = self.0.rotate_left(23) ^ v;
     }
 
+    #[inline]
     fn write_usize(&mut self, v: usize) {
         self.write_u64(v as u64);
     }
