@@ -36,13 +36,13 @@ struct Row {
     relative_area_error: f64,
     /// Median time to build the positions and indices alone, µs: ours is
     /// `icosphere_geometry` (the same positions and indices as the full build, tested),
-    /// the seed's is its whole build (it makes positions only, un-indexed).
+    /// the seed's is its build without the UV list (positions only, un-indexed).
     geometry_us: f64,
     /// `geometry_us` per triangle, ns.
     geometry_ns_per_triangle: f64,
     /// Median full build time, µs: ours is `Shape::Sphere::build()` (positions,
-    /// normals, UVs, analytic tangents, indices); none for the seed, which makes
-    /// nothing beyond its positions.
+    /// normals, UVs, analytic tangents, indices), the seed's its code's whole build
+    /// (positions and UVs, split level by level, projected at the end).
     build_us: Option<f64>,
     /// `build_us` per triangle, ns.
     build_ns_per_triangle: Option<f64>,
@@ -57,12 +57,15 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
     let times = interleaved_times(RUNS);
     let rows: Vec<Row> = LEVELS
         .zip(&times)
-        .flat_map(|(level, &[geometry, full, seed])| {
-            [
-                icosphere_row(level, RUNS, geometry, full),
-                seed_row(level, seed),
-            ]
-        })
+        .flat_map(
+            |(level, &[geometry, full, seed_g, seed_f, tuned_g, tuned_f])| {
+                [
+                    icosphere_row(level, RUNS, geometry, full),
+                    seed_row(level, SEED, seed_g, seed_f),
+                    seed_row(level, TUNED, tuned_g, tuned_f),
+                ]
+            },
+        )
         .collect();
     print_table(&rows);
     match json {
@@ -75,23 +78,31 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
 /// takes its turn.
 const BLOCK_RUNS: usize = 5;
 
-/// Median µs of our positions + indices, our full build and the seed's build at every
-/// level of [`LEVELS`], from `runs` timed runs each. The builds take turns in blocks of
+/// The seed's scheme as its code builds it, and the same written for speed.
+const SEED: &str = "octahedron-seed";
+const TUNED: &str = "octahedron-tuned";
+
+/// Median µs of our positions + indices, our full build, and the positions alone and
+/// whole build of [`SEED`] and of [`TUNED`] at every level of [`LEVELS`], from `runs` timed runs each. The builds take turns in blocks of
 /// [`BLOCK_RUNS`] (each after a warm-up run, so the allocator reaches its steady state
 /// for that build's sizes): a burst of load on a shared machine then slows every row
 /// alike rather than the one being measured.
-fn interleaved_times(runs: usize) -> Vec<[f64; 3]> {
+fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
     let levels: Vec<u32> = LEVELS.collect();
-    let mut times = vec![[const { Vec::new() }; 3]; levels.len()];
+    let mut times = vec![[const { Vec::new() }; 6]; levels.len()];
     for _ in 0..runs.max(1).div_ceil(BLOCK_RUNS) {
         for (&level, slots) in levels.iter().zip(&mut times) {
             let shape = Shape::Sphere {
                 subdivisions: level,
             };
-            let builds: [&dyn Fn() -> usize; 3] = [
+            let seed = |uvs, reserve| black_box(octahedron_sphere_seed(level, uvs, reserve));
+            let builds: [&dyn Fn() -> usize; 6] = [
                 &|| black_box(icosphere_geometry(level)).vertex_count(),
                 &|| black_box(shape.build()).vertex_count(),
-                &|| black_box(octahedron_sphere_seed(level)).len(),
+                &|| seed(false, false).positions.len(),
+                &|| seed(true, false).uvs.len(),
+                &|| seed(false, true).positions.len(),
+                &|| seed(true, true).uvs.len(),
             ];
             for (build, slot) in builds.iter().zip(slots.iter_mut()) {
                 black_box(build());
@@ -138,12 +149,13 @@ fn icosphere_row(level: u32, runs: usize, geometry_us: f64, build_us: f64) -> Ro
     }
 }
 
-/// The seed's un-indexed octahedron scheme, positions only, with its measured time (µs).
-fn seed_row(level: u32, geometry_us: f64) -> Row {
-    let positions = octahedron_sphere_seed(level);
+/// The seed's un-indexed octahedron scheme ([`SEED`] or [`TUNED`]) with its measured
+/// times (µs): positions alone and the whole build (positions and UVs).
+fn seed_row(level: u32, scheme: &'static str, geometry_us: f64, build_us: f64) -> Row {
+    let positions = octahedron_sphere_seed(level, false, false).positions;
     let triangles = positions.len() / 3;
     Row {
-        scheme: "octahedron-seed",
+        scheme,
         level,
         triangles,
         vertices: positions.len(),
@@ -152,8 +164,8 @@ fn seed_row(level: u32, geometry_us: f64) -> Row {
         relative_area_error: relative_area_error(soup_triangles(&positions), RADIUS),
         geometry_us,
         geometry_ns_per_triangle: geometry_us * 1e3 / triangles as f64,
-        build_us: None,
-        build_ns_per_triangle: None,
+        build_us: Some(build_us),
+        build_ns_per_triangle: Some(build_us * 1e3 / triangles as f64),
         with_mikktspace_us: None,
     }
 }
@@ -183,29 +195,27 @@ fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
 /// seed's time per triangle times our count, taking the lower per-triangle time of the
 /// seed's two levels that bracket our count (its time per triangle is nearly flat, but
 /// its largest level can pay for fresh pages: the lower one is the harder bar; a level
-/// of ours above the seed's largest gets no ratio). Returns
-/// our level, the seed's level used, and the ratios of our positions + indices and of
-/// our full build to it.
-fn equal_triangle_ratios(rows: &[Row]) -> Vec<(u32, u32, f64, f64)> {
-    let seeds: Vec<&Row> = rows.iter().filter(|r| r.build_us.is_none()).collect();
+/// of ours above the seed's largest gets no ratio). Returns our level, and for our
+/// positions + indices against the seed's positions and for our full build against its
+/// whole build, the seed's level used and the ratio; against the rows of `seed`.
+fn equal_triangle_ratios(rows: &[Row], seed: &str) -> Vec<(u32, (u32, f64), (u32, f64))> {
+    let seeds: Vec<&Row> = rows.iter().filter(|r| r.scheme == seed).collect();
+    let ratio = |ours: &Row, ours_us: f64, seed_ns: fn(&Row) -> Option<f64>| {
+        // Both brackets or none: one alone would be an extrapolation.
+        let below = seeds.iter().rev().find(|s| s.triangles <= ours.triangles)?;
+        let above = seeds.iter().find(|s| s.triangles >= ours.triangles)?;
+        let (ns, seed) = [below, above]
+            .into_iter()
+            .filter_map(|s| Some((seed_ns(s)?, s.level)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))?;
+        Some((seed, ours_us / (ns * ours.triangles as f64 * 1e-3)))
+    };
     rows.iter()
+        .filter(|r| r.scheme == "icosphere")
         .filter_map(|ours| {
-            let full = ours.build_us?;
-            // Both brackets or none: one alone would be an extrapolation.
-            let below = seeds.iter().rev().find(|s| s.triangles <= ours.triangles)?;
-            let above = seeds.iter().find(|s| s.triangles >= ours.triangles)?;
-            let cheaper = |a: &&&Row, b: &&&Row| {
-                a.geometry_ns_per_triangle
-                    .total_cmp(&b.geometry_ns_per_triangle)
-            };
-            let seed = [below, above].into_iter().min_by(cheaper)?;
-            let seed_us = seed.geometry_ns_per_triangle * ours.triangles as f64 * 1e-3;
-            Some((
-                ours.level,
-                seed.level,
-                ours.geometry_us / seed_us,
-                full / seed_us,
-            ))
+            let geometry = ratio(ours, ours.geometry_us, |s| Some(s.geometry_ns_per_triangle))?;
+            let full = ratio(ours, ours.build_us?, |s| s.build_ns_per_triangle)?;
+            Some((ours.level, geometry, full))
         })
         .collect()
 }
@@ -222,8 +232,12 @@ fn print_table(rows: &[Row]) {
          tangents, indices; mikk = the same with MikkTSpace tangents"
     );
     println!(
-        "  octahedron-seed: positions only, un-indexed (3 vertices per triangle), so its \
-         build is its geometry; distinct = vertices it would have if indexed"
+        "  octahedron-seed, as its code builds it: the diamond's positions and UVs split \
+         level by level at flat midpoints, positions projected once at the end, un-indexed \
+         (3 vertices per triangle); geometry = the positions alone, full = with the UVs; \
+         distinct = vertices it would have if indexed; octahedron-tuned: the same scheme \
+         and values (tested), each list made at its final size and filled a triangle at a \
+         time (the seed's grows push by push)"
     );
     println!(
         "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14} {:>13} {:>8} {:>7} {:>9} {:>7} {:>11}",
@@ -263,18 +277,20 @@ fn print_table(rows: &[Row]) {
          many vertices per triangle as ours (the distinct column)."
     );
     println!(
-        "Time against the seed's build at an equal triangle count (the lower seed ns/triangle \
-         of its two levels around our count; the goal is ≤ 1): positions + indices (like \
-         for like), and our full build:"
+        "Time against the seed's scheme at an equal triangle count (the lower ns/triangle of \
+         its two levels around our count; the goal is ≤ 1 against the seed as coded): our \
+         positions + indices against its positions, our full build against its whole build:"
     );
     let verdict = |ratio: f64| if ratio <= 1.0 { "met" } else { "NOT met" };
-    for (level, seed_level, geometry, full) in equal_triangle_ratios(rows) {
-        println!(
-            "  icosphere level {level} vs seed level {seed_level}: positions + indices \
-             {geometry:.2}× — {}; full build {full:.2}× — {}",
-            verdict(geometry),
-            verdict(full)
-        );
+    for seed in [SEED, TUNED] {
+        for (level, (seed_g, geometry), (seed_f, full)) in equal_triangle_ratios(rows, seed) {
+            println!(
+                "  icosphere level {level} vs {seed}: positions + indices {geometry:.2}× \
+                 (its level {seed_g}) — {}; full build {full:.2}× (its level {seed_f}) — {}",
+                verdict(geometry),
+                verdict(full)
+            );
+        }
     }
 }
 
@@ -290,7 +306,7 @@ mod tests {
 
     #[test]
     fn rows_report_counts_and_exact_level_zero_errors() {
-        let (ico, seed) = (icosphere_row(0, 1, 1.0, 2.0), seed_row(0, 0.5));
+        let (ico, seed) = (icosphere_row(0, 1, 1.0, 2.0), seed_row(0, SEED, 0.5, 0.7));
         assert_eq!((ico.triangles, seed.triangles, seed.vertices), (20, 8, 24));
         // Octahedron faces lie at r/√3; icosahedron faces at r·0.7947 (its inradius ratio).
         assert!((seed.max_radial_error - RADIUS * (1.0 - 1.0 / 3f64.sqrt())).abs() < 1e-7);
@@ -302,19 +318,15 @@ mod tests {
             ico.max_radial_error
         );
         assert!(ico.geometry_us >= 0.0 && seed.geometry_us >= 0.0);
-        assert!(ico.build_us.is_some_and(|us| us >= 0.0) && seed.build_us.is_none());
+        assert!(ico.build_us.is_some_and(|us| us >= 0.0) && seed.build_us == Some(0.7));
         assert_eq!(seed.distinct_positions, 6, "an octahedron has 6 corners");
         assert_eq!(ico.distinct_positions, 12, "an icosahedron has 12");
     }
 
     #[test]
     fn ratios_use_the_cheaper_bracketing_seed_level_and_never_extrapolate() {
-        let row = |level, triangles, geometry_ns: f64, full: Option<f64>| Row {
-            scheme: if full.is_some() {
-                "icosphere"
-            } else {
-                "octahedron-seed"
-            },
+        let row = |scheme, level, triangles, geometry_ns: f64, build_ns: f64| Row {
+            scheme,
             level,
             triangles,
             vertices: 0,
@@ -323,23 +335,24 @@ mod tests {
             relative_area_error: 0.0,
             geometry_us: geometry_ns * triangles as f64 * 1e-3,
             geometry_ns_per_triangle: geometry_ns,
-            build_us: full,
-            build_ns_per_triangle: None,
-            with_mikktspace_us: full,
+            build_us: Some(build_ns * triangles as f64 * 1e-3),
+            build_ns_per_triangle: Some(build_ns),
+            with_mikktspace_us: None,
         };
         let rows = [
-            row(5, 8192, 3.0, None),
-            row(5, 20480, 6.0, Some(20480.0 * 12.0 * 1e-3)),
-            row(6, 32768, 40.0, None),
-            row(6, 81920, 1.0, Some(1.0)),
+            row("octahedron-seed", 5, 8192, 3.0, 10.0),
+            row("icosphere", 5, 20480, 6.0, 16.0),
+            row("octahedron-seed", 6, 32768, 40.0, 8.0),
+            row("icosphere", 6, 81920, 1.0, 1.0),
         ];
-        // Level 5 lies between the seed's 5 (3 ns) and 6 (40 ns): the 3 ns is the bar.
-        let ratios = equal_triangle_ratios(&rows);
+        // Level 5 lies between the seed's 5 and 6: the cheaper of the two is the bar,
+        // for each column on its own (positions: level 5's 3 ns; whole: level 6's 8 ns).
+        let ratios = equal_triangle_ratios(&rows, "octahedron-seed");
         assert_eq!(ratios.len(), 1, "level 6 has no seed level above it");
-        let (level, seed, geometry, full) = ratios[0];
-        assert_eq!((level, seed), (5, 5));
+        let (level, (seed_g, geometry), (seed_f, full)) = ratios[0];
+        assert_eq!((level, seed_g, seed_f), (5, 5, 6));
         assert!(
-            (geometry - 2.0).abs() < 1e-9 && (full - 4.0).abs() < 1e-9,
+            (geometry - 2.0).abs() < 1e-9 && (full - 2.0).abs() < 1e-9,
             "{ratios:?}"
         );
     }
@@ -348,7 +361,7 @@ mod tests {
     fn json_is_written_atomically_and_parses_back() {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("sphere.json");
-        let rows = vec![seed_row(0, 0.5)];
+        let rows = vec![seed_row(0, SEED, 0.5, 0.7)];
         write_json(&path, &rows).expect("write");
         let text = std::fs::read_to_string(&path).expect("read back");
         let parsed: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");

@@ -109,7 +109,7 @@ mod tests {
     fn octahedron_face_plane_is_at_r_over_root_3() {
         // The level-0 octahedron's faces are the planes |x|+|y|+|z| = r, at r/√3.
         let r = 0.5;
-        let p = octahedron_sphere_seed(0);
+        let p = octahedron_sphere_seed(0, false, false).positions;
         let err = max_radial_error(soup_triangles(&p), r);
         assert!((err - r * (1.0 - 1.0 / 3f64.sqrt())).abs() < 1e-7, "{err}");
         // Each face is equilateral with side r√2: area (√3/4)·2r² = (√3/2)r², 8 of them.
@@ -174,7 +174,7 @@ mod tests {
                 relative_area_error(ico_tris(), 0.5),
                 ico.triangle_count(),
             );
-            let oct = octahedron_sphere_seed(level);
+            let oct = octahedron_sphere_seed(level, false, false).positions;
             let (oct_sag, oct_area) = per_triangle(
                 max_radial_error(soup_triangles(&oct), 0.5),
                 relative_area_error(soup_triangles(&oct), 0.5),
