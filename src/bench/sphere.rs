@@ -191,6 +191,9 @@ fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
     median(&times)
 }
 
+/// The seed's level compared with, and our time over its.
+type Ratio = (u32, f64);
+
 /// Our time over the seed's at the same triangle count, for each level of ours: the
 /// seed's time per triangle times our count, taking the lower per-triangle time of the
 /// seed's two levels that bracket our count (its time per triangle is nearly flat, but
@@ -198,7 +201,7 @@ fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
 /// of ours above the seed's largest gets no ratio). Returns our level, and for our
 /// positions + indices against the seed's positions and for our full build against its
 /// whole build, the seed's level used and the ratio; against the rows of `seed`.
-fn equal_triangle_ratios(rows: &[Row], seed: &str) -> Vec<(u32, (u32, f64), (u32, f64))> {
+fn equal_triangle_ratios(rows: &[Row], seed: &str) -> Vec<(u32, Ratio, Ratio)> {
     let seeds: Vec<&Row> = rows.iter().filter(|r| r.scheme == seed).collect();
     let ratio = |ours: &Row, ours_us: f64, seed_ns: fn(&Row) -> Option<f64>| {
         // Both brackets or none: one alone would be an extrapolation.
