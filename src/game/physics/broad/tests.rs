@@ -204,6 +204,28 @@ fn boxes_spanning_many_cells_are_reported_once() {
     assert_eq!(found(&bp, &cube(-500.0, 1000.0)), [1, 3]);
 }
 
+#[test]
+fn a_bulk_load_after_everything_was_removed_starts_clean() {
+    // A scene reload: every hitbox despawned, then the new scene loaded in one batch.
+    let mut bp = BroadPhase::new(4.0);
+    bp.extend((0..50u32).map(|i| (i, cube(i as f32 * 0.7, 1.0))));
+    bp.insert(99, b([-40.0, -0.2, -40.0], [40.0, 0.0, 40.0]));
+    for i in (0..50).chain([99]) {
+        assert!(bp.remove(i));
+    }
+    assert!(bp.is_empty() && bp.cells.is_empty());
+    bp.extend((0..20u32).map(|i| (i + 200, cube(-(i as f32) * 1.3, 1.0))));
+    assert_eq!(bp.len(), 20);
+    assert_eq!(
+        found(&bp, &cube(0.0, 40.0)),
+        [200],
+        "only the new box at the origin"
+    );
+    assert_eq!(found(&bp, &cube(-6.0, 0.5)).len(), 1);
+    // Where the old boxes and the old floor were, nothing is left.
+    assert!(found(&bp, &cube(5.0, 20.0)).is_empty());
+}
+
 /// Offsets within a cluster; some on half-metre grid lines, so faces touch exactly
 /// and land on cell boundaries.
 fn offset() -> impl Strategy<Value = f32> {
