@@ -78,15 +78,17 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
 /// takes its turn.
 const BLOCK_RUNS: usize = 5;
 
-/// The seed's scheme as its code builds it, and the same written for speed.
+/// The seed's scheme as its code builds it (lists grown push by push).
 const SEED: &str = "octahedron-seed";
+/// The same scheme and values written for speed (lists made at their final size).
 const TUNED: &str = "octahedron-tuned";
 
 /// Median µs of our positions + indices, our full build, and the positions alone and
-/// whole build of [`SEED`] and of [`TUNED`] at every level of [`LEVELS`], from `runs` timed runs each. The builds take turns in blocks of
-/// [`BLOCK_RUNS`] (each after a warm-up run, so the allocator reaches its steady state
-/// for that build's sizes): a burst of load on a shared machine then slows every row
-/// alike rather than the one being measured.
+/// whole build of [`SEED`] and of [`TUNED`] at every level of [`LEVELS`], from `runs`
+/// timed runs each. The builds take turns in blocks of [`BLOCK_RUNS`] (each after a
+/// warm-up run, so the allocator reaches its steady state for that build's sizes): a
+/// burst of load on a shared machine then slows every row alike rather than the one
+/// being measured.
 fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
     let levels: Vec<u32> = LEVELS.collect();
     let mut times = vec![[const { Vec::new() }; 6]; levels.len()];

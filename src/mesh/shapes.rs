@@ -115,15 +115,17 @@ pub(crate) fn octahedron_faces() -> [[Vec3; 3]; 8] {
     faces
 }
 
+/// The UVs of each diamond face's corners, in [`octahedron_faces`]' order: listed apex
+/// first, so the triangle's counter-clockwise-from-bottom-left UVs rotated to match.
+pub(crate) const DIAMOND_UVS: [[f32; 2]; 3] = [TRIANGLE_UVS[2], TRIANGLE_UVS[0], TRIANGLE_UVS[1]];
+
 /// Flat-shaded octahedron with vertices at ±0.5 on each axis: 3 vertices per face, each
 /// face textured like [`triangle`] with its apex at the ±Y vertex.
 pub(super) fn diamond() -> MeshData {
     let mut b = Builder::default();
     for face in octahedron_faces() {
         let normal = (face[0] + face[1] + face[2]).normalize();
-        // Listed apex first, so rotate the CCW-from-bottom-left UVs to match.
-        let uvs = [TRIANGLE_UVS[2], TRIANGLE_UVS[0], TRIANGLE_UVS[1]];
-        for (p, uv) in face.into_iter().zip(uvs) {
+        for (p, uv) in face.into_iter().zip(DIAMOND_UVS) {
             let index = b.push(0.5 * p, normal, uv);
             b.indices.push(index);
         }

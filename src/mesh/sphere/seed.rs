@@ -24,12 +24,14 @@ pub struct SeedSphere {
 /// same scheme written for speed. Kept for `vidda bench sphere`, which times it with
 /// and without the UVs.
 pub fn octahedron_sphere_seed(level: u32, uvs: bool, reserve: bool) -> SeedSphere {
-    // The diamond's vertex data, face by face (apex first), as `shapes::diamond` lists it.
-    let uv_of = [[0.5, 0.0], [0.0, 1.0], [1.0, 1.0]];
+    // The diamond's vertex data, face by face, as `shapes::diamond` lists it.
     let faces = crate::mesh::shapes::octahedron_faces();
     let mut positions: Vec<Vec3> = faces.iter().flatten().copied().collect();
     let mut coords: Vec<Vec2> = if uvs {
-        faces.iter().flat_map(|_| uv_of.map(Vec2::from)).collect()
+        faces
+            .iter()
+            .flat_map(|_| crate::mesh::shapes::DIAMOND_UVS.map(Vec2::from))
+            .collect()
     } else {
         Vec::new()
     };

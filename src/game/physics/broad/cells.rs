@@ -74,6 +74,12 @@ impl CellRange {
         cell.cmpge(self.lo).all() && cell.cmple(self.hi).all()
     }
 
+    /// Grows the range to hold `other` too.
+    pub(super) fn grow(&mut self, other: CellRange) {
+        self.lo = self.lo.min(other.lo);
+        self.hi = self.hi.max(other.hi);
+    }
+
     /// Calls `f` for every cell of the range.
     #[inline]
     pub(super) fn for_each(&self, mut f: impl FnMut(IVec3)) {

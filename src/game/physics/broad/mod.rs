@@ -143,15 +143,11 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
     }
 
     /// [`BroadPhase::insert`]; with `listing` false the box goes into its level's list
-    /// and the id map only, and [`Self::list_all`] lists its cells later.
+    /// and the id map only, and [`Self::list_all`] lists its cells later. (While a bulk
+    /// load lists nothing, the `unlist` of a replaced box finds no cell to change.)
     fn insert_with(&mut self, id: K, aabb: Aabb, listing: bool) {
         if !aabb.is_finite() {
-            if listing {
-                self.remove(id);
-            } else if let Some(old) = self.entries.remove(&id) {
-                let old = self.placed(old);
-                self.unslot(&old);
-            }
+            self.remove(id);
             return;
         }
         let (level, cells) = self.place(&aabb);
@@ -182,15 +178,6 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
             slot: entry.slot,
         };
         match old {
-            Some(old) if !listing => {
-                if old.level == level {
-                    self.lists[usize::from(level)][old.slot as usize].1 = aabb;
-                } else {
-                    self.unslot(&old);
-                    self.lists[usize::from(level)].push((id, aabb));
-                }
-            }
-            None if !listing => self.lists[usize::from(level)].push((id, aabb)),
             Some(old) if old.level == level => {
                 // Cells in both ranges keep their listing and only refresh the copy.
                 let old_cells = self.cells_of(&old);
@@ -198,7 +185,9 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
                     self.unlist(id, &old, Some(cells));
                 }
                 self.lists[usize::from(level)][old.slot as usize].1 = aabb;
-                self.list(id, &entry, cells, Some(old_cells));
+                if listing {
+                    self.list(id, &entry, cells, Some(old_cells));
+                }
             }
             _ => {
                 if let Some(old) = old {
@@ -206,7 +195,9 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
                     self.unslot(&old);
                 }
                 self.lists[usize::from(level)].push((id, aabb));
-                self.list(id, &entry, cells, None);
+                if listing {
+                    self.list(id, &entry, cells, None);
+                }
             }
         }
     }
@@ -347,11 +338,7 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         if usize::from(entry.level) >= self.inv_cell.len() {
             return;
         }
-        let occupied = &mut self.occupied[usize::from(entry.level)];
-        *occupied = CellRange {
-            lo: occupied.lo.min(range.lo),
-            hi: occupied.hi.max(range.hi),
-        };
+        self.occupied[usize::from(entry.level)].grow(range);
         let (aabb, level, cells) = (entry.aabb, entry.level, &mut self.cells);
         range.for_each(|cell| {
             let key = CellKey { cell, level };
@@ -369,13 +356,9 @@ impl<K: Copy + Eq + Hash + Ord> BroadPhase<K> {
         // Small boxes cover 1–8 cells; most cover one or two.
         let mut fill = CellFill::new(&mut self.cells, boxes.saturating_mul(2));
         for (level, (list, &inv)) in self.lists.iter().zip(&self.inv_cell).enumerate() {
-            let occupied = &mut self.occupied[level];
             for &(id, aabb) in list {
                 let range = range_of(&aabb, inv);
-                *occupied = CellRange {
-                    lo: occupied.lo.min(range.lo),
-                    hi: occupied.hi.max(range.hi),
-                };
+                self.occupied[level].grow(range);
                 let level = level as u8;
                 range.for_each(|cell| fill.count(CellKey { cell, level }, Listed { id, aabb }));
             }
