@@ -72,9 +72,8 @@ pub fn tools() -> Option<&'static str> {
     python.filter(|_| missing.is_empty())
 }
 
-/// One window test at a time: two servers starting and stopping side by side have
-/// left a test with a server that never answered (CI, session 8), and the minimised
-/// window's CPU check must not count another test's game.
+/// One window test at a time: the minimised window's CPU check must not count another
+/// test's game.
 static ONE_SERVER_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// An Xvfb server on a free display (it picks one and writes its number).
@@ -124,6 +123,11 @@ impl Xvfb {
                 "1280x800x24",
                 "-nolisten",
                 "tcp",
+                // By default Xvfb resets when its last client disconnects, and a client
+                // connecting during the reset fails: the game, when its start met the
+                // end of an `xdotool search` ("Failed to open connection to X server",
+                // two CI runs; two client loops side by side fail 15 times in 300).
+                "-noreset",
             ])
             .stdout(Stdio::piped())
             .stderr(log.reopen().map_err(|e| format!("log file: {e}"))?)
