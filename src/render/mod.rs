@@ -58,7 +58,7 @@ pub const PASS_NAMES: [&str; 8] = [
 
 /// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from
 /// (all the frame's passes use).
-pub const RELOADABLE_SHADERS: [&str; 7] = [
+pub const RELOADABLE_SHADERS: [&str; 8] = [
     "bloom.wgsl",
     "cloud_shadow.wgsl",
     "clouds.wgsl",
@@ -66,6 +66,7 @@ pub const RELOADABLE_SHADERS: [&str; 7] = [
     "shadow.wgsl",
     "skybox.wgsl",
     "tonemap.wgsl",
+    "ui.wgsl",
 ];
 
 /// Every pass of the frame.

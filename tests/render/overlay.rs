@@ -4,16 +4,13 @@ use bevy_ecs::prelude::World;
 use vidda::game::Settings;
 use vidda::render::extract::RenderScene;
 use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use vidda::render::{FrameInputs, Gpu, Renderer};
+use vidda::render::{FrameInputs, Gpu, Renderer, UiFrame};
 use vidda::ui::{HudStats, Overlay};
 
 use crate::compare::assert_matches_reference;
 
-/// Renders an empty scene with the overlay of `settings` and fixed HUD numbers.
-fn overlay_image(settings: Settings, w: u32, h: u32) -> image::RgbaImage {
-    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h);
-    let target = OffscreenTarget::new(&gpu.device, w, h);
+/// The overlay of `settings` with fixed HUD numbers, as a `w × h` frame would draw it.
+fn overlay_frame(settings: Settings, w: u32, h: u32) -> UiFrame {
     let mut world = World::default();
     world.insert_resource(settings);
     let mut stats = HudStats {
@@ -42,18 +39,29 @@ fn overlay_image(settings: Settings, w: u32, h: u32) -> image::RgbaImage {
     let mut textures = first.textures;
     textures.append(ui.textures);
     ui.textures = textures;
+    ui
+}
+
+/// Renders an empty scene into `target`, with `ui` drawn by the frame's last pass.
+fn draw_scene(gpu: &Gpu, target: &OffscreenTarget, ui: Option<&UiFrame>) {
+    let (w, h) = target.size;
+    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
     let scene = RenderScene {
         exposure: 1.0,
         ..Default::default()
     };
-    let inputs = FrameInputs {
-        scene: &scene,
-        ui: Some(&ui),
-    };
+    let inputs = FrameInputs { scene: &scene, ui };
     renderer.prepare(&inputs);
     renderer.wait_for_assets();
     let (commands, _) = renderer.encode(&inputs, &target.output);
     renderer.submit(commands);
+}
+
+/// Renders an empty scene with the overlay of `settings` and fixed HUD numbers.
+fn overlay_image(settings: Settings, w: u32, h: u32) -> image::RgbaImage {
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let target = OffscreenTarget::new(&gpu.device, w, h);
+    draw_scene(&gpu, &target, Some(&overlay_frame(settings, w, h)));
     target.read(&gpu.device, &gpu.queue).expect("read back")
 }
 
@@ -103,4 +111,93 @@ fn the_panel_draws_over_the_scene_and_hides_with_ui_false() {
         dark(&open)
     );
     assert_eq!(dark(&closed), 0, "no panel with ui=false");
+}
+
+#[test]
+fn the_overlay_pass_draws_what_egui_wgpu_draws() {
+    // The pass paints egui's triangles with its own shader (egui-wgpu's costs a CPU
+    // rasterizer its unused software-filter branch): the same frame, drawn over the same
+    // scene by egui-wgpu's own renderer, must match it to the byte.
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let (w, h) = (480, 270);
+    let ui = overlay_frame(
+        Settings {
+            ui: true,
+            hud: true,
+            dither: false,
+            ..Settings::default()
+        },
+        w,
+        h,
+    );
+    let target = OffscreenTarget::new(&gpu.device, w, h);
+    draw_scene(&gpu, &target, Some(&ui));
+    let ours = target.read(&gpu.device, &gpu.queue).expect("read back");
+
+    draw_scene(&gpu, &target, None);
+    let mut egui_renderer = egui_wgpu::Renderer::new(
+        &gpu.device,
+        OFFSCREEN_FORMAT.remove_srgb_suffix(),
+        egui_wgpu::RendererOptions::default(),
+    );
+    for (id, delta) in &ui.textures.set {
+        for delta in delta {
+            egui_renderer.update_texture(&gpu.device, &gpu.queue, *id, delta);
+        }
+    }
+    let screen = egui_wgpu::ScreenDescriptor {
+        size_in_pixels: [w, h],
+        pixels_per_point: ui.pixels_per_point,
+    };
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    let _ = egui_renderer.update_buffers(
+        &gpu.device,
+        &gpu.queue,
+        &mut encoder,
+        &ui.primitives,
+        &screen,
+    );
+    {
+        let mut pass = encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui-wgpu"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.output.ui_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            })
+            .forget_lifetime();
+        egui_renderer.render(&mut pass, &ui.primitives, &screen);
+    }
+    gpu.queue.submit([encoder.finish()]);
+    let theirs = target.read(&gpu.device, &gpu.queue).expect("read back");
+
+    let differing = ours
+        .pixels()
+        .zip(theirs.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    let drawn = ours.pixels().filter(|p| p[2] < 60).count();
+    assert!(
+        drawn > 10_000,
+        "the panel and HUD are drawn: {drawn} dark pixels"
+    );
+    if differing > 0 {
+        let dir = crate::compare::output_dir();
+        let _ = ours.save(dir.join("overlay_ours.png"));
+        let _ = theirs.save(dir.join("overlay_egui_wgpu.png"));
+    }
+    assert_eq!(
+        differing,
+        0,
+        "pixels that differ from egui-wgpu's (saved under {:?})",
+        crate::compare::output_dir()
+    );
+    assert_eq!(gpu.errors.count(), 0);
 }
