@@ -13,12 +13,10 @@ use glam::DVec3;
 use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
 
 mod angle;
-mod grid;
-mod numbers;
 mod seed;
-use grid::{FaceGrid, UvSphere};
-use numbers::PointNumbers;
+mod wedge;
 pub use seed::{SeedSphere, octahedron_sphere_seed};
+use wedge::Wedge;
 
 /// Radius of the generated spheres.
 pub const RADIUS: f64 = 0.5;
@@ -29,6 +27,7 @@ const SOUTH: u32 = 1;
 
 /// [`icosahedron`]'s faces come in five turns of this many: face `f` is face
 /// `f % TURN_FACES` turned by `f / TURN_FACES` fifths of a turn about +Y.
+#[cfg(test)]
 const TURN_FACES: usize = 4;
 
 /// Number of vertices [`icosphere`] emits at `level` (after clamping).
@@ -79,12 +78,13 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 ///
 /// Each base face is subdivided as a triangular grid of `2^level` steps per edge, filled
 /// coarse to fine with the same midpoints (and so the same points, bit for bit) as
-/// splitting triangles level by level; grid points are numbered by base edge and face, so
-/// shared vertices need no edge map; the first face to reach a base edge off the seam
-/// makes its vertices and the face beside it reuses them. Four faces in five are turned
-/// copies of the first four, so their points' `u` and `v` are those of the first four's,
-/// shifted (no trigonometry); the first four's come from a polynomial `atan2` within
-/// 1e-12 rad of the C library's. Normals are the f64 unit directions rounded to f32.
+/// splitting triangles level by level. Only one wedge of four base faces, pole to pole,
+/// is subdivided and given UVs and tangents (see `sphere/wedge.rs`): the other four
+/// fifths of the sphere are its vertices turned about +Y (`u` + 1/5 per turn, no
+/// trigonometry) and its triangles with shifted vertex numbers. The wedge's west edge
+/// is the UV seam and its east edge the next wedge's west edge, so no edge map is needed.
+/// Its `u` and `v` come from a polynomial `atan2` within 1e-12 rad of the C library's.
+/// Normals are the f64 unit directions rounded to f32, positions half of them.
 pub fn icosphere(level: u32) -> MeshData {
     build(level, true)
 }
@@ -98,29 +98,17 @@ pub fn icosphere_geometry(level: u32) -> MeshData {
 
 /// The icosphere at `level`, with or without the vertex attributes.
 fn build(level: u32, attributes: bool) -> MeshData {
-    // The icosahedron and its numbering do not depend on the level: constant data, made
-    // once per process (the seed's octahedron is a literal table).
-    static BASE: OnceLock<(Vec<DVec3>, Vec<[u32; 3]>, PointNumbers)> = OnceLock::new();
-    let (corners, faces, base) = BASE.get_or_init(|| {
+    // The icosahedron and the five turns do not depend on the level: constant data,
+    // made once per process (the seed's octahedron is a literal table).
+    type Base = (Vec<DVec3>, Vec<[u32; 3]>, [(f64, f64); 5]);
+    static BASE: OnceLock<Base> = OnceLock::new();
+    let (corners, faces, turns) = BASE.get_or_init(|| {
         let (corners, faces) = icosahedron();
-        let numbers = PointNumbers::base(&corners, &faces);
-        (corners, faces, numbers)
+        let turns = std::array::from_fn(|k| (TAU / 5.0 * k as f64).sin_cos());
+        (corners, faces, turns)
     });
-    let level = level.min(MAX_SPHERE_SUBDIVISIONS);
-    let n = 1usize << level;
-    let numbers = base.with_steps(n);
-    let (vertices, triangles) = (icosphere_vertex_count(level), faces.len() * n * n);
-    let mut sphere = UvSphere::with_capacity(&numbers, vertices, triangles, attributes);
-    let mut grid = FaceGrid::new(n, attributes);
-    for (f, face) in faces.iter().enumerate() {
-        grid.emit(
-            &mut sphere,
-            &numbers,
-            (f, face),
-            face.map(|i| corners[i as usize]),
-        );
-    }
-    sphere.mesh
+    let n = 1usize << level.min(MAX_SPHERE_SUBDIVISIONS);
+    Wedge::new(n, corners, faces).mesh(turns, attributes)
 }
 
 /// Unit tangent along increasing `u` at the unit direction `p` of a vertex with that `u`,

@@ -1,0 +1,535 @@
+//! The icosphere as five turns of one wedge: the four base faces N U0 U1, U0 L0 U1,
+//! L4 L0 U0 and S L0 L4 reach from pole to pole, and turning them by a fifth of a turn
+//! about +Y four times covers the sphere. Only the wedge is subdivided and given UVs
+//! and tangents; the other four are its vertices turned, and its triangles with the
+//! vertex numbers shifted.
+//!
+//! The wedge's west edge N→U0→L4→S is the UV seam; its east edge N→U1→L0→S is the next
+//! wedge's west edge, so the wedge owns the west edge and not the east one, whose points
+//! it names by the next wedge's numbers. The vertex list is then five blocks of `W`
+//! (wedge k's vertices are wedge 0's turned by k fifths, `u` + k/5), and a last block:
+//! the west edge again with `u` + 1, the seam's second copy that wedge 4's east side names.
+
+use std::f64::consts::{PI, TAU};
+
+use glam::DVec3;
+
+use super::{NORTH, RADIUS, SOUTH, angle};
+use crate::mesh::MeshData;
+
+/// Icosahedron vertex numbers of the wedge's corners (see `icosahedron`).
+const U0: u32 = 2;
+const U1: u32 = 3;
+const L0: u32 = 7;
+const L4: u32 = 11;
+
+/// Indices into `icosahedron()`'s faces of the wedge: N U0 U1, U0 L0 U1 (turn 0, faces
+/// 0 and 1) and L4 L0 U0, S L0 L4 (faces 18 and 19, of turn 4).
+pub(super) const WEDGE_FACES: [usize; 4] = [0, 1, 18, 19];
+
+/// Where the points of one of the wedge's nine edges are numbered.
+#[derive(Clone, Copy)]
+enum Edge {
+    /// On the west path, starting `k` base edges from N: its points are
+    /// `k·n .. k·n + n − 1` (the path's points in order, from N).
+    West(usize),
+    /// On the east path: the west path's numbers in the next wedge.
+    East(usize),
+    /// Inside the wedge: a block made by the first face that reaches it.
+    Inside(usize),
+}
+
+/// The wedge's edges: ends (the first the one its points are counted from) and kind.
+const EDGES: [(u32, u32, Edge); 9] = [
+    (NORTH, U0, Edge::West(0)),
+    (U0, L4, Edge::West(1)),
+    (L4, SOUTH, Edge::West(2)),
+    (NORTH, U1, Edge::East(0)),
+    (U1, L0, Edge::East(1)),
+    (L0, SOUTH, Edge::East(2)),
+    (U0, U1, Edge::Inside(0)),
+    (U0, L0, Edge::Inside(1)),
+    (L0, L4, Edge::Inside(2)),
+];
+
+/// Vertices of one wedge at `n` steps per base edge: `2n²` points (its three faces'
+/// share of the `10n² + 2` shared points, less the poles) and one copy of each pole.
+pub(super) fn wedge_vertices(n: usize) -> usize {
+    2 * n * n + 2
+}
+
+/// One wedge being numbered: its points' directions by vertex number, its triangles.
+pub(super) struct Wedge {
+    n: usize,
+    /// Vertices per wedge (`W`).
+    size: u32,
+    /// Unit direction of each of the wedge's own vertices (poles: ±Y), then the
+    /// `(n + 1)²` grid points of the face being numbered (one allocation for both).
+    dirs: Vec<DVec3>,
+    /// Wedge 0's triangles (numbers `W..` are the next wedge's), with room for all five.
+    indices: Vec<u32>,
+    /// Per [`Edge::Inside`] edge, its first point's number (`u32::MAX`: not yet made).
+    inside: [u32; 3],
+    /// The next free number for points inside the wedge.
+    next: u32,
+    /// Per pole copy (N, S), the two other corners of its one triangle.
+    pole_neighbours: [[u32; 2]; 2],
+    /// The vertex numbers of the face's grid points.
+    numbers: Vec<u32>,
+}
+
+impl Wedge {
+    /// The wedge at `n` steps per base edge, from the icosahedron's `corners` and faces.
+    pub(super) fn new(n: usize, corners: &[DVec3], faces: &[[u32; 3]]) -> Self {
+        let size = wedge_vertices(n) as u32;
+        let grid = (n + 1) * (n + 1);
+        let mut wedge = Self {
+            n,
+            size,
+            dirs: vec![DVec3::ZERO; size as usize + grid],
+            indices: Vec::with_capacity(5 * WEDGE_FACES.len() * 3 * n * n),
+            inside: [u32::MAX; 3],
+            // The west path's `3n − 1` points come first.
+            next: 3 * n as u32 - 1,
+            pole_neighbours: [[0; 2]; 2],
+            numbers: vec![0; grid],
+        };
+        let [north, south] = wedge.pole_copies();
+        (wedge.dirs[north as usize], wedge.dirs[south as usize]) = (DVec3::Y, DVec3::NEG_Y);
+        for f in WEDGE_FACES {
+            let face = faces[f];
+            wedge.face(face, face.map(|i| corners[i as usize]));
+        }
+        debug_assert_eq!(wedge.next, size - 2, "every point numbered once");
+        wedge
+    }
+
+    /// The numbers of the north and the south pole's copies: the wedge's last two.
+    fn pole_copies(&self) -> [u32; 2] {
+        [self.size - 2, self.size - 1]
+    }
+
+    fn at(&self, i: usize, j: usize) -> usize {
+        i * (self.n + 1) + j
+    }
+
+    /// Number of base corner `corner` (one of the wedge's six).
+    fn corner(&self, corner: u32) -> u32 {
+        let n = self.n as u32;
+        match corner {
+            NORTH => self.pole_copies()[0],
+            SOUTH => self.pole_copies()[1],
+            U0 => n - 1,
+            L4 => 2 * n - 1,
+            U1 => self.size + n - 1,
+            _ => self.size + 2 * n - 1, // L0
+        }
+    }
+
+    /// Number of the point `t` steps (0 < t < n) from corner `from` towards `to`.
+    fn on_edge(&mut self, from: u32, to: u32, t: usize) -> u32 {
+        let Some(&(start, _, kind)) = EDGES
+            .iter()
+            .find(|(a, b, _)| (*a, *b) == (from, to) || (*b, *a) == (from, to))
+        else {
+            unreachable!("{from}-{to} is not an edge of the wedge");
+        };
+        let n = self.n as u32;
+        let first = match kind {
+            Edge::West(k) => k as u32 * n,
+            Edge::East(k) => self.size + k as u32 * n,
+            Edge::Inside(e) => {
+                if self.inside[e] == u32::MAX {
+                    self.inside[e] = self.next;
+                    self.next += n - 1;
+                }
+                self.inside[e]
+            }
+        };
+        let steps = if from == start { t } else { self.n - t };
+        first + steps as u32 - 1
+    }
+
+    /// Subdivides base face `face` (corners at unit directions `dirs`): numbers its grid
+    /// points, notes the directions of those the wedge owns, emits its triangles.
+    fn face(&mut self, face: [u32; 3], dirs: [DVec3; 3]) {
+        let n = self.n;
+        let size = self.size as usize;
+        fill(&mut self.dirs[size..], n, dirs);
+        let [a, b, c] = face;
+        let corners = [(self.at(0, 0), a), (self.at(n, 0), b), (self.at(0, n), c)];
+        for (k, corner) in corners {
+            self.numbers[k] = self.corner(corner);
+        }
+        for t in 1..n {
+            let k = self.at(t, 0);
+            self.numbers[k] = self.on_edge(a, b, t);
+            let k = self.at(0, t);
+            self.numbers[k] = self.on_edge(a, c, t);
+            let k = self.at(n - t, t);
+            self.numbers[k] = self.on_edge(b, c, t);
+        }
+        for i in 1..n.saturating_sub(1) {
+            for j in 1..n - i {
+                let k = self.at(i, j);
+                self.numbers[k] = self.next;
+                self.next += 1;
+            }
+        }
+        let (own, points) = self.dirs.split_at_mut(size);
+        for i in 0..=n {
+            let row = i * (n + 1)..=i * (n + 1) + n - i;
+            for (&number, &point) in self.numbers[row.clone()].iter().zip(&points[row]) {
+                if let Some(dir) = own.get_mut(number as usize) {
+                    *dir = point;
+                }
+            }
+        }
+        self.note_pole_neighbours(corners.map(|(_, corner)| corner));
+        self.triangles();
+    }
+
+    /// For a pole corner of the face just numbered, the other two corners of the one
+    /// triangle that touches it (its copy's `u` is their mean).
+    fn note_pole_neighbours(&mut self, corners: [u32; 3]) {
+        let n = self.n;
+        let beside = [
+            [self.at(1, 0), self.at(0, 1)],
+            [self.at(n - 1, 0), self.at(n - 1, 1)],
+            [self.at(0, n - 1), self.at(1, n - 1)],
+        ];
+        for (corner, beside) in corners.into_iter().zip(beside) {
+            let pole = match corner {
+                NORTH => 0,
+                SOUTH => 1,
+                _ => continue,
+            };
+            self.pole_neighbours[pole] = beside.map(|k| self.numbers[k]);
+        }
+    }
+
+    /// The face's triangles, counter-clockwise like the base face, row by row.
+    fn triangles(&mut self) {
+        let n = self.n;
+        for i in 0..n {
+            let row = &self.numbers[self.at(i, 0)..=self.at(i, n - i)];
+            let next = &self.numbers[self.at(i + 1, 0)..=self.at(i + 1, n - i - 1)];
+            // Up and down triangle of each step along the row, then the row's last up.
+            for (r, x) in row.windows(2).zip(next.windows(2)) {
+                self.indices
+                    .extend_from_slice(&[r[0], x[0], r[1], x[0], x[1], r[1]]);
+            }
+            self.indices
+                .extend_from_slice(&[row[n - i - 1], next[n - i - 1], row[n - i]]);
+        }
+    }
+
+    /// The sphere: the wedge turned five times, then the seam's second copy. With
+    /// `attributes` false, positions and indices only (the same ones).
+    pub(super) fn mesh(mut self, turns: &[(f64, f64); 5], attributes: bool) -> MeshData {
+        let (w, seam) = (self.size as usize, 3 * self.n - 1);
+        let vertices = 5 * w + seam;
+        let mut mesh = MeshData {
+            positions: Vec::with_capacity(vertices),
+            normals: Vec::with_capacity(if attributes { vertices } else { 0 }),
+            uvs: Vec::with_capacity(if attributes { vertices } else { 0 }),
+            colors: None,
+            tangents: Vec::with_capacity(if attributes { vertices } else { 0 }),
+            indices: std::mem::take(&mut self.indices),
+        };
+        let block = mesh.indices.len();
+        for k in 1..5 {
+            mesh.indices.extend_from_within(..block);
+            let shift = k * self.size;
+            for i in &mut mesh.indices[k as usize * block..] {
+                *i += shift;
+            }
+        }
+        let blocks = || turns.iter().map(|&t| (t, w)).chain([(turns[0], seam)]);
+        if !attributes {
+            for (turn, len) in blocks() {
+                let dirs = &self.dirs[..len];
+                mesh.positions.extend(
+                    dirs.iter()
+                        .map(|&d| (turned(d, turn) * RADIUS).as_vec3().to_array()),
+                );
+            }
+            return mesh;
+        }
+        let surface = self.surface(turns[1]);
+        for (k, (turn, len)) in blocks().enumerate() {
+            let dirs = &self.dirs[..len];
+            mesh.normals
+                .extend(dirs.iter().map(|&d| turned(d, turn).as_vec3().to_array()));
+            let shift = k as f64 * 0.2;
+            mesh.uvs.extend(
+                surface[..len]
+                    .iter()
+                    .map(|&[u, v, _, _]| [(u + shift) as f32, v as f32]),
+            );
+            mesh.tangents
+                .extend(surface[..len].iter().map(|&[_, _, x, z]| {
+                    let t = turned(DVec3::new(x, 0.0, z), turn);
+                    [t.x as f32, 0.0, t.z as f32, 1.0]
+                }));
+        }
+        // Halving is exact in binary floating point, before rounding to f32 or after.
+        mesh.positions
+            .extend(mesh.normals.iter().map(|n| n.map(|c| c * RADIUS as f32)));
+        mesh
+    }
+
+    /// `[u, v, tangent x, tangent z]` of each of the wedge's vertices, `u` on the
+    /// wedge's branch (−0.05 at L4 to 0.25 towards U1): only the wedge pays for
+    /// trigonometry. `next` is the turn to the next wedge, whose vertices the wedge's
+    /// east side names.
+    fn surface(&self, next: (f64, f64)) -> Vec<[f64; 4]> {
+        let own = self.size as usize - 2;
+        let mut surface = Vec::with_capacity(self.size as usize);
+        surface.extend(self.dirs[..own].iter().map(|&p| {
+            let raw = angle::atan2(p.x, p.z) / TAU + 0.5;
+            let u = if raw > 0.5 { raw - 1.0 } else { raw };
+            let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI;
+            // ∂p/∂φ normalised (see `sphere_tangent`), kept in f64 to be turned.
+            let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
+            [u, v, p.z * inv, -p.x * inv]
+        }));
+        // The next wedge's vertex `i` has this wedge's `u` of `i` plus a fifth, and
+        // its tangent turned.
+        let of = |i: u32| match surface.get(i as usize) {
+            Some(&[u, _, x, z]) => (u, DVec3::new(x, 0.0, z)),
+            None => {
+                let [u, _, x, z] = surface[(i - self.size) as usize];
+                (u + 0.2, turned(DVec3::new(x, 0.0, z), next))
+            }
+        };
+        // A pole copy's `u` is the mean of its triangle's other two corners, so its
+        // meridian's direction (see `sphere_tangent`) halves the angle between theirs.
+        let poles = self.pole_neighbours.map(|[a, b]| {
+            let ((ua, ta), (ub, tb)) = (of(a), of(b));
+            (0.5 * (ua + ub), (ta + tb).normalize())
+        });
+        for ((u, t), v) in poles.into_iter().zip([0.0, 1.0]) {
+            surface.push([u, v, t.x, t.z]);
+        }
+        surface
+    }
+}
+
+/// `d` turned about +Y by the angle whose `(sin, cos)` is `turn`. Adding 0 makes a
+/// zero `x` or `z` (the poles) +0 in every turn, so the pole copies share their bits.
+#[inline]
+fn turned(d: DVec3, (sin, cos): (f64, f64)) -> DVec3 {
+    DVec3::new(
+        d.x * cos + d.z * sin + 0.0,
+        d.y,
+        d.z * cos - d.x * sin + 0.0,
+    )
+}
+
+/// Fills a face's grid coarse to fine: each new point is the normalised sum of the two
+/// ends of the coarser edge it halves, exactly as a level-by-level split makes it (so a
+/// base edge shared by two faces gets the same points from both). Point `(i, j)` sits
+/// at `a + i·(b − a)/n + j·(c − a)/n` before projection, for `i + j ≤ n`.
+fn fill(points: &mut [DVec3], n: usize, [a, b, c]: [DVec3; 3]) {
+    let row = n + 1;
+    (points[0], points[n * row], points[n]) = (a, b, c);
+    let mut h = n / 2;
+    while h >= 1 {
+        for i in (0..=n).step_by(h) {
+            fill_row(points, n, i, h);
+        }
+        h /= 2;
+    }
+}
+
+/// The new points of row `i` at step `h` (see [`fill`]). On a row that is an odd
+/// multiple of `h`, even steps halve the vertical edge from row `i − h` to `i + h` and
+/// odd ones the diagonal; on the other rows odd steps halve the row's own edge. Row `i`
+/// has `n − i + 1` points; `n − i` is then an odd multiple of `h`, so the vertical edges
+/// all end inside row `i + h` (which has `h` fewer points).
+fn fill_row(points: &mut [DVec3], n: usize, i: usize, h: usize) {
+    let (row, len) = (n + 1, n - i + 1);
+    let mid = |e0: DVec3, e1: DVec3| (e0 + e1).normalize();
+    if (i / h).is_multiple_of(2) {
+        let cur = &mut points[i * row..i * row + len];
+        let mut j = h;
+        while j < len {
+            cur[j] = mid(cur[j - h], cur[j + h]);
+            j += 2 * h;
+        }
+        return;
+    }
+    let (head, tail) = points.split_at_mut(i * row);
+    let (cur, rest) = tail.split_at_mut(row);
+    let prev = &head[(i - h) * row..(i - h) * row + len + h];
+    let next = &rest[(h - 1) * row..(h - 1) * row + len - h];
+    // `while` rather than `step_by`, which costs more than the sums here.
+    let mut j = 0;
+    while j < next.len() {
+        cur[j] = mid(prev[j], next[j]);
+        j += 2 * h;
+    }
+    j = h;
+    while j < len {
+        cur[j] = mid(next[j - h], prev[j + h]);
+        j += 2 * h;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{TURN_FACES, icosahedron, icosphere};
+    use super::*;
+
+    /// Level-by-level splitting with an edge map, as the generator did before the grid:
+    /// the points (radius 0.5, f32) and the triangles.
+    fn split_level_by_level(level: u32) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+        let (mut points, mut faces) = icosahedron();
+        for _ in 0..level {
+            let mut halves = std::collections::HashMap::new();
+            let mut half = |a: u32, b: u32| {
+                *halves.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                    points.push((points[a as usize] + points[b as usize]).normalize());
+                    (points.len() - 1) as u32
+                })
+            };
+            faces = faces
+                .iter()
+                .flat_map(|&[a, b, c]| {
+                    let (ab, bc, ca) = (half(a, b), half(b, c), half(c, a));
+                    [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+                })
+                .collect();
+        }
+        let points = points.iter().map(|&p| (p * RADIUS).as_vec3().to_array());
+        (points.collect(), faces)
+    }
+
+    /// Triangles rotated to start at their smallest corner (winding kept), sorted.
+    fn sorted(triangles: impl Iterator<Item = [u32; 3]>) -> Vec<[u32; 3]> {
+        let mut out: Vec<_> = triangles
+            .map(|t| {
+                let first = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
+                [t[first], t[(first + 1) % 3], t[(first + 2) % 3]]
+            })
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    #[test]
+    fn faces_are_five_turns_of_the_first_four() {
+        // The wedge relies on it: face f's corners are face f % 4's turned by (f / 4)
+        // fifths of a turn, corner by corner, so the wedge's faces 0, 1 (turn 0) and
+        // 18, 19 (turn 4) turned k more fifths are faces 4k, 4k + 1, 4k − 2, 4k − 1.
+        let (points, faces) = icosahedron();
+        for (f, face) in faces.iter().enumerate() {
+            let turn = glam::DQuat::from_rotation_y(TAU / 5.0 * (f / TURN_FACES) as f64);
+            for (&i, &j) in face.iter().zip(&faces[f % TURN_FACES]) {
+                let (p, q) = (points[i as usize], turn * points[j as usize]);
+                assert!((p - q).length() < 1e-12, "{f}: {p} vs {q}");
+                let ours = turned(points[j as usize], (TAU / 5.0 * (f / 4) as f64).sin_cos());
+                assert!((p - ours).length() < 1e-12, "turned() turns as DQuat does");
+            }
+        }
+        // The wedge's faces, as corner sets (the winding is icosahedron()'s).
+        let sorted = |mut f: [u32; 3]| {
+            f.sort_unstable();
+            f
+        };
+        let want = [[NORTH, U0, U1], [U0, L0, U1], [L4, L0, U0], [SOUTH, L0, L4]];
+        for (f, want) in WEDGE_FACES.iter().zip(want) {
+            assert_eq!(sorted(faces[*f]), sorted(want), "face {f}");
+        }
+    }
+
+    #[test]
+    fn the_wedges_make_the_same_triangles_as_splitting_level_by_level() {
+        // The wedge's own points are the split's, bit for bit (the same midpoints);
+        // the turned wedges' points agree to f64 rounding of the turn, and a zero that
+        // the split leaves as ±1e-17 (a corner's own sine) comes out 0: within 1e-7.
+        for level in 0..=5 {
+            let (points, faces) = split_level_by_level(level);
+            let by_bits: std::collections::HashMap<_, _> = (0u32..)
+                .zip(&points)
+                .map(|(i, p)| (p.map(f32::to_bits), i))
+                .collect();
+            let m = icosphere(level);
+            let (mut inexact, wedge) = (0, (2 * 4usize.pow(level) + 2) as u32);
+            let split_number: Vec<u32> = (0u32..)
+                .zip(&m.positions)
+                .map(|(v, p)| match by_bits.get(&p.map(f32::to_bits)) {
+                    Some(&i) => i,
+                    None => {
+                        assert!(v >= wedge, "level {level}: wedge 0's vertex {v} is inexact");
+                        inexact += 1;
+                        let d =
+                            |q: &[f32; 3]| (glam::Vec3::from(*q) - glam::Vec3::from(*p)).length();
+                        let (i, q) = (0u32..)
+                            .zip(&points)
+                            .min_by(|a, b| d(a.1).total_cmp(&d(b.1)))
+                            .expect("points");
+                        assert!(
+                            d(q) < 1e-7,
+                            "level {level}: {p:?} is {} from the split",
+                            d(q)
+                        );
+                        i
+                    }
+                })
+                .collect();
+            let ours = m
+                .indices
+                .chunks_exact(3)
+                .map(|t| [0, 1, 2].map(|k| split_number[t[k] as usize]));
+            assert_eq!(sorted(ours), sorted(faces.into_iter()), "level {level}");
+            // Measured: 2, 7, 15, 31, 63, 127 at levels 0–5, the points that lie in a
+            // plane through the axis (x or z zero, where the split keeps ±1e-17).
+            assert!(
+                inexact < 1 << (level + 2),
+                "level {level}: {inexact} of {} inexact",
+                m.vertex_count()
+            );
+        }
+    }
+
+    #[test]
+    fn the_sphere_is_closed() {
+        // Every edge, by its corners' position bits, is used once each way: no crack
+        // where the turned wedges meet or along the seam's two copies.
+        for level in 0..=4 {
+            let m = icosphere(level);
+            let key = |i: u32| m.positions[i as usize].map(f32::to_bits);
+            let mut edges = std::collections::HashMap::new();
+            for t in m.indices.chunks_exact(3) {
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    *edges.entry((key(a), key(b))).or_insert(0) += 1;
+                }
+            }
+            for (&(a, b), &count) in &edges {
+                assert_eq!(
+                    count, 1,
+                    "level {level}: edge {a:?}-{b:?} used {count} times"
+                );
+                assert_eq!(
+                    edges.get(&(b, a)),
+                    Some(&1),
+                    "level {level}: {a:?}-{b:?} open"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_vertex_is_used() {
+        for level in 0..=4 {
+            let m = icosphere(level);
+            let mut used = vec![false; m.vertex_count()];
+            for &i in &m.indices {
+                used[i as usize] = true;
+            }
+            assert!(used.iter().all(|&u| u), "level {level}: an unused vertex");
+        }
+    }
+}
