@@ -80,6 +80,8 @@ override LIGHT_DEBUG: bool = false;
 override SHADOW_DEBUG: bool = false;
 // Some spot light has a shadow map this frame.
 override SPOT_MAPS: bool = true;
+// Lookups along each side of the shadow filter grid (`shadow_pcf` rounded, 1..=4).
+override PCF_GRID: u32 = 1u;
 
 // Toggle bits in frame.counts.y.
 const USE_NORMAL_MAPS: u32 = 1u;
@@ -191,7 +193,7 @@ fn cloud_shadow(p: vec3<f32>) -> f32 {
 // Percentage-closer filtering: grid² comparisons a texel apart around `uv`, each a
 // bilinear 2×2 comparison by the sampler, so the edge is a smooth ramp.
 fn filtered_shadow(uv: vec2<f32>, depth: f32, layer: u32) -> f32 {
-    let grid = max(u32(shadows.params.y), 1u);
+    let grid = max(PCF_GRID, 1u);
     let texel = shadows.params.x;
     let centre = 0.5 * f32(grid - 1u);
     var lit = 0.0;

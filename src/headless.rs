@@ -174,15 +174,15 @@ fn ms(since: Instant) -> f64 {
 
 /// Per-frame timings, milliseconds, one entry per frame.
 #[derive(Default)]
-struct Samples {
+pub(crate) struct Samples {
     simulation: Vec<f64>,
     ui: Vec<f64>,
-    gpu: BTreeMap<&'static str, Vec<f64>>,
+    pub(crate) gpu: BTreeMap<&'static str, Vec<f64>>,
     extract_upload: Vec<f64>,
     asset_wait: Vec<f64>,
     encode_submit: Vec<f64>,
     sim_extract_upload: Vec<f64>,
-    frame_total: Vec<f64>,
+    pub(crate) frame_total: Vec<f64>,
 }
 
 impl Samples {
@@ -200,11 +200,11 @@ impl Samples {
 }
 
 /// The game and the renderer of one headless run.
-struct Session {
+pub(crate) struct Session {
     game: Game,
     extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
+    pub(crate) renderer: Renderer,
+    pub(crate) target: OffscreenTarget,
     overlay: Overlay,
     hud: HudStats,
     /// egui lays a new window out on its first pass without drawing it.
@@ -213,7 +213,7 @@ struct Session {
 }
 
 impl Session {
-    fn new(gpu: &Gpu, opts: &RenderOptions) -> Result<Self, RunError> {
+    pub(crate) fn new(gpu: &Gpu, opts: &RenderOptions) -> Result<Self, RunError> {
         let mut game = Game::new(opts.settings.clone());
         spawn_scene(&mut game.world, &opts.scene).map_err(RunError::Usage)?;
         // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
@@ -274,7 +274,7 @@ impl Session {
     }
 
     /// Simulates and draws frame `frame`, waiting for the GPU so the total is real.
-    fn frame(
+    pub(crate) fn frame(
         &mut self,
         gpu: &Gpu,
         opts: &RenderOptions,

@@ -107,6 +107,9 @@ enum BenchSuite {
     /// Shadow maps: cost per frame and wrong pixels against a CPU ray test, per map
     /// size and filter taps.
     Shadows(vidda::bench::shadows::ShadowBenchArgs),
+    /// Edited shaders against the shipped ones, frame by frame in one process (the
+    /// default scene; takes `--set`).
+    Shaders(vidda::bench::shaders::ShaderBenchArgs),
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -239,9 +242,14 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
             "--scene: the benchmarks build their own scenes; it has no effect here".into(),
         ));
     }
-    if !sets.is_empty() && !matches!(suite, BenchSuite::Clouds(_) | BenchSuite::Soak(_)) {
+    if !sets.is_empty()
+        && !matches!(
+            suite,
+            BenchSuite::Clouds(_) | BenchSuite::Soak(_) | BenchSuite::Shaders(_)
+        )
+    {
         return Err(RunError::Usage(
-            "--set: only `vidda bench clouds` and `vidda bench soak` take settings; this \
+            "--set: only `vidda bench clouds`, `soak` and `shaders` take settings; this \
              suite sets its own"
                 .into(),
         ));
@@ -260,6 +268,7 @@ fn bench(suite: BenchSuite, scene: &str, sets: &[String]) -> Result<(), RunError
         BenchSuite::Frame(args) => vidda::bench::frame::run(&args),
         BenchSuite::All(args) => vidda::bench::report::run(&args),
         BenchSuite::Soak(args) => vidda::bench::soak::run(&args, settings_from(sets)?),
+        BenchSuite::Shaders(args) => vidda::bench::shaders::run(&args, settings_from(sets)?),
     }
 }
 

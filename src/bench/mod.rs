@@ -14,6 +14,7 @@ pub mod plot;
 pub mod report;
 pub mod scene;
 pub mod seed_bloom;
+pub mod shaders;
 pub mod shadow_reference;
 pub mod shadows;
 pub mod soak;

@@ -495,3 +495,51 @@ fn debug_views_switched_while_running_match_a_fresh_start() {
         );
     }
 }
+
+#[test]
+fn the_filter_size_switches_while_running() {
+    // The filter grid is a constant of the mesh pipelines: changing `shadow_pcf` in a
+    // running game must rebuild them, so the frame is the one a fresh start draws.
+    let gpu = gpu();
+    let wall = solid(
+        Shape::Cube,
+        Vec3::new(0.0, 1.0, -5.0),
+        Vec3::new(12.0, 2.0, 0.3),
+    );
+    let scene = scene(
+        vec![sun(Vec3::new(0.3, -0.6, 0.8)), wall],
+        Vec3::new(0.0, 3.0, 0.0),
+        -45.0,
+    );
+    let with = |pcf: f32| {
+        plain(|s| {
+            s.shadow_resolution = 256.0;
+            s.shadow_pcf = pcf;
+            s.shadow_cascades = 1.0;
+            s.shadow_distance = 20.0;
+        })
+    };
+    let frame = |shot: &mut Shot| {
+        shot.frame(&gpu, 0.0).expect("frame");
+        shot.read_back(&gpu).expect("read back").0
+    };
+    let mut shot = Shot::new(&gpu, &scene, with(1.0), SIZE).expect("renderer");
+    let one_tap = frame(&mut shot);
+    shot.game_mut().world.resource_mut::<Settings>().shadow_pcf = 16.0;
+    let switched = frame(&mut shot);
+    let mut fresh = Shot::new(&gpu, &scene, with(16.0), SIZE).expect("renderer");
+    let sixteen = frame(&mut fresh);
+    let differing =
+        |a: &[[f32; 3]], b: &[[f32; 3]]| a.iter().zip(b).filter(|(x, y)| x != y).count();
+    assert!(
+        differing(&one_tap, &sixteen) > 100,
+        "16 taps soften the wall's shadow edge: {} pixels differ",
+        differing(&one_tap, &sixteen)
+    );
+    assert_eq!(
+        differing(&switched, &sixteen),
+        0,
+        "switched while running, the frame is a fresh start's"
+    );
+    assert_eq!(gpu.errors.count(), 0);
+}

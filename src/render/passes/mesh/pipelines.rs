@@ -21,6 +21,10 @@ pub struct MeshVariant {
     /// A depth prepass ran: the lit pass tests depth for equality (≥ on reversed-Z)
     /// and writes none.
     pub prepass: bool,
+    /// Lookups along each side of the shadow filter grid (1..=4): a loop bound known
+    /// when the pipeline is built unrolls, where one read from a uniform costs every
+    /// lookup the loop's overhead (3 % of the default scene pass on llvmpipe).
+    pub pcf_grid: u32,
 }
 
 impl MeshVariant {
@@ -31,17 +35,19 @@ impl MeshVariant {
             shadow_debug: scene.shadows.debug,
             spot_maps: any_spot_maps(&scene.shadows, &scene.lights),
             prepass: scene.depth_prepass,
+            pcf_grid: scene.shadows.pcf_grid.clamp(1, 4),
         }
     }
 
     /// The pipeline constants, by their names in `mesh.wgsl` (the prepass is
     /// pipeline state, not a constant).
-    fn constants(self) -> [(&'static str, f64); 3] {
+    fn constants(self) -> [(&'static str, f64); 4] {
         let flag = |on: bool| f64::from(u8::from(on));
         [
             ("LIGHT_DEBUG", flag(self.light_debug)),
             ("SHADOW_DEBUG", flag(self.shadow_debug)),
             ("SPOT_MAPS", flag(self.spot_maps)),
+            ("PCF_GRID", f64::from(self.pcf_grid)),
         ]
     }
 }
