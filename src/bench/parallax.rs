@@ -16,7 +16,7 @@ use glam::{DVec2, Vec3};
 use serde::Serialize;
 
 use super::parallax_exact::{HeightField, slope};
-use super::parallax_floor::{floor_height, floor_rays};
+use super::parallax_floor::{FloorRay, floor_height, floor_rays};
 use super::parallax_gpu::{MarchRay, ParallaxMarch};
 use crate::game::{Game, LightColors, Settings};
 use crate::headless::{self, RunError, median};
@@ -72,6 +72,13 @@ pub struct ParallaxRow {
     pub mean_unclamped_texels: f64,
     /// Share of sample rays more than one texel off.
     pub over_one_texel: f64,
+    /// Mean distance from the exact intersection, in pixels on screen.
+    pub mean_pixels: f64,
+    /// 95th percentile of that distance, pixels.
+    pub p95_pixels: f64,
+    /// Mean distance in texels had every ray taken the layers of its angle alone (no
+    /// limit by the pixels its offset crosses): what the screen limit costs.
+    pub mean_texels_without_screen_limit: f64,
 }
 
 /// A tiled floor from the default scene, seen at a grazing angle where parallax
@@ -195,29 +202,44 @@ pub struct MarchError {
     pub mean_unclamped: f64,
     /// Share of rays more than one texel off.
     pub over_one: f64,
+    /// Mean over the sample rays, pixels on screen.
+    pub mean_pixels: f64,
+    /// 95th percentile, pixels on screen.
+    pub p95_pixels: f64,
 }
 
 impl MarchError {
-    fn of(hits: &[DVec2], exact: &[DVec2], unclamped: &[bool], texels: f64) -> Self {
+    fn of(hits: &[DVec2], exact: &[DVec2], rays: &[FloorRay], texels: f64) -> Self {
         let d: Vec<f64> = hits
             .iter()
             .zip(exact)
             .map(|(a, b)| (*a - *b).length() * texels)
             .collect();
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-        let mut sorted = d.clone();
-        sorted.sort_unstable_by(|a, b| a.total_cmp(b));
         let free: Vec<f64> = d
             .iter()
-            .zip(unclamped)
-            .filter_map(|(e, free)| free.then_some(*e))
+            .zip(rays)
+            .filter_map(|(e, ray)| (ray.view.z >= SHADER_Z_FLOOR).then_some(*e))
             .collect();
+        let pixels: Vec<f64> = hits
+            .iter()
+            .zip(exact)
+            .zip(rays)
+            .map(|((a, b), ray)| ray.pixels(*a - *b))
+            .collect();
+        let p95 = |v: &[f64]| {
+            let mut sorted = v.to_vec();
+            sorted.sort_unstable_by(|a, b| a.total_cmp(b));
+            sorted.get(sorted.len() * 95 / 100).copied().unwrap_or(0.0)
+        };
         Self {
             mean: mean(&d),
-            p95: sorted.get(sorted.len() * 95 / 100).copied().unwrap_or(0.0),
-            max: sorted.last().copied().unwrap_or(0.0),
+            p95: p95(&d),
+            max: d.iter().copied().fold(0.0, f64::max),
             mean_unclamped: mean(&free),
             over_one: d.iter().filter(|e| **e > 1.0).count() as f64 / d.len().max(1) as f64,
+            mean_pixels: mean(&pixels),
+            p95_pixels: p95(&pixels),
         }
     }
 }
@@ -232,8 +254,9 @@ pub struct ErrorSweep {
     pub unclamped_share: f64,
     /// Height-map texels across.
     pub texels: usize,
-    /// One entry per step count of `steps`, in order (0: parallax off).
-    pub errors: Vec<(u32, MarchError)>,
+    /// One entry per step count of `steps`, in order (0: parallax off): the shipped
+    /// march, and the same without the screen limit on its layers.
+    pub errors: Vec<(u32, MarchError, MarchError)>,
 }
 
 /// Marches the bench's sample rays with each of `steps` layers (0: off) on the GPU
@@ -254,38 +277,60 @@ pub fn march_errors(
     let depth = f64::from(scene.materials[0].parallax_depth);
     let exact: Vec<DVec2> = samples
         .iter()
-        .map(|(uv, view)| field.intersect(*uv, slope(*view, depth, 0.0)).1)
+        .map(|r| field.intersect(r.uv, slope(r.view, depth, 0.0)).1)
         .collect();
-    let unclamped: Vec<bool> = samples.iter().map(|(_, v)| v.z >= SHADER_Z_FLOOR).collect();
     let march = ParallaxMarch::new(gpu, &chain).map_err(RunError::Gpu)?;
-    let rays: Vec<MarchRay> = samples
-        .iter()
-        .map(|(uv, v)| MarchRay {
-            uv: uv.as_vec2().to_array(),
-            _pad: [0.0; 2],
-            view: v.as_vec3().extend(0.0).to_array(),
-        })
-        .collect();
+    // Zero derivatives leave each ray the layers of its angle alone.
+    let rays = |limited: bool| -> Vec<MarchRay> {
+        let d = |v: DVec2| {
+            if limited {
+                v.as_vec2().to_array()
+            } else {
+                [0.0; 2]
+            }
+        };
+        samples
+            .iter()
+            .map(|r| MarchRay {
+                uv: r.uv.as_vec2().to_array(),
+                dx: d(r.dx),
+                view: r.view.as_vec3().extend(0.0).to_array(),
+                dy: d(r.dy),
+                _pad: [0.0; 2],
+            })
+            .collect()
+    };
+    let (limited, unlimited) = (rays(true), rays(false));
+    let texels = field.width() as f64;
     let mut errors = Vec::new();
     for &n in steps {
-        let hits: Vec<DVec2> = if n == 0 {
-            samples.iter().map(|(uv, _)| *uv).collect()
-        } else {
+        let hits = |rays: &[MarchRay]| -> Result<Vec<DVec2>, RunError> {
+            if n == 0 {
+                return Ok(samples.iter().map(|r| r.uv).collect());
+            }
             let hits = march
-                .run(gpu, &rays, n, depth as f32)
+                .run(gpu, rays, n, depth as f32)
                 .map_err(RunError::Gpu)?;
-            hits.iter()
+            Ok(hits
+                .iter()
                 .map(|h| DVec2::new(h[0].into(), h[1].into()))
-                .collect()
+                .collect())
         };
-        let texels = field.width() as f64;
-        errors.push((n, MarchError::of(&hits, &exact, &unclamped, texels)));
+        let (shipped, without) = (hits(&limited)?, hits(&unlimited)?);
+        errors.push((
+            n,
+            MarchError::of(&shipped, &exact, &samples, texels),
+            MarchError::of(&without, &exact, &samples, texels),
+        ));
     }
-    let free = unclamped.iter().filter(|u| **u).count();
+    let free = samples
+        .iter()
+        .filter(|r| r.view.z >= SHADER_Z_FLOOR)
+        .count();
     Ok(ErrorSweep {
         covered,
         samples: samples.len(),
-        unclamped_share: free as f64 / unclamped.len().max(1) as f64,
+        unclamped_share: free as f64 / samples.len().max(1) as f64,
         texels: field.width(),
         errors,
     })
@@ -299,7 +344,7 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     let costs = interleaved_costs(&gpu, &scene, args, &STEPS)?;
     let (off_frame, off_scene) = costs[0];
     let mut rows = Vec::new();
-    for (&(steps, e), &(frame_ms, scene_gpu_ms)) in sweep.errors.iter().zip(&costs) {
+    for (&(steps, e, without), &(frame_ms, scene_gpu_ms)) in sweep.errors.iter().zip(&costs) {
         let extra_ms = match (scene_gpu_ms, off_scene) {
             (Some(on), Some(base)) => on - base,
             _ => frame_ms - off_frame,
@@ -315,6 +360,9 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
             max_texels: e.max,
             mean_unclamped_texels: e.mean_unclamped,
             over_one_texel: e.over_one,
+            mean_pixels: e.mean_pixels,
+            p95_pixels: e.p95_pixels,
+            mean_texels_without_screen_limit: without.mean,
         });
     }
     let (adapter, backend) = gpu.adapter_summary();
@@ -354,7 +402,12 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
         args.frames
     );
     println!(
-        "{:>6} {:>9} {:>10} {:>12} {:>10} {:>9} {:>9} {:>14} {:>9}",
+        "  layers: at most `steps` at grazing angles, a quarter head on, and no more than \
+         the pixels the ray's whole offset crosses on screen (mean px: the error in pixels; \
+         no px limit: the mean in texels had every ray taken its angle's layers)"
+    );
+    println!(
+        "{:>6} {:>9} {:>10} {:>12} {:>10} {:>9} {:>9} {:>14} {:>9} {:>9} {:>8} {:>13}",
         "steps",
         "frame ms",
         "scene ms",
@@ -363,7 +416,10 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
         "p95 tx",
         "max tx",
         "mean tx z≥.15",
-        "> 1 tx"
+        "> 1 tx",
+        "mean px",
+        "p95 px",
+        "no px limit"
     );
     for r in rows {
         let steps = if r.steps == 0 {
@@ -375,7 +431,7 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
             .scene_gpu_ms
             .map_or_else(|| "—".to_string(), |ms| format!("{ms:.2}"));
         println!(
-            "{:>6} {:>9.2} {:>10} {:>12.2} {:>10.3} {:>9.3} {:>9.2} {:>14.3} {:>8.2}%",
+            "{:>6} {:>9.2} {:>10} {:>12.2} {:>10.3} {:>9.3} {:>9.2} {:>14.3} {:>8.2}% {:>9.3} {:>8.3} {:>13.3}",
             steps,
             r.frame_ms,
             scene,
@@ -384,7 +440,10 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
             r.p95_texels,
             r.max_texels,
             r.mean_unclamped_texels,
-            r.over_one_texel * 100.0
+            r.over_one_texel * 100.0,
+            r.mean_pixels,
+            r.p95_pixels,
+            r.mean_texels_without_screen_limit
         );
     }
 }

@@ -82,24 +82,54 @@ impl FloorFace {
         (t > 0.0 && local.x.abs() <= 0.5 && local.z.abs() <= 0.5).then_some(p)
     }
 
-    /// The point's texture position (repeats) and the unit view vector towards `eye`
-    /// in tangent space, as `fs_textured` builds them.
-    fn ray(&self, p: DVec3, eye: DVec3) -> (DVec2, DVec3) {
+    /// Where the ray from `eye` along `dir` meets the face's plane, its bounds ignored.
+    fn on_plane(&self, eye: DVec3, dir: DVec3) -> DVec3 {
+        eye + dir * ((self.centre.y - eye.y) / dir.y)
+    }
+
+    /// The texture position (repeats) of a point of the face's plane.
+    fn uv(&self, p: DVec3) -> DVec2 {
         let local = (p - self.centre) / self.scale;
         let basis = DVec3::new(1.0, local.x, local.z);
-        let mesh_uv = DVec2::new(self.to_uv[0].dot(basis), self.to_uv[1].dot(basis));
+        DVec2::new(self.to_uv[0].dot(basis), self.to_uv[1].dot(basis)) * self.repeats
+    }
+
+    /// The point's unit view vector towards `eye` in tangent space, as `fs_textured`
+    /// builds it.
+    fn view(&self, p: DVec3, eye: DVec3) -> DVec3 {
         let v = (eye - p).normalize();
-        let view = DVec3::new(v.dot(self.tangent), v.dot(self.bitangent), v.y);
-        (mesh_uv * self.repeats, view)
+        DVec3::new(v.dot(self.tangent), v.dot(self.bitangent), v.y)
+    }
+}
+
+/// One sample pixel's ray on the floor.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct FloorRay {
+    /// Where it enters the texture, repeats.
+    pub uv: DVec2,
+    /// The unit view vector in tangent space.
+    pub view: DVec3,
+    /// How `uv` changes to the next pixel right and down (the shader's `dpdx`, `dpdy`).
+    pub dx: DVec2,
+    pub dy: DVec2,
+}
+
+impl FloorRay {
+    /// `offset` (repeats) in pixels on screen: through the inverse of `[dx dy]`.
+    pub fn pixels(&self, offset: DVec2) -> f64 {
+        glam::DMat2::from_cols(self.dx, self.dy)
+            .inverse()
+            .mul_vec2(offset)
+            .length()
     }
 }
 
 /// The bench camera's pixel rays that meet the floor: every pixel counted, every
-/// `stride`-th across and down kept as a sample (entry point, view vector).
+/// `stride`-th across and down kept as a sample.
 pub(super) fn floor_rays(
     scene: &SceneDesc,
     args: &ParallaxBenchArgs,
-) -> Result<(usize, Vec<(DVec2, DVec3)>), String> {
+) -> Result<(usize, Vec<FloorRay>), String> {
     let mut game = Game::new(settings(32));
     spawn_scene(&mut game.world, scene)?;
     game.frame(1.0 / 60.0);
@@ -114,17 +144,27 @@ pub(super) fn floor_rays(
     let aspect = f64::from(w) / f64::from(h);
     let stride = args.sample_stride.max(1);
     let (mut covered, mut samples) = (0, Vec::new());
+    let dir = |x: f64, y: f64| {
+        let ndc_x = (x + 0.5) / f64::from(w) * 2.0 - 1.0;
+        let ndc_y = 1.0 - (y + 0.5) / f64::from(h) * 2.0;
+        forward + right * (ndc_x * tan * aspect) + up * (ndc_y * tan)
+    };
     for y in 0..h {
         for x in 0..w {
-            let ndc_x = (f64::from(x) + 0.5) / f64::from(w) * 2.0 - 1.0;
-            let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(h) * 2.0;
-            let dir = forward + right * (ndc_x * tan * aspect) + up * (ndc_y * tan);
-            let Some(p) = face.hit(eye, dir) else {
+            let (x, y) = (f64::from(x), f64::from(y));
+            let Some(p) = face.hit(eye, dir(x, y)) else {
                 continue;
             };
             covered += 1;
-            if x % stride == 0 && y % stride == 0 {
-                samples.push(face.ray(p, eye));
+            if x as u32 % stride == 0 && y as u32 % stride == 0 {
+                let uv = face.uv(p);
+                let next = |d: DVec3| face.uv(face.on_plane(eye, d)) - uv;
+                samples.push(FloorRay {
+                    uv,
+                    view: face.view(p, eye),
+                    dx: next(dir(x + 1.0, y)),
+                    dy: next(dir(x, y + 1.0)),
+                });
             }
         }
     }

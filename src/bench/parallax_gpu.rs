@@ -11,13 +11,14 @@ use crate::render::{Gpu, GpuError};
 /// The mesh shader, whose `parallax_uv` is measured.
 const MESH_SHADER: &str = include_str!("../../shaders/mesh.wgsl");
 
-/// What `parallax_uv` reads besides its arguments, with the names it uses, and the entry
-/// point that calls it once per ray with zero UV derivatives (so it samples level 0,
-/// the level the f64 reference filters).
+/// What the march functions read besides their arguments, with the names they use, and
+/// the entry point that marches each ray with the layer count its pixel's UV derivatives
+/// give (as the mesh pass does) but samples with zero derivatives, so at level 0, the
+/// level the f64 reference filters.
 const HARNESS: &str = r"
 struct Frame { counts: vec4<u32> };
 struct Material { maps: vec4<f32> };
-struct Ray { uv: vec2<f32>, view: vec4<f32> };
+struct Ray { uv: vec2<f32>, dx: vec2<f32>, view: vec4<f32>, dy: vec2<f32>, pad: vec2<f32> };
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> material: Material;
 @group(0) @binding(2) var height_map: texture_2d<f32>;
@@ -31,21 +32,43 @@ fn march(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let ray = rays[id.x];
-    hits[id.x] = parallax_uv(ray.uv, ray.view.xyz, vec2<f32>(0.0), vec2<f32>(0.0));
+    let steps = parallax_layers(ray.view.xyz, ray.dx, ray.dy);
+    hits[id.x] = parallax_uv(ray.uv, ray.view.xyz, vec2<f32>(0.0), vec2<f32>(0.0), steps);
 }
 ";
 
-/// One ray for the march: where it enters (texture repeats) and the unit tangent-space
-/// view vector (x along +u, y along −v, z out of the surface).
+/// One ray for the march: where it enters (texture repeats), the UV's change to the
+/// next pixel across and down (zero: no screen limit on the layers) and the unit
+/// tangent-space view vector (x along +u, y along −v, z out of the surface).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct MarchRay {
     /// Entry point, texture repeats.
     pub uv: [f32; 2],
-    /// Pads `view` to its 16-byte alignment.
-    pub _pad: [f32; 2],
+    /// UV change one pixel to the right.
+    pub dx: [f32; 2],
     /// View vector, `w` unused.
     pub view: [f32; 4],
+    /// UV change one pixel down.
+    pub dy: [f32; 2],
+    /// Pads the struct to its 16-byte alignment.
+    pub _pad: [f32; 2],
+}
+
+/// The functions of `shaders/mesh.wgsl` the harness runs, in the order they are needed.
+const MARCH_FUNCTIONS: [&str; 3] = ["parallax_slope", "parallax_layers", "parallax_uv"];
+
+/// The harness with the shipped march functions, or which one mesh.wgsl lacks.
+fn harness_source() -> Result<String, String> {
+    let mut source = HARNESS.to_string();
+    for name in MARCH_FUNCTIONS {
+        let function = function_text(MESH_SHADER, name)
+            .ok_or_else(|| format!("shaders/mesh.wgsl has no fn {name}"))?;
+        source.push('\n');
+        source.push_str(function);
+        source.push('\n');
+    }
+    Ok(source)
 }
 
 /// The text of `fn name(…) { … }` in `source`: from its signature to the `}` that
@@ -66,10 +89,7 @@ pub struct ParallaxMarch {
 impl ParallaxMarch {
     /// Builds the harness around mesh.wgsl's `parallax_uv`, sampling `height`.
     pub fn new(gpu: &Gpu, height: &MipChain) -> Result<Self, GpuError> {
-        let function = function_text(MESH_SHADER, "parallax_uv").ok_or_else(|| {
-            GpuError::Rejected("shaders/mesh.wgsl has no fn parallax_uv".to_string())
-        })?;
-        let source = format!("{HARNESS}\n{function}\n");
+        let source = harness_source().map_err(GpuError::Rejected)?;
         let pipeline = gpu.scoped("the parallax march harness", || {
             let module = gpu
                 .device
@@ -205,16 +225,18 @@ mod tests {
     fn the_harness_around_the_shipped_function_validates() {
         // Parsed and validated with naga as the GPU would get it, so an edit to
         // mesh.wgsl that the harness no longer fits fails here, not in the bench.
-        let function = function_text(MESH_SHADER, "parallax_uv").expect("in mesh.wgsl");
-        assert!(function.starts_with("fn parallax_uv(") && function.ends_with("\n}"));
-        let module = naga::front::wgsl::parse_str(&format!("{HARNESS}\n{function}\n"))
-            .unwrap_or_else(|e| panic!("{e}"));
+        for name in MARCH_FUNCTIONS {
+            let function = function_text(MESH_SHADER, name).expect("in mesh.wgsl");
+            assert!(function.starts_with(&format!("fn {name}(")) && function.ends_with("\n}"));
+        }
+        let source = harness_source().expect("the functions");
+        let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{e}"));
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::empty(),
         )
         .validate(&module)
         .unwrap_or_else(|e| panic!("{e:?}"));
-        assert_eq!(std::mem::size_of::<MarchRay>(), 32, "the WGSL Ray's size");
+        assert_eq!(std::mem::size_of::<MarchRay>(), 48, "the WGSL Ray's size");
     }
 }
