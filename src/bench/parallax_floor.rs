@@ -149,14 +149,14 @@ pub(super) fn floor_rays(
         let ndc_y = 1.0 - (y + 0.5) / f64::from(h) * 2.0;
         forward + right * (ndc_x * tan * aspect) + up * (ndc_y * tan)
     };
-    for y in 0..h {
-        for x in 0..w {
-            let (x, y) = (f64::from(x), f64::from(y));
+    for row in 0..h {
+        for column in 0..w {
+            let (x, y) = (f64::from(column), f64::from(row));
             let Some(p) = face.hit(eye, dir(x, y)) else {
                 continue;
             };
             covered += 1;
-            if x as u32 % stride == 0 && y as u32 % stride == 0 {
+            if column.is_multiple_of(stride) && row.is_multiple_of(stride) {
                 let uv = face.uv(p);
                 let next = |d: DVec3| face.uv(face.on_plane(eye, d)) - uv;
                 samples.push(FloorRay {
