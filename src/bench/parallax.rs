@@ -402,7 +402,7 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
         args.frames
     );
     println!(
-        "  layers: at most `steps` at grazing angles, a quarter head on, and no more than \
+        "  layers: at most `steps` at grazing angles, a quarter head on, and no more than twice \
          the pixels the ray's whole offset crosses on screen (mean px: the error in pixels; \
          no px limit: the mean in texels had every ray taken its angle's layers)"
     );
