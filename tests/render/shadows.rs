@@ -279,22 +279,26 @@ fn edge_shift(a: &ReadBack, b: &ReadBack) -> (f64, f64, usize) {
     (sum / f64::from(n.max(1) as u32), most, n)
 }
 
-#[test]
-fn a_camera_move_smaller_than_a_texel_leaves_shadow_edges_in_place() {
-    let gpu = gpu();
-    // A long wall: its shadow's edge crosses the whole view. Coarse maps and the widest
-    // filter make the edge a ramp many pixels wide, so resampling the view does not
-    // hide a shift of the map.
+/// A long wall under the sun, seen from above: its shadow's edge crosses the whole view.
+fn long_wall() -> SceneDesc {
     let wall = solid(
         Shape::Cube,
         Vec3::new(0.0, 1.0, -5.0),
         Vec3::new(12.0, 2.0, 0.3),
     );
-    let scene = scene(
+    scene(
         vec![sun(Vec3::new(0.3, -0.6, 0.8)), wall],
         Vec3::new(0.0, 3.0, 0.0),
         -45.0,
-    );
+    )
+}
+
+#[test]
+fn a_camera_move_smaller_than_a_texel_leaves_shadow_edges_in_place() {
+    let gpu = gpu();
+    // Coarse maps and the widest filter make the wall's shadow edge a ramp many pixels
+    // wide, so resampling the view does not hide a shift of the map.
+    let scene = long_wall();
     let settings = plain(|s| {
         s.shadow_resolution = 256.0;
         s.shadow_pcf = 16.0;
@@ -501,16 +505,7 @@ fn the_filter_size_switches_while_running() {
     // The filter grid is a constant of the mesh pipelines: changing `shadow_pcf` in a
     // running game must rebuild them, so the frame is the one a fresh start draws.
     let gpu = gpu();
-    let wall = solid(
-        Shape::Cube,
-        Vec3::new(0.0, 1.0, -5.0),
-        Vec3::new(12.0, 2.0, 0.3),
-    );
-    let scene = scene(
-        vec![sun(Vec3::new(0.3, -0.6, 0.8)), wall],
-        Vec3::new(0.0, 3.0, 0.0),
-        -45.0,
-    );
+    let scene = long_wall();
     let with = |pcf: f32| {
         plain(|s| {
             s.shadow_resolution = 256.0;
