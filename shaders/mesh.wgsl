@@ -573,7 +573,7 @@ fn parallax_slope(view_ts: vec3<f32>) -> vec2<f32> {
 // crosses on screen, so a layer moves the hit by at most half a pixel (Tatarchuk's LOD
 // idea; distant floor needs one or two). `vidda bench parallax` measures it: 0.04 px
 // mean error against the exact intersection at 32 layers, where every layer the angle
-// allows costs the default scene pass 5 % more. `dx`, `dy` are the UV's screen
+// allows costs the default scene pass 5–8 % more. `dx`, `dy` are the UV's screen
 // derivatives; zero ones leave only the angle's count.
 fn parallax_layers(view_ts: vec3<f32>, dx: vec2<f32>, dy: vec2<f32>) -> f32 {
     let most = f32(max(frame.counts.z, 1u));

@@ -90,9 +90,16 @@ impl Stat {
 /// The median of `samples` (the upper of the two middle ones for an even count); NaN
 /// when empty. The one median every report and benchmark uses.
 pub fn median(samples: &[f64]) -> f64 {
+    percentile(samples, 50)
+}
+
+/// The sample at `percent` (0..=100) of the way through `samples` sorted, by rank
+/// `len · percent / 100` rounded down; NaN when empty.
+pub fn percentile(samples: &[f64], percent: usize) -> f64 {
     let mut sorted = samples.to_vec();
     sorted.sort_by(f64::total_cmp);
-    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
+    let rank = (sorted.len() * percent.min(100) / 100).min(sorted.len().saturating_sub(1));
+    sorted.get(rank).copied().unwrap_or(f64::NAN)
 }
 
 /// CPU time per frame, split by phase.

@@ -19,7 +19,7 @@ use super::parallax_exact::{HeightField, slope};
 use super::parallax_floor::{FloorRay, floor_height, floor_rays};
 use super::parallax_gpu::{MarchRay, ParallaxMarch};
 use crate::game::{Game, LightColors, Settings};
-use crate::headless::{self, RunError, median};
+use crate::headless::{self, RunError, median, percentile};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
@@ -227,11 +227,8 @@ impl MarchError {
             .zip(rays)
             .map(|((a, b), ray)| ray.pixels(*a - *b))
             .collect();
-        let p95 = |v: &[f64]| {
-            let mut sorted = v.to_vec();
-            sorted.sort_unstable_by(|a, b| a.total_cmp(b));
-            sorted.get(sorted.len() * 95 / 100).copied().unwrap_or(0.0)
-        };
+        // Zero, not NaN, for no rays: the table prints it.
+        let p95 = |v: &[f64]| if v.is_empty() { 0.0 } else { percentile(v, 95) };
         Self {
             mean: mean(&d),
             p95: p95(&d),

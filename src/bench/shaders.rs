@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::game::Settings;
-use crate::headless::{self, RenderOptions, RunError, Samples, Session, median};
+use crate::headless::{self, RenderOptions, RunError, Samples, Session, median, percentile};
 use crate::render::{Gpu, RELOADABLE_SHADERS};
 use crate::scene::default_scene;
 
@@ -81,15 +81,10 @@ fn load_edited(session: &mut Session, dir: &Path) -> Result<Vec<&'static str>, R
     Ok(used)
 }
 
-/// The 25th, 50th and 75th percentile of `values` (nearest rank).
+/// The 25th, 50th and 75th percentile of the finite `values`.
 fn quartiles(values: &[f64]) -> [f64; 3] {
-    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    sorted.sort_by(f64::total_cmp);
-    let at = |q: f64| {
-        let i = ((sorted.len() as f64 - 1.0) * q).round() as usize;
-        sorted.get(i).copied().unwrap_or(f64::NAN)
-    };
-    [at(0.25), median(&sorted), at(0.75)]
+    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    [25, 50, 75].map(|percent| percentile(&finite, percent))
 }
 
 /// A row from the two builds' per-round times of one pass.

@@ -48,7 +48,7 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 
 /// Sphere of radius 0.5 from an icosahedron whose triangles are split into 4 `level` times
 /// (clamped to [`MAX_SPHERE_SUBDIVISIONS`]), midpoints pushed onto the sphere at each level,
-/// with analytic tangents (see [`sphere_tangent`]).
+/// with analytic tangents (see [`longitude_tangent`]).
 ///
 /// Chosen over the seed's octahedron (split flat, projected once, as its code does) by
 /// measurement (`vidda bench sphere`: the exact f64 sag of the flat faces inside the
@@ -111,25 +111,15 @@ fn build(level: u32, attributes: bool) -> MeshData {
     Wedge::new(n, corners, faces).mesh(turns, attributes)
 }
 
-/// Unit tangent along increasing `u` at the unit direction `p` of a vertex with that `u`,
-/// with `w = +1`: `∂p/∂φ` normalised, `(z, 0, −x) / √(x² + z²)` for the longitude
-/// `φ = atan2(x, z)`. The bitangent `cross(n, t)` then points north (+Y), towards
-/// decreasing `v`, as MikkTSpace's would. At a pole `∂p/∂φ` vanishes; the limit along
-/// the meridian of the vertex's own `u` is used, `(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`.
-pub fn sphere_tangent(p: DVec3, u: f64) -> [f32; 4] {
-    if p.x * p.x + p.z * p.z > 0.0 {
-        off_axis_tangent(p)
-    } else {
-        let (sin, cos) = (TAU * (u - 0.5)).sin_cos();
-        [cos as f32, 0.0, -sin as f32, 1.0]
-    }
-}
-
-/// [`sphere_tangent`] of a direction off the Y axis: one square root and one division.
+/// Unit tangent along increasing `u` (longitude) at the unit direction `p`, off the Y
+/// axis: `∂p/∂φ` normalised, `(z, 0, −x) / √(x² + z²)` for `φ = atan2(x, z)`, in f64 so
+/// it can be turned with its vertex. With `w = +1` the bitangent `cross(n, t)` points
+/// north (+Y), towards decreasing `v`, as MikkTSpace's would. At a pole `∂p/∂φ`
+/// vanishes: a pole copy takes the meridian of its own `u` instead (`sphere/wedge.rs`).
 #[inline]
-fn off_axis_tangent(p: DVec3) -> [f32; 4] {
+fn longitude_tangent(p: DVec3) -> DVec3 {
     let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
-    [(p.z * inv) as f32, 0.0, (-p.x * inv) as f32, 1.0]
+    DVec3::new(p.z * inv, 0.0, -p.x * inv)
 }
 
 /// Unit icosahedron with vertices at the poles (indices [`NORTH`], [`SOUTH`]), an upper

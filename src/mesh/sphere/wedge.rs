@@ -14,7 +14,7 @@ use std::f64::consts::{PI, TAU};
 
 use glam::DVec3;
 
-use super::{NORTH, RADIUS, SOUTH, angle};
+use super::{NORTH, RADIUS, SOUTH, angle, longitude_tangent};
 use crate::mesh::MeshData;
 
 /// Icosahedron vertex numbers of the wedge's corners (see `icosahedron`).
@@ -52,8 +52,9 @@ const EDGES: [(u32, u32, Edge); 9] = [
     (L0, L4, Edge::Inside(2)),
 ];
 
-/// Vertices of one wedge at `n` steps per base edge: `2n²` points (its three faces'
-/// share of the `10n² + 2` shared points, less the poles) and one copy of each pole.
+/// Vertices of one wedge at `n` steps per base edge: `2n²` points (a fifth of the
+/// `10n² + 2` points of the subdivided icosahedron, less the poles) and one copy of
+/// each pole.
 pub(super) fn wedge_vertices(n: usize) -> usize {
     2 * n * n + 2
 }
@@ -290,9 +291,8 @@ impl Wedge {
             let raw = angle::atan2(p.x, p.z) / TAU + 0.5;
             let u = if raw > 0.5 { raw - 1.0 } else { raw };
             let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI;
-            // ∂p/∂φ normalised (see `sphere_tangent`), kept in f64 to be turned.
-            let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
-            [u, v, p.z * inv, -p.x * inv]
+            let t = longitude_tangent(p);
+            [u, v, t.x, t.z]
         }));
         // The next wedge's vertex `i` has this wedge's `u` of `i` plus a fifth, and
         // its tangent turned.
@@ -304,7 +304,7 @@ impl Wedge {
             }
         };
         // A pole copy's `u` is the mean of its triangle's other two corners, so its
-        // meridian's direction (see `sphere_tangent`) halves the angle between theirs.
+        // meridian's direction (`(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`) halves the angle between theirs.
         let poles = self.pole_neighbours.map(|[a, b]| {
             let ((ua, ta), (ub, tb)) = (of(a), of(b));
             (0.5 * (ua + ub), (ta + tb).normalize())

@@ -164,9 +164,9 @@ impl UiPass {
         })
     }
 
-    /// Turns this frame's meshes into draws and gathers their vertices and indices.
+    /// Turns this frame's meshes into draws (after those `draws` holds, none once
+    /// `prepare` cleared it) and gathers their vertices and indices.
     fn gather(&mut self, ui: &UiFrame, size: (u32, u32)) {
-        self.draws.clear();
         let (vertices, indices) = (&mut self.staging.0, &mut self.staging.1);
         vertices.clear();
         indices.clear();
@@ -175,7 +175,7 @@ impl UiPass {
                 // Paint callbacks are egui-wgpu's; the overlay makes none.
                 continue;
             };
-            let Some(scissor) = scissor(primitive.clip_rect, ui.pixels_per_point, size) else {
+            let Some(scissor) = scissor(primitive.clip_rect, pixels_per_point(ui), size) else {
                 continue;
             };
             if mesh.indices.is_empty() {
@@ -193,6 +193,12 @@ impl UiPass {
             });
         }
     }
+}
+
+/// The frame's scale, physical pixels per point; a zero, negative or NaN one (a broken
+/// window event) draws at 0.1 rather than dividing by it.
+fn pixels_per_point(ui: &UiFrame) -> f32 {
+    ui.pixels_per_point.max(0.1)
 }
 
 /// egui-wgpu's texture bind group layout, entry for entry.
@@ -294,7 +300,7 @@ impl Pass for UiPass {
         if self.draws.is_empty() {
             return;
         }
-        let points_per_pixel = 1.0 / ui.pixels_per_point.max(0.1);
+        let points_per_pixel = 1.0 / pixels_per_point(ui);
         let screen = [
             frame.size.0 as f32 * points_per_pixel,
             frame.size.1 as f32 * points_per_pixel,

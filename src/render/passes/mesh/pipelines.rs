@@ -23,7 +23,7 @@ pub struct MeshVariant {
     pub prepass: bool,
     /// Lookups along each side of the shadow filter grid (1..=4): a loop bound known
     /// when the pipeline is built unrolls, where one read from a uniform costs every
-    /// lookup the loop's overhead (3 % of the default scene pass on llvmpipe).
+    /// lookup the loop's overhead (3–5 % of the default scene pass on llvmpipe).
     pub pcf_grid: u32,
 }
 
