@@ -98,7 +98,8 @@ pub fn median(samples: &[f64]) -> f64 {
 pub fn percentile(samples: &[f64], percent: usize) -> f64 {
     let mut sorted = samples.to_vec();
     sorted.sort_by(f64::total_cmp);
-    let rank = (sorted.len() * percent.min(100) / 100).min(sorted.len().saturating_sub(1));
+    let percent = percent.min(100);
+    let rank = (sorted.len() * percent / 100).min(sorted.len().saturating_sub(1));
     sorted.get(rank).copied().unwrap_or(f64::NAN)
 }
 

@@ -100,8 +100,10 @@ fn one_median_for_every_report_and_benchmark() {
         vec!["headless.rs".to_string()],
         "one median helper"
     );
-    // A median written out by hand sorts floats and takes the middle one.
-    let middle = mentioning("", "len() / 2");
+    // A median written out by hand sorts floats and takes the middle one; the one
+    // helper now takes any rank (`headless::percentile`, which `median` calls).
+    let mut middle = mentioning("", "len() / 2");
+    middle.extend(mentioning("", "percent / 100"));
     let by_hand: Vec<String> = mentioning("", "total_cmp")
         .into_iter()
         .filter(|f| middle.contains(f))
