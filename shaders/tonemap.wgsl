@@ -14,8 +14,6 @@ struct Params {
 override TONE_CURVE: u32 = 0u;
 // Add ±1 LSB triangular noise before the 8-bit write, against banding.
 override DITHER: bool = true;
-// The target is a plain UNORM format, so encode sRGB here.
-override ENCODE_SRGB: bool = false;
 
 @group(0) @binding(0) var hdr: texture_2d<f32>;
 @group(0) @binding(1) var<uniform> params: Params;
@@ -37,12 +35,6 @@ fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
     let low = c * 12.92;
     let high = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
     return select(high, low, c <= vec3<f32>(0.0031308));
-}
-
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let low = c / 12.92;
-    let high = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
-    return select(high, low, c <= vec3<f32>(0.04045));
 }
 
 fn aces_fitted(x: vec3<f32>) -> vec3<f32> {
@@ -128,8 +120,7 @@ fn fs_tonemap(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         let inside = encoded > vec3<f32>(0.0) & encoded < vec3<f32>(1.0);
         encoded = select(encoded, clamp(encoded + n / 255.0, vec3<f32>(0.0), vec3<f32>(1.0)), inside);
     }
-    if ENCODE_SRGB {
-        return vec4<f32>(encoded, 1.0);
-    }
-    return vec4<f32>(srgb_to_linear(encoded), 1.0);
+    // The target is viewed without sRGB encoding (src/render/passes `Output`): the
+    // value written is the encoded one, rounded to 8 bits by the write.
+    return vec4<f32>(encoded, 1.0);
 }

@@ -369,12 +369,12 @@ impl SurfaceTarget {
             )
             .ok_or_else(|| GpuError::Surface("adapter cannot present to it".into()))?;
         let caps = surface.get_capabilities(&gpu.adapter);
-        // Prefer an sRGB format so the hardware encodes; otherwise the tonemap pass does.
+        // The passes draw through a plain view and encode sRGB themselves (see
+        // `Output`); an sRGB format still tells the compositor what the bytes are.
         if let Some(srgb) = caps.formats.iter().find(|f| f.is_srgb()) {
             config.format = *srgb;
         }
         config.present_mode = wgpu::PresentMode::AutoVsync;
-        // egui draws through a view without sRGB encoding (see `Output`).
         let plain = config.format.remove_srgb_suffix();
         if plain != config.format {
             config.view_formats = vec![plain];

@@ -1,6 +1,7 @@
 //! An offscreen output texture and its read-back to an RGBA8 image.
 
-/// Format of offscreen output: sRGB, so the hardware encodes like a window surface.
+/// Format of offscreen output: sRGB, like a window surface (the passes draw through
+/// its plain view and encode themselves, see `Output`).
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 /// An output texture that can be copied back to the CPU.

@@ -162,7 +162,7 @@ fn the_overlay_pass_draws_what_egui_wgpu_draws() {
             .begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("egui-wgpu"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target.output.ui_view,
+                    view: &target.output.view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {

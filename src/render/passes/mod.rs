@@ -90,24 +90,21 @@ impl FrameResources {
     }
 }
 
-/// The texture a frame ends in, viewed twice: in its own format for the tonemap pass,
-/// and without the sRGB suffix for egui, which blends in gamma space. The texture
-/// must list the second format in its `view_formats`.
+/// The texture a frame ends in, viewed without its sRGB suffix: the tone pass encodes
+/// sRGB itself (with the hardware's encode it had to decode its dithered value again,
+/// two `pow` per channel at every pixel on a CPU rasterizer), and egui blends in gamma
+/// space. An sRGB texture must list the plain format in its `view_formats`.
 pub struct Output {
-    /// View in the texture's format.
+    /// View without sRGB encoding (the texture's own format if it has none).
     pub view: wgpu::TextureView,
-    /// View without sRGB encoding (the same view for a non-sRGB texture).
-    pub ui_view: wgpu::TextureView,
 }
 
 impl Output {
-    /// Both views of `texture`.
+    /// The plain view of `texture`.
     pub fn of(texture: &wgpu::Texture) -> Self {
-        let ui_format = texture.format().remove_srgb_suffix();
         Self {
-            view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
-            ui_view: texture.create_view(&wgpu::TextureViewDescriptor {
-                format: Some(ui_format),
+            view: texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(texture.format().remove_srgb_suffix()),
                 ..Default::default()
             }),
         }

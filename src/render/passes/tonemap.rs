@@ -22,16 +22,13 @@ struct Params {
 struct ToneVariant {
     curve: ToneCurve,
     dither: bool,
-    /// The target is a plain UNORM format, so the shader encodes sRGB itself.
-    encode_srgb: bool,
 }
 
 impl ToneVariant {
-    fn constants(self) -> [(&'static str, f64); 3] {
+    fn constants(self) -> [(&'static str, f64); 2] {
         [
             ("TONE_CURVE", f64::from(self.curve as u8)),
             ("DITHER", f64::from(u8::from(self.dither))),
-            ("ENCODE_SRGB", f64::from(u8::from(self.encode_srgb))),
         ]
     }
 }
@@ -88,12 +85,14 @@ pub fn curve(tone: ToneCurve, x: f64) -> f64 {
 }
 
 impl TonemapPass {
-    /// Builds the pipeline writing to `output_format`, reading the frame's HDR colour.
+    /// Builds the pipeline writing to an `output_format` texture through its plain
+    /// view ([`super::Output`]: the shader encodes sRGB), reading the frame's HDR colour.
     pub fn new(
         device: &wgpu::Device,
         output_format: wgpu::TextureFormat,
         frame: &FrameResources,
     ) -> Self {
+        let output_format = output_format.remove_srgb_suffix();
         let shader = util::shader(
             device,
             "tonemap.wgsl",
@@ -109,7 +108,6 @@ impl TonemapPass {
         let variant = ToneVariant {
             curve: ToneCurve::default(),
             dither: true,
-            encode_srgb: !output_format.is_srgb(),
         };
         let pipeline = Self::pipeline(device, (&shader, variant), &layout, output_format);
         let params = util::writable_buffer(

@@ -318,7 +318,7 @@ impl Pass for UiPass {
             return;
         };
         let output = ctx.output;
-        let color = super::color_attachment(&output.ui_view, None);
+        let color = super::color_attachment(&output.view, None);
         let mut pass = ctx.render_pass("ui pass", color, None, (true, true));
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.screen_group, &[]);
