@@ -82,6 +82,9 @@ override SHADOW_DEBUG: bool = false;
 override SPOT_MAPS: bool = true;
 // Lookups along each side of the shadow filter grid (`shadow_pcf` rounded, 1..=4).
 override PCF_GRID: u32 = 1u;
+// The scene's lights fit in `uniform_lights` (src/render/lights.rs `UNIFORM_LIGHTS`),
+// which llvmpipe reads more cheaply than the texture.
+override UNIFORM_LIGHTS: bool = true;
 
 // Toggle bits in frame.counts.y.
 const USE_NORMAL_MAPS: u32 = 1u;
@@ -93,6 +96,7 @@ const USE_AO_MAPS: u32 = 8u;
 // A light per row, six RGBA32F texels in the order of `Light`'s fields; the cluster
 // lists a u32 per texel, row after row. Textures, not storage buffers: a CPU rasterizer
 // gathers texels in SIMD but loads storage words lane by lane (src/render/data_texture.rs).
+// While the lights fit, they are read from `uniform_lights` instead (UNIFORM_LIGHTS).
 @group(0) @binding(1) var light_data: texture_2d<f32>;
 @group(0) @binding(2) var cloud_shadow_map: texture_2d<f32>;
 @group(0) @binding(3) var cloud_shadow_sampler: sampler;
@@ -101,6 +105,8 @@ const USE_AO_MAPS: u32 = 8u;
 @group(0) @binding(5) var shadow_maps: texture_depth_2d_array;
 @group(0) @binding(6) var shadow_sampler: sampler_comparison;
 @group(0) @binding(7) var<uniform> shadows: Shadows;
+// The same lights as `light_data`, six vec4 per light, while there are at most 128.
+@group(0) @binding(8) var<uniform> uniform_lights: array<vec4<f32>, 768>;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(2) @binding(0) var diffuse_map: texture_2d<f32>;
 @group(2) @binding(1) var specular_map: texture_2d<f32>;
@@ -163,6 +169,9 @@ fn vs_colored(
 
 // Field `field` (0–5, in `Light`'s order) of light `i`.
 fn light_field(i: u32, field: i32) -> vec4<f32> {
+    if UNIFORM_LIGHTS {
+        return uniform_lights[min(6u * i + u32(field), 767u)];
+    }
     return textureLoad(light_data, vec2<i32>(field, i32(i)), 0);
 }
 

@@ -6,7 +6,8 @@
 //! one SIMD gather. Measured at 1280×720 on the default scene: reading a 96-byte light
 //! from a storage buffer cost about 170 ms of scene pass per light, 24 scalar texel
 //! fetches about 35 ms, and the 6 RGBA fetches used here less again. On a GPU the two
-//! cost the same.
+//! cost the same. A uniform array is cheaper still, but only 16 KiB bind everywhere:
+//! the lights use one while they fit (`render::lights::LightBuffer`).
 
 /// A texture of `width` texels per row and as many rows as its data needs, grown by
 /// powers of two.

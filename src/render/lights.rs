@@ -258,10 +258,24 @@ impl ShaderOrder {
 /// Texels of one light in the light texture (`GpuLight` is six RGBA32F texels).
 pub const LIGHT_TEXELS: u32 = (std::mem::size_of::<GpuLight>() / 16) as u32;
 
+/// Lights the uniform copy holds (12 KiB, inside the 16 KiB every adapter binds).
+pub const UNIFORM_LIGHTS: usize = 128;
+
+/// Whether a scene of `lights` lights is shaded from the uniform copy (see
+/// [`LightBuffer`]); more go through the texture alone.
+pub fn lights_fit_uniform(lights: usize) -> bool {
+    lights <= UNIFORM_LIGHTS
+}
+
 /// GPU copy of the scene's lights, in [`ShaderOrder`]: a light per row of a texture
-/// (see [`DataTexture`] for why not a storage buffer).
+/// (see [`DataTexture`] for why not a storage buffer), and, while they fit, the same
+/// lights in a uniform buffer. llvmpipe gathers a uniform array's words more cheaply
+/// than texels (the default scene pass: about 9 % less with the same reads), so the
+/// shader reads the uniform when a scene's lights fit in it (`UNIFORM_LIGHTS` in
+/// `mesh.wgsl`, a pipeline constant) and the texture otherwise.
 pub struct LightBuffer {
     texture: DataTexture,
+    uniform: wgpu::Buffer,
     /// Rows the device allows: lights past it are not drawn.
     max_lights: usize,
     order: ShaderOrder,
@@ -276,6 +290,12 @@ impl LightBuffer {
         let rows = u32::try_from(capacity).unwrap_or(u32::MAX);
         Self {
             texture: DataTexture::new(device, "lights", format, LIGHT_TEXELS, rows),
+            uniform: crate::render::util::writable_buffer(
+                device,
+                "lights uniform",
+                UNIFORM_LIGHTS * std::mem::size_of::<GpuLight>(),
+                wgpu::BufferUsages::UNIFORM,
+            ),
             max_lights: DataTexture::max_rows(device) as usize,
             order: ShaderOrder::default(),
             uploads: 0,
@@ -310,7 +330,15 @@ impl LightBuffer {
             bytemuck::cast_slice(packed)
         };
         self.uploads += 1;
+        if lights_fit_uniform(packed.len()) {
+            queue.write_buffer(&self.uniform, 0, bytes);
+        }
         self.texture.write(device, queue, bytes)
+    }
+
+    /// The uniform copy to bind (valid while the lights fit in it).
+    pub fn uniform(&self) -> &wgpu::Buffer {
+        &self.uniform
     }
 
     /// The texture to bind.

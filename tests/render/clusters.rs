@@ -235,6 +235,80 @@ fn clustered_equals_brute_force_on_every_pixel() {
     assert_eq!(used, 8, "every clustered render used its lists");
 }
 
+/// A point light of range 1 m far below the floor: it reaches no pixel and no cluster.
+fn unseen_light() -> EntityDesc {
+    let mut rng = Rng(7);
+    let mut light = random_light(&mut rng, Vec3::ZERO);
+    light.transform = Transform::from_translation(Vec3::new(0.0, -500.0, 0.0));
+    light.light = light.light.map(|mut l| {
+        l.kind = LightKind::Point {
+            attenuation: Attenuation {
+                constant: 1.0,
+                linear: 0.0,
+                quadratic: 1.0,
+            },
+            range: Some(1.0),
+        };
+        l
+    });
+    light
+}
+
+#[test]
+fn lights_past_the_uniform_copy_shade_the_same_from_the_texture() {
+    use vidda::render::lights::{UNIFORM_LIGHTS, lights_fit_uniform};
+    let gpu = Gpu::headless().expect("a GPU adapter");
+    let mut rng = Rng(77);
+    let fits = random_scene(&mut rng, UNIFORM_LIGHTS);
+    let mut past = fits.clone();
+    past.entities.push(unseen_light());
+    assert!(lights_fit_uniform(UNIFORM_LIGHTS) && !lights_fit_uniform(UNIFORM_LIGHTS + 1));
+    for culling in [LightCulling::Clustered, LightCulling::Off] {
+        let (uniform, _) = render_hdr(&gpu, &fits, culling, (160, 90));
+        let (texture, _) = render_hdr(&gpu, &past, culling, (160, 90));
+        let (diff, at) = worst(&uniform, &texture);
+        assert!(
+            diff <= 1e-6,
+            "{culling:?}: pixel {at} differs by {diff} ({:?} vs {:?})",
+            uniform[at],
+            texture[at]
+        );
+        assert!(
+            lit_pixels(&uniform) > 1000,
+            "{culling:?}: the lights light the scene"
+        );
+    }
+    // While running: one light too many switches to the texture, and removing it
+    // switches back with the uniform copy rewritten (the lights moved meanwhile).
+    let size = (160, 90);
+    let mut running = Session::new(&gpu, &fits, LightCulling::Clustered, size);
+    running.frame(&gpu);
+    let extra = unseen_light();
+    let world = &mut running.game.world;
+    let spawned = world
+        .spawn((extra.transform, extra.light.expect("a light")))
+        .id();
+    running.frame(&gpu);
+    edit_lights(&mut running.game.world, Vec3::new(1.0, 1.0, -4.0));
+    running.frame(&gpu);
+    running.game.world.despawn(spawned);
+    let (now, _) = running.frame(&gpu);
+    // The edited lights from the first upload on, and as many frames: the player
+    // falls alike.
+    let mut fresh = Session::new(&gpu, &fits, LightCulling::Clustered, size);
+    edit_lights(&mut fresh.game.world, Vec3::new(1.0, 1.0, -4.0));
+    for _ in 0..3 {
+        fresh.frame(&gpu);
+    }
+    let (expected, _) = fresh.frame(&gpu);
+    let (diff, at) = worst(&now, &expected);
+    // The lights' order may differ after the despawn: sums then differ in the last bit.
+    assert!(
+        diff <= 1e-4,
+        "after the switches: pixel {at} differs by {diff}"
+    );
+}
+
 #[test]
 fn no_one_and_4096_lights_render_as_brute_force_does() {
     let gpu = Gpu::headless().expect("a GPU adapter");

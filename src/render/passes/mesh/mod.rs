@@ -136,6 +136,7 @@ impl MeshPass {
                     count: None,
                 },
                 util::uniform_entry(7, false, wgpu::ShaderStages::FRAGMENT),
+                util::uniform_entry(8, false, wgpu::ShaderStages::FRAGMENT),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -238,6 +239,10 @@ impl MeshPass {
                 wgpu::BindGroupEntry {
                     binding: 7,
                     resource: maps.uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: lights.uniform().as_entire_binding(),
                 },
             ],
         })

@@ -3,6 +3,7 @@
 
 use super::super::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::render::extract::{BatchKind, InstanceRaw, RenderScene};
+use crate::render::lights::lights_fit_uniform;
 use crate::render::shadows::any_spot_maps;
 
 /// What `mesh.wgsl` is compiled for: its `override` constants. Code a switch turns
@@ -25,6 +26,11 @@ pub struct MeshVariant {
     /// when the pipeline is built unrolls, where one read from a uniform costs every
     /// lookup the loop's overhead (3–5 % of the default scene pass on llvmpipe).
     pub pcf_grid: u32,
+    /// The lights are read from their uniform copy (see [`LightBuffer`]), not the
+    /// texture.
+    ///
+    /// [`LightBuffer`]: crate::render::lights::LightBuffer
+    pub uniform_lights: bool,
 }
 
 impl MeshVariant {
@@ -36,18 +42,20 @@ impl MeshVariant {
             spot_maps: any_spot_maps(&scene.shadows, &scene.lights),
             prepass: scene.depth_prepass,
             pcf_grid: scene.shadows.pcf_grid.clamp(1, 4),
+            uniform_lights: lights_fit_uniform(scene.lights.len()),
         }
     }
 
     /// The pipeline constants, by their names in `mesh.wgsl` (the prepass is
     /// pipeline state, not a constant).
-    fn constants(self) -> [(&'static str, f64); 4] {
+    fn constants(self) -> [(&'static str, f64); 5] {
         let flag = |on: bool| f64::from(u8::from(on));
         [
             ("LIGHT_DEBUG", flag(self.light_debug)),
             ("SHADOW_DEBUG", flag(self.shadow_debug)),
             ("SPOT_MAPS", flag(self.spot_maps)),
             ("PCF_GRID", f64::from(self.pcf_grid)),
+            ("UNIFORM_LIGHTS", flag(self.uniform_lights)),
         ]
     }
 }
