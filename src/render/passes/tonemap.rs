@@ -189,7 +189,6 @@ impl Pass for TonemapPass {
         let variant = ToneVariant {
             curve: scene.tone_curve,
             dither: scene.dither,
-            ..self.variant
         };
         if variant != self.variant {
             // The built-in shader (or a reloaded one that compiled with the old
