@@ -258,7 +258,8 @@ impl ShaderOrder {
 /// Texels of one light in the light texture (`GpuLight` is six RGBA32F texels).
 pub const LIGHT_TEXELS: u32 = (std::mem::size_of::<GpuLight>() / 16) as u32;
 
-/// Lights the uniform copy holds (12 KiB, inside the 16 KiB every adapter binds).
+/// Lights the uniform copy holds: 12 KiB, inside the 16 KiB uniform binding the device
+/// is asked for (wgpu's downlevel limit, which every adapter meets).
 pub const UNIFORM_LIGHTS: usize = 128;
 
 /// Whether a scene of `lights` lights is shaded from the uniform copy (see
@@ -270,7 +271,7 @@ pub fn lights_fit_uniform(lights: usize) -> bool {
 /// GPU copy of the scene's lights, in [`ShaderOrder`]: a light per row of a texture
 /// (see [`DataTexture`] for why not a storage buffer), and, while they fit, the same
 /// lights in a uniform buffer. llvmpipe gathers a uniform array's words more cheaply
-/// than texels (the default scene pass: about 9 % less with the same reads), so the
+/// than texels (the default scene pass took 0.77–0.92× the time at 1280×720), so the
 /// shader reads the uniform when a scene's lights fit in it (`UNIFORM_LIGHTS` in
 /// `mesh.wgsl`, a pipeline constant) and the texture otherwise.
 pub struct LightBuffer {
@@ -383,6 +384,23 @@ mod tests {
             "std430 layout of the shader"
         );
         assert_eq!(bytemuck::bytes_of(&NO_LIGHT), &[0u8; 96][..]);
+    }
+
+    #[test]
+    fn the_shaders_uniform_copy_holds_uniform_lights_and_fits_16_kib() {
+        let shader = include_str!("../../shaders/mesh.wgsl");
+        let rows = UNIFORM_LIGHTS * LIGHT_TEXELS as usize;
+        let declared = format!("var<uniform> uniform_lights: array<vec4<f32>, {rows}>;");
+        assert!(shader.contains(&declared), "mesh.wgsl declares {declared}");
+        let clamped = format!("min(6u * i + u32(field), {}u)", rows - 1);
+        assert!(
+            shader.contains(&clamped),
+            "mesh.wgsl clamps its index: {clamped}"
+        );
+        let bytes = UNIFORM_LIGHTS * std::mem::size_of::<GpuLight>();
+        let limit = wgpu::Limits::downlevel_defaults().max_uniform_buffer_binding_size;
+        assert!(bytes as u64 <= limit, "{bytes} bytes within {limit}");
+        assert!(lights_fit_uniform(UNIFORM_LIGHTS) && !lights_fit_uniform(UNIFORM_LIGHTS + 1));
     }
 
     #[test]
