@@ -2,20 +2,25 @@
 //! GPU, converges to the f64 height-field intersection wherever the shader's clamp on
 //! grazing view vectors does not apply.
 
-use vidda::bench::parallax::{ParallaxBenchArgs, march_errors};
+use vidda::bench::parallax::{ErrorSweep, ParallaxBenchArgs, march_errors};
 use vidda::render::Gpu;
 
-#[test]
-fn the_march_converges_to_the_exact_intersection() {
+/// The march's errors at `steps` layers on a `width × height` view, every second pixel.
+fn sweep(width: u32, height: u32, steps: &[u32]) -> ErrorSweep {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let args = ParallaxBenchArgs {
-        width: 160,
-        height: 90,
+        width,
+        height,
         frames: 1,
         sample_stride: 2,
         json: None,
     };
-    let sweep = march_errors(&gpu, &args, &[0, 4, 16, 64, 256]).expect("sweep");
+    march_errors(&gpu, &args, steps).expect("sweep")
+}
+
+#[test]
+fn the_march_converges_to_the_exact_intersection() {
+    let sweep = sweep(160, 90, &[0, 4, 16, 64, 256]);
     assert!(sweep.samples > 1000, "{} sample rays", sweep.samples);
     // Without the screen limit on its layers: parallax off is texels away, each finer
     // march is closer, and the finest is within a few hundredths of a texel of the
@@ -42,15 +47,7 @@ fn the_shipped_march_lands_within_a_fraction_of_a_pixel() {
     // The shipped march takes no more layers than twice the pixels its offset crosses
     // on screen: in texels it stays off where a pixel spans many, but on screen it is
     // a small fraction of a pixel from the exact crossing, where parallax off is not.
-    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
-    let args = ParallaxBenchArgs {
-        width: 320,
-        height: 180,
-        frames: 1,
-        sample_stride: 2,
-        json: None,
-    };
-    let sweep = march_errors(&gpu, &args, &[0, 8, 32, 256]).expect("sweep");
+    let sweep = sweep(320, 180, &[0, 8, 32, 256]);
     let pixels: Vec<(f64, f64)> = sweep
         .errors
         .iter()
