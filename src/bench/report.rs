@@ -304,6 +304,23 @@ fn civil_date(unix_seconds: u64) -> (i64, u32, u32) {
     (year, month, day)
 }
 
+/// `YYYY-MM-DD HH:MM UTC` of a time in seconds since the Unix epoch.
+fn utc_stamp(unix_seconds: u64) -> String {
+    let (y, m, d) = civil_date(unix_seconds);
+    let (h, min) = (unix_seconds % 86_400 / 3_600, unix_seconds % 3_600 / 60);
+    format!("{y}-{m:02}-{d:02} {h:02}:{min:02} UTC")
+}
+
+/// A section's command line: what ran, when and on which machine (a partial re-run
+/// can land on another machine than the rest of the report), how long it took and
+/// how busy the cores were (`loads`).
+fn command_line(command: &str, started: u64, machine: &str, seconds: f64, loads: &str) -> String {
+    format!(
+        "Command: `{command}` (run {} on {machine}; {seconds:.0} s{loads})",
+        utc_stamp(started)
+    )
+}
+
 /// CPU model, core count and memory, from /proc (empty where it is missing).
 fn machine() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
@@ -352,18 +369,22 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
         eprintln!("== vidda bench {} ==", suite.name);
         let json_path = scratch.path().join(format!("{}.json", suite.name));
         let (started, load_before) = (std::time::Instant::now(), load());
+        let started_at = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
         let result = run_suite(&suite, &json_path);
         let loads = match (load_before, load()) {
             (Some(a), Some(b)) => format!(", load average {a:.1} before, {b:.1} after"),
             _ => String::new(),
         };
-        let mut section = format!(
-            "## {}\n\n{}\n\nCommand: `{}` ({:.0} s{loads})\n\n",
-            suite.name,
-            suite.about,
-            command_of(&suite),
-            started.elapsed().as_secs_f64()
+        let command = command_line(
+            &command_of(&suite),
+            started_at,
+            &machine(),
+            started.elapsed().as_secs_f64(),
+            &loads,
         );
+        let mut section = format!("## {}\n\n{}\n\n{command}\n\n", suite.name, suite.about);
         match result {
             Ok(out) => section.push_str(&as_markdown(&out)),
             Err(e) => {
@@ -412,9 +433,10 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
         if let Some((old_header, _)) = old.split_once("\n## ") {
             let list = args.only.join(",");
             header = format!(
-                "{}\n\n_Re-run on {y}-{m:02}-{d:02} with `vidda bench all --only {list}`: \
-                 {}._\n",
+                "{}\n\n_Re-run {} on {} with `vidda bench all --only {list}`: {}._\n",
                 old_header.trim_end(),
+                utc_stamp(now),
+                machine(),
                 args.only.join(", ")
             );
         }
@@ -482,6 +504,18 @@ mod tests {
         assert_eq!(civil_date(0), (1970, 1, 1));
         assert_eq!(civil_date(951_782_400), (2000, 2, 29));
         assert_eq!(civil_date(1_797_292_800), (2026, 12, 15));
+    }
+
+    #[test]
+    fn each_section_says_when_and_on_which_machine_it_ran() {
+        // 2026-12-15 00:00 UTC plus 6 h 43 min 59 s: minutes are not rounded up.
+        let started = 1_797_292_800 + 6 * 3_600 + 43 * 60 + 59;
+        assert_eq!(utc_stamp(started), "2026-12-15 06:43 UTC");
+        let line = command_line("vidda bench clouds", started, "AMD EPYC, 2 cores", 109.4, "");
+        assert_eq!(
+            line,
+            "Command: `vidda bench clouds` (run 2026-12-15 06:43 UTC on AMD EPYC, 2 cores; 109 s)"
+        );
     }
 
     #[test]
