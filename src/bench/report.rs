@@ -511,7 +511,13 @@ mod tests {
         // 2026-12-15 00:00 UTC plus 6 h 43 min 59 s: minutes are not rounded up.
         let started = 1_797_292_800 + 6 * 3_600 + 43 * 60 + 59;
         assert_eq!(utc_stamp(started), "2026-12-15 06:43 UTC");
-        let line = command_line("vidda bench clouds", started, "AMD EPYC, 2 cores", 109.4, "");
+        let line = command_line(
+            "vidda bench clouds",
+            started,
+            "AMD EPYC, 2 cores",
+            109.4,
+            "",
+        );
         assert_eq!(
             line,
             "Command: `vidda bench clouds` (run 2026-12-15 06:43 UTC on AMD EPYC, 2 cores; 109 s)"

@@ -242,19 +242,28 @@ mod tests {
 
     #[test]
     fn u_is_continuous_over_every_triangle() {
-        let m = icosphere(4);
-        for t in m.indices.chunks_exact(3) {
-            let us = [t[0], t[1], t[2]].map(|i| m.uvs[i as usize][0]);
-            let spread = us.iter().cloned().fold(f32::MIN, f32::max)
-                - us.iter().cloned().fold(f32::MAX, f32::min);
-            assert!(spread < 0.25, "triangle {t:?} has u {us:?}");
-            assert!(us.iter().all(|u| (-0.06..=1.06).contains(u)), "u {us:?}");
+        // Level 0 has a path of its own (no grid), so every level from 0 is checked.
+        for level in 0..=4 {
+            let m = icosphere(level);
+            for t in m.indices.chunks_exact(3) {
+                let us = [t[0], t[1], t[2]].map(|i| m.uvs[i as usize][0]);
+                let spread = us.iter().cloned().fold(f32::MIN, f32::max)
+                    - us.iter().cloned().fold(f32::MAX, f32::min);
+                assert!(spread < 0.25, "level {level}: triangle {t:?} has u {us:?}");
+                assert!(us.iter().all(|u| (-0.06..=1.06).contains(u)), "u {us:?}");
+            }
         }
     }
 
     #[test]
     fn uvs_match_longitude_and_latitude() {
-        let m = icosphere(3);
+        for m in (0..=3).map(icosphere) {
+            uvs_match_directions(&m);
+        }
+    }
+
+    /// Every vertex's `v` is its latitude and, off the poles, its `u` its longitude.
+    fn uvs_match_directions(m: &MeshData) {
         for (p, uv) in m.positions.iter().zip(&m.uvs) {
             let d = direction(*p).as_dvec3();
             assert!((latitude_v(d) as f32 - uv[1]).abs() < 1e-6, "v of {p:?}");
@@ -268,13 +277,34 @@ mod tests {
 
     #[test]
     fn poles_have_one_copy_per_triangle() {
-        let m = icosphere(2);
-        let poles = m
-            .positions
-            .iter()
-            .filter(|p| p[1].abs() == RADIUS as f32)
-            .count();
-        assert_eq!(poles, 10, "5 triangles meet at each pole");
+        for level in 0..=2 {
+            let m = icosphere(level);
+            let poles: Vec<u32> = (0u32..)
+                .zip(&m.positions)
+                .filter(|(_, p)| p[1].abs() == RADIUS as f32)
+                .map(|(i, _)| i)
+                .collect();
+            assert_eq!(
+                poles.len(),
+                10,
+                "level {level}: 5 triangles meet at each pole"
+            );
+            let uses = |i: &u32| m.indices.iter().filter(|&j| j == i).count();
+            assert!(
+                poles.iter().all(|i| uses(i) == 1),
+                "level {level}: one triangle each"
+            );
+            // Its u is the mean of its triangle's other two corners' (the meridian
+            // between them), so the UV triangle there is not degenerate.
+            for t in m.indices.chunks_exact(3) {
+                let Some(k) = (0..3).find(|&k| poles.contains(&t[k])) else {
+                    continue;
+                };
+                let u = |k: usize| m.uvs[t[k % 3] as usize][0];
+                let mean = 0.5 * (u(k + 1) + u(k + 2));
+                assert!((u(k) - mean).abs() < 1e-6, "level {level}: pole u {}", u(k));
+            }
+        }
     }
 
     #[test]
@@ -307,7 +337,13 @@ mod tests {
     #[test]
     fn tangents_are_the_analytic_longitude_direction() {
         // Before: the generator left tangents empty and MikkTSpace filled them.
-        let m = icosphere(3);
+        for level in 0..=3 {
+            analytic_tangents(&icosphere(level));
+        }
+    }
+
+    /// Every tangent is the unit `∂p/∂φ` (a pole copy's: its own meridian's), `w` = +1.
+    fn analytic_tangents(m: &MeshData) {
         assert_eq!(
             m.tangents.len(),
             m.vertex_count(),

@@ -83,7 +83,8 @@ impl Wedge {
     /// The wedge at `n` steps per base edge, from the icosahedron's `corners` and faces.
     pub(super) fn new(n: usize, corners: &[DVec3], faces: &[[u32; 3]]) -> Self {
         let size = wedge_vertices(n) as u32;
-        let grid = (n + 1) * (n + 1);
+        // Unsubdivided (n = 1), every point is a corner: no grid to fill or number.
+        let grid = if n == 1 { 0 } else { (n + 1) * (n + 1) };
         let mut wedge = Self {
             n,
             size,
@@ -99,7 +100,12 @@ impl Wedge {
         (wedge.dirs[north as usize], wedge.dirs[south as usize]) = (DVec3::Y, DVec3::NEG_Y);
         for f in WEDGE_FACES {
             let face = faces[f];
-            wedge.face(face, face.map(|i| corners[i as usize]));
+            let dirs = face.map(|i| corners[i as usize]);
+            if n == 1 {
+                wedge.base_face(face, dirs);
+            } else {
+                wedge.face(face, dirs);
+            }
         }
         debug_assert_eq!(wedge.next, size - 2, "every point numbered once");
         wedge
@@ -188,6 +194,32 @@ impl Wedge {
         }
         self.note_pole_neighbours(corners.map(|(_, corner)| corner));
         self.triangles();
+    }
+
+    /// [`Self::face`] when the face is not subdivided (n = 1): its corners are its only
+    /// points and it is its own one triangle, whose other two corners are a pole
+    /// copy's neighbours.
+    fn base_face(&mut self, face: [u32; 3], dirs: [DVec3; 3]) {
+        let numbers = face.map(|corner| self.corner(corner));
+        for (&number, dir) in numbers.iter().zip(dirs) {
+            if let Some(own) = self.dirs.get_mut(number as usize) {
+                *own = dir;
+            }
+        }
+        for (k, corner) in face.into_iter().enumerate() {
+            let pole = match corner {
+                NORTH => 0,
+                SOUTH => 1,
+                _ => continue,
+            };
+            let others = [(k + 1) % 3, (k + 2) % 3].map(|j| numbers[j]);
+            self.pole_neighbours[pole] = if k == 1 {
+                [others[1], others[0]]
+            } else {
+                others
+            };
+        }
+        self.indices.extend_from_slice(&numbers);
     }
 
     /// For a pole corner of the face just numbered, the other two corners of the one
