@@ -85,10 +85,10 @@ const TUNED: &str = "octahedron-tuned";
 
 /// Median µs of our positions + indices, our full build, and the positions alone and
 /// whole build of [`SEED`] and of [`TUNED`] at every level of [`LEVELS`], from `runs`
-/// timed runs each. The builds take turns in blocks of [`BLOCK_RUNS`] (each after a
-/// warm-up run, so the allocator reaches its steady state for that build's sizes): a
-/// burst of load on a shared machine then slows every row alike rather than the one
-/// being measured.
+/// timed runs each, a run being a batch of builds (see [`batch_for`]). The builds take
+/// turns in blocks of [`BLOCK_RUNS`] (each after warm-up calls, so the allocator reaches
+/// its steady state for that build's sizes): a burst of load on a shared machine then
+/// slows every row alike rather than the one being measured.
 fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
     let levels: Vec<u32> = LEVELS.collect();
     let mut times = vec![[const { Vec::new() }; 6]; levels.len()];
@@ -107,11 +107,13 @@ fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
                 &|| seed(true, true).uvs.len(),
             ];
             for (build, slot) in builds.iter().zip(slots.iter_mut()) {
-                black_box(build());
+                let batch = batch_for(build);
                 for _ in 0..BLOCK_RUNS {
                     let start = Instant::now();
-                    black_box(build());
-                    slot.push(start.elapsed().as_secs_f64() * 1e6);
+                    for _ in 0..batch {
+                        black_box(build());
+                    }
+                    slot.push(start.elapsed().as_secs_f64() * 1e6 / batch as f64);
                 }
             }
         }
@@ -180,6 +182,24 @@ fn distinct(positions: &[[f32; 3]]) -> usize {
     bits.len()
 }
 
+/// Shortest time one timed run may take, µs: a coarse level builds in a fraction of a
+/// microsecond, where reading the clock twice would be a large part of the sample.
+const MIN_SAMPLE_US: f64 = 20.0;
+
+/// How many calls of `build` one timed run makes so that it lasts [`MIN_SAMPLE_US`]
+/// (at least one), from warm-up calls, which also bring the allocator to its steady
+/// state for the build's sizes.
+fn batch_for(build: &dyn Fn() -> usize) -> usize {
+    black_box(build());
+    let start = Instant::now();
+    let mut calls = 0;
+    while calls < 1000 && start.elapsed().as_secs_f64() * 1e6 < MIN_SAMPLE_US {
+        black_box(build());
+        calls += 1;
+    }
+    calls.max(1)
+}
+
 /// Median wall time of `runs` calls of `f` after one untimed warm-up call, µs.
 fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
     black_box(f());
@@ -228,7 +248,8 @@ fn equal_triangle_ratios(rows: &[Row], seed: &str) -> Vec<(u32, Ratio, Ratio)> {
 fn print_table(rows: &[Row]) {
     println!(
         "Sphere tessellation, radius {RADIUS}: errors exact in f64; times: median of {RUNS} \
-         runs, one thread, in blocks of {BLOCK_RUNS} after a warm-up run, the builds and \
+         runs (each run as many builds as last {MIN_SAMPLE_US} µs, at least one), one thread, \
+         in blocks of {BLOCK_RUNS} after a warm-up, the builds and \
          levels taking turns block by block"
     );
     println!(
@@ -260,9 +281,17 @@ fn print_table(rows: &[Row]) {
         "mikk µs"
     );
     let or_dash = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.1}"));
+    // The coarse levels build in well under a microsecond: two decimals there.
+    let micros = |v: f64| {
+        if v < 10.0 {
+            format!("{v:.2}")
+        } else {
+            format!("{v:.1}")
+        }
+    };
     for r in rows {
         println!(
-            "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14.3e} {:>13.3e} {:>8.1} {:>7.1} {:>9} {:>7} {:>11}",
+            "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14.3e} {:>13.3e} {:>8} {:>7.1} {:>9} {:>7} {:>11}",
             r.scheme,
             r.level,
             r.triangles,
@@ -270,9 +299,9 @@ fn print_table(rows: &[Row]) {
             r.distinct_positions,
             r.max_radial_error,
             r.relative_area_error,
-            r.geometry_us,
+            micros(r.geometry_us),
             r.geometry_ns_per_triangle,
-            or_dash(r.build_us),
+            r.build_us.map_or_else(|| "—".to_string(), micros),
             or_dash(r.build_ns_per_triangle),
             or_dash(r.with_mikktspace_us)
         );
