@@ -304,6 +304,13 @@ fn civil_date(unix_seconds: u64) -> (i64, u32, u32) {
     (year, month, day)
 }
 
+/// Seconds since the Unix epoch now (0 on a clock set before it).
+fn unix_now() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
+}
+
 /// `YYYY-MM-DD HH:MM UTC` of a time in seconds since the Unix epoch.
 fn utc_stamp(unix_seconds: u64) -> String {
     let (y, m, d) = civil_date(unix_seconds);
@@ -355,9 +362,7 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
     let plots_dir = args.out.with_extension("");
     std::fs::create_dir_all(&plots_dir)
         .map_err(|e| RunError::Io(format!("{}: {e}", plots_dir.display())))?;
-    let now = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
+    let now = unix_now();
     let (y, m, d) = civil_date(now);
     let mut adapter = String::new();
     let mut sections = Vec::new();
@@ -369,9 +374,7 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
         eprintln!("== vidda bench {} ==", suite.name);
         let json_path = scratch.path().join(format!("{}.json", suite.name));
         let (started, load_before) = (std::time::Instant::now(), load());
-        let started_at = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs());
+        let started_at = unix_now();
         let result = run_suite(&suite, &json_path);
         let loads = match (load_before, load()) {
             (Some(a), Some(b)) => format!(", load average {a:.1} before, {b:.1} after"),

@@ -212,11 +212,11 @@ impl Wedge {
                 SOUTH => 1,
                 _ => continue,
             };
-            let others = [(k + 1) % 3, (k + 2) % 3].map(|j| numbers[j]);
-            self.pole_neighbours[pole] = if k == 1 {
-                [others[1], others[0]]
-            } else {
-                others
+            // In the order `face` would list them (the mean they feed is symmetric).
+            self.pole_neighbours[pole] = match k {
+                0 => [numbers[1], numbers[2]],
+                1 => [numbers[0], numbers[2]],
+                _ => [numbers[0], numbers[1]],
             };
         }
         self.indices.extend_from_slice(&numbers);
