@@ -206,18 +206,10 @@ impl Wedge {
                 *own = dir;
             }
         }
-        for (k, corner) in face.into_iter().enumerate() {
-            let pole = match corner {
-                NORTH => 0,
-                SOUTH => 1,
-                _ => continue,
-            };
-            // In the order `face` would list them (the mean they feed is symmetric).
-            self.pole_neighbours[pole] = match k {
-                0 => [numbers[1], numbers[2]],
-                1 => [numbers[0], numbers[2]],
-                _ => [numbers[0], numbers[1]],
-            };
+        // Each corner's neighbours in the order `face` would list them.
+        let beside = [[1, 2], [0, 2], [0, 1]];
+        for (corner, beside) in face.into_iter().zip(beside) {
+            self.note_pole(corner, beside.map(|j| numbers[j]));
         }
         self.indices.extend_from_slice(&numbers);
     }
@@ -232,13 +224,18 @@ impl Wedge {
             [self.at(0, n - 1), self.at(1, n - 1)],
         ];
         for (corner, beside) in corners.into_iter().zip(beside) {
-            let pole = match corner {
-                NORTH => 0,
-                SOUTH => 1,
-                _ => continue,
-            };
-            self.pole_neighbours[pole] = beside.map(|k| self.numbers[k]);
+            self.note_pole(corner, beside.map(|k| self.numbers[k]));
         }
+    }
+
+    /// If `corner` is a pole, notes `beside`, the other two corners of its one triangle.
+    fn note_pole(&mut self, corner: u32, beside: [u32; 2]) {
+        let pole = match corner {
+            NORTH => 0,
+            SOUTH => 1,
+            _ => return,
+        };
+        self.pole_neighbours[pole] = beside;
     }
 
     /// The face's triangles, counter-clockwise like the base face, row by row.
