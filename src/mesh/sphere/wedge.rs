@@ -59,6 +59,24 @@ pub(super) fn wedge_vertices(n: usize) -> usize {
     2 * n * n + 2
 }
 
+/// [`Wedge::corners`] at `n` steps per base edge and `size` vertices per wedge: the pole
+/// copies are the wedge's last two vertices, U0 and L4 end the west path's first two
+/// base edges, U1 and L0 the east path's (the next wedge's numbers).
+fn corner_numbers(n: u32, size: u32) -> [u32; 12] {
+    let mut numbers = [u32::MAX; 12];
+    for (corner, number) in [
+        (NORTH, size - 2),
+        (SOUTH, size - 1),
+        (U0, n - 1),
+        (L4, 2 * n - 1),
+        (U1, size + n - 1),
+        (L0, size + 2 * n - 1),
+    ] {
+        numbers[corner as usize] = number;
+    }
+    numbers
+}
+
 /// One wedge being numbered: its points' directions by vertex number, its triangles.
 pub(super) struct Wedge {
     n: usize,
@@ -77,6 +95,9 @@ pub(super) struct Wedge {
     pole_neighbours: [[u32; 2]; 2],
     /// The vertex numbers of the face's grid points.
     numbers: Vec<u32>,
+    /// Vertex number of each of the wedge's six base corners, by icosahedron number
+    /// (`u32::MAX` for the six corners outside the wedge).
+    corners: [u32; 12],
 }
 
 impl Wedge {
@@ -95,12 +116,14 @@ impl Wedge {
             next: 3 * n as u32 - 1,
             pole_neighbours: [[0; 2]; 2],
             numbers: vec![0; grid],
+            corners: corner_numbers(n as u32, size),
         };
         let [north, south] = wedge.pole_copies();
         (wedge.dirs[north as usize], wedge.dirs[south as usize]) = (DVec3::Y, DVec3::NEG_Y);
         for f in WEDGE_FACES {
             let face = faces[f];
-            let dirs = face.map(|i| corners[i as usize]);
+            let [a, b, c] = face.map(|i| i as usize);
+            let dirs = [corners[a], corners[b], corners[c]];
             if n == 1 {
                 wedge.base_face(face, dirs);
             } else {
@@ -122,15 +145,9 @@ impl Wedge {
 
     /// Number of base corner `corner` (one of the wedge's six).
     fn corner(&self, corner: u32) -> u32 {
-        let n = self.n as u32;
-        match corner {
-            NORTH => self.pole_copies()[0],
-            SOUTH => self.pole_copies()[1],
-            U0 => n - 1,
-            L4 => 2 * n - 1,
-            U1 => self.size + n - 1,
-            _ => self.size + 2 * n - 1, // L0
-        }
+        let number = self.corners[corner as usize];
+        debug_assert_ne!(number, u32::MAX, "{corner} is not a corner of the wedge");
+        number
     }
 
     /// Number of the point `t` steps (0 < t < n) from corner `from` towards `to`.
@@ -193,6 +210,10 @@ impl Wedge {
             }
         }
         self.note_pole_neighbours(corners.map(|(_, corner)| corner));
+        let size = self.size;
+        for number in &mut self.numbers {
+            *number = laid_out(*number, size);
+        }
         self.triangles();
     }
 
@@ -200,18 +221,21 @@ impl Wedge {
     /// points and it is its own one triangle, whose other two corners are a pole
     /// copy's neighbours.
     fn base_face(&mut self, face: [u32; 3], dirs: [DVec3; 3]) {
-        let numbers = face.map(|corner| self.corner(corner));
+        let [a, b, c] = face;
+        let numbers = [self.corner(a), self.corner(b), self.corner(c)];
         for (&number, dir) in numbers.iter().zip(dirs) {
             if let Some(own) = self.dirs.get_mut(number as usize) {
                 *own = dir;
             }
         }
         // Each corner's neighbours in the order `face` would list them.
-        let beside = [[1, 2], [0, 2], [0, 1]];
-        for (corner, beside) in face.into_iter().zip(beside) {
-            self.note_pole(corner, beside.map(|j| numbers[j]));
-        }
-        self.indices.extend_from_slice(&numbers);
+        let [na, nb, nc] = numbers;
+        self.note_pole(a, [nb, nc]);
+        self.note_pole(b, [na, nc]);
+        self.note_pole(c, [na, nb]);
+        let size = self.size;
+        self.indices
+            .extend_from_slice(&numbers.map(|number| laid_out(number, size)));
     }
 
     /// For a pole corner of the face just numbered, the other two corners of the one
@@ -254,94 +278,171 @@ impl Wedge {
         }
     }
 
-    /// The sphere: the wedge turned five times, then the seam's second copy. With
-    /// `attributes` false, positions and indices only (the same ones).
+    /// The sphere: each wedge vertex's five turned copies in a row, then the seam's
+    /// second copy. With `attributes` false, positions and indices only (the same ones).
     pub(super) fn mesh(mut self, turns: &[(f64, f64); 5], attributes: bool) -> MeshData {
-        let (w, seam) = (self.size as usize, 3 * self.n - 1);
-        let vertices = 5 * w + seam;
-        let mut mesh = MeshData {
-            positions: Vec::with_capacity(vertices),
-            normals: Vec::with_capacity(if attributes { vertices } else { 0 }),
-            uvs: Vec::with_capacity(if attributes { vertices } else { 0 }),
-            colors: None,
-            tangents: Vec::with_capacity(if attributes { vertices } else { 0 }),
-            indices: std::mem::take(&mut self.indices),
-        };
-        let block = mesh.indices.len();
-        for k in 1..5 {
-            mesh.indices.extend_from_within(..block);
-            let shift = k * self.size;
-            for i in &mut mesh.indices[k as usize * block..] {
-                *i += shift;
-            }
-        }
-        let blocks = || turns.iter().map(|&t| (t, w)).chain([(turns[0], seam)]);
+        let indices = self.five_wedges();
+        let (size, seam) = (self.size as usize, 3 * self.n - 1);
+        // Lists of five copies, flattened when done; with room for the seam's copies.
+        let rows = size + seam.div_ceil(5);
         if !attributes {
-            for (turn, len) in blocks() {
-                let dirs = &self.dirs[..len];
-                mesh.positions.extend(
-                    dirs.iter()
-                        .map(|&d| (turned(d, turn) * RADIUS).as_vec3().to_array()),
-                );
-            }
-            return mesh;
-        }
-        let surface = self.surface(turns[1]);
-        for (k, (turn, len)) in blocks().enumerate() {
-            let dirs = &self.dirs[..len];
-            mesh.normals
-                .extend(dirs.iter().map(|&d| turned(d, turn).as_vec3().to_array()));
-            let shift = k as f64 * 0.2;
-            mesh.uvs.extend(
-                surface[..len]
+            let mut positions = Vec::with_capacity(rows);
+            positions.extend(
+                self.dirs[..size]
                     .iter()
-                    .map(|&[u, v, _, _]| [(u + shift) as f32, v as f32]),
+                    .map(|&d| turns.map(|turn| (turned(d, turn) * RADIUS).as_vec3().to_array())),
             );
-            mesh.tangents
-                .extend(surface[..len].iter().map(|&[_, _, x, z]| {
-                    let t = turned(DVec3::new(x, 0.0, z), turn);
-                    [t.x as f32, 0.0, t.z as f32, 1.0]
-                }));
+            let mut positions = positions.into_flattened();
+            push_seam(&mut positions, seam, |p| p);
+            return MeshData {
+                positions,
+                normals: Vec::new(),
+                uvs: Vec::new(),
+                colors: None,
+                tangents: Vec::new(),
+                indices,
+            };
         }
-        // Halving is exact in binary floating point, before rounding to f32 or after.
-        mesh.positions
-            .extend(mesh.normals.iter().map(|n| n.map(|c| c * RADIUS as f32)));
-        mesh
-    }
-
-    /// `[u, v, tangent x, tangent z]` of each of the wedge's vertices, `u` on the
-    /// wedge's branch (−0.05 at L4 to 0.25 towards U1): only the wedge pays for
-    /// trigonometry. `next` is the turn to the next wedge, whose vertices the wedge's
-    /// east side names.
-    fn surface(&self, next: (f64, f64)) -> Vec<[f64; 4]> {
-        let own = self.size as usize - 2;
-        let mut surface = Vec::with_capacity(self.size as usize);
-        surface.extend(self.dirs[..own].iter().map(|&p| {
+        let mut rows = Rows::with_capacity(rows);
+        let own = size - 2;
+        for &p in &self.dirs[..own] {
+            // `u` on the wedge's branch: −0.05 at L4 to 0.25 towards U1.
             let raw = angle::atan2(p.x, p.z) / TAU + 0.5;
             let u = if raw > 0.5 { raw - 1.0 } else { raw };
             let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI;
-            let t = longitude_tangent(p);
-            [u, v, t.x, t.z]
-        }));
-        // The next wedge's vertex `i` has this wedge's `u` of `i` plus a fifth, and
-        // its tangent turned.
-        let of = |i: u32| match surface.get(i as usize) {
-            Some(&[u, _, x, z]) => (u, DVec3::new(x, 0.0, z)),
-            None => {
-                let [u, _, x, z] = surface[(i - self.size) as usize];
-                (u + 0.2, turned(DVec3::new(x, 0.0, z), next))
-            }
-        };
-        // A pole copy's `u` is the mean of its triangle's other two corners, so its
-        // meridian's direction (`(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`) halves the angle between theirs.
-        let poles = self.pole_neighbours.map(|[a, b]| {
-            let ((ua, ta), (ub, tb)) = (of(a), of(b));
-            (0.5 * (ua + ub), (ta + tb).normalize())
-        });
-        for ((u, t), v) in poles.into_iter().zip([0.0, 1.0]) {
-            surface.push([u, v, t.x, t.z]);
+            rows.push_point(p, [u, v], turns);
         }
-        surface
+        // A pole copy's `u` is the mean of its triangle's other two corners, so its
+        // meridian's direction (`(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`) halves the
+        // angle between theirs; read from their copies, all made by now.
+        for ([a, b], v) in self.pole_neighbours.into_iter().zip([0.0, 1.0]) {
+            let ((ua, ta), (ub, tb)) = (rows.surface(a, size), rows.surface(b, size));
+            rows.push_pole([0.5 * (ua + ub), v], (ta + tb).normalize(), turns);
+        }
+        let (mut normals, mut uvs, mut tangents) = (
+            rows.normals.into_flattened(),
+            rows.uvs.into_flattened(),
+            rows.tangents.into_flattened(),
+        );
+        push_seam(&mut normals, seam, |n| n);
+        push_seam(&mut uvs, seam, |[u, v]| [(f64::from(u) + 1.0) as f32, v]);
+        push_seam(&mut tangents, seam, |t| t);
+        // Halving is exact in binary floating point, before rounding to f32 or after.
+        let positions = normals
+            .iter()
+            .map(|n| n.map(|c| c * RADIUS as f32))
+            .collect();
+        MeshData {
+            positions,
+            normals,
+            uvs,
+            colors: None,
+            tangents,
+            indices,
+        }
+    }
+
+    /// The five wedges' triangles from wedge 0's (see [`laid_out`]): wedge `k`'s are
+    /// wedge 0's plus `k`, but wedge 4's next wedge is the seam's second copy, after
+    /// all the copies (`5W + i`).
+    fn five_wedges(&mut self) -> Vec<u32> {
+        let (size, block) = (self.size, self.indices.len());
+        let mut indices = std::mem::take(&mut self.indices);
+        for k in 1..4 {
+            indices.extend_from_within(..block);
+            for t in &mut indices[k as usize * block..] {
+                *t += k;
+            }
+        }
+        // Wedge 0's own vertices are now `5i`, its next wedge's `5i + 1`.
+        indices.extend_from_within(..block);
+        for t in &mut indices[4 * block..] {
+            *t = if *t % 5 == 0 {
+                *t + 4
+            } else {
+                5 * size + *t / 5
+            };
+        }
+        indices
+    }
+}
+
+/// Where [`Wedge::mesh`] puts wedge 0's vertex `number` (`size` per wedge): copy `k`
+/// of wedge vertex `i` (its turn by `k` fifths) is `5i + k`, so the next wedge's
+/// vertex `i` (`number` = `size + i`) is `5i + 1`.
+#[inline]
+fn laid_out(number: u32, size: u32) -> u32 {
+    match number.checked_sub(size) {
+        Some(next) => 5 * next + 1,
+        None => 5 * number,
+    }
+}
+
+/// The vertex attributes being made, five copies (one per turn) to a row.
+struct Rows {
+    normals: Vec<[[f32; 3]; 5]>,
+    uvs: Vec<[[f32; 2]; 5]>,
+    tangents: Vec<[[f32; 4]; 5]>,
+}
+
+impl Rows {
+    fn with_capacity(rows: usize) -> Self {
+        Self {
+            normals: Vec::with_capacity(rows),
+            uvs: Vec::with_capacity(rows),
+            tangents: Vec::with_capacity(rows),
+        }
+    }
+
+    /// The five copies of the wedge vertex at unit direction `p` (off the Y axis) with
+    /// `uv` on the wedge's branch: turn `k` turns the normal, whose tangent is then
+    /// [`longitude_tangent`] of it, and adds `k/5` to `u` (no trigonometry).
+    fn push_point(&mut self, p: DVec3, [u, v]: [f64; 2], turns: &[(f64, f64); 5]) {
+        let normals = turns.map(|turn| turned(p, turn));
+        self.normals.push(normals.map(|n| n.as_vec3().to_array()));
+        self.uvs.push(uv_copies(u, v));
+        let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
+        self.tangents
+            .push(normals.map(|n| longitude_tangent(n, inv)));
+    }
+
+    /// The five copies of a pole (`v` 0 at +Y, 1 at −Y) with `u` on the wedge's branch
+    /// and unit `tangent` (in the XZ plane, f64 so that it turns as its vertices do).
+    fn push_pole(&mut self, [u, v]: [f64; 2], tangent: DVec3, turns: &[(f64, f64); 5]) {
+        // What `turned` makes of ±Y in every turn.
+        let y = 1.0 - 2.0 * v as f32;
+        self.normals.push([[0.0, y, 0.0]; 5]);
+        self.uvs.push(uv_copies(u, v));
+        self.tangents.push(turns.map(|turn| {
+            let t = turned(tangent, turn);
+            [t.x as f32, 0.0, t.z as f32, 1.0]
+        }));
+    }
+
+    /// `u` and tangent of wedge vertex `i`, or with `i` from `size` on, of the next
+    /// wedge's vertex `i − size` (its copy 1).
+    fn surface(&self, i: u32, size: usize) -> (f64, DVec3) {
+        let (row, copy) = match (i as usize).checked_sub(size) {
+            Some(row) => (row, 1),
+            None => (i as usize, 0),
+        };
+        let ([u, _], [x, _, z, _]) = (self.uvs[row][copy], self.tangents[row][copy]);
+        (f64::from(u), DVec3::new(f64::from(x), 0.0, f64::from(z)))
+    }
+}
+
+/// The UVs of a wedge vertex's five copies: turn `k` adds `k/5` to `u`.
+#[inline]
+fn uv_copies(u: f64, v: f64) -> [[f32; 2]; 5] {
+    std::array::from_fn(|k| [(u + k as f64 * 0.2) as f32, v as f32])
+}
+
+/// Appends the seam's second copy: `copy` of copy 0 (turn 0) of the west path's
+/// `seam` vertices, which are the wedge's first.
+fn push_seam<T: Copy>(list: &mut Vec<T>, seam: usize, copy: impl Fn(T) -> T) {
+    for i in 0..seam {
+        let first = list[5 * i];
+        list.push(copy(first));
     }
 }
 
@@ -491,7 +592,9 @@ mod tests {
                 .map(|(v, p)| match by_bits.get(&p.map(f32::to_bits)) {
                     Some(&i) => i,
                     None => {
-                        assert!(v >= wedge, "level {level}: wedge 0's vertex {v} is inexact");
+                        // Copy 0 of each wedge vertex, and the seam's copy of it, is exact.
+                        let turned = v < 5 * wedge && v % 5 != 0;
+                        assert!(turned, "level {level}: wedge 0's vertex {v} is inexact");
                         inexact += 1;
                         let d =
                             |q: &[f32; 3]| (glam::Vec3::from(*q) - glam::Vec3::from(*p)).length();
