@@ -21,6 +21,19 @@ const ATAN_OVER_T: [f64; 8] = [
     0.999_999_999_999_244_8,
 ];
 
+/// [`ATAN_OVER_T`] at `s`, by Estrin's scheme: pairs of terms, then pairs of pairs, so
+/// the chain of dependent multiplies is 4 long rather than Horner's 8 (the cost of the
+/// sphere's UVs is this latency).
+#[inline]
+fn atan_over_t(s: f64) -> f64 {
+    let c = ATAN_OVER_T;
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let low = (c[7] + c[6] * s) + s2 * (c[5] + c[4] * s);
+    let high = (c[3] + c[2] * s) + s2 * (c[1] + c[0] * s);
+    low + s4 * high
+}
+
 /// The angle of `(x, y)` in `[−π, π]`, as [`f64::atan2`]`(y, x)`, including the sign
 /// of zero `y` and the axes; `(0, 0)` and non-finite input go to the library.
 #[inline]
@@ -31,19 +44,21 @@ pub(super) fn atan2(y: f64, x: f64) -> f64 {
     if den == 0.0 || !den.is_finite() {
         return y.atan2(x);
     }
-    let t = num / den;
-    let reduced = t > TAN_PI_8;
-    let r = if reduced { (t - 1.0) / (t + 1.0) } else { t };
-    let s = r * r;
-    let p = ATAN_OVER_T.iter().fold(0.0, |acc, &c| acc * s + c);
-    let mut angle = r * p + if reduced { FRAC_PI_4 } else { 0.0 };
-    if steep {
-        angle = FRAC_PI_2 - angle;
-    }
-    if x < 0.0 {
-        angle = PI - angle;
-    }
-    if y.is_sign_negative() { -angle } else { angle }
+    // Above tan(π/8), `atan(n/d) = π/4 + atan((n − d)/(n + d))`: one division either
+    // way. Selects rather than branches from here on, so that the calls for several
+    // vertices can overlap.
+    let reduced = num > TAN_PI_8 * den;
+    let (a, b) = if reduced {
+        (num - den, num + den)
+    } else {
+        (num, den)
+    };
+    let r = a / b;
+    let offset = if reduced { FRAC_PI_4 } else { 0.0 };
+    let angle = r * atan_over_t(r * r) + offset;
+    let angle = if steep { FRAC_PI_2 - angle } else { angle };
+    let angle = if x < 0.0 { PI - angle } else { angle };
+    angle.copysign(y)
 }
 
 #[cfg(test)]

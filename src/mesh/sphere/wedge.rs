@@ -82,9 +82,13 @@ pub(super) struct Wedge {
     n: usize,
     /// Vertices per wedge (`W`).
     size: u32,
-    /// Unit direction of each of the wedge's own vertices (poles: ±Y), then the
-    /// `(n + 1)²` grid points of the face being numbered (one allocation for both).
+    /// Unit direction of each of the wedge's own vertices (the pole copies' two
+    /// unread), then the `(n + 1)²` grid points of the face being numbered (one
+    /// allocation for both); empty when the wedge is not subdivided.
     dirs: Vec<DVec3>,
+    /// Unsubdivided (n = 1), the directions of its two own vertices U0 and L4, the
+    /// only points not at a pole: on the stack, so that `dirs` allocates nothing.
+    unsplit: [DVec3; 2],
     /// Wedge 0's triangles (numbers `W..` are the next wedge's), with room for all five.
     indices: Vec<u32>,
     /// Per [`Edge::Inside`] edge, its first point's number (`u32::MAX`: not yet made).
@@ -109,7 +113,12 @@ impl Wedge {
         let mut wedge = Self {
             n,
             size,
-            dirs: vec![DVec3::ZERO; size as usize + grid],
+            dirs: if n == 1 {
+                Vec::new()
+            } else {
+                vec![DVec3::ZERO; size as usize + grid]
+            },
+            unsplit: [DVec3::ZERO; 2],
             indices: Vec::with_capacity(5 * WEDGE_FACES.len() * 3 * n * n),
             inside: [u32::MAX; 3],
             // The west path's `3n − 1` points come first.
@@ -118,25 +127,26 @@ impl Wedge {
             numbers: vec![0; grid],
             corners: corner_numbers(n as u32, size),
         };
-        let [north, south] = wedge.pole_copies();
-        (wedge.dirs[north as usize], wedge.dirs[south as usize]) = (DVec3::Y, DVec3::NEG_Y);
         for f in WEDGE_FACES {
             let face = faces[f];
-            let [a, b, c] = face.map(|i| i as usize);
-            let dirs = [corners[a], corners[b], corners[c]];
             if n == 1 {
-                wedge.base_face(face, dirs);
+                wedge.base_face(face, corners);
             } else {
-                wedge.face(face, dirs);
+                let [a, b, c] = face.map(|i| i as usize);
+                wedge.face(face, [corners[a], corners[b], corners[c]]);
             }
         }
         debug_assert_eq!(wedge.next, size - 2, "every point numbered once");
         wedge
     }
 
-    /// The numbers of the north and the south pole's copies: the wedge's last two.
-    fn pole_copies(&self) -> [u32; 2] {
-        [self.size - 2, self.size - 1]
+    /// Unit directions of the wedge's own vertices but the pole copies (its last two),
+    /// by vertex number.
+    fn own(&self) -> &[DVec3] {
+        match self.n {
+            1 => &self.unsplit,
+            _ => &self.dirs[..self.size as usize - 2],
+        }
     }
 
     fn at(&self, i: usize, j: usize) -> usize {
@@ -220,12 +230,12 @@ impl Wedge {
     /// [`Self::face`] when the face is not subdivided (n = 1): its corners are its only
     /// points and it is its own one triangle, whose other two corners are a pole
     /// copy's neighbours.
-    fn base_face(&mut self, face: [u32; 3], dirs: [DVec3; 3]) {
+    fn base_face(&mut self, face: [u32; 3], corners: &[DVec3]) {
         let [a, b, c] = face;
         let numbers = [self.corner(a), self.corner(b), self.corner(c)];
-        for (&number, dir) in numbers.iter().zip(dirs) {
-            if let Some(own) = self.dirs.get_mut(number as usize) {
-                *own = dir;
+        for (&number, corner) in numbers.iter().zip(face) {
+            if let Some(own) = self.unsplit.get_mut(number as usize) {
+                *own = corners[corner as usize];
             }
         }
         // Each corner's neighbours in the order `face` would list them.
@@ -288,10 +298,14 @@ impl Wedge {
         if !attributes {
             let mut positions = Vec::with_capacity(rows);
             positions.extend(
-                self.dirs[..size]
+                self.own()
                     .iter()
                     .map(|&d| turns.map(|turn| (turned(d, turn) * RADIUS).as_vec3().to_array())),
             );
+            // What `turned` makes of ±Y in every turn, as `Rows::push_pole` has it.
+            for y in [RADIUS, -RADIUS] {
+                positions.push([[0.0, y as f32, 0.0]; 5]);
+            }
             let mut positions = positions.into_flattened();
             push_seam(&mut positions, seam, |p| p);
             return MeshData {
@@ -304,13 +318,19 @@ impl Wedge {
             };
         }
         let mut rows = Rows::with_capacity(rows);
-        let own = size - 2;
-        for &p in &self.dirs[..own] {
+        // The UVs in a pass of their own: each vertex's are two chains of `atan2`
+        // independent of the next vertex's, which can then overlap.
+        rows.uvs.extend(self.own().iter().map(|&p| {
             // `u` on the wedge's branch: −0.05 at L4 to 0.25 towards U1.
-            let raw = angle::atan2(p.x, p.z) / TAU + 0.5;
+            // Multiplying by 1/2π and 1/π, not dividing: two divisions fewer in the
+            // chain, for at most an ulp of f64 in a value stored in f32.
+            let raw = angle::atan2(p.x, p.z) * (0.5 / PI) + 0.5;
             let u = if raw > 0.5 { raw - 1.0 } else { raw };
-            let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) / PI;
-            rows.push_point(p, [u, v], turns);
+            let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) * (1.0 / PI);
+            uv_copies(u, v)
+        }));
+        for &p in self.own() {
+            rows.push_point(p, turns);
         }
         // A pole copy's `u` is the mean of its triangle's other two corners, so its
         // meridian's direction (`(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`) halves the
@@ -397,10 +417,9 @@ impl Rows {
     /// The five copies of the wedge vertex at unit direction `p` (off the Y axis) with
     /// `uv` on the wedge's branch: turn `k` turns the normal, whose tangent is then
     /// [`longitude_tangent`] of it, and adds `k/5` to `u` (no trigonometry).
-    fn push_point(&mut self, p: DVec3, [u, v]: [f64; 2], turns: &[(f64, f64); 5]) {
+    fn push_point(&mut self, p: DVec3, turns: &[(f64, f64); 5]) {
         let normals = turns.map(|turn| turned(p, turn));
         self.normals.push(normals.map(|n| n.as_vec3().to_array()));
-        self.uvs.push(uv_copies(u, v));
         let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
         self.tangents
             .push(normals.map(|n| longitude_tangent(n, inv)));
