@@ -98,17 +98,18 @@ pub fn icosphere_geometry(level: u32) -> MeshData {
 
 /// The icosphere at `level`, with or without the vertex attributes.
 fn build(level: u32, attributes: bool) -> MeshData {
-    // The icosahedron and the five turns do not depend on the level: constant data,
-    // made once per process (the seed's octahedron is a literal table).
-    type Base = (Vec<DVec3>, Vec<[u32; 3]>, [(f64, f64); 5]);
+    // The icosahedron, the five turns and the half turn (the pole copies' tangents) do
+    // not depend on the level: constant data, made once per process (the seed's
+    // octahedron is a literal table).
+    type Base = (Vec<DVec3>, Vec<[u32; 3]>, [(f64, f64); 5], (f64, f64));
     static BASE: OnceLock<Base> = OnceLock::new();
-    let (corners, faces, turns) = BASE.get_or_init(|| {
+    let (corners, faces, turns, half_turn) = BASE.get_or_init(|| {
         let (corners, faces) = icosahedron();
         let turns = std::array::from_fn(|k| (TAU / 5.0 * k as f64).sin_cos());
-        (corners, faces, turns)
+        (corners, faces, turns, (TAU / 10.0).sin_cos())
     });
     let n = 1usize << level.min(MAX_SPHERE_SUBDIVISIONS);
-    Wedge::new(n, corners, faces).mesh(turns, attributes)
+    Wedge::new(n, corners, faces).mesh(turns, *half_turn, attributes)
 }
 
 /// Vertex tangent along increasing `u` (longitude) at the unit direction `p`, off the

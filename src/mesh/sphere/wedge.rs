@@ -6,9 +6,10 @@
 //!
 //! The wedge's west edge N→U0→L4→S is the UV seam; its east edge N→U1→L0→S is the next
 //! wedge's west edge, so the wedge owns the west edge and not the east one, whose points
-//! it names by the next wedge's numbers. The vertex list is then five blocks of `W`
-//! (wedge k's vertices are wedge 0's turned by k fifths, `u` + k/5), and a last block:
-//! the west edge again with `u` + 1, the seam's second copy that wedge 4's east side names.
+//! it names by the next wedge's numbers. The vertex list is then a row of five per
+//! wedge vertex (copy k is wedge k's, turned by k fifths, `u` + k/5: one pass makes all
+//! five), and a last block: the west edge again with `u` + 1, the seam's second copy
+//! that wedge 4's east side names.
 
 use std::f64::consts::{PI, TAU};
 
@@ -89,14 +90,15 @@ pub(super) struct Wedge {
     /// Unsubdivided (n = 1), the directions of its two own vertices U0 and L4, the
     /// only points not at a pole: on the stack, so that `dirs` allocates nothing.
     unsplit: [DVec3; 2],
-    /// Wedge 0's triangles (numbers `W..` are the next wedge's), with room for all five.
+    /// Wedge 0's triangles as [`Wedge::mesh`] lays the vertices out (see
+    /// [`laid_out`]); empty when the wedge is not subdivided.
     indices: Vec<u32>,
+    /// Unsubdivided, wedge 0's four triangles, as `indices` would hold them.
+    unsplit_triangles: [u32; 12],
     /// Per [`Edge::Inside`] edge, its first point's number (`u32::MAX`: not yet made).
     inside: [u32; 3],
     /// The next free number for points inside the wedge.
     next: u32,
-    /// Per pole copy (N, S), the two other corners of its one triangle.
-    pole_neighbours: [[u32; 2]; 2],
     /// The vertex numbers of the face's grid points.
     numbers: Vec<u32>,
     /// Vertex number of each of the wedge's six base corners, by icosahedron number
@@ -106,6 +108,9 @@ pub(super) struct Wedge {
 
 impl Wedge {
     /// The wedge at `n` steps per base edge, from the icosahedron's `corners` and faces.
+    // Inlined into its one caller, the wedge is made in place rather than copied out:
+    // 4% of a level-0 build in wall time.
+    #[inline]
     pub(super) fn new(n: usize, corners: &[DVec3], faces: &[[u32; 3]]) -> Self {
         let size = wedge_vertices(n) as u32;
         // Unsubdivided (n = 1), every point is a corner: no grid to fill or number.
@@ -119,18 +124,22 @@ impl Wedge {
                 vec![DVec3::ZERO; size as usize + grid]
             },
             unsplit: [DVec3::ZERO; 2],
-            indices: Vec::with_capacity(5 * WEDGE_FACES.len() * 3 * n * n),
+            indices: Vec::with_capacity(if n == 1 {
+                0
+            } else {
+                WEDGE_FACES.len() * 3 * n * n
+            }),
+            unsplit_triangles: [0; 12],
             inside: [u32::MAX; 3],
             // The west path's `3n − 1` points come first.
             next: 3 * n as u32 - 1,
-            pole_neighbours: [[0; 2]; 2],
             numbers: vec![0; grid],
             corners: corner_numbers(n as u32, size),
         };
-        for f in WEDGE_FACES {
+        for (k, f) in WEDGE_FACES.into_iter().enumerate() {
             let face = faces[f];
             if n == 1 {
-                wedge.base_face(face, corners);
+                wedge.base_face(k, face, corners);
             } else {
                 let [a, b, c] = face.map(|i| i as usize);
                 wedge.face(face, [corners[a], corners[b], corners[c]]);
@@ -219,7 +228,6 @@ impl Wedge {
                 }
             }
         }
-        self.note_pole_neighbours(corners.map(|(_, corner)| corner));
         let size = self.size;
         for number in &mut self.numbers {
             *number = laid_out(*number, size);
@@ -228,9 +236,8 @@ impl Wedge {
     }
 
     /// [`Self::face`] when the face is not subdivided (n = 1): its corners are its only
-    /// points and it is its own one triangle, whose other two corners are a pole
-    /// copy's neighbours.
-    fn base_face(&mut self, face: [u32; 3], corners: &[DVec3]) {
+    /// points and it is its own one triangle, the wedge's `k`th.
+    fn base_face(&mut self, k: usize, face: [u32; 3], corners: &[DVec3]) {
         let [a, b, c] = face;
         let numbers = [self.corner(a), self.corner(b), self.corner(c)];
         for (&number, corner) in numbers.iter().zip(face) {
@@ -238,38 +245,10 @@ impl Wedge {
                 *own = corners[corner as usize];
             }
         }
-        // Each corner's neighbours in the order `face` would list them.
-        let [na, nb, nc] = numbers;
-        self.note_pole(a, [nb, nc]);
-        self.note_pole(b, [na, nc]);
-        self.note_pole(c, [na, nb]);
         let size = self.size;
-        self.indices
-            .extend_from_slice(&numbers.map(|number| laid_out(number, size)));
-    }
-
-    /// For a pole corner of the face just numbered, the other two corners of the one
-    /// triangle that touches it (its copy's `u` is their mean).
-    fn note_pole_neighbours(&mut self, corners: [u32; 3]) {
-        let n = self.n;
-        let beside = [
-            [self.at(1, 0), self.at(0, 1)],
-            [self.at(n - 1, 0), self.at(n - 1, 1)],
-            [self.at(0, n - 1), self.at(1, n - 1)],
-        ];
-        for (corner, beside) in corners.into_iter().zip(beside) {
-            self.note_pole(corner, beside.map(|k| self.numbers[k]));
+        if let Some(triangle) = self.unsplit_triangles.get_mut(3 * k..3 * k + 3) {
+            triangle.copy_from_slice(&numbers.map(|number| laid_out(number, size)));
         }
-    }
-
-    /// If `corner` is a pole, notes `beside`, the other two corners of its one triangle.
-    fn note_pole(&mut self, corner: u32, beside: [u32; 2]) {
-        let pole = match corner {
-            NORTH => 0,
-            SOUTH => 1,
-            _ => return,
-        };
-        self.pole_neighbours[pole] = beside;
     }
 
     /// The face's triangles, counter-clockwise like the base face, row by row.
@@ -290,18 +269,21 @@ impl Wedge {
 
     /// The sphere: each wedge vertex's five turned copies in a row, then the seam's
     /// second copy. With `attributes` false, positions and indices only (the same ones).
-    pub(super) fn mesh(mut self, turns: &[(f64, f64); 5], attributes: bool) -> MeshData {
-        let indices = self.five_wedges();
+    pub(super) fn mesh(
+        self,
+        turns: &[(f64, f64); 5],
+        half_turn: (f64, f64),
+        attributes: bool,
+    ) -> MeshData {
         let (size, seam) = (self.size as usize, 3 * self.n - 1);
         // Lists of five copies, flattened when done; with room for the seam's copies.
         let rows = size + seam.div_ceil(5);
         if !attributes {
             let mut positions = Vec::with_capacity(rows);
-            positions.extend(
-                self.own()
-                    .iter()
-                    .map(|&d| turns.map(|turn| (turned(d, turn) * RADIUS).as_vec3().to_array())),
-            );
+            positions.extend(self.own().iter().map(|&d| {
+                let [n0, n1, n2, n3, n4] = turns.map(|turn| turned(d, turn));
+                [n0, n1, n2, n3, n4].map(|n| (n * RADIUS).as_vec3().to_array())
+            }));
             // What `turned` makes of ±Y in every turn, as `Rows::push_pole` has it.
             for y in [RADIUS, -RADIUS] {
                 positions.push([[0.0, y as f32, 0.0]; 5]);
@@ -314,17 +296,17 @@ impl Wedge {
                 uvs: Vec::new(),
                 colors: None,
                 tangents: Vec::new(),
-                indices,
+                indices: self.five_wedges(),
             };
         }
         let mut rows = Rows::with_capacity(rows);
-        // The UVs in a pass of their own: each vertex's are two chains of `atan2`
-        // independent of the next vertex's, which can then overlap.
+        // The UVs in a pass of their own: each vertex's are two chains of `atan2`,
+        // independent of the next vertex's, so the chains can overlap. Multiplying by
+        // 1/2π and 1/π rather than dividing keeps two divisions out of them, for at
+        // most an ulp of f64 in values stored in f32.
         rows.uvs.extend(self.own().iter().map(|&p| {
             // `u` on the wedge's branch: −0.05 at L4 to 0.25 towards U1.
-            // Multiplying by 1/2π and 1/π, not dividing: two divisions fewer in the
-            // chain, for at most an ulp of f64 in a value stored in f32.
-            let raw = angle::atan2(p.x, p.z) * (0.5 / PI) + 0.5;
+            let raw = angle::atan2(p.x, p.z) * (1.0 / TAU) + 0.5;
             let u = if raw > 0.5 { raw - 1.0 } else { raw };
             let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) * (1.0 / PI);
             uv_copies(u, v)
@@ -332,13 +314,20 @@ impl Wedge {
         for &p in self.own() {
             rows.push_point(p, turns);
         }
-        // A pole copy's `u` is the mean of its triangle's other two corners, so its
-        // meridian's direction (`(cos φ, 0, −sin φ)`, `φ = 2π(u − ½)`) halves the
-        // angle between theirs; read from their copies, all made by now.
-        for ([a, b], v) in self.pole_neighbours.into_iter().zip([0.0, 1.0]) {
-            let ((ua, ta), (ub, tb)) = (rows.surface(a, size), rows.surface(b, size));
-            rows.push_pole([0.5 * (ua + ub), v], (ta + tb).normalize(), turns);
+        // Each pole copy's one triangle has, beside the pole, the point of the west
+        // path next to it (the first for N, the last for S) and the same point of the
+        // next wedge. The copy's `u` is the mean of theirs, their `u` plus a tenth, so
+        // its meridian (`(cos φ, 0, −sin φ)` at `φ = 2π(u − ½)`) is the point's
+        // tangent turned half a fifth.
+        for (i, v) in [(0, 0.0), (seam - 1, 1.0)] {
+            let u = f64::from(rows.uvs[i][0][0]) + 0.1;
+            rows.uvs.push(uv_copies(u, v));
+            let p = self.own()[i];
+            let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
+            let tangent = turned(DVec3::new(p.z * inv, 0.0, -p.x * inv), half_turn);
+            rows.push_pole(1.0 - 2.0 * v as f32, tangent, turns);
         }
+        let indices = self.five_wedges();
         let (mut normals, mut uvs, mut tangents) = (
             rows.normals.into_flattened(),
             rows.uvs.into_flattened(),
@@ -365,24 +354,23 @@ impl Wedge {
     /// The five wedges' triangles from wedge 0's (see [`laid_out`]): wedge `k`'s are
     /// wedge 0's plus `k`, but wedge 4's next wedge is the seam's second copy, after
     /// all the copies (`5W + i`).
-    fn five_wedges(&mut self) -> Vec<u32> {
-        let (size, block) = (self.size, self.indices.len());
-        let mut indices = std::mem::take(&mut self.indices);
+    fn five_wedges(&self) -> Vec<u32> {
+        let size = self.size;
+        let first = match self.n {
+            1 => &self.unsplit_triangles[..],
+            _ => &self.indices[..],
+        };
+        let mut indices = Vec::with_capacity(5 * first.len());
+        indices.extend_from_slice(first);
         for k in 1..4 {
-            indices.extend_from_within(..block);
-            for t in &mut indices[k as usize * block..] {
-                *t += k;
-            }
+            indices.extend(first.iter().map(|&t| t + k));
         }
-        // Wedge 0's own vertices are now `5i`, its next wedge's `5i + 1`.
-        indices.extend_from_within(..block);
-        for t in &mut indices[4 * block..] {
-            *t = if *t % 5 == 0 {
-                *t + 4
-            } else {
-                5 * size + *t / 5
-            };
-        }
+        // Wedge 0's own vertices are `5i`, its next wedge's `5i + 1`.
+        indices.extend(
+            first
+                .iter()
+                .map(|&t| if t % 5 == 0 { t + 4 } else { 5 * size + t / 5 }),
+        );
         indices
     }
 }
@@ -406,6 +394,7 @@ struct Rows {
 }
 
 impl Rows {
+    /// Empty lists with room for `rows` rows each.
     fn with_capacity(rows: usize) -> Self {
         Self {
             normals: Vec::with_capacity(rows),
@@ -414,9 +403,9 @@ impl Rows {
         }
     }
 
-    /// The five copies of the wedge vertex at unit direction `p` (off the Y axis) with
-    /// `uv` on the wedge's branch: turn `k` turns the normal, whose tangent is then
-    /// [`longitude_tangent`] of it, and adds `k/5` to `u` (no trigonometry).
+    /// The normals and tangents of the five copies of the wedge vertex at unit
+    /// direction `p` (off the Y axis): turn `k` turns the normal, whose tangent is
+    /// then [`longitude_tangent`] of it.
     fn push_point(&mut self, p: DVec3, turns: &[(f64, f64); 5]) {
         let normals = turns.map(|turn| turned(p, turn));
         self.normals.push(normals.map(|n| n.as_vec3().to_array()));
@@ -425,28 +414,15 @@ impl Rows {
             .push(normals.map(|n| longitude_tangent(n, inv)));
     }
 
-    /// The five copies of a pole (`v` 0 at +Y, 1 at −Y) with `u` on the wedge's branch
-    /// and unit `tangent` (in the XZ plane, f64 so that it turns as its vertices do).
-    fn push_pole(&mut self, [u, v]: [f64; 2], tangent: DVec3, turns: &[(f64, f64); 5]) {
+    /// The normals and tangents of the five copies of the pole at `y` (±1) whose unit
+    /// `tangent` lies in the XZ plane (f64, so that it turns as its vertices do).
+    fn push_pole(&mut self, y: f32, tangent: DVec3, turns: &[(f64, f64); 5]) {
         // What `turned` makes of ±Y in every turn.
-        let y = 1.0 - 2.0 * v as f32;
         self.normals.push([[0.0, y, 0.0]; 5]);
-        self.uvs.push(uv_copies(u, v));
         self.tangents.push(turns.map(|turn| {
             let t = turned(tangent, turn);
             [t.x as f32, 0.0, t.z as f32, 1.0]
         }));
-    }
-
-    /// `u` and tangent of wedge vertex `i`, or with `i` from `size` on, of the next
-    /// wedge's vertex `i − size` (its copy 1).
-    fn surface(&self, i: u32, size: usize) -> (f64, DVec3) {
-        let (row, copy) = match (i as usize).checked_sub(size) {
-            Some(row) => (row, 1),
-            None => (i as usize, 0),
-        };
-        let ([u, _], [x, _, z, _]) = (self.uvs[row][copy], self.tangents[row][copy]);
-        (f64::from(u), DVec3::new(f64::from(x), 0.0, f64::from(z)))
     }
 }
 
