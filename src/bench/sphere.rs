@@ -55,18 +55,24 @@ struct Row {
 /// rows there as a JSON array (atomically: a temporary file in the same folder, renamed).
 pub fn run(json: Option<&Path>) -> Result<(), String> {
     let times = interleaved_times(RUNS);
-    let rows: Vec<Row> = LEVELS
+    let mut rows: Vec<Row> = LEVELS
         .zip(&times)
         .flat_map(
             |(level, &[geometry, full, seed_g, seed_f, tuned_g, tuned_f])| {
                 [
-                    icosphere_row(level, RUNS, geometry, full),
+                    icosphere_row(ICOSPHERE, level, RUNS, geometry, full),
                     seed_row(level, SEED, seed_g, seed_f),
                     seed_row(level, TUNED, tuned_g, tuned_f),
                 ]
             },
         )
         .collect();
+    let [geometry, full, seed_g0, seed_f0, seed_g1, seed_f1] = alone_times(ALONE_ROUNDS);
+    rows.extend([
+        icosphere_row(ICOSPHERE_ALONE, 0, RUNS, geometry, full),
+        seed_row(0, SEED_ALONE, seed_g0, seed_f0),
+        seed_row(1, SEED_ALONE, seed_g1, seed_f1),
+    ]);
     print_table(&rows);
     match json {
         Some(path) => write_json(path, &rows),
@@ -78,8 +84,17 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
 /// takes its turn.
 const BLOCK_RUNS: usize = 5;
 
+/// Ours, `Shape::Sphere`.
+const ICOSPHERE: &str = "icosphere";
 /// The seed's scheme as its code builds it (lists grown push by push).
 const SEED: &str = "octahedron-seed";
+/// Our level 0, measured alone (see [`alone_times`]).
+const ICOSPHERE_ALONE: &str = "icosphere-alone";
+/// The seed's levels 0 and 1, which bracket our level 0, measured alone with it.
+const SEED_ALONE: &str = "octahedron-seed-alone";
+
+/// Rounds of [`alone_times`]; the median is reported.
+const ALONE_ROUNDS: usize = 101;
 /// The same scheme and values written for speed (lists made at their final size).
 const TUNED: &str = "octahedron-tuned";
 
@@ -124,9 +139,48 @@ fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
         .collect()
 }
 
-/// Our sphere at `level`, with its measured times (µs) of positions + indices and of
-/// the full `Shape::Sphere::build()`; the MikkTSpace variant is timed here.
-fn icosphere_row(level: u32, runs: usize, geometry_us: f64, build_us: f64) -> Row {
+/// Median µs of our level-0 positions + indices and full build, and of the seed's
+/// positions and whole build at its levels 0 and 1, measured by themselves: the six
+/// builds take turns a batch at a time (see [`batch_for`]) for `rounds` rounds, with
+/// nothing else between. A level-0 build is mostly fixed costs (allocations, a few
+/// calls), and in [`interleaved_times`] it follows the larger levels, whose traces in
+/// the caches and the allocator slow the seed's short build more than ours: alone,
+/// both settle, which is the harder bar for us.
+fn alone_times(rounds: usize) -> [f64; 6] {
+    let shape = Shape::Sphere { subdivisions: 0 };
+    let seed = |level, uvs| black_box(octahedron_sphere_seed(level, uvs, false));
+    let builds: [&dyn Fn() -> usize; 6] = [
+        &|| black_box(icosphere_geometry(0)).vertex_count(),
+        &|| black_box(shape.build()).vertex_count(),
+        &|| seed(0, false).positions.len(),
+        &|| seed(0, true).uvs.len(),
+        &|| seed(1, false).positions.len(),
+        &|| seed(1, true).uvs.len(),
+    ];
+    let batches = builds.map(|build| batch_for(build));
+    let mut times = [const { Vec::new() }; 6];
+    for _ in 0..rounds.max(1) {
+        for ((build, &batch), slot) in builds.iter().zip(&batches).zip(&mut times) {
+            let start = Instant::now();
+            for _ in 0..batch {
+                black_box(build());
+            }
+            slot.push(start.elapsed().as_secs_f64() * 1e6 / batch as f64);
+        }
+    }
+    times.each_ref().map(|t| median(t))
+}
+
+/// Our sphere at `level` (`scheme` names how it was timed), with its measured times
+/// (µs) of positions + indices and of the full `Shape::Sphere::build()`; the
+/// MikkTSpace variant is timed here.
+fn icosphere_row(
+    scheme: &'static str,
+    level: u32,
+    runs: usize,
+    geometry_us: f64,
+    build_us: f64,
+) -> Row {
     let shape = Shape::Sphere {
         subdivisions: level,
     };
@@ -138,7 +192,7 @@ fn icosphere_row(level: u32, runs: usize, geometry_us: f64, build_us: f64) -> Ro
     let mesh = shape.build();
     let triangles = || indexed_triangles(&mesh.positions, &mesh.indices);
     Row {
-        scheme: "icosphere",
+        scheme,
         level,
         triangles: mesh.triangle_count(),
         vertices: mesh.vertex_count(),
@@ -222,8 +276,9 @@ type Ratio = (u32, f64);
 /// its largest level can pay for fresh pages: the lower one is the harder bar; a level
 /// of ours above the seed's largest gets no ratio). Returns our level, and for our
 /// positions + indices against the seed's positions and for our full build against its
-/// whole build, the seed's level used and the ratio; against the rows of `seed`.
-fn equal_triangle_ratios(rows: &[Row], seed: &str) -> Vec<(u32, Ratio, Ratio)> {
+/// whole build, the seed's level used and the ratio; our rows of scheme `ours` against
+/// the rows of `seed`.
+fn equal_triangle_ratios(rows: &[Row], ours: &str, seed: &str) -> Vec<(u32, Ratio, Ratio)> {
     let seeds: Vec<&Row> = rows.iter().filter(|r| r.scheme == seed).collect();
     let ratio = |ours: &Row, ours_us: f64, seed_ns: fn(&Row) -> Option<f64>| {
         // Both brackets or none: one alone would be an extrapolation.
@@ -236,7 +291,7 @@ fn equal_triangle_ratios(rows: &[Row], seed: &str) -> Vec<(u32, Ratio, Ratio)> {
         Some((seed, ours_us / (ns * ours.triangles as f64 * 1e-3)))
     };
     rows.iter()
-        .filter(|r| r.scheme == "icosphere")
+        .filter(|r| r.scheme == ours)
         .filter_map(|ours| {
             let geometry = ratio(ours, ours.geometry_us, |s| Some(s.geometry_ns_per_triangle))?;
             let full = ratio(ours, ours.build_us?, |s| s.build_ns_per_triangle)?;
@@ -266,7 +321,13 @@ fn print_table(rows: &[Row]) {
          time (the seed's grows push by push)"
     );
     println!(
-        "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14} {:>13} {:>8} {:>7} {:>9} {:>7} {:>11}",
+        "  -alone rows: our level 0 and the seed's levels 0 and 1 measured by themselves, \
+         the six builds in turns a batch at a time, median of {ALONE_ROUNDS} rounds (the \
+         levels above them leave the caches and allocator slower for the seed's short \
+         builds than for ours: alone is the harder bar)"
+    );
+    println!(
+        "{:<22} {:>5} {:>9} {:>9} {:>9} {:>14} {:>13} {:>8} {:>7} {:>9} {:>7} {:>11}",
         "scheme",
         "level",
         "triangles",
@@ -291,7 +352,7 @@ fn print_table(rows: &[Row]) {
     };
     for r in rows {
         println!(
-            "{:<16} {:>5} {:>9} {:>9} {:>9} {:>14.3e} {:>13.3e} {:>8} {:>7.1} {:>9} {:>7} {:>11}",
+            "{:<22} {:>5} {:>9} {:>9} {:>9} {:>14.3e} {:>13.3e} {:>8} {:>7.1} {:>9} {:>7} {:>11}",
             r.scheme,
             r.level,
             r.triangles,
@@ -316,10 +377,15 @@ fn print_table(rows: &[Row]) {
          positions + indices against its positions, our full build against its whole build:"
     );
     let verdict = |ratio: f64| if ratio <= 1.0 { "met" } else { "NOT met" };
-    for seed in [SEED, TUNED] {
-        for (level, (seed_g, geometry), (seed_f, full)) in equal_triangle_ratios(rows, seed) {
+    let pairs = [
+        (ICOSPHERE, SEED),
+        (ICOSPHERE, TUNED),
+        (ICOSPHERE_ALONE, SEED_ALONE),
+    ];
+    for (ours, seed) in pairs {
+        for (level, (seed_g, geometry), (seed_f, full)) in equal_triangle_ratios(rows, ours, seed) {
             println!(
-                "  icosphere level {level} vs {seed}: positions + indices {geometry:.2}× \
+                "  {ours} level {level} vs {seed}: positions + indices {geometry:.2}× \
                  (its level {seed_g}) — {}; full build {full:.2}× (its level {seed_f}) — {}",
                 verdict(geometry),
                 verdict(full)
@@ -340,7 +406,10 @@ mod tests {
 
     #[test]
     fn rows_report_counts_and_exact_level_zero_errors() {
-        let (ico, seed) = (icosphere_row(0, 1, 1.0, 2.0), seed_row(0, SEED, 0.5, 0.7));
+        let (ico, seed) = (
+            icosphere_row(ICOSPHERE, 0, 1, 1.0, 2.0),
+            seed_row(0, SEED, 0.5, 0.7),
+        );
         assert_eq!((ico.triangles, seed.triangles, seed.vertices), (20, 8, 24));
         // Octahedron faces lie at r/√3; icosahedron faces at r·0.7947 (its inradius ratio).
         assert!((seed.max_radial_error - RADIUS * (1.0 - 1.0 / 3f64.sqrt())).abs() < 1e-7);
@@ -381,7 +450,7 @@ mod tests {
         ];
         // Level 5 lies between the seed's 5 and 6: the cheaper of the two is the bar,
         // for each column on its own (positions: level 5's 3 ns; whole: level 6's 8 ns).
-        let ratios = equal_triangle_ratios(&rows, "octahedron-seed");
+        let ratios = equal_triangle_ratios(&rows, "icosphere", "octahedron-seed");
         assert_eq!(ratios.len(), 1, "level 6 has no seed level above it");
         let (level, (seed_g, geometry), (seed_f, full)) = ratios[0];
         assert_eq!((level, seed_g, seed_f), (5, 5, 6));
