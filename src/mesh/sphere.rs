@@ -81,8 +81,9 @@ pub fn icosphere_triangle_count(level: u32) -> usize {
 /// splitting triangles level by level. Only one wedge of four base faces, pole to pole,
 /// is subdivided and given UVs and tangents (see `sphere/wedge.rs`): the other four
 /// fifths of the sphere are its vertices turned about +Y (`u` + 1/5 per turn, no
-/// trigonometry) and its triangles with shifted vertex numbers. The wedge's west edge
-/// is the UV seam and its east edge the next wedge's west edge, so no edge map is needed.
+/// trigonometry), each vertex's five copies in a row, and its triangles renumbered.
+/// The wedge's west edge is the UV seam and its east edge the next wedge's west edge,
+/// so no edge map is needed.
 /// Its `u` and `v` come from a polynomial `atan2` within 1e-12 rad of the C library's.
 /// Normals are the f64 unit directions rounded to f32, positions half of them.
 pub fn icosphere(level: u32) -> MeshData {
