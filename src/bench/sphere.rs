@@ -157,7 +157,7 @@ fn alone_times(rounds: usize) -> [f64; 6] {
         &|| seed(1, false).positions.len(),
         &|| seed(1, true).uvs.len(),
     ];
-    let batches = builds.map(|build| batch_for(build));
+    let batches = builds.map(batch_for);
     let mut times = [const { Vec::new() }; 6];
     for _ in 0..rounds.max(1) {
         for ((build, &batch), slot) in builds.iter().zip(&batches).zip(&mut times) {

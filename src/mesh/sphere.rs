@@ -13,6 +13,7 @@ use glam::DVec3;
 use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
 
 mod angle;
+mod grid;
 mod seed;
 mod wedge;
 pub use seed::{SeedSphere, octahedron_sphere_seed};
