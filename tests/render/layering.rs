@@ -135,3 +135,74 @@ fn the_window_never_waits_for_assets() {
         "{waiting:?}"
     );
 }
+
+/// Code lines (comments cut off) of every Rust file under `dir` (relative to the
+/// crate), with the file's path relative to the crate.
+fn code_lines(dir: &str) -> Vec<(String, String)> {
+    let crate_root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    rust_files(&crate_root.join(dir), &mut files);
+    let mut lines = Vec::new();
+    for path in files {
+        let text = std::fs::read_to_string(&path).expect("readable source");
+        let name = path
+            .strip_prefix(crate_root)
+            .expect("under the crate")
+            .to_string_lossy()
+            .into_owned();
+        for line in text.lines() {
+            let code = line.split("//").next().unwrap_or("").to_string();
+            lines.push((name.clone(), code));
+        }
+    }
+    lines
+}
+
+#[test]
+fn box_translation_is_written_once() {
+    // Moving a box by an offset was written out six times (`min: b.min + p, max:
+    // b.max + p`); `Aabb::translated` is the one.
+    let lines = code_lines("src");
+    let written_out: Vec<String> = lines
+        .windows(2)
+        .filter(|pair| pair[0].0 == pair[1].0 && !pair[0].0.ends_with("physics/aabb.rs"))
+        .map(|pair| {
+            (
+                &pair[0].0,
+                format!("{} {}", pair[0].1.trim(), pair[1].1.trim()),
+            )
+        })
+        .filter(|(_, code)| code.contains(".min + ") && code.contains(".max + "))
+        .map(|(file, code)| format!("{file}: {code}"))
+        .collect();
+    assert_eq!(written_out, Vec::<String>::new(), "use Aabb::translated");
+}
+
+#[test]
+fn no_test_names_a_path_outside_its_temporary_folder() {
+    // `--out /dev/null` in a test once replaced the device node with a PNG (CI runs as
+    // root): tests write inside their own temporary folder only. The one literal path
+    // allowed is the scene test's texture that must be *rejected* for lying outside
+    // the assets folder.
+    let allowed = |file: &str, code: &str| {
+        file.ends_with("scene/file/tests.rs") && code.contains("elsewhere/diffuse.png")
+    };
+    let mut outside: Vec<String> = code_lines("tests")
+        .into_iter()
+        .chain(code_lines("src"))
+        .filter(|(file, code)| {
+            // The needles are put together here, so that this line does not match.
+            let named = ["dev/", "tmp"]
+                .iter()
+                .any(|d| code.contains(&format!("\"/{d}")));
+            named && !allowed(file, code)
+        })
+        .map(|(file, code)| format!("{file}: {}", code.trim()))
+        .collect();
+    outside.sort();
+    assert_eq!(
+        outside,
+        Vec::<String>::new(),
+        "write into a tempfile::tempdir()"
+    );
+}
