@@ -53,6 +53,20 @@ const EDGES: [(u32, u32, Edge); 9] = [
     (L0, L4, Edge::Inside(2)),
 ];
 
+/// Index into [`EDGES`] by the two corners' icosahedron numbers, either way round
+/// (`u8::MAX`: not an edge of the wedge): a face's edge is found by one lookup.
+const EDGE_AT: [[u8; 12]; 12] = {
+    let mut at = [[u8::MAX; 12]; 12];
+    let mut i = 0;
+    while i < EDGES.len() {
+        let (a, b, _) = EDGES[i];
+        at[a as usize][b as usize] = i as u8;
+        at[b as usize][a as usize] = i as u8;
+        i += 1;
+    }
+    at
+};
+
 /// Vertices of one wedge at `n` steps per base edge: `2n²` points (a fifth of the
 /// `10n² + 2` points of the subdivided icosahedron, less the poles) and one copy of
 /// each pole.
@@ -169,12 +183,15 @@ impl Wedge {
         number
     }
 
-    /// Number of the point `t` steps (0 < t < n) from corner `from` towards `to`.
-    fn on_edge(&mut self, from: u32, to: u32, t: usize) -> u32 {
-        let Some(&(start, _, kind)) = EDGES
-            .iter()
-            .find(|(a, b, _)| (*a, *b) == (from, to) || (*b, *a) == (from, to))
-        else {
+    /// Where the points of the edge from corner `from` to `to` are numbered: the point
+    /// `t` steps from `from` (0 < t < n) is `first + t − 1` if `forward`, else
+    /// `first + n − t − 1`, as `(first, forward)`. An inside edge's block is made by
+    /// the first face that asks.
+    fn edge(&mut self, from: u32, to: u32) -> (u32, bool) {
+        let at = EDGE_AT
+            .get(from as usize)
+            .and_then(|row| row.get(to as usize));
+        let Some(&(start, _, kind)) = at.and_then(|&i| EDGES.get(usize::from(i))) else {
             unreachable!("{from}-{to} is not an edge of the wedge");
         };
         let n = self.n as u32;
@@ -189,8 +206,7 @@ impl Wedge {
                 self.inside[e]
             }
         };
-        let steps = if from == start { t } else { self.n - t };
-        first + steps as u32 - 1
+        (first, from == start)
     }
 
     /// Subdivides base face `face` (corners at unit directions `dirs`): numbers its grid
@@ -204,13 +220,20 @@ impl Wedge {
         for (k, corner) in corners {
             self.numbers[k] = self.corner(corner);
         }
+        let edges = [self.edge(a, b), self.edge(a, c), self.edge(b, c)];
+        let [ab, ac, bc] = edges.map(|(first, forward)| {
+            move |t: usize| {
+                let steps = if forward { t } else { n - t };
+                first + steps as u32 - 1
+            }
+        });
         for t in 1..n {
             let k = self.at(t, 0);
-            self.numbers[k] = self.on_edge(a, b, t);
+            self.numbers[k] = ab(t);
             let k = self.at(0, t);
-            self.numbers[k] = self.on_edge(a, c, t);
+            self.numbers[k] = ac(t);
             let k = self.at(n - t, t);
-            self.numbers[k] = self.on_edge(b, c, t);
+            self.numbers[k] = bc(t);
         }
         for i in 1..n.saturating_sub(1) {
             for j in 1..n - i {
