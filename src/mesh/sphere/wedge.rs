@@ -334,23 +334,30 @@ impl Wedge {
             let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) * (1.0 / PI);
             uv_copies(u, v)
         }));
-        for &p in self.own() {
-            rows.push_point(p, turns);
-        }
         // Each pole copy's one triangle has, beside the pole, the point of the west
         // path next to it (the first for N, the last for S) and the same point of the
         // next wedge. The copy's `u` is the mean of theirs, their `u` plus a tenth, so
         // its meridian (`(cos φ, 0, −sin φ)` at `φ = 2π(u − ½)`) is the point's
-        // tangent turned half a fifth.
-        for (i, v) in [(0, 0.0), (seam - 1, 1.0)] {
-            let u = f64::from(rows.uvs[i][0][0]) + 0.1;
-            rows.uvs.push(uv_copies(u, v));
+        // tangent turned half a fifth. Work that does not wait for the UVs' `atan2`
+        // comes first, that which does (the poles' `u`) last.
+        // Per pole (N, S): the point of the west path beside it, and the pole's `v`.
+        let poles = [(0, 0.0), (seam - 1, 1.0)];
+        let pole_tangents = poles.map(|(i, _)| {
             let p = self.own()[i];
             let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
-            let tangent = turned(DVec3::new(p.z * inv, 0.0, -p.x * inv), half_turn);
+            turned(DVec3::new(p.z * inv, 0.0, -p.x * inv), half_turn)
+        });
+        for &p in self.own() {
+            rows.push_point(p, turns);
+        }
+        for ((_, v), tangent) in poles.into_iter().zip(pole_tangents) {
             rows.push_pole(1.0 - 2.0 * v as f32, tangent, turns);
         }
         let indices = self.five_wedges();
+        for (i, v) in poles {
+            let u = f64::from(rows.uvs[i][0][0]) + 0.1;
+            rows.uvs.push(uv_copies(u, v));
+        }
         let (mut normals, mut uvs, mut tangents) = (
             rows.normals.into_flattened(),
             rows.uvs.into_flattened(),
