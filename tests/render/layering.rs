@@ -180,10 +180,10 @@ fn box_translation_is_written_once() {
 
 #[test]
 fn no_test_names_a_path_outside_its_temporary_folder() {
-    // `--out /dev/null` in a test once replaced the device node with a PNG (CI runs as
-    // root): tests write inside their own temporary folder only. The one literal path
-    // allowed is the scene test's texture that must be *rejected* for lying outside
-    // the assets folder.
+    // A test's `--out` to the null device once replaced the device node with a PNG
+    // (CI runs as root): tests write inside their own temporary folder only. The one
+    // literal path allowed is the scene test's texture that must be *rejected* for
+    // lying outside the assets folder.
     let allowed = |file: &str, code: &str| {
         file.ends_with("scene/file/tests.rs") && code.contains("elsewhere/diffuse.png")
     };
