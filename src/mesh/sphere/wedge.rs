@@ -298,34 +298,48 @@ impl Wedge {
         half_turn: (f64, f64),
         attributes: bool,
     ) -> MeshData {
-        let (size, seam) = (self.size as usize, 3 * self.n - 1);
-        // Lists of five copies, flattened when done; with room for the seam's copies.
-        let rows = size + seam.div_ceil(5);
-        if !attributes {
-            let mut positions = Vec::with_capacity(rows);
-            // The turned copies taken apart and put back together before rounding:
-            // so the compiler inlines both maps (measured: 54k instructions at level
-            // 3 when the copies stay one array, 45k so).
-            positions.extend(self.own().iter().map(|&d| {
-                let [n0, n1, n2, n3, n4] = turns.map(|turn| turned(d, turn));
-                [n0, n1, n2, n3, n4].map(|n| (n * RADIUS).as_vec3().to_array())
-            }));
-            // What `turned` makes of ±Y in every turn, as `Rows::push_pole` has it.
-            for y in [RADIUS, -RADIUS] {
-                positions.push([[0.0, y as f32, 0.0]; 5]);
-            }
-            let mut positions = positions.into_flattened();
-            push_seam(&mut positions, seam, |p| p);
-            return MeshData {
-                positions,
-                normals: Vec::new(),
-                uvs: Vec::new(),
-                colors: None,
-                tangents: Vec::new(),
-                indices: self.five_wedges(),
-            };
+        if attributes {
+            self.with_attributes(turns, half_turn)
+        } else {
+            self.geometry(turns)
         }
-        let mut rows = Rows::with_capacity(rows);
+    }
+
+    /// Lists of five copies are flattened when done: room for the seam's copies too.
+    fn rows(&self) -> usize {
+        self.size as usize + (3 * self.n - 1).div_ceil(5)
+    }
+
+    /// [`Self::mesh`]'s positions and indices alone.
+    fn geometry(self, turns: &[(f64, f64); 5]) -> MeshData {
+        let mut positions = Vec::with_capacity(self.rows());
+        // The turned copies taken apart and put back together before rounding:
+        // so the compiler inlines both maps (measured: 54k instructions at level
+        // 3 when the copies stay one array, 45k so).
+        positions.extend(self.own().iter().map(|&d| {
+            let [n0, n1, n2, n3, n4] = turns.map(|turn| turned(d, turn));
+            [n0, n1, n2, n3, n4].map(|n| (n * RADIUS).as_vec3().to_array())
+        }));
+        // What `turned` makes of ±Y in every turn, as `Rows::push_pole` has it.
+        for y in [RADIUS, -RADIUS] {
+            positions.push([[0.0, y as f32, 0.0]; 5]);
+        }
+        let mut positions = positions.into_flattened();
+        push_seam(&mut positions, 3 * self.n - 1, |p| p);
+        MeshData {
+            positions,
+            normals: Vec::new(),
+            uvs: Vec::new(),
+            colors: None,
+            tangents: Vec::new(),
+            indices: self.five_wedges(),
+        }
+    }
+
+    /// [`Self::mesh`] with normals, UVs and tangents.
+    fn with_attributes(self, turns: &[(f64, f64); 5], half_turn: (f64, f64)) -> MeshData {
+        let seam = 3 * self.n - 1;
+        let mut rows = Rows::with_capacity(self.rows());
         // The UVs in a pass of their own: each vertex's are two chains of `atan2`,
         // independent of the next vertex's, so the chains can overlap. Multiplying by
         // 1/2π and 1/π rather than dividing keeps two divisions out of them, for at
@@ -342,8 +356,8 @@ impl Wedge {
         // next wedge. The copy's `u` is the mean of theirs, their `u` plus a tenth, so
         // its meridian (`(cos φ, 0, −sin φ)` at `φ = 2π(u − ½)`) is the point's
         // tangent turned half a fifth. Work that does not wait for the UVs' `atan2`
-        // comes first, that which does (the poles' `u`) last.
-        // Per pole (N, S): the point of the west path beside it, and the pole's `v`.
+        // comes first, that which does (the poles' `u`) last. Per pole (N, S): the
+        // point of the west path beside it, and the pole's `v`.
         let poles = [(0, 0.0), (seam - 1, 1.0)];
         let pole_tangents = poles.map(|(i, _)| {
             let p = self.own()[i];
