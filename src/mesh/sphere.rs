@@ -114,15 +114,21 @@ fn build(level: u32, attributes: bool) -> MeshData {
     Wedge::new(n, corners, faces).mesh(turns, *half_turn, attributes)
 }
 
-/// Vertex tangent along increasing `u` (longitude) at the unit direction `p`, off the
-/// Y axis: `∂p/∂φ` normalised, `(z, 0, −x) / √(x² + z²)` for `φ = atan2(x, z)`, where
-/// `inv` is `1 / √(x² + z²)` (the same for each turn of `p` about +Y). With `w = +1`
-/// the bitangent `cross(n, t)` points north (+Y), towards decreasing `v`, as
-/// MikkTSpace's would. At a pole `∂p/∂φ` vanishes: a pole copy takes the meridian of
-/// its own `u` instead (`sphere/wedge.rs`).
+/// Unit tangent along increasing `u` (longitude) at the unit direction `p`, off the Y
+/// axis: `∂p/∂φ` normalised, `(z, 0, −x) / √(x² + z²)` for `φ = atan2(x, z)`, in f64 so
+/// it can be turned with its vertex; `inv` is [`inverse_radius_xz`] of `p` (the same
+/// for each turn of `p` about +Y). With `w = +1` the bitangent `cross(n, t)` points
+/// north (+Y), towards decreasing `v`, as MikkTSpace's would. At a pole `∂p/∂φ`
+/// vanishes: a pole copy takes the meridian of its own `u` instead (`sphere/wedge.rs`).
 #[inline]
-fn longitude_tangent(p: DVec3, inv: f64) -> [f32; 4] {
-    [(p.z * inv) as f32, 0.0, (-p.x * inv) as f32, 1.0]
+fn longitude_tangent(p: DVec3, inv: f64) -> DVec3 {
+    DVec3::new(p.z * inv, 0.0, -p.x * inv)
+}
+
+/// `1 / √(x² + z²)`: the inverse distance of `p` from the Y axis.
+#[inline]
+fn inverse_radius_xz(p: DVec3) -> f64 {
+    1.0 / (p.x * p.x + p.z * p.z).sqrt()
 }
 
 /// Unit icosahedron with vertices at the poles (indices [`NORTH`], [`SOUTH`]), an upper

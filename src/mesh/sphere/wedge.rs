@@ -15,7 +15,7 @@ use std::f64::consts::{PI, TAU};
 
 use glam::DVec3;
 
-use super::{NORTH, RADIUS, SOUTH, angle, grid, longitude_tangent};
+use super::{NORTH, RADIUS, SOUTH, angle, grid, inverse_radius_xz, longitude_tangent};
 use crate::mesh::MeshData;
 
 /// Icosahedron vertex numbers of the wedge's corners (see `icosahedron`).
@@ -361,8 +361,7 @@ impl Wedge {
         let poles = [(0, 0.0), (seam - 1, 1.0)];
         let pole_tangents = poles.map(|(i, _)| {
             let p = self.own()[i];
-            let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
-            turned(DVec3::new(p.z * inv, 0.0, -p.x * inv), half_turn)
+            turned(longitude_tangent(p, inverse_radius_xz(p)), half_turn)
         });
         for &p in self.own() {
             rows.push_point(p, turns);
@@ -456,9 +455,9 @@ impl Rows {
     fn push_point(&mut self, p: DVec3, turns: &[(f64, f64); 5]) {
         let normals = turns.map(|turn| turned(p, turn));
         self.normals.push(normals.map(|n| n.as_vec3().to_array()));
-        let inv = 1.0 / (p.x * p.x + p.z * p.z).sqrt();
+        let inv = inverse_radius_xz(p);
         self.tangents
-            .push(normals.map(|n| longitude_tangent(n, inv)));
+            .push(normals.map(|n| vertex_tangent(longitude_tangent(n, inv))));
     }
 
     /// The normals and tangents of the five copies of the pole at `y` (±1) whose unit
@@ -466,11 +465,15 @@ impl Rows {
     fn push_pole(&mut self, y: f32, tangent: DVec3, turns: &[(f64, f64); 5]) {
         // What `turned` makes of ±Y in every turn.
         self.normals.push([[0.0, y, 0.0]; 5]);
-        self.tangents.push(turns.map(|turn| {
-            let t = turned(tangent, turn);
-            [t.x as f32, 0.0, t.z as f32, 1.0]
-        }));
+        self.tangents
+            .push(turns.map(|turn| vertex_tangent(turned(tangent, turn))));
     }
+}
+
+/// A tangent in the XZ plane as the mesh stores it, with the bitangent sign `w = +1`.
+#[inline]
+fn vertex_tangent(t: DVec3) -> [f32; 4] {
+    [t.x as f32, 0.0, t.z as f32, 1.0]
 }
 
 /// The UVs of a wedge vertex's five copies: turn `k` adds `k/5` to `u`.
