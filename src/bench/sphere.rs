@@ -88,6 +88,8 @@ const BLOCK_RUNS: usize = 5;
 const ICOSPHERE: &str = "icosphere";
 /// The seed's scheme as its code builds it (lists grown push by push).
 const SEED: &str = "octahedron-seed";
+/// The same scheme and values written for speed (lists made at their final size).
+const TUNED: &str = "octahedron-tuned";
 /// Our level 0, measured alone (see [`alone_times`]).
 const ICOSPHERE_ALONE: &str = "icosphere-alone";
 /// The seed's levels 0 and 1, which bracket our level 0, measured alone with it.
@@ -95,8 +97,6 @@ const SEED_ALONE: &str = "octahedron-seed-alone";
 
 /// Rounds of [`alone_times`]; the median is reported.
 const ALONE_ROUNDS: usize = 101;
-/// The same scheme and values written for speed (lists made at their final size).
-const TUNED: &str = "octahedron-tuned";
 
 /// Median µs of our positions + indices, our full build, and the positions alone and
 /// whole build of [`SEED`] and of [`TUNED`] at every level of [`LEVELS`], from `runs`
@@ -124,11 +124,7 @@ fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
             for (build, slot) in builds.iter().zip(slots.iter_mut()) {
                 let batch = batch_for(build);
                 for _ in 0..BLOCK_RUNS {
-                    let start = Instant::now();
-                    for _ in 0..batch {
-                        black_box(build());
-                    }
-                    slot.push(start.elapsed().as_secs_f64() * 1e6 / batch as f64);
+                    slot.push(batch_micros(build, batch));
                 }
             }
         }
@@ -161,11 +157,7 @@ fn alone_times(rounds: usize) -> [f64; 6] {
     let mut times = [const { Vec::new() }; 6];
     for _ in 0..rounds.max(1) {
         for ((build, &batch), slot) in builds.iter().zip(&batches).zip(&mut times) {
-            let start = Instant::now();
-            for _ in 0..batch {
-                black_box(build());
-            }
-            slot.push(start.elapsed().as_secs_f64() * 1e6 / batch as f64);
+            slot.push(batch_micros(*build, batch));
         }
     }
     times.each_ref().map(|t| median(t))
@@ -252,6 +244,15 @@ fn batch_for(build: &dyn Fn() -> usize) -> usize {
         calls += 1;
     }
     calls.max(1)
+}
+
+/// One timed run: `batch` calls of `build`, µs per call.
+fn batch_micros(build: &dyn Fn() -> usize, batch: usize) -> f64 {
+    let start = Instant::now();
+    for _ in 0..batch {
+        black_box(build());
+    }
+    start.elapsed().as_secs_f64() * 1e6 / batch as f64
 }
 
 /// Median wall time of `runs` calls of `f` after one untimed warm-up call, µs.
