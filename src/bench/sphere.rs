@@ -13,6 +13,9 @@ use crate::mesh::accuracy::{
 use crate::mesh::sphere::{RADIUS, icosphere, icosphere_geometry};
 use crate::mesh::{Shape, compute_tangents, octahedron_sphere_seed};
 
+mod ratios;
+use ratios::{equal_error_ratios, equal_triangle_ratios};
+
 /// Subdivision levels measured.
 const LEVELS: std::ops::RangeInclusive<u32> = 0..=6;
 
@@ -268,39 +271,6 @@ fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
     median(&times)
 }
 
-/// The seed's level compared with, and our time over its.
-type Ratio = (u32, f64);
-
-/// Our time over the seed's at the same triangle count, for each level of ours: the
-/// seed's time per triangle times our count, taking the lower per-triangle time of the
-/// seed's two levels that bracket our count (its time per triangle is nearly flat, but
-/// its largest level can pay for fresh pages: the lower one is the harder bar; a level
-/// of ours above the seed's largest gets no ratio). Returns our level, and for our
-/// positions + indices against the seed's positions and for our full build against its
-/// whole build, the seed's level used and the ratio; our rows of scheme `ours` against
-/// the rows of `seed`.
-fn equal_triangle_ratios(rows: &[Row], ours: &str, seed: &str) -> Vec<(u32, Ratio, Ratio)> {
-    let seeds: Vec<&Row> = rows.iter().filter(|r| r.scheme == seed).collect();
-    let ratio = |ours: &Row, ours_us: f64, seed_ns: fn(&Row) -> Option<f64>| {
-        // Both brackets or none: one alone would be an extrapolation.
-        let below = seeds.iter().rev().find(|s| s.triangles <= ours.triangles)?;
-        let above = seeds.iter().find(|s| s.triangles >= ours.triangles)?;
-        let (ns, seed) = [below, above]
-            .into_iter()
-            .filter_map(|s| Some((seed_ns(s)?, s.level)))
-            .min_by(|a, b| a.0.total_cmp(&b.0))?;
-        Some((seed, ours_us / (ns * ours.triangles as f64 * 1e-3)))
-    };
-    rows.iter()
-        .filter(|r| r.scheme == ours)
-        .filter_map(|ours| {
-            let geometry = ratio(ours, ours.geometry_us, |s| Some(s.geometry_ns_per_triangle))?;
-            let full = ratio(ours, ours.build_us?, |s| s.build_ns_per_triangle)?;
-            Some((ours.level, geometry, full))
-        })
-        .collect()
-}
-
 fn print_table(rows: &[Row]) {
     println!(
         "Sphere tessellation, radius {RADIUS}: errors exact in f64; times: median of {RUNS} \
@@ -393,6 +363,20 @@ fn print_table(rows: &[Row]) {
             );
         }
     }
+    println!(
+        "Full build against the seed's at an equal error (its coarsest level that sags no \
+         deeper and misses no more area than ours; the issue's bar is the triangle count \
+         above, this is what the triangles buy):"
+    );
+    for (ours, seed) in pairs {
+        let ratios: Vec<String> = equal_error_ratios(rows, ours, seed)
+            .iter()
+            .map(|(level, seed_level, ratio)| {
+                format!("level {level} {ratio:.2}× (its {seed_level})")
+            })
+            .collect();
+        println!("  {ours} vs {seed}: {}", ratios.join(", "));
+    }
 }
 
 /// Writes `rows` as pretty JSON to `path`, atomically (see [`write_atomically`]).
@@ -425,40 +409,6 @@ mod tests {
         assert!(ico.build_us.is_some_and(|us| us >= 0.0) && seed.build_us == Some(0.7));
         assert_eq!(seed.distinct_positions, 6, "an octahedron has 6 corners");
         assert_eq!(ico.distinct_positions, 12, "an icosahedron has 12");
-    }
-
-    #[test]
-    fn ratios_use_the_cheaper_bracketing_seed_level_and_never_extrapolate() {
-        let row = |scheme, level, triangles, geometry_ns: f64, build_ns: f64| Row {
-            scheme,
-            level,
-            triangles,
-            vertices: 0,
-            distinct_positions: 0,
-            max_radial_error: 0.0,
-            relative_area_error: 0.0,
-            geometry_us: geometry_ns * triangles as f64 * 1e-3,
-            geometry_ns_per_triangle: geometry_ns,
-            build_us: Some(build_ns * triangles as f64 * 1e-3),
-            build_ns_per_triangle: Some(build_ns),
-            with_mikktspace_us: None,
-        };
-        let rows = [
-            row("octahedron-seed", 5, 8192, 3.0, 10.0),
-            row("icosphere", 5, 20480, 6.0, 16.0),
-            row("octahedron-seed", 6, 32768, 40.0, 8.0),
-            row("icosphere", 6, 81920, 1.0, 1.0),
-        ];
-        // Level 5 lies between the seed's 5 and 6: the cheaper of the two is the bar,
-        // for each column on its own (positions: level 5's 3 ns; whole: level 6's 8 ns).
-        let ratios = equal_triangle_ratios(&rows, "icosphere", "octahedron-seed");
-        assert_eq!(ratios.len(), 1, "level 6 has no seed level above it");
-        let (level, (seed_g, geometry), (seed_f, full)) = ratios[0];
-        assert_eq!((level, seed_g, seed_f), (5, 5, 6));
-        assert!(
-            (geometry - 2.0).abs() < 1e-9 && (full - 2.0).abs() < 1e-9,
-            "{ratios:?}"
-        );
     }
 
     #[test]
