@@ -100,18 +100,29 @@ pub fn icosphere_geometry(level: u32) -> MeshData {
 
 /// The icosphere at `level`, with or without the vertex attributes.
 fn build(level: u32, attributes: bool) -> MeshData {
-    // The icosahedron, the five turns and the half turn (the pole copies' tangents) do
-    // not depend on the level: constant data, made once per process (the seed's
-    // octahedron is a literal table).
-    type Base = (Vec<DVec3>, Vec<[u32; 3]>, [(f64, f64); 5], (f64, f64));
+    // The icosahedron, the unsubdivided wedge (level 0's two points off the poles,
+    // their UVs and its four triangles), the five turns and the half turn (the pole
+    // copies' tangents) do not depend on the level: constant data, made once per
+    // process (the seed's octahedron, positions and UVs, is a literal table). Every
+    // build still makes all of its own vertices' attributes and its indices.
+    type Base = (
+        Vec<DVec3>,
+        Vec<[u32; 3]>,
+        Wedge,
+        [(f64, f64); 5],
+        (f64, f64),
+    );
     static BASE: OnceLock<Base> = OnceLock::new();
-    let (corners, faces, turns, half_turn) = BASE.get_or_init(|| {
+    let (corners, faces, unsplit, turns, half_turn) = BASE.get_or_init(|| {
         let (corners, faces) = icosahedron();
+        let unsplit = Wedge::new(1, &corners, &faces);
         let turns = std::array::from_fn(|k| (TAU / 5.0 * k as f64).sin_cos());
-        (corners, faces, turns, (TAU / 10.0).sin_cos())
+        (corners, faces, unsplit, turns, (TAU / 10.0).sin_cos())
     });
-    let n = 1usize << level.min(MAX_SPHERE_SUBDIVISIONS);
-    Wedge::new(n, corners, faces).mesh(turns, *half_turn, attributes)
+    match 1usize << level.min(MAX_SPHERE_SUBDIVISIONS) {
+        1 => unsplit.mesh(turns, *half_turn, attributes),
+        n => Wedge::new(n, corners, faces).mesh(turns, *half_turn, attributes),
+    }
 }
 
 /// Unit tangent along increasing `u` (longitude) at the unit direction `p`, off the Y
@@ -184,6 +195,22 @@ mod tests {
     /// Radial direction of a generated vertex, to compare against the ideal sphere.
     fn direction(p: [f32; 3]) -> Vec3 {
         Vec3::from(p).normalize()
+    }
+
+    #[test]
+    fn level_zero_from_the_wedge_made_once_is_a_fresh_wedge_s_mesh() {
+        let (corners, faces) = icosahedron();
+        let turns = std::array::from_fn(|k| (TAU / 5.0 * k as f64).sin_cos());
+        let half_turn = (TAU / 10.0).sin_cos();
+        for attributes in [true, false] {
+            let fresh = Wedge::new(1, &corners, &faces).mesh(&turns, half_turn, attributes);
+            assert_eq!(build(0, attributes), fresh, "attributes: {attributes}");
+            assert_eq!(
+                build(0, attributes),
+                fresh,
+                "built again from the same wedge"
+            );
+        }
     }
 
     #[test]

@@ -104,6 +104,9 @@ pub(super) struct Wedge {
     /// Unsubdivided (n = 1), the directions of its two own vertices U0 and L4, the
     /// only points not at a pole: on the stack, so that `dirs` allocates nothing.
     unsplit: [DVec3; 2],
+    /// Unsubdivided, the `(u, v)` of those two (see [`wedge_uv`]): made with them, so
+    /// that the unsubdivided wedge, made once per process, holds its UVs too.
+    unsplit_uvs: [(f64, f64); 2],
     /// Wedge 0's triangles as [`Wedge::mesh`] lays the vertices out (see
     /// [`laid_out`]); empty when the wedge is not subdivided.
     indices: Vec<u32>,
@@ -122,8 +125,8 @@ pub(super) struct Wedge {
 
 impl Wedge {
     /// The wedge at `n` steps per base edge, from the icosahedron's `corners` and faces.
-    // Inlined into its one caller, the wedge is made in place rather than copied out:
-    // 4% of a level-0 build in wall time.
+    // Inlined, the wedge is made in place rather than copied out (4% of a level-0
+    // build in wall time, when level 0 still made its wedge on every build).
     #[inline]
     pub(super) fn new(n: usize, corners: &[DVec3], faces: &[[u32; 3]]) -> Self {
         let size = wedge_vertices(n) as u32;
@@ -138,6 +141,7 @@ impl Wedge {
                 vec![DVec3::ZERO; size as usize + grid]
             },
             unsplit: [DVec3::ZERO; 2],
+            unsplit_uvs: [(0.0, 0.0); 2],
             indices: Vec::with_capacity(if n == 1 {
                 0
             } else {
@@ -160,6 +164,9 @@ impl Wedge {
             }
         }
         debug_assert_eq!(wedge.next, size - 2, "every point numbered once");
+        if n == 1 {
+            wedge.unsplit_uvs = wedge.unsplit.map(wedge_uv);
+        }
         wedge
     }
 
@@ -293,7 +300,7 @@ impl Wedge {
     /// The sphere: each wedge vertex's five turned copies in a row, then the seam's
     /// second copy. With `attributes` false, positions and indices only (the same ones).
     pub(super) fn mesh(
-        self,
+        &self,
         turns: &[(f64, f64); 5],
         half_turn: (f64, f64),
         attributes: bool,
@@ -311,7 +318,7 @@ impl Wedge {
     }
 
     /// [`Self::mesh`]'s positions and indices alone.
-    fn geometry(self, turns: &[(f64, f64); 5]) -> MeshData {
+    fn geometry(&self, turns: &[(f64, f64); 5]) -> MeshData {
         let mut positions = Vec::with_capacity(self.rows());
         // The turned copies taken apart and put back together before rounding:
         // so the compiler inlines both maps (measured: 54k instructions at level
@@ -337,20 +344,22 @@ impl Wedge {
     }
 
     /// [`Self::mesh`] with normals, UVs and tangents.
-    fn with_attributes(self, turns: &[(f64, f64); 5], half_turn: (f64, f64)) -> MeshData {
+    fn with_attributes(&self, turns: &[(f64, f64); 5], half_turn: (f64, f64)) -> MeshData {
         let seam = 3 * self.n - 1;
         let mut rows = Rows::with_capacity(self.rows());
         // The UVs in a pass of their own: each vertex's are two chains of `atan2`,
         // independent of the next vertex's, so the chains can overlap. Multiplying by
         // 1/2π and 1/π rather than dividing keeps two divisions out of them, for at
         // most an ulp of f64 in values stored in f32.
-        rows.uvs.extend(self.own().iter().map(|&p| {
-            // `u` on the wedge's branch: −0.05 at L4 to 0.25 towards U1.
-            let raw = angle::atan2(p.x, p.z) * (1.0 / TAU) + 0.5;
-            let u = if raw > 0.5 { raw - 1.0 } else { raw };
-            let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) * (1.0 / PI);
-            uv_copies(u, v)
-        }));
+        match self.n {
+            1 => rows
+                .uvs
+                .extend(self.unsplit_uvs.iter().map(|&(u, v)| uv_copies(u, v))),
+            _ => rows.uvs.extend(self.own().iter().map(|&p| {
+                let (u, v) = wedge_uv(p);
+                uv_copies(u, v)
+            })),
+        }
         // Each pole copy's one triangle has, beside the pole, the point of the west
         // path next to it (the first for N, the last for S) and the same point of the
         // next wedge. The copy's `u` is the mean of theirs, their `u` plus a tenth, so
@@ -474,6 +483,16 @@ impl Rows {
 #[inline]
 fn vertex_tangent(t: DVec3) -> [f32; 4] {
     [t.x as f32, 0.0, t.z as f32, 1.0]
+}
+
+/// `(u, v)` of the unit direction `p` of a wedge vertex: `u` on the wedge's branch,
+/// −0.05 at L4 to 0.25 towards U1.
+#[inline]
+fn wedge_uv(p: DVec3) -> (f64, f64) {
+    let raw = angle::atan2(p.x, p.z) * (1.0 / TAU) + 0.5;
+    let u = if raw > 0.5 { raw - 1.0 } else { raw };
+    let v = angle::atan2((p.x * p.x + p.z * p.z).sqrt(), p.y) * (1.0 / PI);
+    (u, v)
 }
 
 /// The UVs of a wedge vertex's five copies: turn `k` adds `k/5` to `u`.
