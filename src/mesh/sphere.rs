@@ -14,6 +14,7 @@ use super::{MAX_SPHERE_SUBDIVISIONS, MeshData};
 
 mod angle;
 mod grid;
+mod rows;
 mod seed;
 mod wedge;
 pub use seed::{SeedSphere, octahedron_sphere_seed};
