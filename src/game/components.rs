@@ -289,7 +289,8 @@ impl Body {
             position: feet,
             previous: feet,
             half_extents: Self::PLAYER_HALF_EXTENTS,
-            since_grounded: 0.0,
+            // Not yet on the ground: a (re)spawn in the air gets no coyote-time jump.
+            since_grounded: f32::INFINITY,
             jump_pending: None,
             warned_inside: false,
         }

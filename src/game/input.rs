@@ -72,10 +72,12 @@ impl Input {
         self.held.clear();
     }
 
-    /// Adds mouse motion; non-finite deltas (broken drivers) are ignored.
+    /// Adds mouse motion; non-finite deltas (broken drivers) are ignored, and so is one
+    /// that would make the frame's sum overflow (which would turn the view NaN for good).
     pub fn add_mouse_delta(&mut self, delta: Vec2) {
-        if delta.is_finite() {
-            self.mouse_delta += delta;
+        let sum = self.mouse_delta + delta;
+        if sum.is_finite() {
+            self.mouse_delta = sum;
         }
     }
 
@@ -196,6 +198,19 @@ impl InputScript {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mouse_motion_that_would_overflow_the_frame_s_sum_is_dropped() {
+        // 2^127 twice is 2^128, past f32::MAX.
+        let (huge, half) = (2f32.powi(127), 2f32.powi(126));
+        let mut input = Input::default();
+        input.add_mouse_delta(Vec2::new(huge, 1.0));
+        input.add_mouse_delta(Vec2::new(huge, 1.0));
+        input.add_mouse_delta(Vec2::new(f32::NAN, 0.0));
+        assert_eq!(input.mouse_delta, Vec2::new(huge, 1.0));
+        input.add_mouse_delta(Vec2::new(-half, 2.0));
+        assert_eq!(input.mouse_delta, Vec2::new(half, 3.0));
+    }
 
     #[test]
     fn press_is_seen_once_and_fixed_press_survives_a_frame_without_steps() {

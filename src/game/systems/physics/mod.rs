@@ -115,7 +115,7 @@ pub fn step_player(
         } else {
             body.since_grounded += dt as f32;
         }
-        if body.position.y < settings.kill_height as f64 {
+        if body.position.y < kill_plane(settings.kill_height, player.spawn.y) {
             respawn(player, &mut body, &mut velocity);
         }
     }
@@ -149,6 +149,22 @@ fn move_body(
     }
     push + moved.offset
 }
+
+/// Height below which the player respawns: `kill_height`, or, where the spawn is not
+/// above it (a scene's spawn, or the setting raised in the panel), [`KILL_BELOW_SPAWN`]
+/// below the spawn, so the player falls a while and respawns rather than respawning on
+/// every step, frozen.
+fn kill_plane(kill_height: f32, spawn_y: f32) -> f64 {
+    let (kill, spawn) = (f64::from(kill_height), f64::from(spawn_y));
+    if spawn > kill {
+        kill
+    } else {
+        spawn - KILL_BELOW_SPAWN
+    }
+}
+
+/// How far a player whose spawn is under the kill height falls before it respawns, m.
+const KILL_BELOW_SPAWN: f64 = 10.0;
 
 fn respawn(player: &Player, body: &mut Body, velocity: &mut Velocity) {
     let spawn = player.spawn.as_dvec3();

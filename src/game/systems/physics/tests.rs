@@ -964,3 +964,60 @@ fn solids_moved_between_fixed_steps_move_in_the_broad_phase() {
         assert!(p.y < -1.0, "{hz} Hz: the player fell: {p}");
     }
 }
+
+#[test]
+fn a_spawn_in_the_air_gets_no_coyote_jump() {
+    // Never on the ground yet: Space right after spawning is buffered, not a jump.
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 5.0, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    sim.step();
+    sim.press(Key::Space);
+    for _ in 0..6 {
+        sim.step();
+        assert!(
+            sim.velocity().y <= 0.0,
+            "jumped in mid-air: {}",
+            sim.velocity()
+        );
+    }
+    // After a respawn in the air, the same.
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, 5.0, 0.0));
+    sim.settings().kill_height = 0.0;
+    for _ in 0..128 {
+        let before = sim.body().position.y;
+        sim.step();
+        if sim.body().position.y > before {
+            break;
+        }
+    }
+    assert_eq!(sim.body().position.y, 5.0, "respawned");
+    sim.press(Key::Space);
+    for _ in 0..6 {
+        sim.step();
+        assert!(
+            sim.velocity().y <= 0.0,
+            "jumped after respawning: {}",
+            sim.velocity()
+        );
+    }
+}
+
+#[test]
+fn a_spawn_under_the_kill_height_falls_and_respawns_rather_than_freezing() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, -60.0, 0.0));
+    assert!(sim.settings().kill_height > -60.0);
+    let mut lowest = f64::INFINITY;
+    let mut respawns = 0;
+    let mut last = sim.body().position.y;
+    for _ in 0..256 {
+        sim.step();
+        let y = sim.body().position.y;
+        lowest = lowest.min(y);
+        respawns += usize::from(y > last + 1.0);
+        last = y;
+    }
+    // Free fall of 10 m takes 1.43 s: 4 s of steps hold 2 or 3 respawns, not 256.
+    assert!((-70.0..-69.0).contains(&lowest), "fell to {lowest}");
+    assert!((2..=3).contains(&respawns), "{respawns} respawns");
+}
