@@ -7,7 +7,7 @@ pub mod file;
 mod respawn;
 
 use bevy_ecs::prelude::*;
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
 pub use respawn::respawn_scene;
@@ -70,13 +70,56 @@ impl SceneDesc {
                     m.name
                 ));
             }
-            if !(m.base_color.is_finite() && m.specular.is_finite() && m.emissive.is_finite()) {
-                return Err(format!("material {i} ('{}'): colour is not finite", m.name));
-            }
+            validate_material(m).map_err(|msg| format!("material {i} ('{}'): {msg}", m.name))?;
         }
         for (i, e) in self.entities.iter().enumerate() {
             validate_entity(e, self.materials.len()).map_err(|msg| format!("entity {i}: {msg}"))?;
         }
+        Ok(())
+    }
+}
+
+/// The most parallax depth a material may ask for, in texture repeats (0.02–0.08 looks
+/// right; a whole repeat is already far past what a height map can show).
+pub const MAX_PARALLAX_DEPTH: f32 = 1.0;
+
+/// Checks a material's colours, tile size and parallax depth; the error names the field.
+fn validate_material(m: &MaterialDesc) -> Result<(), String> {
+    for (field, colour) in [
+        ("base_color", m.base_color),
+        ("specular", m.specular.extend(0.0)),
+        ("emissive", m.emissive.extend(0.0)),
+    ] {
+        check_colour(field, colour)?;
+    }
+    if m.base_color.w > 1.0 {
+        return Err(format!(
+            "base_color alpha {} must be in 0..=1",
+            m.base_color.w
+        ));
+    }
+    if let Some(t) = m.tile_size
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(format!("tile_size {t} must be finite and > 0 (or None)"));
+    }
+    if !(0.0..=MAX_PARALLAX_DEPTH).contains(&m.parallax_depth) {
+        return Err(format!(
+            "parallax_depth {} must be in 0..={MAX_PARALLAX_DEPTH}",
+            m.parallax_depth
+        ));
+    }
+    Ok(())
+}
+
+/// Rejects a colour with a NaN, infinite or negative component (HDR values above 1
+/// are fine); `field` names it.
+fn check_colour(field: &str, colour: Vec4) -> Result<(), String> {
+    if !colour.is_finite() {
+        Err(format!("{field} {colour} is not finite"))
+    } else if colour.min_element() < 0.0 {
+        Err(format!("{field} {colour} has a negative component"))
+    } else {
         Ok(())
     }
 }
@@ -117,8 +160,12 @@ fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
 
 fn validate_light(light: &Light) -> Result<(), String> {
     let c = &light.colors;
-    if !(c.ambient.is_finite() && c.diffuse.is_finite() && c.specular.is_finite()) {
-        return Err("light colour is not finite".into());
+    for (field, colour) in [
+        ("ambient", c.ambient),
+        ("diffuse", c.diffuse),
+        ("specular", c.specular),
+    ] {
+        check_colour(&format!("light {field}"), colour.extend(0.0))?;
     }
     let check_att = |a: &crate::game::Attenuation| {
         let terms = [a.constant, a.linear, a.quadratic];

@@ -204,14 +204,18 @@ impl SceneFile {
         }
         let mut entities = Vec::with_capacity(self.entities.len() + 1);
         if let Some(sun) = &self.sun {
-            entities.push(light_entity(
+            let sun = light_entity(
                 Vec3::ZERO,
                 LightKind::Directional {
                     direction: sun.direction,
                 },
                 sun.colors,
                 sun.shadows,
-            ));
+            );
+            // Checked here so the error names the sun, not entity 0 of the description.
+            super::validate_entity(&sun, self.materials.len())
+                .map_err(|msg| format!("sun: {msg}"))?;
+            entities.push(sun);
         }
         for (i, e) in self.entities.iter().enumerate() {
             let who = match &e.name {

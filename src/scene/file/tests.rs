@@ -140,6 +140,44 @@ fn every_semantic_error_is_rejected_by_name() {
             ),
             "spawn",
         ),
+        (
+            variant("direction: (0.8, -0.9, -0.5)", "direction: (0.0, 0.0, 0.0)"),
+            "sun: light direction",
+        ),
+        (
+            variant("tile_size: Some(2.0)", "tile_size: Some(0.0)"),
+            "material 0 ('tiles'): tile_size 0",
+        ),
+        (
+            variant("tile_size: Some(2.0)", "tile_size: Some(NaN)"),
+            "tile_size NaN",
+        ),
+        (
+            variant("parallax_depth: 0.03", "parallax_depth: -5.0"),
+            "parallax_depth -5",
+        ),
+        (
+            variant("parallax_depth: 0.03", "parallax_depth: 1e30"),
+            "parallax_depth 1",
+        ),
+        (
+            variant(
+                "base_color: (0.8, 0.1, 0.1, 1.0)",
+                "base_color: (-1.0, 0.1, 0.1, 1.0)",
+            ),
+            "material 1 ('red'): base_color",
+        ),
+        (
+            variant(
+                "base_color: (0.8, 0.1, 0.1, 1.0)",
+                "base_color: (0.8, 0.1, 0.1, 2.0)",
+            ),
+            "base_color alpha 2",
+        ),
+        (
+            variant("diffuse: (1.0, 0.7, 0.4)", "diffuse: (-3.0, 0.7, 0.4)"),
+            "light diffuse",
+        ),
     ];
     for (text, needle) in cases {
         let err = load(&text).expect_err(needle);
