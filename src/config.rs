@@ -93,6 +93,11 @@ pub fn parse(text: &str) -> (Settings, Vec<String>) {
             warnings.push(format!("line {number}: {first}; using the default"));
         }
     }
+    if let Err(e) = settings.check_cloud_layer() {
+        let default = Settings::default();
+        (settings.cloud_bottom, settings.cloud_top) = (default.cloud_bottom, default.cloud_top);
+        warnings.push(format!("{e}; using the defaults for both"));
+    }
     (settings, warnings)
 }
 
@@ -269,6 +274,21 @@ mod tests {
             warnings[2].starts_with("line 4:") && warnings[2].contains("bloom"),
             "{}",
             warnings[2]
+        );
+    }
+
+    #[test]
+    fn an_empty_cloud_layer_in_the_file_warns_and_takes_the_defaults() {
+        let (s, warnings) = parse("cloud_bottom = 5000\ncloud_top = 1000\nexposure = 2\n");
+        let default = Settings::default();
+        assert_eq!(
+            (s.cloud_bottom, s.cloud_top),
+            (default.cloud_bottom, default.cloud_top)
+        );
+        assert_eq!(s.exposure, 2.0, "the other lines are kept");
+        assert!(
+            warnings.len() == 1 && warnings[0].contains("cloud_bottom 5000"),
+            "{warnings:?}"
         );
     }
 

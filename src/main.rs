@@ -1,13 +1,13 @@
 //! The `vidda` command line: play (default), render headless, or benchmark.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use vidda::config;
-use vidda::game::Settings;
 use vidda::game::input::InputScript;
+use vidda::game::{FixedTime, Settings};
 use vidda::headless::{self, RenderOptions, RunError};
 use vidda::scene::{SceneDesc, builtin_scene};
 
@@ -128,10 +128,28 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// A frame time in `0..=`[`FixedTime::MAX_BACKLOG`]: the game never simulates more
+/// than that in one frame, so a longer one would be cut short without a word.
 fn parse_dt(text: &str) -> Result<f64, String> {
+    let max = FixedTime::MAX_BACKLOG;
     match text.parse::<f64>() {
-        Ok(dt) if dt.is_finite() && (0.0..=1.0).contains(&dt) => Ok(dt),
-        _ => Err(format!("dt '{text}' must be a number of seconds in 0..=1")),
+        Ok(dt) if dt.is_finite() && (0.0..=max).contains(&dt) => Ok(dt),
+        _ => Err(format!(
+            "dt '{text}' must be a number of seconds in 0..={max} (the most game time \
+             one frame simulates)"
+        )),
+    }
+}
+
+/// Refuses `path` for `flag` before any work when its folder does not exist, naming both.
+fn check_folder(flag: &str, path: &Path) -> Result<(), RunError> {
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(folder) if !folder.is_dir() => Err(RunError::Usage(format!(
+            "{flag} {}: the folder {} does not exist",
+            path.display(),
+            folder.display()
+        ))),
+        _ => Ok(()),
     }
 }
 
@@ -145,6 +163,9 @@ fn with_overrides(mut settings: Settings, sets: &[String]) -> Result<Settings, R
             .apply_assignment(assignment)
             .map_err(|e| RunError::Usage(format!("--set {assignment}: {e}")))?;
     }
+    if let Err(e) = settings.check_cloud_layer() {
+        return Err(RunError::Usage(format!("--set: {e}")));
+    }
     Ok(settings)
 }
 
@@ -153,6 +174,10 @@ fn scene_from(name: &str) -> Result<SceneDesc, RunError> {
 }
 
 fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
+    check_folder("--out", &args.out)?;
+    if let Some(report) = &args.report {
+        check_folder("--report", report)?;
+    }
     let input = match &args.input {
         Some(path) => Some(InputScript::load(path).map_err(RunError::Usage)?),
         None => None,

@@ -158,6 +158,9 @@ fn setting(ui: &mut egui::Ui, settings: &mut Settings, info: &SettingInfo) {
                         .clamping(egui::SliderClamping::Always),
                 )
                 .on_hover_text(info.doc);
+            if response.changed() {
+                settings.keep_cloud_layer(info.name);
+            }
             // The rail is the row's first `slider_width` points (number box and
             // label follow it).
             let width = ui.spacing().slider_width;

@@ -112,6 +112,13 @@ fn bad_flags_exit_2_with_a_message() {
         &["render", "--size", "0x10"][..],
         &["render", "--size", "big"][..],
         &["render", "--dt", "-1"][..],
+        // More than one frame's cap of game time would be cut short without a word.
+        &["render", "--dt", "1"][..],
+        // A folder that is not there is refused before the render, not after it.
+        &["render", "--out", "/nonexistent/shot.png"][..],
+        &["render", "--report", "/nonexistent/report.json"][..],
+        // An empty cloud layer would draw no clouds with no sign of why.
+        &["render", "--set", "cloud_bottom=2000"][..],
         &["render", "--scene", "nowhere"][..],
         &["render", "--input", "/nonexistent/script.ron"][..],
         // Flags a suite cannot use are refused, not silently ignored.

@@ -7,6 +7,9 @@ use bevy_ecs::prelude::*;
 mod registry;
 pub use registry::*;
 
+/// Least thickness [`Settings::keep_cloud_layer`] leaves the cloud layer, m.
+pub const MIN_CLOUD_THICKNESS: f32 = 1.0;
+
 /// Everything a user may tweak while the game runs. See [`SETTINGS`] for ranges.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -31,6 +34,7 @@ pub struct Settings {
     /// Seconds a jump press waits for the ground; default 0.1, range 0..=1.
     pub jump_buffer: f32,
     /// Falling below this height respawns the player, m; default −50, range −1e6..=0.
+    /// Where the spawn is not above it, the player respawns 10 m below the spawn instead.
     pub kill_height: f32,
     /// Tallest ledge the player walks up without jumping, m; default 0.3, range 0..=1.
     pub step_height: f32,
@@ -282,6 +286,36 @@ impl Settings {
             }
         }
         Ok(())
+    }
+
+    /// Whether the cloud layer has a thickness: `cloud_bottom` below `cloud_top` (an
+    /// empty layer draws no clouds at all, with no other sign of why); the error
+    /// names both.
+    pub fn check_cloud_layer(&self) -> Result<(), String> {
+        if self.cloud_bottom < self.cloud_top {
+            Ok(())
+        } else {
+            Err(format!(
+                "cloud_bottom {} must be below cloud_top {}: the layer would be empty",
+                self.cloud_bottom, self.cloud_top
+            ))
+        }
+    }
+
+    /// After `moved` (`cloud_bottom` or `cloud_top`) was dragged past the other end of
+    /// the cloud layer, moves that end along, [`MIN_CLOUD_THICKNESS`] away, so the
+    /// panel's sliders never leave the layer empty; any other name changes nothing.
+    pub fn keep_cloud_layer(&mut self, moved: &str) {
+        if self.check_cloud_layer().is_ok() {
+            return;
+        }
+        match moved {
+            "cloud_bottom" => self.cloud_top = self.cloud_bottom + MIN_CLOUD_THICKNESS,
+            "cloud_top" => {
+                self.cloud_bottom = (self.cloud_top - MIN_CLOUD_THICKNESS).max(0.0);
+            }
+            _ => {}
+        }
     }
 
     /// Applies `key=value`.

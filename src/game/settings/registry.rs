@@ -147,7 +147,7 @@ pub const SETTINGS: &[SettingInfo] = &[
         "kill_height",
         -1.0e6,
         0.0,
-        "falling below this height respawns, m",
+        "falling below this height respawns (10 m below a spawn under it), m",
         |s| &mut s.kill_height,
     ),
     number(

@@ -71,3 +71,36 @@ fn choices_take_their_names_only() {
         assert_eq!(*name, tm.name(), "menu order matches the enum");
     }
 }
+
+#[test]
+fn the_cloud_layer_is_never_left_empty_by_a_slider() {
+    let mut s = Settings::default();
+    assert!(s.check_cloud_layer().is_ok());
+    s.cloud_bottom = 5000.0;
+    let err = s.check_cloud_layer().unwrap_err();
+    assert!(
+        err.contains("cloud_bottom 5000") && err.contains("cloud_top 2000"),
+        "{err}"
+    );
+    // The bottom dragged past the top pushes the top up; the top dragged under the
+    // bottom pushes the bottom down (not below the ground).
+    s.keep_cloud_layer("cloud_bottom");
+    assert_eq!(
+        (s.cloud_bottom, s.cloud_top),
+        (5000.0, 5000.0 + MIN_CLOUD_THICKNESS)
+    );
+    s.cloud_top = 300.0;
+    s.keep_cloud_layer("cloud_top");
+    assert_eq!(
+        (s.cloud_bottom, s.cloud_top),
+        (300.0 - MIN_CLOUD_THICKNESS, 300.0)
+    );
+    s.cloud_top = 1.0;
+    s.keep_cloud_layer("cloud_top");
+    assert_eq!((s.cloud_bottom, s.cloud_top), (0.0, 1.0));
+    // A layer with a thickness, or another setting, is left alone.
+    let before = s.clone();
+    s.keep_cloud_layer("exposure");
+    s.keep_cloud_layer("cloud_bottom");
+    assert_eq!(s, before);
+}
