@@ -326,27 +326,38 @@ fn a_tall_box_through_the_layer_is_hidden_by_the_cloud_in_front_of_it() {
 
 #[test]
 fn no_range_means_no_clouds() {
-    let scene = open_sky(35.0);
-    let none = render(
-        scene.clone(),
-        Settings {
-            cloud_range: 0.0,
-            ..Settings::default()
-        },
-        (64, 36),
-    );
-    let off = render(
-        scene,
-        Settings {
-            clouds: false,
-            ..Settings::default()
-        },
-        (64, 36),
-    );
-    assert_eq!(
-        none, off,
-        "cloud_range 0 draws exactly what clouds=false does"
-    );
+    // The open sky shows the clouds themselves; the default scene's floor also shows
+    // their shadows, with a layer dense enough to cast them.
+    let dense = Settings {
+        cloud_coverage: 1.0,
+        cloud_density: 0.2,
+        ..Settings::default()
+    };
+    for (name, scene, base) in [
+        ("open sky", open_sky(35.0), Settings::default()),
+        ("default scene", default_scene(), dense),
+    ] {
+        let none = render(
+            scene.clone(),
+            Settings {
+                cloud_range: 0.0,
+                ..base.clone()
+            },
+            (64, 36),
+        );
+        let off = render(
+            scene,
+            Settings {
+                clouds: false,
+                ..base
+            },
+            (64, 36),
+        );
+        assert!(
+            none == off,
+            "{name}: cloud_range 0 draws exactly what clouds=false does"
+        );
+    }
 }
 
 /// Reads an R16Float texture back.
@@ -504,5 +515,69 @@ fn a_still_temporal_view_converges_to_the_full_resolution_image() {
         "it improves: {} then {}",
         error(&first),
         error(&settled)
+    );
+}
+
+/// Mean absolute difference of two HDR images' colours.
+fn hdr_difference(a: &[[f32; 3]], b: &[[f32; 3]]) -> f64 {
+    let sum: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).map(|c| f64::from((p[c] - q[c]).abs())).sum::<f64>())
+        .sum();
+    sum / (3 * a.len()) as f64
+}
+
+#[test]
+fn clouds_switched_off_and_back_on_do_not_reproject_a_stale_history() {
+    let (w, h) = (96, 54);
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let settings = |resolution| Settings {
+        cloud_resolution: resolution,
+        cloud_coverage: 0.6,
+        dither: false,
+        bloom: false,
+        ..Settings::default()
+    };
+    let turned = std::f32::consts::PI;
+    // The HDR image after frames of (clouds on, view yaw), in order.
+    let play = |resolution, plan: &[(bool, f32)]| {
+        let mut game = Game::new(settings(resolution));
+        spawn_scene(&mut game.world, &open_sky(30.0)).expect("scene");
+        let mut extractor = Extractor::new(&mut game.world);
+        let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h);
+        let target = OffscreenTarget::new(&gpu.device, w, h);
+        for &(clouds, yaw) in plan {
+            game.world.resource_mut::<Settings>().clouds = clouds;
+            let mut looks = game.world.query::<&mut vidda::game::Look>();
+            for mut look in looks.iter_mut(&mut game.world) {
+                look.yaw = yaw;
+            }
+            game.frame(1.0 / 60.0);
+            let scene = extractor.extract(&game.world);
+            let inputs = FrameInputs { scene, ui: None };
+            renderer.prepare(&inputs);
+            renderer.wait_for_assets();
+            let (commands, _) = renderer.encode(&inputs, &target.output);
+            renderer.submit(commands);
+        }
+        let hdr = &renderer.frame_resources().hdr.texture;
+        read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image")
+    };
+    let reference = play(CloudResolution::Full, &[(true, turned)]);
+    // Clouds watched at yaw 0, switched off while the view turns half round, then on.
+    let mut plan = vec![(true, 0.0); 8];
+    plan.extend([(false, turned); 3]);
+    plan.push((true, turned));
+    let back = play(CloudResolution::Temporal, &plan);
+    let fresh = play(CloudResolution::Temporal, &[(true, turned)]);
+    let (back, fresh) = (
+        hdr_difference(&back, &reference),
+        hdr_difference(&fresh, &reference),
+    );
+    // Measured: 0.152 against 0.105 with the stale history reprojected, 0.100 without.
+    assert!(
+        back <= 1.15 * fresh,
+        "after the gap {back}, a fresh start {fresh}: the old view's clouds came back"
     );
 }

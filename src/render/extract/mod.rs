@@ -137,6 +137,24 @@ pub struct CloudFrame {
     pub frame: u32,
 }
 
+impl CloudFrame {
+    /// Whether there are clouds to draw (and so to cast shadows): switched on, and a
+    /// layer with a thickness, a range, coverage and density, all finite. The cloud
+    /// pass and the cloud-shadow pass both ask, so one is never on without the other.
+    pub fn has_clouds(&self) -> bool {
+        let p = &self.params;
+        let finite = [p.bottom, p.top, p.range, p.extinction, p.coverage]
+            .iter()
+            .all(|v| v.is_finite());
+        self.enabled
+            && finite
+            && p.range > 0.0
+            && p.top > p.bottom
+            && p.coverage > 0.0
+            && p.extinction > 0.0
+    }
+}
+
 /// Everything the renderer needs for a frame, as plain data.
 #[derive(Clone, Debug, Default)]
 pub struct RenderScene {

@@ -41,14 +41,11 @@ pub struct ShadowArea {
 impl ShadowArea {
     /// The map's area and use for `scene` (both the shadow and the mesh pass ask).
     pub fn of(scene: &RenderScene) -> Self {
-        let p = &scene.clouds.params;
-        let enabled = scene.clouds.enabled
+        // Clouds out of range or switched off cast no shadow either.
+        let enabled = scene.clouds.has_clouds()
             && scene.cloud_shadows
             && scene.sun_index.is_some()
-            && p.top > p.bottom
-            && p.extinction > 0.0
-            && p.coverage > 0.0
-            && p.sun_dir.y >= 0.01;
+            && scene.clouds.params.sun_dir.y >= 0.01;
         let camera = scene.camera.position;
         Self {
             centre: snapped_centre(camera.x, camera.z),

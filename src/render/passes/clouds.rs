@@ -345,17 +345,7 @@ impl Pass for CloudPass {
     }
 
     fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
-        let c = &inputs.scene.clouds;
-        let p = &c.params;
-        let finite = [p.bottom, p.top, p.range, p.extinction, p.coverage]
-            .iter()
-            .all(|v| v.is_finite());
-        c.enabled
-            && finite
-            && p.range > 0.0
-            && p.top > p.bottom
-            && p.coverage > 0.0
-            && p.extinction > 0.0
+        inputs.scene.clouds.has_clouds()
     }
 
     fn resize(&mut self, gpu: &Gpu<'_>, frame: &FrameResources) {
@@ -365,6 +355,11 @@ impl Pass for CloudPass {
 
     fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
         let clouds = &inputs.scene.clouds;
+        if !clouds.has_clouds() {
+            // Nothing is drawn into the history while there are no clouds, so by the
+            // time they come back it shows another view and another wind.
+            self.history.invalidate();
+        }
         let divisor = clouds.divisor.clamp(1, 8);
         if divisor != self.targets.divisor || clouds.temporal != self.temporal {
             self.rebuild(gpu.device, frame, divisor, clouds.temporal);
