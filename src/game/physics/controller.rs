@@ -201,7 +201,9 @@ pub fn slide_move(
 
 /// A slide move that may climb a ledge up to `step_height` (a stair, a kerb): when the
 /// plain move is stopped by a wall while on the ground, it also tries up, across and
-/// back down, and keeps that if it gets further and ends standing on a top face.
+/// back down, and keeps that if it gets further and ends standing on a top face —
+/// the ledge's, or, when one step carries the body over all of a low obstacle, the
+/// ground beyond it, at the height it started.
 pub fn step_move(
     obstacles: &Obstacles,
     body: &Aabb,
@@ -237,7 +239,7 @@ pub fn step_move(
     let flat = |o: Vec3| Vec3::new(o.x, 0.0, o.z).length();
     let stepped = up + across.offset + down.offset;
     let further = flat(stepped) > flat(plain.offset) + 1e-4;
-    if further && stepped.y > 1e-4 && obstacles.ground_below(&landed) {
+    if further && obstacles.ground_below(&landed) {
         *velocity = Vec3::new(across_velocity.x, 0.0, across_velocity.z);
         return MoveResult {
             offset: stepped,

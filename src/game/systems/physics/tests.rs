@@ -316,6 +316,34 @@ fn walks_up_a_kerb_within_step_height_only() {
 }
 
 #[test]
+fn a_step_that_carries_the_body_over_a_whole_kerb_is_kept() {
+    // A 0.2 m sill 0.1 m deep. Against its face, one step (0.78 m at 50 m/s, 64 Hz, or
+    // 6 m at 6 m/s, 1 Hz) goes up, over all of it and down to the floor beyond: that
+    // is a step too, not a wall.
+    for (hz, speed, starts) in [
+        (64.0, 50.0, [0.0, 0.03, 0.3, 0.5]),
+        (1.0, 6.0, [0.0, 0.5, 1.0, 2.0]),
+    ] {
+        for z in starts {
+            let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, z));
+            sim.settings().walk_speed = speed;
+            let (lo, hi) = floor();
+            sim.solid(lo, hi);
+            sim.solid(Vec3::new(-5.0, 0.0, -3.1), Vec3::new(5.0, 0.2, -3.0));
+            sim.steps(1);
+            sim.hold(Key::W, true);
+            let steps = if hz > 2.0 { 32 } else { 3 };
+            sim.steps(steps);
+            let p = sim.body().position;
+            assert!(
+                p.z < -3.6,
+                "{hz} Hz, {speed} m/s from z = {z}: stopped at {p}"
+            );
+        }
+    }
+}
+
+#[test]
 fn walking_down_a_step_stays_grounded_and_off_a_ledge_falls() {
     for (drop, stays) in [(0.3f32, true), (0.2, true), (1.0, false)] {
         let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
