@@ -70,6 +70,32 @@ pub fn sweep(moving: &Aabb, motion: Vec3, target: &Aabb) -> Option<SweepHit> {
     })
 }
 
+/// Whether `moving`, swept by `motion`, overlaps `target` (open boxes: touching is not
+/// overlapping, as for [`Aabb::overlaps`]) at some time in `[0, 1]`: what a trigger
+/// crossed within one step sees, where the boxes at both ends miss it.
+pub fn overlaps_on_the_way(moving: &Aabb, motion: Vec3, target: &Aabb) -> bool {
+    if !motion.is_finite() {
+        return false;
+    }
+    let grown = target.expanded(moving.half_extents());
+    let origin = moving.center();
+    let (mut enter, mut exit) = (0.0f32, 1.0f32);
+    for axis in 0..3 {
+        let (o, d) = (origin[axis], motion[axis]);
+        let (lo, hi) = (grown.min[axis], grown.max[axis]);
+        if d == 0.0 {
+            if o <= lo || o >= hi {
+                return false;
+            }
+            continue;
+        }
+        let (t0, t1) = ((lo - o) / d, (hi - o) / d);
+        enter = enter.max(t0.min(t1));
+        exit = exit.min(t0.max(t1));
+    }
+    enter < exit
+}
+
 /// The box starts inside `grown`: hit at 0 if the motion goes deeper along the axis
 /// of least overlap, otherwise let it move.
 fn start_inside(
@@ -120,6 +146,41 @@ mod tests {
 
     fn unit_at(center: Vec3) -> Aabb {
         Aabb::from_center_half_extents(center, Vec3::splat(0.5))
+    }
+
+    #[test]
+    fn overlap_on_the_way_sees_a_box_passed_through_but_not_one_beside_or_beyond() {
+        let thin = Aabb::new(Vec3::new(2.0, -0.5, -0.5), Vec3::new(2.1, 0.5, 0.5));
+        let me = unit_at(Vec3::ZERO);
+        assert!(
+            overlaps_on_the_way(&me, Vec3::new(4.0, 0.0, 0.0), &thin),
+            "through"
+        );
+        assert!(
+            !overlaps_on_the_way(&me, Vec3::new(1.0, 0.0, 0.0), &thin),
+            "short of it"
+        );
+        assert!(
+            !overlaps_on_the_way(&me, Vec3::new(1.5, 0.0, 0.0), &thin),
+            "touching only"
+        );
+        assert!(
+            !overlaps_on_the_way(&me, Vec3::new(4.0, 4.0, 0.0), &thin),
+            "over it"
+        );
+        assert!(
+            !overlaps_on_the_way(&me, Vec3::new(-4.0, 0.0, 0.0), &thin),
+            "away"
+        );
+        assert!(!overlaps_on_the_way(
+            &me,
+            Vec3::new(f32::NAN, 0.0, 0.0),
+            &thin
+        ));
+        // Standing still inside, or starting inside: overlapping at time 0.
+        let around = unit_at(Vec3::splat(0.2));
+        assert!(overlaps_on_the_way(&me, Vec3::ZERO, &around));
+        assert!(overlaps_on_the_way(&me, Vec3::new(-9.0, 0.0, 0.0), &around));
     }
 
     #[test]

@@ -7,6 +7,7 @@ use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity}
 use crate::game::input::{Input, Key};
 use crate::game::physics::colliders::{Colliders, to_world};
 use crate::game::physics::controller::{Obstacles, gather_and_push_out, ground_snap, step_move};
+use crate::game::physics::narrow::overlaps_on_the_way;
 use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
 use crate::game::time::FixedTime;
@@ -174,7 +175,9 @@ fn respawn(player: &Player, body: &mut Body, velocity: &mut Velocity) {
 }
 
 /// Emits [`TriggerEntered`] / [`TriggerExited`] when the player's box starts or stops
-/// overlapping a non-solid hitbox.
+/// overlapping a non-solid hitbox. A trigger the box passed through during the step
+/// (from its previous position to this one, in a straight line), though it overlaps it
+/// at neither end, gets both: a thin one crossed at speed is not missed.
 pub fn detect_triggers(
     mut colliders: ResMut<Colliders>,
     mut players: Query<(&Body, &mut TriggerContacts)>,
@@ -183,16 +186,32 @@ pub fn detect_triggers(
 ) {
     for (body, mut contacts) in &mut players {
         let me = body.local_box();
-        let world = to_world(&me, body.position);
-        let mut now = Vec::new();
+        let motion = (body.position - body.previous).as_vec3();
+        let start = me.translated(-motion);
+        let world = to_world(&me.union(&start), body.position);
+        let (mut now, mut crossed) = (Vec::new(), Vec::new());
         colliders.for_each_near(body.position, &world.expanded(Vec3::splat(0.01)), |e, c| {
-            if !c.solid && c.aabb.overlaps(&me) {
+            if c.solid {
+                return;
+            }
+            if c.aabb.overlaps(&me) {
                 now.push(e);
+            } else if overlaps_on_the_way(&start, motion, &c.aabb) {
+                crossed.push(e);
             }
         });
         now.sort();
+        crossed.sort();
         for &e in now.iter().filter(|e| contacts.0.binary_search(e).is_err()) {
             entered.write(TriggerEntered { trigger: e });
+        }
+        // Crossed from outside to outside: in and out within the step.
+        for &e in crossed
+            .iter()
+            .filter(|e| contacts.0.binary_search(e).is_err())
+        {
+            entered.write(TriggerEntered { trigger: e });
+            exited.write(TriggerExited { trigger: e });
         }
         for &e in contacts.0.iter().filter(|e| now.binary_search(e).is_err()) {
             exited.write(TriggerExited { trigger: e });

@@ -500,6 +500,63 @@ fn far_from_the_origin_walking_stays_smooth() {
 }
 
 #[test]
+fn a_thin_trigger_crossed_within_one_step_is_entered_and_left() {
+    // 0.78 m a step at 50 m/s, 64 Hz: the 0.6 m body passes a 0.1 m zone between two
+    // steps, overlapping it at neither.
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.2));
+    sim.settings().walk_speed = 50.0;
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    let zone = sim.block(
+        Vec3::new(-1.0, 0.0, -1.05),
+        Vec3::new(1.0, 2.0, -0.95),
+        false,
+    );
+    // Beside the path: never touched.
+    let aside = sim.block(
+        Vec3::new(3.0, 0.0, -1.05),
+        Vec3::new(4.0, 2.0, -0.95),
+        false,
+    );
+    let mut cursor_in = sim
+        .game
+        .world
+        .resource::<Messages<TriggerEntered>>()
+        .get_cursor();
+    let mut cursor_out = sim
+        .game
+        .world
+        .resource::<Messages<TriggerExited>>()
+        .get_cursor();
+    sim.hold(Key::W, true);
+    let (mut entered, mut exited) = (Vec::new(), Vec::new());
+    for _ in 0..16 {
+        sim.step();
+        let w = &sim.game.world;
+        entered.extend(
+            cursor_in
+                .read(w.resource::<Messages<TriggerEntered>>())
+                .map(|m| m.trigger),
+        );
+        exited.extend(
+            cursor_out
+                .read(w.resource::<Messages<TriggerExited>>())
+                .map(|m| m.trigger),
+        );
+    }
+    assert!(
+        sim.body().position.z < -5.0,
+        "walked past: {}",
+        sim.body().position
+    );
+    assert_eq!(
+        (entered, exited),
+        (vec![zone], vec![zone]),
+        "{aside:?} untouched"
+    );
+}
+
+#[test]
 fn trigger_enter_and_leave_are_sent_once_each() {
     let mut sim = Sim::new(64.0, Vec3::new(-3.0, SKIN, 0.0));
     let (lo, hi) = floor();
