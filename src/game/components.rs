@@ -104,6 +104,11 @@ impl Attenuation {
     }
 }
 
+/// Widest outer angle of a spot light that casts shadows, radians (80°): its one
+/// perspective shadow map reaches at most 85° off its axis, and a cone wider than the
+/// map would be lit without shadow where it is not.
+pub const MAX_SHADOWED_SPOT_ANGLE: f32 = 80.0 * std::f32::consts::PI / 180.0;
+
 /// What kind of light an entity emits; position comes from its [`Transform`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum LightKind {

@@ -154,6 +154,18 @@ fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
     }
     if let Some(light) = &e.light {
         validate_light(light)?;
+        if let LightKind::Spot { outer_angle, .. } = light.kind
+            && e.light_shadows
+            && outer_angle > crate::game::MAX_SHADOWED_SPOT_ANGLE
+        {
+            return Err(format!(
+                "spot outer angle {:.1}° is wider than the {:.0}° a spot light that casts \
+                 shadows may have (its shadow map would not hold the cone): narrow it or \
+                 set its shadows to false",
+                outer_angle.to_degrees(),
+                crate::game::MAX_SHADOWED_SPOT_ANGLE.to_degrees()
+            ));
+        }
     }
     Ok(())
 }

@@ -197,6 +197,26 @@ fn a_spot_map_holds_its_cone_out_to_its_range() {
 }
 
 #[test]
+fn the_widest_shadowed_spot_a_scene_allows_fits_its_map() {
+    // 80°: the scenes' MAX_SHADOWED_SPOT_ANGLE. Points on its outer cone, in every
+    // direction round the axis, lie inside the map, short of its edge.
+    for outer in [60.0f32, 75.0, 80.0] {
+        let light = spot(Vec3::new(0.0, 3.0, 0.0), Vec3::NEG_Y, outer, 10.0);
+        let (view_proj, _) = spot_view_proj(&light).expect("a spot light has a map");
+        for k in 0..16 {
+            let around = k as f32 / 16.0 * std::f32::consts::TAU;
+            let (sin, cos) = outer.to_radians().sin_cos();
+            let dir = Vec3::new(sin * around.cos(), -cos, sin * around.sin());
+            let p = view_proj.project_point3(light.position + dir * 5.0);
+            assert!(
+                p.x.abs() < 0.999 && p.y.abs() < 0.999 && (0.0..1.0).contains(&p.z),
+                "{outer}° cone, {k}/16 round: {p}"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_nearest_shadowed_spots_get_the_maps() {
     let mut lights: Vec<RenderLight> = (0..8)
         .map(|i| spot(Vec3::new(i as f32 * 10.0, 3.0, 0.0), Vec3::NEG_Y, 30.0, 5.0))

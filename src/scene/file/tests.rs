@@ -90,6 +90,21 @@ fn syntax_errors_name_file_line_and_column() {
 }
 
 #[test]
+fn a_spot_without_shadows_may_be_wider_than_one_with() {
+    let wide = variant("outer: 20.0", "outer: 85.0");
+    let unshadowed = wide.replacen(
+        "range: Some(12.0),",
+        "range: Some(12.0),\n                shadows: false,",
+        1,
+    );
+    assert!(load(&unshadowed).is_ok(), "{:?}", load(&unshadowed).err());
+    assert!(
+        load(&variant("outer: 20.0", "outer: 80.0")).is_ok(),
+        "80° casts shadows"
+    );
+}
+
+#[test]
 fn every_semantic_error_is_rejected_by_name() {
     let cases = [
         (
@@ -177,6 +192,10 @@ fn every_semantic_error_is_rejected_by_name() {
         (
             variant("diffuse: (1.0, 0.7, 0.4)", "diffuse: (-3.0, 0.7, 0.4)"),
             "light diffuse",
+        ),
+        (
+            variant("outer: 20.0", "outer: 81.0"),
+            "wider than the 80° a spot light that casts shadows may have",
         ),
     ];
     for (text, needle) in cases {
