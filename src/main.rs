@@ -60,8 +60,8 @@ struct RenderArgs {
     /// Output size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     size: (u32, u32),
-    /// Frames to simulate and draw.
-    #[arg(long, default_value_t = 1)]
+    /// Frames to simulate and draw (at least 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     frames: u32,
     /// Where to write the PNG.
     #[arg(long, default_value = "shot.png")]
@@ -175,6 +175,15 @@ fn scene_from(name: &str) -> Result<SceneDesc, RunError> {
 
 fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
     check_folder("--out", &args.out)?;
+    // A pipe or a device (`/dev/stdout`) takes the PNG whatever its name.
+    let special = std::fs::metadata(&args.out).is_ok_and(|m| !m.is_file());
+    let named_other = (args.out.extension()).is_some_and(|e| !e.eq_ignore_ascii_case("png"));
+    if named_other && !special {
+        return Err(RunError::Usage(format!(
+            "--out {}: the image is written as PNG; give the file a .png name",
+            args.out.display()
+        )));
+    }
     if let Some(report) = &args.report {
         check_folder("--report", report)?;
     }

@@ -117,6 +117,9 @@ fn bad_flags_exit_2_with_a_message() {
         // A folder that is not there is refused before the render, not after it.
         &["render", "--out", "/nonexistent/shot.png"][..],
         &["render", "--report", "/nonexistent/report.json"][..],
+        &["render", "--frames", "0"][..],
+        // PNG data under another name would mislead whatever opens it.
+        &["render", "--out", "shot.jpg"][..],
         // An empty cloud layer would draw no clouds with no sign of why.
         &["render", "--set", "cloud_bottom=2000"][..],
         &["render", "--scene", "nowhere"][..],
