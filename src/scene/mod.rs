@@ -63,6 +63,7 @@ impl SceneDesc {
         if !self.spawn.is_finite() || !self.spawn_yaw.is_finite() || !self.spawn_pitch.is_finite() {
             return Err("player spawn is not finite".into());
         }
+        check_reach("player spawn", self.spawn)?;
         for (i, m) in self.materials.iter().enumerate() {
             if !(m.shininess > 0.0 && m.shininess.is_finite()) {
                 return Err(format!(
@@ -75,6 +76,22 @@ impl SceneDesc {
         for (i, e) in self.entities.iter().enumerate() {
             validate_entity(e, self.materials.len()).map_err(|msg| format!("entity {i}: {msg}"))?;
         }
+        Ok(())
+    }
+}
+
+/// How far from the origin a scene may place or size anything, m (100 km): f32
+/// positions are 7.8 mm apart there, and the physics is tested out to it.
+pub const MAX_REACH: f32 = 1.0e5;
+
+/// Rejects a position or size beyond [`MAX_REACH`] on any axis; `what` names it.
+fn check_reach(what: &str, v: Vec3) -> Result<(), String> {
+    if v.abs().max_element() > MAX_REACH {
+        Err(format!(
+            "{what} {v} is beyond the {} km a scene may reach (f32 precision)",
+            MAX_REACH / 1000.0
+        ))
+    } else {
         Ok(())
     }
 }
@@ -133,6 +150,8 @@ fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
     if !(t.scale.is_finite() && t.scale.min_element() > 0.0) {
         return Err(format!("scale {} must be finite and > 0", t.scale));
     }
+    check_reach("position", t.translation)?;
+    check_reach("scale", t.scale)?;
     if let Some(Shape::Sphere { subdivisions }) = e.shape
         && subdivisions > crate::mesh::MAX_SPHERE_SUBDIVISIONS
     {
@@ -147,10 +166,11 @@ fn validate_entity(e: &EntityDesc, materials: usize) -> Result<(), String> {
     {
         return Err(format!("material {m} does not exist ({materials} defined)"));
     }
-    if let Some(h) = &e.hitbox
-        && !(h.scale.is_finite() && h.scale.min_element() > 0.0)
-    {
-        return Err(format!("hitbox scale {} must be finite and > 0", h.scale));
+    if let Some(h) = &e.hitbox {
+        if !(h.scale.is_finite() && h.scale.min_element() > 0.0) {
+            return Err(format!("hitbox scale {} must be finite and > 0", h.scale));
+        }
+        check_reach("hitbox size (scale × hitbox scale)", t.scale * h.scale)?;
     }
     if let Some(light) = &e.light {
         validate_light(light)?;

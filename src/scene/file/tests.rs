@@ -194,6 +194,24 @@ fn every_semantic_error_is_rejected_by_name() {
             "light diffuse",
         ),
         (
+            variant("position: (0.0, -0.1, 0.0)", "position: (1e30, -0.1, 0.0)"),
+            "entity 0 ('floor'): position",
+        ),
+        (
+            variant(
+                "hitbox: Some((scale: (1.5, 1.0, 1.5)",
+                "hitbox: Some((scale: (1e6, 1.0, 1.5)",
+            ),
+            "hitbox size",
+        ),
+        (
+            variant(
+                "spawn: (position: (0.0, 0.0, 5.0)",
+                "spawn: (position: (2e5, 0.0, 5.0)",
+            ),
+            "player spawn",
+        ),
+        (
             variant("outer: 20.0", "outer: 81.0"),
             "wider than the 80° a spot light that casts shadows may have",
         ),
