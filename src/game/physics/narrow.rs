@@ -31,29 +31,7 @@ pub fn sweep(moving: &Aabb, motion: Vec3, target: &Aabb) -> Option<SweepHit> {
     }
     let grown = target.expanded(moving.half_extents());
     let origin = moving.center();
-    let mut enter = f32::NEG_INFINITY;
-    let mut exit = f32::INFINITY;
-    let mut enter_axis = 0;
-    for axis in 0..3 {
-        let (o, d) = (origin[axis], motion[axis]);
-        let (lo, hi) = (grown.min[axis], grown.max[axis]);
-        if d == 0.0 {
-            // Parallel: inside the slab or never (touching counts as outside).
-            if o <= lo || o >= hi {
-                return None;
-            }
-            continue;
-        }
-        let (mut t0, mut t1) = ((lo - o) / d, (hi - o) / d);
-        if t0 > t1 {
-            std::mem::swap(&mut t0, &mut t1);
-        }
-        if t0 > enter {
-            enter = t0;
-            enter_axis = axis;
-        }
-        exit = exit.min(t1);
-    }
+    let (enter, exit, enter_axis) = slabs(origin, motion, &grown)?;
     if enter >= exit || exit <= 0.0 || enter > 1.0 {
         return None;
     }
@@ -70,6 +48,36 @@ pub fn sweep(moving: &Aabb, motion: Vec3, target: &Aabb) -> Option<SweepHit> {
     })
 }
 
+/// When the point `origin` moving by `motion` is inside `grown` (the slab test, in
+/// fractions of the motion, unbounded): `(enter, exit, the axis it enters last by)`;
+/// `None` if, moving parallel to an axis, it is outside that slab for good (touching
+/// counts as outside).
+fn slabs(origin: Vec3, motion: Vec3, grown: &Aabb) -> Option<(f32, f32, usize)> {
+    let mut enter = f32::NEG_INFINITY;
+    let mut exit = f32::INFINITY;
+    let mut enter_axis = 0;
+    for axis in 0..3 {
+        let (o, d) = (origin[axis], motion[axis]);
+        let (lo, hi) = (grown.min[axis], grown.max[axis]);
+        if d == 0.0 {
+            if o <= lo || o >= hi {
+                return None;
+            }
+            continue;
+        }
+        let (mut t0, mut t1) = ((lo - o) / d, (hi - o) / d);
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        if t0 > enter {
+            enter = t0;
+            enter_axis = axis;
+        }
+        exit = exit.min(t1);
+    }
+    Some((enter, exit, enter_axis))
+}
+
 /// Whether `moving`, swept by `motion`, overlaps `target` (open boxes: touching is not
 /// overlapping, as for [`Aabb::overlaps`]) at some time in `[0, 1]`: what a trigger
 /// crossed within one step sees, where the boxes at both ends miss it.
@@ -78,22 +86,8 @@ pub fn overlaps_on_the_way(moving: &Aabb, motion: Vec3, target: &Aabb) -> bool {
         return false;
     }
     let grown = target.expanded(moving.half_extents());
-    let origin = moving.center();
-    let (mut enter, mut exit) = (0.0f32, 1.0f32);
-    for axis in 0..3 {
-        let (o, d) = (origin[axis], motion[axis]);
-        let (lo, hi) = (grown.min[axis], grown.max[axis]);
-        if d == 0.0 {
-            if o <= lo || o >= hi {
-                return false;
-            }
-            continue;
-        }
-        let (t0, t1) = ((lo - o) / d, (hi - o) / d);
-        enter = enter.max(t0.min(t1));
-        exit = exit.min(t0.max(t1));
-    }
-    enter < exit
+    slabs(moving.center(), motion, &grown)
+        .is_some_and(|(enter, exit, _)| enter.max(0.0) < exit.min(1.0))
 }
 
 /// The box starts inside `grown`: hit at 0 if the motion goes deeper along the axis
