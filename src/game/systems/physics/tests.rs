@@ -118,6 +118,40 @@ impl Sim {
     }
 }
 
+/// Every trigger entered and exited since it was made, in order, read after each step.
+struct TriggerLog {
+    cursors: (
+        bevy_ecs::message::MessageCursor<TriggerEntered>,
+        bevy_ecs::message::MessageCursor<TriggerExited>,
+    ),
+    entered: Vec<Entity>,
+    exited: Vec<Entity>,
+}
+
+impl TriggerLog {
+    fn new(sim: &Sim) -> Self {
+        let w = &sim.game.world;
+        Self {
+            cursors: (
+                w.resource::<Messages<TriggerEntered>>().get_cursor(),
+                w.resource::<Messages<TriggerExited>>().get_cursor(),
+            ),
+            entered: Vec::new(),
+            exited: Vec::new(),
+        }
+    }
+
+    /// Takes in what the last steps sent.
+    fn read(&mut self, sim: &Sim) {
+        let w = &sim.game.world;
+        let (entered, exited) = &mut self.cursors;
+        let entered = entered.read(w.resource::<Messages<TriggerEntered>>());
+        self.entered.extend(entered.map(|m| m.trigger));
+        let exited = exited.read(w.resource::<Messages<TriggerExited>>());
+        self.exited.extend(exited.map(|m| m.trigger));
+    }
+}
+
 fn floor() -> (Vec3, Vec3) {
     (Vec3::new(-50.0, -1.0, -50.0), Vec3::new(50.0, 0.0, 50.0))
 }
@@ -518,31 +552,11 @@ fn a_thin_trigger_crossed_within_one_step_is_entered_and_left() {
         Vec3::new(4.0, 2.0, -0.95),
         false,
     );
-    let mut cursor_in = sim
-        .game
-        .world
-        .resource::<Messages<TriggerEntered>>()
-        .get_cursor();
-    let mut cursor_out = sim
-        .game
-        .world
-        .resource::<Messages<TriggerExited>>()
-        .get_cursor();
+    let mut log = TriggerLog::new(&sim);
     sim.hold(Key::W, true);
-    let (mut entered, mut exited) = (Vec::new(), Vec::new());
     for _ in 0..16 {
         sim.step();
-        let w = &sim.game.world;
-        entered.extend(
-            cursor_in
-                .read(w.resource::<Messages<TriggerEntered>>())
-                .map(|m| m.trigger),
-        );
-        exited.extend(
-            cursor_out
-                .read(w.resource::<Messages<TriggerExited>>())
-                .map(|m| m.trigger),
-        );
+        log.read(&sim);
     }
     assert!(
         sim.body().position.z < -5.0,
@@ -550,7 +564,7 @@ fn a_thin_trigger_crossed_within_one_step_is_entered_and_left() {
         sim.body().position
     );
     assert_eq!(
-        (entered, exited),
+        (log.entered, log.exited),
         (vec![zone], vec![zone]),
         "{aside:?} untouched"
     );
@@ -564,33 +578,13 @@ fn trigger_enter_and_leave_are_sent_once_each() {
     let zone = sim.block(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0), false);
     sim.set_yaw(-std::f32::consts::FRAC_PI_2);
     sim.hold(Key::W, true);
-    let mut cursor_in = sim
-        .game
-        .world
-        .resource::<Messages<TriggerEntered>>()
-        .get_cursor();
-    let mut cursor_out = sim
-        .game
-        .world
-        .resource::<Messages<TriggerExited>>()
-        .get_cursor();
-    let (mut entered, mut exited) = (Vec::new(), Vec::new());
+    let mut log = TriggerLog::new(&sim);
     for _ in 0..128 {
         sim.step();
-        let w = &sim.game.world;
-        entered.extend(
-            cursor_in
-                .read(w.resource::<Messages<TriggerEntered>>())
-                .map(|m| m.trigger),
-        );
-        exited.extend(
-            cursor_out
-                .read(w.resource::<Messages<TriggerExited>>())
-                .map(|m| m.trigger),
-        );
+        log.read(&sim);
     }
-    assert_eq!(entered, vec![zone], "walked in once");
-    assert_eq!(exited, vec![zone], "walked out once");
+    assert_eq!(log.entered, vec![zone], "walked in once");
+    assert_eq!(log.exited, vec![zone], "walked out once");
     assert!(sim.body().position.x > 1.5, "triggers do not block");
 }
 
@@ -973,32 +967,12 @@ fn triggers_despawned_between_fixed_steps_send_exited_and_stop_firing() {
         let (lo, hi) = floor();
         sim.solid(lo, hi);
         let zone = sim.block(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0), false);
-        let mut cursor_in = sim
-            .game
-            .world
-            .resource::<Messages<TriggerEntered>>()
-            .get_cursor();
-        let mut cursor_out = sim
-            .game
-            .world
-            .resource::<Messages<TriggerExited>>()
-            .get_cursor();
-        let (mut entered, mut exited) = (Vec::new(), Vec::new());
+        let mut log = TriggerLog::new(&sim);
         let mut run = |sim: &mut Sim, frames: usize| {
             let mut steps = 0;
             for _ in 0..frames {
                 steps += sim.game.frame(DISPLAY_DT).fixed_steps;
-                let w = &sim.game.world;
-                entered.extend(
-                    cursor_in
-                        .read(w.resource::<Messages<TriggerEntered>>())
-                        .map(|m| m.trigger),
-                );
-                exited.extend(
-                    cursor_out
-                        .read(w.resource::<Messages<TriggerExited>>())
-                        .map(|m| m.trigger),
-                );
+                log.read(sim);
             }
             steps
         };
@@ -1007,8 +981,12 @@ fn triggers_despawned_between_fixed_steps_send_exited_and_stop_firing() {
         sim.game.world.despawn(zone);
         assert_eq!(run(&mut sim, quiet as usize), 0, "{hz} Hz: no step yet");
         run(&mut sim, 72);
-        assert_eq!(entered, vec![zone], "{hz} Hz: entered once, never again");
-        assert_eq!(exited, vec![zone], "{hz} Hz: the despawn is an exit");
+        assert_eq!(
+            log.entered,
+            vec![zone],
+            "{hz} Hz: entered once, never again"
+        );
+        assert_eq!(log.exited, vec![zone], "{hz} Hz: the despawn is an exit");
         let contacts = sim.game.world.get::<TriggerContacts>(sim.player).unwrap();
         assert!(contacts.0.is_empty(), "{hz} Hz: {contacts:?}");
     }
