@@ -46,24 +46,53 @@ fn march_texels(
 }
 
 /// One frame of `scene` with `settings`, read back (see [`Rendered`]).
-fn render_clouds(scene: &SceneDesc, settings: Settings, (w, h): (u32, u32)) -> Rendered {
+/// A game and a renderer drawing it offscreen, frame by frame, with every asset loaded.
+struct Offscreen {
+    game: Game,
+    extractor: Extractor,
+    renderer: Renderer,
+    target: OffscreenTarget,
+}
+
+impl Offscreen {
+    fn new(gpu: &Gpu, scene: &SceneDesc, settings: Settings, (w, h): (u32, u32)) -> Self {
+        let mut game = Game::new(settings);
+        spawn_scene(&mut game.world, scene).expect("scene");
+        let extractor = Extractor::new(&mut game.world);
+        Self {
+            game,
+            extractor,
+            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, w, h),
+            target: OffscreenTarget::new(&gpu.device, w, h),
+        }
+    }
+
+    /// Runs the game for 1/60 s and draws it; returns what was drawn.
+    fn frame(&mut self) -> vidda::render::extract::RenderScene {
+        self.game.frame(1.0 / 60.0);
+        let scene = self.extractor.extract(&self.game.world);
+        let inputs = FrameInputs { scene, ui: None };
+        self.renderer.prepare(&inputs);
+        self.renderer.wait_for_assets();
+        let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
+        self.renderer.submit(commands);
+        scene.clone()
+    }
+
+    /// The HDR image of the last frame.
+    fn hdr(&self, gpu: &Gpu) -> Vec<[f32; 3]> {
+        let hdr = &self.renderer.frame_resources().hdr.texture;
+        read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image")
+    }
+}
+
+fn render_clouds(scene: &SceneDesc, settings: Settings, size: (u32, u32)) -> Rendered {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
-    let mut game = Game::new(settings);
-    spawn_scene(&mut game.world, scene).expect("scene");
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h);
-    let target = OffscreenTarget::new(&gpu.device, w, h);
-    game.frame(1.0 / 60.0);
-    let scene = extractor.extract(&game.world);
-    let inputs = FrameInputs { scene, ui: None };
-    renderer.prepare(&inputs);
-    renderer.wait_for_assets();
-    let (commands, _) = renderer.encode(&inputs, &target.output);
-    renderer.submit(commands);
-    let texels = read_rgba16f(&gpu.device, &gpu.queue, renderer.cloud_texture()).expect("read");
-    let hdr = &renderer.frame_resources().hdr.texture;
-    let hdr = read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image");
-    (texels, hdr, scene.clouds, scene.camera)
+    let mut offscreen = Offscreen::new(&gpu, scene, settings, size);
+    let scene = offscreen.frame();
+    let clouds = offscreen.renderer.cloud_texture();
+    let texels = read_rgba16f(&gpu.device, &gpu.queue, clouds).expect("read");
+    (texels, offscreen.hdr(&gpu), scene.clouds, scene.camera)
 }
 
 /// The unit view direction through the centre of pixel `(i, j)` of a `w × h` image
@@ -408,19 +437,9 @@ fn the_cloud_shadow_map_matches_the_f64_model_and_darkens_the_ground() {
         ..Settings::default()
     };
     let gpu = Gpu::headless().expect("a GPU adapter");
-    let mut game = Game::new(settings);
-    spawn_scene(&mut game.world, &default_scene()).expect("scene");
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 32, 18);
-    let target = OffscreenTarget::new(&gpu.device, 32, 18);
-    game.frame(1.0 / 60.0);
-    let scene = extractor.extract(&game.world);
-    let inputs = FrameInputs { scene, ui: None };
-    renderer.prepare(&inputs);
-    renderer.wait_for_assets();
-    let (commands, _) = renderer.encode(&inputs, &target.output);
-    renderer.submit(commands);
-    let map = read_r16f(&gpu, renderer.cloud_shadow_map());
+    let mut offscreen = Offscreen::new(&gpu, &default_scene(), settings, (32, 18));
+    let scene = offscreen.frame();
+    let map = read_r16f(&gpu, offscreen.renderer.cloud_shadow_map());
     let (noise, _) = shared_noise();
     let centre = vidda::render::passes::cloud_shadow::snapped_centre(
         scene.camera.position.x,
@@ -542,27 +561,17 @@ fn clouds_switched_off_and_back_on_do_not_reproject_a_stale_history() {
     let turned = std::f32::consts::PI;
     // The HDR image after frames of (clouds on, view yaw), in order.
     let play = |resolution, plan: &[(bool, f32)]| {
-        let mut game = Game::new(settings(resolution));
-        spawn_scene(&mut game.world, &open_sky(30.0)).expect("scene");
-        let mut extractor = Extractor::new(&mut game.world);
-        let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h);
-        let target = OffscreenTarget::new(&gpu.device, w, h);
+        let mut offscreen = Offscreen::new(&gpu, &open_sky(30.0), settings(resolution), (w, h));
         for &(clouds, yaw) in plan {
-            game.world.resource_mut::<Settings>().clouds = clouds;
-            let mut looks = game.world.query::<&mut vidda::game::Look>();
-            for mut look in looks.iter_mut(&mut game.world) {
+            let world = &mut offscreen.game.world;
+            world.resource_mut::<Settings>().clouds = clouds;
+            let mut looks = world.query::<&mut vidda::game::Look>();
+            for mut look in looks.iter_mut(world) {
                 look.yaw = yaw;
             }
-            game.frame(1.0 / 60.0);
-            let scene = extractor.extract(&game.world);
-            let inputs = FrameInputs { scene, ui: None };
-            renderer.prepare(&inputs);
-            renderer.wait_for_assets();
-            let (commands, _) = renderer.encode(&inputs, &target.output);
-            renderer.submit(commands);
+            offscreen.frame();
         }
-        let hdr = &renderer.frame_resources().hdr.texture;
-        read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image")
+        offscreen.hdr(&gpu)
     };
     let reference = play(CloudResolution::Full, &[(true, turned)]);
     // Clouds watched at yaw 0, switched off while the view turns half round, then on.
