@@ -89,10 +89,7 @@ fn scene_hdr(gpu: &Gpu, size: (u32, u32)) -> Result<Vec<[f32; 3]>, RunError> {
     game.frame(1.0 / 60.0);
     let scene = extractor.extract(&game.world);
     let inputs = FrameInputs { scene, ui: None };
-    renderer.prepare(&inputs);
-    renderer.wait_for_assets();
-    let (commands, _) = renderer.encode(&inputs, &target.output);
-    renderer.submit(commands);
+    renderer.draw_loaded(&inputs, &target.output);
     read_hdr(
         &gpu.device,
         &gpu.queue,

@@ -127,10 +127,7 @@ impl Sky {
             game.frame(1.0 / 60.0);
             let scene = extractor.extract(&game.world);
             let inputs = FrameInputs { scene, ui: None };
-            renderer.prepare(&inputs);
-            renderer.wait_for_assets();
-            let (commands, _) = renderer.encode(&inputs, &target.output);
-            renderer.submit(commands);
+            renderer.draw_loaded(&inputs, &target.output);
             self.gpu.wait_idle().map_err(RunError::Gpu)?;
             let clouds = renderer
                 .gpu_pass_ms()

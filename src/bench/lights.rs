@@ -160,11 +160,8 @@ impl Case {
         self.game.frame(1.0 / 60.0);
         let scene = self.extractor.extract(&self.game.world);
         let inputs = FrameInputs { scene, ui: None };
-        self.renderer.prepare(&inputs);
         // Offscreen: the first frame waits for the floor mesh the workers build.
-        self.renderer.wait_for_assets();
-        let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
-        self.renderer.submit(commands);
+        self.renderer.draw_loaded(&inputs, &self.target.output);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         if !timed {
             return Ok(());

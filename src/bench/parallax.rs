@@ -166,10 +166,7 @@ fn interleaved_costs(
                 scene: extractor.extract(&game.world),
                 ui: None,
             };
-            renderer.prepare(&inputs);
-            renderer.wait_for_assets();
-            let (commands, _) = renderer.encode(&inputs, &target.output);
-            renderer.submit(commands);
+            renderer.draw_loaded(&inputs, &target.output);
             gpu.wait_idle().map_err(RunError::Gpu)?;
             if round == 0 {
                 continue;

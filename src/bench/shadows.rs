@@ -180,10 +180,7 @@ impl Shot {
         let scene = self.extractor.extract(&self.game.world);
         self.camera = scene.camera;
         let inputs = FrameInputs { scene, ui: None };
-        self.renderer.prepare(&inputs);
-        self.renderer.wait_for_assets();
-        let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
-        self.renderer.submit(commands);
+        self.renderer.draw_loaded(&inputs, &self.target.output);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
         Ok((ms, self.renderer.gpu_pass_ms().unwrap_or_default()))

@@ -72,10 +72,7 @@ impl Offscreen {
         self.game.frame(1.0 / 60.0);
         let scene = self.extractor.extract(&self.game.world);
         let inputs = FrameInputs { scene, ui: None };
-        self.renderer.prepare(&inputs);
-        self.renderer.wait_for_assets();
-        let (commands, _) = self.renderer.encode(&inputs, &self.target.output);
-        self.renderer.submit(commands);
+        self.renderer.draw_loaded(&inputs, &self.target.output);
         scene.clone()
     }
 

@@ -51,10 +51,7 @@ fn draw_scene(gpu: &Gpu, target: &OffscreenTarget, ui: Option<&UiFrame>) {
         ..Default::default()
     };
     let inputs = FrameInputs { scene: &scene, ui };
-    renderer.prepare(&inputs);
-    renderer.wait_for_assets();
-    let (commands, _) = renderer.encode(&inputs, &target.output);
-    renderer.submit(commands);
+    renderer.draw_loaded(&inputs, &target.output);
 }
 
 /// Renders an empty scene with the overlay of `settings` and fixed HUD numbers.

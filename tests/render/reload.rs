@@ -112,10 +112,7 @@ fn default_scene_frames(
         let inputs = FrameInputs { scene, ui: None };
         images.clear();
         for renderer in renderers.iter_mut() {
-            renderer.prepare(&inputs);
-            renderer.wait_for_assets();
-            let (commands, _) = renderer.encode(&inputs, &target.output);
-            renderer.submit(commands);
+            renderer.draw_loaded(&inputs, &target.output);
             if frame + 1 == frames {
                 images.push(target.read(&gpu.device, &gpu.queue).expect("read back"));
             }
