@@ -1,7 +1,7 @@
 //! `vidda render`: the same systems and passes as the window, offscreen, with a report.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -401,50 +401,6 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
     Ok((report, image))
 }
 
-/// Writes `bytes` to `path` so a reader never sees a half-written file: a regular
-/// file (or a new one) is written to a temporary file beside it and renamed over it.
-///
-/// Anything else is never renamed over: a device, pipe or socket (the null device,
-/// `/dev/stdout`) is written in place, since a rename would replace the node itself
-/// (as root, a rename onto `/dev/null` turns the device into a PNG); a folder is an
-/// error; a symbolic link keeps pointing where it did and its target gets the bytes.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let cannot = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
-    match std::fs::metadata(path) {
-        Ok(meta) if meta.is_dir() => Err(format!(
-            "cannot write {}: it is a folder, not a file",
-            path.display()
-        )),
-        Ok(meta) if !meta.is_file() => {
-            use std::io::Write;
-            let mut file = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(cannot)?;
-            file.write_all(bytes).map_err(cannot)
-        }
-        Ok(_) => rename_into(&std::fs::canonicalize(path).map_err(cannot)?, bytes),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => rename_into(path, bytes),
-        Err(e) => Err(cannot(e)),
-    }
-}
-
-/// Writes `<dir>/.<name>.tmp` and renames it to `path` (a regular file or nothing).
-fn rename_into(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| format!("{} is not a file path", path.display()))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(".tmp");
-    let tmp: PathBuf = path.with_file_name(tmp_name);
-    std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}: {e}", path.display())
-    })
-}
-
 /// Encodes `image` as PNG and writes it atomically.
 pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<(), String> {
     let mut bytes = Vec::new();
@@ -454,7 +410,7 @@ pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<(), String> {
             image::ImageFormat::Png,
         )
         .map_err(|e| format!("cannot encode PNG: {e}"))?;
-    write_atomically(path, &bytes)
+    crate::fs::write_atomically(path, &bytes)
 }
 
 #[cfg(test)]
@@ -477,60 +433,5 @@ mod tests {
             "upper middle of an even count"
         );
         assert!(median(&[]).is_nan());
-    }
-
-    #[test]
-    fn atomic_write_replaces_and_leaves_no_temp() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("out.bin");
-        write_atomically(&path, b"one").unwrap();
-        write_atomically(&path, b"two").unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), b"two");
-        assert_eq!(
-            std::fs::read_dir(dir.path()).unwrap().count(),
-            1,
-            "no temp file left"
-        );
-    }
-
-    #[test]
-    #[cfg(unix)]
-    fn a_pipe_is_written_in_place_never_renamed_over() {
-        use std::os::unix::fs::FileTypeExt;
-        // A FIFO stands in for /dev/null: not a regular file, and a test may make one.
-        let dir = tempfile::tempdir().unwrap();
-        let fifo = dir.path().join("pipe");
-        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
-        assert!(made.is_ok_and(|s| s.success()), "mkfifo");
-        let reader = {
-            let fifo = fifo.clone();
-            std::thread::spawn(move || std::fs::read(fifo).unwrap())
-        };
-        write_atomically(&fifo, b"png bytes").expect("writes into the pipe");
-        assert_eq!(reader.join().unwrap(), b"png bytes");
-        let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
-        assert!(kind.is_fifo(), "still a pipe, not replaced by a file");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-    }
-
-    #[test]
-    #[cfg(unix)]
-    fn a_symlink_keeps_pointing_at_its_target() {
-        let dir = tempfile::tempdir().unwrap();
-        let real = dir.path().join("real.png");
-        let link = dir.path().join("link.png");
-        std::fs::write(&real, b"old").unwrap();
-        std::os::unix::fs::symlink(&real, &link).unwrap();
-        write_atomically(&link, b"new").unwrap();
-        assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
-        assert_eq!(std::fs::read(&real).unwrap(), b"new");
-    }
-
-    #[test]
-    fn a_folder_is_refused_by_name() {
-        let dir = tempfile::tempdir().unwrap();
-        let err = write_atomically(dir.path(), b"x").unwrap_err();
-        assert!(err.contains("folder"), "{err}");
-        assert!(dir.path().is_dir());
     }
 }

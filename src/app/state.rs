@@ -69,7 +69,7 @@ impl StateFile {
         self.next = now + EVERY;
         let written = serde_json::to_vec_pretty(&collect())
             .map_err(|e| e.to_string())
-            .and_then(|json| crate::headless::write_atomically(&self.path, &json));
+            .and_then(|json| crate::fs::write_atomically(&self.path, &json));
         match written {
             Ok(()) => true,
             Err(e) => {

@@ -372,7 +372,7 @@ pub fn run(args: &BloomBenchArgs) -> Result<(), RunError> {
             frame,
         };
         let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

@@ -362,7 +362,7 @@ pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
     print_report(&report, frames);
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

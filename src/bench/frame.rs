@@ -9,7 +9,7 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use crate::game::{Game, Mesh, Settings, Transform};
-use crate::headless::{self, RunError, Stat};
+use crate::headless::{RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{spawn_scene, stress_scene};
@@ -183,7 +183,7 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
         let json =
             serde_json::json!({ "adapter": adapter, "size": [size.0, size.1], "rows": rows });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::game::settings::LightCulling;
 use crate::game::{Game, Light, Settings, Transform};
-use crate::headless::{self, RunError, Stat};
+use crate::headless::{RunError, Stat};
 use crate::render::clusters::{ClusterLists, ClusterView, MAX_INDICES};
 use crate::render::lights::ShaderOrder;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
@@ -274,7 +274,7 @@ pub fn run(args: &LightBenchArgs) -> Result<(), RunError> {
     print_tables(&report);
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

@@ -19,7 +19,7 @@ use super::parallax_exact::{HeightField, slope};
 use super::parallax_floor::{FloorRay, floor_height, floor_rays};
 use super::parallax_gpu::{MarchRay, ParallaxMarch};
 use crate::game::{Game, LightColors, Settings};
-use crate::headless::{self, RunError, median, percentile};
+use crate::headless::{RunError, median, percentile};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
@@ -363,7 +363,7 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     print_table(&rows, args, &sweep, &format!("{adapter} ({backend})"));
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&rows).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

@@ -162,7 +162,7 @@ pub fn save(plot: &Plot, path: &Path) -> Result<(), String> {
     image
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|e| format!("encode {}: {e}", path.display()))?;
-    crate::headless::write_atomically(path, &png)
+    crate::fs::write_atomically(path, &png)
 }
 
 #[cfg(test)]

@@ -8,7 +8,8 @@ use std::process::{Command, Stdio};
 use serde_json::Value;
 
 use super::plot::{self, Plot, Series};
-use crate::headless::{RunError, write_atomically};
+use crate::fs::write_atomically;
+use crate::headless::RunError;
 
 /// Options of `vidda bench all`.
 #[derive(clap::Args, Clone, Debug)]

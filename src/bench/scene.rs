@@ -82,7 +82,7 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
     if let Some(path) = &args.json {
         let json = serde_json::json!({ "adapter": adapter, "backend": backend, "rows": rows });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

@@ -173,7 +173,7 @@ pub fn run(args: &ShaderBenchArgs, settings: Settings) -> Result<(), RunError> {
             "differing_channels": differing, "max_channel_difference": worst, "rows": rows,
         });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

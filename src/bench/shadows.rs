@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::shadow_reference::{DebugFrame, Occluders, ShadowMistakes, count_mistakes};
 use crate::game::{Game, LightKind, Settings};
-use crate::headless::{self, RunError, Stat};
+use crate::headless::{RunError, Stat};
 use crate::render::extract::CameraView;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_depth, read_hdr};
 use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
@@ -356,7 +356,7 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
     print_report(&report);
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
 }

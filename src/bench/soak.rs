@@ -10,7 +10,7 @@ use glam::Vec2;
 use serde::Serialize;
 
 use crate::game::{Game, Key, Player, Settings, Transform, Velocity};
-use crate::headless::{self, RunError, Stat};
+use crate::headless::{RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, RenderScene, Renderer};
 use crate::scene::{default_scene, respawn_scene, spawn_scene};
@@ -330,7 +330,7 @@ fn progress(args: &SoakArgs, so_far: &SoakReport) {
     if let Some(path) = &args.json {
         let written = serde_json::to_vec_pretty(so_far)
             .map_err(|e| e.to_string())
-            .and_then(|bytes| headless::write_atomically(path, &bytes));
+            .and_then(|bytes| crate::fs::write_atomically(path, &bytes));
         if let Err(e) = written {
             eprintln!("soak: could not write {}: {e}", path.display());
         }
@@ -384,7 +384,7 @@ pub fn run(args: &SoakArgs, settings: Settings) -> Result<(), RunError> {
     );
     if let Some(path) = &args.json {
         let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        headless::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     if report.non_finite_frames > 0 {
         return Err(RunError::Usage(format!(

@@ -5,8 +5,8 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+use crate::fs::write_atomically;
 use crate::headless::median;
-use crate::headless::write_atomically;
 use crate::mesh::accuracy::{
     indexed_triangles, max_radial_error, relative_area_error, soup_triangles,
 };

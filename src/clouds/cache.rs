@@ -141,7 +141,7 @@ pub fn load_or_generate(params: NoiseParams, dir: Option<&Path>) -> (CloudNoise,
     let noise = generate(params);
     let saved = std::fs::create_dir_all(dir)
         .map_err(|e| e.to_string())
-        .and_then(|_| crate::headless::write_atomically(&path, &encode(&noise)));
+        .and_then(|_| crate::fs::write_atomically(&path, &encode(&noise)));
     if let Err(e) = saved {
         log::warn!("cannot cache the cloud noise in {}: {e}", dir.display());
     }

@@ -17,11 +17,11 @@ pub use tunnel::{TrialRow, TunnelReport};
 use tunnel::{print_tunnel, tunnel_trials};
 
 use super::broad::{DEFAULT_COUNTS, SplitMix, measure, print_table as print_broad};
+use crate::fs::write_atomically;
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::colliders::to_local;
 use crate::game::physics::controller::SKIN;
 use crate::game::{Body, Game, Hitbox, Key, Look, Settings, Transform, Velocity};
-use crate::headless::write_atomically;
 use crate::scene::player_bundle;
 
 /// Options of `vidda bench physics`.
