@@ -6,6 +6,8 @@
 
 mod handler;
 mod keys;
+#[cfg(all(unix, not(target_os = "macos")))]
+mod mapped;
 mod reload;
 mod state;
 mod watch;
@@ -74,8 +76,11 @@ struct Running {
     /// The window system says nothing of it can be seen.
     occluded: bool,
     /// Minimized (iconified), as last asked; see [`STATE_CHECK`].
+    /// Minimized, or unmapped without the hidden state (see [`mapped`]).
     minimized: bool,
     next_state_check: Instant,
+    #[cfg(all(unix, not(target_os = "macos")))]
+    map_state: mapped::MapState,
     /// Frames stopped while hidden; the clock restarts when they resume.
     paused: bool,
     /// When the surface stopped working, and why (see [`LOST_GRACE`]).
@@ -100,6 +105,8 @@ pub struct PlayOptions {
     pub settings: Settings,
     /// The settings file and what it holds; saved when the settings change.
     pub persisted: Option<Persisted>,
+    /// Problems with the settings file, shown in the panel's problem list all run.
+    pub notes: Vec<(PathBuf, String)>,
     /// The window's inner size, logical pixels.
     pub size: (u32, u32),
     /// Where to write the game's state while playing (see [`PlayState`]).
@@ -152,8 +159,13 @@ impl App {
             Ok(true) => log::debug!("saved settings to {}", persisted.path().display()),
             Ok(false) => {}
             Err(e) => {
-                log::warn!("{e}; settings are no longer saved this run");
+                let note = format!("{e}; settings are no longer saved this run");
+                log::warn!("{note}");
+                let path = persisted.path().to_path_buf();
                 self.persisted = None;
+                if let Some(running) = self.running.as_mut() {
+                    running.reload.note(path, note, &mut running.game);
+                }
             }
         }
     }
@@ -203,6 +215,8 @@ impl App {
         let panel_open = game.world.resource::<Settings>().ui;
         let (adapter, backend) = gpu.adapter_summary();
         log::info!("rendering on {adapter} ({backend}); click to grab the mouse, Esc releases");
+        #[cfg(all(unix, not(target_os = "macos")))]
+        let map_state = mapped::MapState::new(&window);
         let mut running = Running {
             window,
             gpu,
@@ -221,6 +235,8 @@ impl App {
             occluded: false,
             minimized: false,
             next_state_check: Instant::now(),
+            #[cfg(all(unix, not(target_os = "macos")))]
+            map_state,
             paused: false,
             surface_lost: None,
             recreated: 0,
@@ -228,6 +244,9 @@ impl App {
             reload: reload::LiveReload::new(self.options.scene_file.clone()),
             state_file: self.options.state_file.clone().map(state::StateFile::new),
         };
+        for (path, note) in self.options.notes.drain(..) {
+            running.reload.note(path, note, &mut running.game);
+        }
         running.set_grab(!panel_open);
         Ok(running)
     }
@@ -254,7 +273,15 @@ impl Running {
         self.window.set_cursor_visible(!self.grabbed);
     }
 
-    /// Whether frames stop: nothing can be seen (0×0, occluded or minimized).
+    /// Whether the window is known to be unmapped (X11 only).
+    fn unmapped(&self) -> bool {
+        #[cfg(all(unix, not(target_os = "macos")))]
+        return self.map_state.unmapped();
+        #[cfg(not(all(unix, not(target_os = "macos"))))]
+        false
+    }
+
+    /// Whether frames stop: nothing can be seen (0×0, occluded, minimized or unmapped).
     fn hidden(&self) -> bool {
         !self.surface.visible() || self.occluded || self.minimized
     }
@@ -407,7 +434,7 @@ impl Running {
             self.recreate_surface(why)?;
         }
         if now >= self.next_state_check {
-            self.minimized = self.window.is_minimized().unwrap_or(false);
+            self.minimized = self.window.is_minimized().unwrap_or(false) || self.unmapped();
             self.next_state_check = now + STATE_CHECK;
         }
         if self.hidden() {

@@ -205,7 +205,7 @@ fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError
     if let Some(path) = &args.report {
         let json = serde_json::to_vec_pretty(&report)
             .map_err(|e| RunError::Io(format!("cannot encode report: {e}")))?;
-        headless::write_atomically(path, &json).map_err(RunError::Io)?;
+        vidda::fs::write_atomically(path, &json).map_err(RunError::Io)?;
     }
     println!(
         "wrote {} ({}x{}, {} frames, {} on {}): {:.2} ms/frame median",
@@ -246,22 +246,32 @@ fn run(cli: Cli) -> Result<(), RunError> {
 /// Opens the window: the saved settings, then `--set` for this run only.
 fn play(args: PlayArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
     let path = config::default_settings_path();
-    let (file, warnings) = path
-        .as_deref()
-        .map_or_else(|| (Settings::default(), Vec::new()), config::load);
-    for warning in warnings {
+    let loaded = path.as_deref().map(config::load);
+    let (file, warnings, keep_out) = loaded.map_or_else(
+        || (Settings::default(), Vec::new(), None),
+        |l| (l.settings, l.warnings, l.keep_out),
+    );
+    for warning in &warnings {
         log::warn!("{warning}");
     }
     let settings = with_overrides(file.clone(), sets)?;
     let desc = scene_from(scene)?;
     // The window keeps the cloud noise on disk so a second start loads it.
     vidda::clouds::use_cache_dir(vidda::clouds::cache::cache_dir(|k| std::env::var(k).ok()));
-    let persisted = path.map(|p| config::Persisted::new(p, file, settings.clone(), sets));
+    // A file the game may not edit is never saved over; the panel says why.
+    let notes = match (&path, keep_out) {
+        (Some(path), Some(_)) => warnings.into_iter().map(|w| (path.clone(), w)).collect(),
+        _ => Vec::new(),
+    };
+    let persisted = path
+        .filter(|_| notes.is_empty())
+        .map(|p| config::Persisted::new(p, file, settings.clone(), sets));
     vidda::app::play(vidda::app::PlayOptions {
         scene: desc,
         scene_file: vidda::scene::scene_file(scene),
         settings,
         persisted,
+        notes,
         size: args.size.unwrap_or((1280, 720)),
         state_file: args.state_file,
     })

@@ -60,6 +60,18 @@ impl LiveReload {
         }
     }
 
+    /// Lists `problem` with the file at `path` in [`Problems`] until it is replaced (a
+    /// file that is not watched, like the settings file, keeps it for the run).
+    pub fn note(&mut self, path: PathBuf, problem: String, game: &mut Game) {
+        self.problems.insert(path, problem);
+        self.publish(game);
+    }
+
+    fn publish(&self, game: &mut Game) {
+        let problems = Problems(self.problems.values().cloned().collect());
+        game.world.insert_resource(problems);
+    }
+
     /// Applies every file changed since the last frame and refreshes [`Problems`].
     pub fn apply(&mut self, game: &mut Game, renderer: &mut Renderer) {
         let changed = self.watcher.changed();
@@ -85,8 +97,7 @@ impl LiveReload {
                 }
             }
         }
-        let problems = Problems(self.problems.values().cloned().collect());
-        game.world.insert_resource(problems);
+        self.publish(game);
     }
 }
 

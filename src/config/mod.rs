@@ -5,6 +5,8 @@
 //! apply and the game always starts. `--set` overrides a key for one run without
 //! saving it; a key the user changes while playing is saved even if `--set` set it.
 
+pub mod edit;
+
 use std::path::{Path, PathBuf};
 
 use crate::game::Settings;
@@ -67,14 +69,24 @@ pub fn default_settings_path() -> Option<PathBuf> {
 /// Settings read from text: defaults, then every valid line in order. Returns the
 /// settings and one warning per bad line ("line N: …").
 pub fn parse(text: &str) -> (Settings, Vec<String>) {
+    parse_bytes(text.as_bytes())
+}
+
+/// [`parse`] for the file's bytes: a leading BOM is skipped, and a line that is not
+/// UTF-8 is a bad line like any other (warned about, kept in the file as it is).
+pub fn parse_bytes(bytes: &[u8]) -> (Settings, Vec<String>) {
     let mut settings = Settings::default();
     let mut warnings = Vec::new();
-    for (index, raw) in text.lines().enumerate() {
+    for (index, raw) in edit::text_lines(bytes).into_iter().enumerate() {
+        let number = index + 1;
+        let Some(raw) = raw else {
+            warnings.push(format!("line {number}: not UTF-8 text; ignored"));
+            continue;
+        };
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
         }
-        let number = index + 1;
         let Some((key, value)) = line.split_once('=') else {
             warnings.push(format!("line {number}: expected key = value, got '{line}'"));
             continue;
@@ -99,6 +111,17 @@ pub fn parse(text: &str) -> (Settings, Vec<String>) {
         warnings.push(format!("{e}; using the defaults for both"));
     }
     (settings, warnings)
+}
+
+/// Why `bytes` are not a settings file the game may edit: a NUL byte (a binary file,
+/// or UTF-16 text), or most lines not UTF-8. `None` for text.
+pub fn not_text(bytes: &[u8]) -> Option<&'static str> {
+    if bytes.contains(&0) {
+        return Some("it holds NUL bytes (a binary file, or text in UTF-16)");
+    }
+    let lines = edit::text_lines(bytes);
+    let bad = lines.iter().filter(|l| l.is_none()).count();
+    (bad * 2 > lines.len()).then_some("most of its lines are not UTF-8 text")
 }
 
 /// The valid setting name closest to `key` (edit distance ≤ 3), for typos.
@@ -128,38 +151,70 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// Every setting as `key = value` lines, with a header saying what the file is.
+/// What starts a settings file the game creates.
+pub const HEADER: &str = "# vidda settings: written by the game when they change in the panel or by keys.\n\
+     # One `key = value` per line, as `--set` takes them; delete a line for its default.\n\
+     # The game changes only the lines of the keys you change; your comments stay.\n";
+
+/// Every setting as `key = value` lines, after [`HEADER`].
 pub fn to_text(settings: &Settings) -> String {
-    let mut text = String::from(
-        "# vidda settings: written by the game when they change in the panel or by keys.\n\
-         # One `key = value` per line, as `--set` takes them; delete a line for its default.\n",
-    );
+    let mut text = String::from(HEADER);
     for (key, value) in settings.to_map() {
         text.push_str(&format!("{key} = {value}\n"));
     }
     text
 }
 
-/// Reads the file at `path`: a missing file gives the defaults silently, an
-/// unreadable one the defaults with a warning; bad lines warn and are skipped.
-pub fn load(path: &Path) -> (Settings, Vec<String>) {
-    match std::fs::read_to_string(path) {
-        Ok(text) => {
-            let (settings, warnings) = parse(&text);
+/// The settings file as the game found it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// The defaults, then every good line of the file.
+    pub settings: Settings,
+    /// One per bad line, each naming the file and the line.
+    pub warnings: Vec<String>,
+    /// `Some(why)` when the file exists but is not one the game may edit (it cannot be
+    /// read, or is not text): the game then never writes it, this run.
+    pub keep_out: Option<String>,
+}
+
+/// What the file at `path` holds now: `Ok(None)` when there is none, `Err(why)` when
+/// it cannot be read or is not text.
+fn read_file(path: &Path) -> Result<Option<Vec<u8>>, String> {
+    match std::fs::read(path) {
+        Ok(bytes) => match not_text(&bytes) {
+            Some(why) => Err(format!("{} is not a settings file: {why}", path.display())),
+            None => Ok(Some(bytes)),
+        },
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+    }
+}
+
+/// Reads the file at `path`: a missing file gives the defaults silently; bad lines warn
+/// and are skipped; a file that cannot be read, or is not text, gives the defaults and
+/// is kept out of saving ([`Loaded::keep_out`]).
+pub fn load(path: &Path) -> Loaded {
+    match read_file(path) {
+        Ok(bytes) => {
+            let (settings, warnings) = parse_bytes(bytes.as_deref().unwrap_or_default());
             let named = warnings
                 .into_iter()
                 .map(|w| format!("{}: {w}", path.display()))
                 .collect();
-            (settings, named)
+            Loaded {
+                settings,
+                warnings: named,
+                keep_out: None,
+            }
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Settings::default(), Vec::new()),
-        Err(e) => (
-            Settings::default(),
-            vec![format!(
-                "cannot read {}: {e}; using the defaults",
-                path.display()
+        Err(why) => Loaded {
+            settings: Settings::default(),
+            warnings: vec![format!(
+                "{why}; using the defaults, and settings are not saved this run so the \
+                 file stays as it is"
             )],
-        ),
+            keep_out: Some(why),
+        },
     }
 }
 
@@ -174,7 +229,7 @@ pub struct Persisted {
     started: Settings,
     /// Keys `--set` overrode.
     overridden: Vec<String>,
-    /// What the file holds now.
+    /// What the file holds now, as far as this run knows.
     written: Settings,
 }
 
@@ -211,17 +266,30 @@ impl Persisted {
         saved
     }
 
-    /// Writes the file (atomically) if `current` differs from what it holds.
+    /// Writes the keys that differ from what the file holds, if any, by editing the
+    /// file as it is on disk now (another game may have saved since): their lines get
+    /// the new values, new keys are appended, every other byte is kept. A file that
+    /// has become unreadable or binary is left alone (an error).
     pub fn save_if_changed(&mut self, current: &Settings) -> Result<bool, String> {
         let saved = self.to_save(current);
         if saved == self.written {
             return Ok(false);
         }
-        if let Some(dir) = self.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        let (new, old) = (saved.to_map(), self.written.to_map());
+        let changes: Vec<(&str, String)> = new
+            .iter()
+            .filter(|(key, value)| old.get(*key) != Some(value))
+            .map(|(key, value)| (*key, value.to_string()))
+            .collect();
+        let original = read_file(&self.path)?;
+        if original.is_none()
+            && let Some(dir) = self.path.parent().filter(|d| !d.as_os_str().is_empty())
+        {
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         }
-        crate::headless::write_atomically(&self.path, to_text(&saved).as_bytes())?;
+        let bytes = edit::edit(original.as_deref().unwrap_or_default(), &changes, HEADER);
+        crate::fs::write_atomically(&self.path, &bytes)?;
         self.written = saved;
         Ok(true)
     }
@@ -339,11 +407,10 @@ mod tests {
     #[test]
     fn saving_keeps_set_overrides_out_unless_the_user_changed_them() {
         let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("sub").join(FILE_NAME);
-        let file = Settings {
-            exposure: 2.0,
-            ..Settings::default()
-        };
+        let path = dir.path().join(FILE_NAME);
+        std::fs::write(&path, "exposure = 2\n").unwrap();
+        let file = load(&path).settings;
+        assert_eq!(file.exposure, 2.0);
         let sets = ["exposure=5".to_string(), "fov=90".to_string()];
         let mut started = file.clone();
         for s in &sets {
@@ -354,12 +421,16 @@ mod tests {
             !persisted.save_if_changed(&started).unwrap(),
             "nothing the user changed"
         );
-        assert!(!path.exists());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "exposure = 2\n");
         let mut now = started.clone();
         now.bloom = false; // changed in the panel
         now.fov_degrees = 100.0; // overridden by --set, then changed in the panel
         assert!(persisted.save_if_changed(&now).unwrap());
-        let (saved, warnings) = load(&path);
+        let Loaded {
+            settings: saved,
+            warnings,
+            ..
+        } = load(&path);
         assert!(warnings.is_empty(), "{warnings:?}");
         assert_eq!(saved.exposure, 2.0, "the --set value is not saved");
         assert_eq!(saved.fov_degrees, 100.0, "a user change is");
@@ -368,12 +439,165 @@ mod tests {
     }
 
     #[test]
-    fn a_missing_file_is_silent_and_an_unreadable_one_warns() {
+    fn a_missing_file_is_silent_and_an_unreadable_one_warns_and_is_kept_out() {
         let dir = tempfile::tempdir().unwrap();
-        let (s, warnings) = load(&dir.path().join("none.conf"));
-        assert_eq!((s, warnings.len()), (Settings::default(), 0));
-        let (s, warnings) = load(dir.path());
-        assert_eq!(s, Settings::default());
-        assert_eq!(warnings.len(), 1, "a folder is not a settings file");
+        let loaded = load(&dir.path().join("none.conf"));
+        assert_eq!(
+            loaded,
+            Loaded {
+                settings: Settings::default(),
+                warnings: Vec::new(),
+                keep_out: None
+            }
+        );
+        let loaded = load(dir.path());
+        assert_eq!(loaded.settings, Settings::default());
+        assert_eq!(loaded.warnings.len(), 1, "a folder is not a settings file");
+        assert!(loaded.keep_out.is_some());
+    }
+
+    /// A `Persisted` for the file at `path` as it is now, with no `--set`.
+    fn persisted(path: &Path) -> (Persisted, Settings) {
+        let loaded = load(path);
+        assert_eq!(loaded.keep_out, None);
+        let file = loaded.settings;
+        (
+            Persisted::new(path.into(), file.clone(), file.clone(), &[]),
+            file,
+        )
+    }
+
+    #[test]
+    fn pressing_e_twice_changes_the_exposure_line_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        let original = "# my own notes\n\nfov = 80\nexposure = 1.0 # was too dark\n\
+                        shadow_filter_v2 = soft\n";
+        std::fs::write(&path, original).unwrap();
+        let (mut persisted, mut now) = persisted(&path);
+        now.exposure += 0.2; // E twice
+        assert!(persisted.save_if_changed(&now).unwrap());
+        let saved = std::fs::read_to_string(&path).unwrap();
+        let changed = format!("exposure = {} # was too dark", now.to_map()["exposure"]);
+        assert_eq!(
+            saved,
+            original.replace("exposure = 1.0 # was too dark", &changed)
+        );
+        assert_eq!(load(&path).settings, now);
+    }
+
+    #[test]
+    fn a_stray_byte_in_a_comment_loses_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        let original: &[u8] = b"# caf\xE9 settings\nexposure = 3.0\nfov = 90\n";
+        std::fs::write(&path, original).unwrap();
+        let loaded = load(&path);
+        assert_eq!(
+            (loaded.settings.exposure, loaded.settings.fov_degrees),
+            (3.0, 90.0)
+        );
+        assert!(
+            loaded.warnings.len() == 1 && loaded.warnings[0].contains("line 1"),
+            "{:?}",
+            loaded.warnings
+        );
+        let (mut persisted, mut now) = persisted(&path);
+        now.bloom = !now.bloom;
+        assert!(persisted.save_if_changed(&now).unwrap());
+        let saved = std::fs::read(&path).unwrap();
+        assert!(
+            saved.starts_with(original),
+            "every byte kept, one line added"
+        );
+        let (back, _) = parse_bytes(&saved);
+        assert_eq!(
+            (back.exposure, back.fov_degrees, back.bloom),
+            (3.0, 90.0, now.bloom)
+        );
+    }
+
+    #[test]
+    fn a_binary_file_is_never_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        // UTF-16 text, as an editor's "Unicode" save writes it.
+        let utf16: Vec<u8> = "exposure = 2\n"
+            .encode_utf16()
+            .flat_map(u16::to_le_bytes)
+            .collect();
+        std::fs::write(&path, &utf16).unwrap();
+        let loaded = load(&path);
+        assert!(loaded.keep_out.is_some(), "{loaded:?}");
+        assert!(
+            loaded.warnings[0].contains("not saved"),
+            "{:?}",
+            loaded.warnings
+        );
+        // A file that turns binary while the game runs is not written either.
+        std::fs::write(&path, "exposure = 2\n").unwrap();
+        let (mut persisted, mut now) = persisted(&path);
+        std::fs::write(&path, &utf16).unwrap();
+        now.exposure = 4.0;
+        let err = persisted.save_if_changed(&now).unwrap_err();
+        assert!(err.contains("not a settings file"), "{err}");
+        assert_eq!(std::fs::read(&path).unwrap(), utf16, "kept byte for byte");
+    }
+
+    #[test]
+    fn a_file_deleted_while_playing_is_made_again_with_the_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("gone").join(FILE_NAME);
+        let (mut persisted, mut now) = persisted(&path);
+        now.fov_degrees = 75.0;
+        assert!(persisted.save_if_changed(&now).unwrap());
+        let saved = std::fs::read_to_string(&path).unwrap();
+        assert!(saved.starts_with(HEADER), "{saved}");
+        assert!(saved.ends_with("fov = 75\n"), "{saved}");
+    }
+
+    #[test]
+    fn two_games_saving_at_once_never_tear_the_file_or_stop_saving() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        std::fs::write(&path, "# shared by two games\nfov = 80\n").unwrap();
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            let games: Vec<_> = [0.0f32, 1.0]
+                .into_iter()
+                .map(|which| {
+                    let path = &path;
+                    scope.spawn(move || {
+                        let (mut persisted, mut now) = persisted(path);
+                        for i in 0..100 {
+                            // One game turns exposure, the other the field of view.
+                            if which == 0.0 {
+                                now.exposure = 1.0 + (i % 7) as f32 * 0.5;
+                            } else {
+                                now.fov_degrees = 60.0 + (i % 9) as f32;
+                            }
+                            persisted.save_if_changed(&now)?;
+                        }
+                        Ok::<(), String>(())
+                    })
+                })
+                .collect();
+            let reader = scope.spawn(|| {
+                let mut reads = 0;
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    let bytes = std::fs::read(&path).unwrap();
+                    let (_, warnings) = parse_bytes(&bytes);
+                    assert!(bytes.starts_with(b"# shared by two games\n"), "a torn file");
+                    assert!(warnings.is_empty(), "a torn file: {warnings:?}");
+                    reads += 1;
+                }
+                reads
+            });
+            for game in games {
+                game.join().unwrap().expect("neither game stops saving");
+            }
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            assert!(reader.join().unwrap() > 0);
+        });
     }
 }
