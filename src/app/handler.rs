@@ -34,7 +34,7 @@ impl ApplicationHandler for App {
             return;
         };
         // egui sees every event first; what it consumes (a click on the panel, typing
-        // into a field) never reaches the game.
+        // into a field) never reaches the game, except key releases (see HeldKeys).
         let consumed = running
             .egui_input
             .on_window_event(&running.window, &event)
@@ -68,12 +68,11 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left,
                 ..
             } if !running.grabbed && !consumed && !running.panel_open => running.set_grab(true),
-            WindowEvent::KeyboardInput { .. } if consumed => {}
             WindowEvent::KeyboardInput { event, .. } => {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
-                let Some(buffered) = running.keys.event(code, event.state) else {
+                let Some(buffered) = running.keys.event(code, event.state, consumed) else {
                     return;
                 };
                 if buffered == Buffered::Press(Key::Escape) {

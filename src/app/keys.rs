@@ -43,10 +43,20 @@ pub(super) struct HeldKeys(BTreeMap<Key, Vec<KeyCode>>);
 
 impl HeldKeys {
     /// What a physical key going down or up means for the game, if anything.
-    pub(super) fn event(&mut self, code: KeyCode, state: ElementState) -> Option<Buffered> {
+    ///
+    /// `to_egui`: egui consumed the event (a text field has the keyboard). A press then
+    /// belongs to egui alone, but a release always reaches the game: a key held before
+    /// egui took the keyboard must still go up, or the player walks on for good.
+    pub(super) fn event(
+        &mut self,
+        code: KeyCode,
+        state: ElementState,
+        to_egui: bool,
+    ) -> Option<Buffered> {
         let key = key_from_winit(code)?;
         let codes = self.0.entry(key).or_default();
         match state {
+            ElementState::Pressed if to_egui => None,
             ElementState::Pressed => {
                 let first = codes.is_empty();
                 if !codes.contains(&code) {
@@ -85,31 +95,72 @@ mod tests {
         use ElementState::{Pressed, Released};
         let mut keys = HeldKeys::default();
         assert_eq!(
-            keys.event(KeyCode::KeyW, Pressed),
+            keys.event(KeyCode::KeyW, Pressed, false),
             Some(Buffered::Press(Key::W))
         );
         assert_eq!(
-            keys.event(KeyCode::ArrowUp, Pressed),
+            keys.event(KeyCode::ArrowUp, Pressed, false),
             None,
             "already walking"
         );
-        assert_eq!(keys.event(KeyCode::KeyW, Pressed), None, "key repeat");
         assert_eq!(
-            keys.event(KeyCode::KeyW, Released),
+            keys.event(KeyCode::KeyW, Pressed, false),
+            None,
+            "key repeat"
+        );
+        assert_eq!(
+            keys.event(KeyCode::KeyW, Released, false),
             None,
             "ArrowUp still holds W: keep walking"
         );
         assert_eq!(
-            keys.event(KeyCode::ArrowUp, Released),
+            keys.event(KeyCode::ArrowUp, Released, false),
             Some(Buffered::Release(Key::W))
         );
-        assert_eq!(keys.event(KeyCode::KeyZ, Pressed), None, "not a game key");
-        keys.event(KeyCode::KeyA, Pressed);
+        assert_eq!(
+            keys.event(KeyCode::KeyZ, Pressed, false),
+            None,
+            "not a game key"
+        );
+        keys.event(KeyCode::KeyA, Pressed, false);
         keys.clear();
         assert_eq!(
-            keys.event(KeyCode::KeyA, Pressed),
+            keys.event(KeyCode::KeyA, Pressed, false),
             Some(Buffered::Press(Key::A)),
             "after focus loss nothing is held"
+        );
+    }
+
+    #[test]
+    fn a_release_egui_consumed_still_lets_the_key_go() {
+        use ElementState::{Pressed, Released};
+        let mut keys = HeldKeys::default();
+        assert_eq!(
+            keys.event(KeyCode::KeyW, Pressed, false),
+            Some(Buffered::Press(Key::W)),
+            "walking"
+        );
+        // A value box now has the keyboard: key repeat and the release go to egui.
+        assert_eq!(keys.event(KeyCode::KeyW, Pressed, true), None, "repeat");
+        assert_eq!(
+            keys.event(KeyCode::KeyW, Released, true),
+            Some(Buffered::Release(Key::W)),
+            "the player stops"
+        );
+        assert_eq!(
+            keys.event(KeyCode::KeyE, Pressed, true),
+            None,
+            "typing 'e' into a box does not raise the exposure"
+        );
+        assert_eq!(
+            keys.event(KeyCode::KeyE, Released, true),
+            Some(Buffered::Release(Key::E)),
+            "a release of a key the game never saw go down is harmless"
+        );
+        assert_eq!(
+            keys.event(KeyCode::KeyE, Pressed, false),
+            Some(Buffered::Press(Key::E)),
+            "and nothing is stuck afterwards"
         );
     }
 }
