@@ -16,8 +16,8 @@ pub struct Time {
 pub struct FixedTime {
     /// Length of one step, seconds (1/64 by default).
     pub step: f64,
-    /// Most frame time consumed in one frame; a longer backlog is dropped so a stall
-    /// (debugger, window drag, 1 s spike) never makes the game fast-forward.
+    /// Most of one frame's time counted; the rest is dropped so a stall (debugger,
+    /// window drag, 1 s spike) never makes the game fast-forward.
     pub max_backlog: f64,
     /// Unconsumed time, always in `[0, step)` after [`FixedTime::advance`].
     pub accumulator: f64,
@@ -32,7 +32,7 @@ impl Default for FixedTime {
 }
 
 impl FixedTime {
-    /// Default cap on consumed backlog per frame, seconds.
+    /// Default cap on the time one frame counts, seconds.
     pub const MAX_BACKLOG: f64 = 0.25;
 
     /// A clock stepping at `hz` (clamped to 1..=1000 Hz; non-finite means 64 Hz).
@@ -52,18 +52,17 @@ impl FixedTime {
 
     /// Adds a frame's `dt` and returns how many fixed steps to run now.
     ///
-    /// Negative, NaN or infinite `dt` count as no time; at most `max_backlog` seconds
-    /// of accumulated time are consumed, the rest is dropped.
+    /// Negative, NaN or infinite `dt` count as no time. At most `max_backlog` seconds of
+    /// one frame count, the rest is dropped: a stall never fast-forwards the game by
+    /// more than that, at any rate. Below 4 Hz a step is longer than the cap, so a
+    /// stall's frames each bring the next step a quarter second closer instead of each
+    /// running one.
     pub fn advance(&mut self, dt: f64) -> u32 {
         let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.0 };
-        self.accumulator += dt;
-        let cap = self.max_backlog.max(self.step);
-        if self.accumulator > cap {
-            // Keep the sub-step remainder so phase is preserved; drop whole steps.
-            let excess = self.accumulator - cap;
-            self.dropped += excess;
-            self.accumulator = cap;
-        }
+        let counted = dt.min(self.max_backlog);
+        self.dropped += dt - counted;
+        // Keep the sub-step remainder so phase is preserved; drop whole steps.
+        self.accumulator += counted;
         // A tiny epsilon so 1/60 s frames at a 1/60 s step do not alternate 0/2 steps
         // from rounding.
         let steps = ((self.accumulator + 1e-9) / self.step).floor();
@@ -107,6 +106,37 @@ mod tests {
         assert_eq!(steps, 16, "250 ms at 64 Hz is 16 steps");
         assert!((clock.dropped - 0.75).abs() < 1e-9, "the rest is dropped");
         assert_eq!(clock.advance(0.0), 0, "dropped time never comes back");
+    }
+
+    #[test]
+    fn the_backlog_cap_holds_at_every_rate() {
+        for hz in [1.0, 2.0, 3.0, 3.9, 4.0, 10.0, 64.0, 240.0, 1000.0] {
+            let mut clock = FixedTime::from_hz(hz);
+            let (mut simulated, mut counted) = (0.0, 0.0);
+            // Stalls, ordinary frames and spikes in a fixed, varied order.
+            for dt in [10.0, 0.016, 5.0, 0.3, 0.25, 0.1, 1.0, 0.016, 0.004, 7.0].repeat(20) {
+                let before = clock.accumulator;
+                let steps = clock.advance(dt);
+                let ran = f64::from(steps) * clock.step;
+                assert!(
+                    ran <= before + dt.min(FixedTime::MAX_BACKLOG) + 1e-9,
+                    "{hz} Hz: a {dt} s frame ran {ran} s"
+                );
+                simulated += ran;
+                counted += dt.min(FixedTime::MAX_BACKLOG);
+            }
+            assert!(
+                simulated <= counted + 1e-9 && simulated > counted - clock.step - 1e-9,
+                "{hz} Hz: {simulated} s simulated for {counted} s counted"
+            );
+        }
+    }
+
+    #[test]
+    fn a_long_stall_at_one_hz_runs_one_step_per_four_frames() {
+        let mut clock = FixedTime::from_hz(1.0);
+        let steps: Vec<u32> = (0..8).map(|_| clock.advance(10.0)).collect();
+        assert_eq!(steps, [0, 0, 0, 1, 0, 0, 0, 1]);
     }
 
     #[test]

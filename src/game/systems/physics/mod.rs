@@ -62,8 +62,13 @@ pub fn control_player(
 
 /// Advances the player one fixed step: exact constant-acceleration motion
 /// (`x += v·dt + ½·a·dt²`, `v += a·dt`), swept and slid through the solids, a snap
-/// down onto ground up to `step_height` below (only when it stood on the ground and is
-/// not rising), then the ground probe, and a respawn below the kill height.
+/// down onto ground up to `step_height` below (only when it stood on the ground and did
+/// not start the step rising), then the ground probe, and a respawn below the kill
+/// height.
+///
+/// The sweep between two steps follows the straight chord from one end to the other,
+/// not the parabola: at 1 Hz a jump's chord passes up to about 1.2 m under its arc, so
+/// a thin bar there is not hit (see docs/physics.md).
 pub fn step_player(
     fixed: Res<FixedTime>,
     settings: Res<Settings>,
@@ -81,8 +86,10 @@ pub fn step_player(
         let v = velocity.0;
         let motion = DVec3::new(v.x * dt, v.y * dt + 0.5 * g * dt * dt, v.z * dt).as_vec3();
         velocity.0.y += g * dt;
-        // Ledges are climbed only from the ground, and not while rising from a jump.
-        let step_height = if grounded.0 && velocity.0.y <= 0.0 {
+        // Ledges are climbed (and ground snapped to) only from the ground, and not by a
+        // step that starts rising: the velocity *before* gravity says so. After it, a
+        // long step (1 Hz) of a jump already reads as falling and would snap it back.
+        let step_height = if grounded.0 && v.y <= 0.0 {
             settings.step_height
         } else {
             0.0

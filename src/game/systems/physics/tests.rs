@@ -3,7 +3,7 @@
 use super::*;
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::controller::SKIN;
-use crate::game::{Game, Hitbox};
+use crate::game::{FixedTime, Game, Hitbox};
 use crate::scene::player_bundle;
 
 const G: f64 = 9.81;
@@ -48,12 +48,14 @@ impl Sim {
             .id()
     }
 
+    /// One fixed step, in as few frames as the 0.25 s a frame counts allows (one, but
+    /// below 4 Hz several).
     fn step(&mut self) {
-        assert_eq!(
-            self.game.frame(self.dt).fixed_steps,
-            1,
-            "one frame, one step"
-        );
+        let frames = (self.dt / FixedTime::MAX_BACKLOG).ceil();
+        let steps: u32 = (0..frames as u32)
+            .map(|_| self.game.frame(self.dt / frames).fixed_steps)
+            .sum();
+        assert_eq!(steps, 1, "{frames} frames, one step");
     }
 
     fn steps(&mut self, n: usize) {
@@ -175,7 +177,8 @@ fn free_fall_matches_the_closed_form_at_any_rate() {
 
 #[test]
 fn jump_follows_the_parabola_and_lands_on_time_at_any_rate() {
-    for hz in [30.0, 60.0, 64.0, 144.0, 240.0] {
+    // 1–3 Hz: a step longer than the jump's rise (the velocity after it points down).
+    for hz in [1.0, 2.0, 3.0, 30.0, 60.0, 64.0, 144.0, 240.0, 1000.0] {
         let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, 0.0));
         let (lo, hi) = floor();
         sim.solid(lo, hi);
@@ -189,10 +192,14 @@ fn jump_follows_the_parabola_and_lands_on_time_at_any_rate() {
         let mut apex: f64 = 0.0;
         loop {
             let before = sim.body();
-            let vy = sim.velocity().y;
+            // The first step starts with the jump's speed (Space is read inside it).
+            let vy = if t == 0.0 { v0 } else { sim.velocity().y };
             sim.step();
             t += sim.dt;
-            if vy > 0.0 && vy - G * sim.dt <= 0.0 && t > sim.dt {
+            if t == sim.dt {
+                assert!(!sim.grounded(), "{hz} Hz: the jump leaves the floor");
+            }
+            if vy > 0.0 && vy - G * sim.dt <= 0.0 {
                 // The step that passes the top: its exact apex, from the state before it.
                 apex = before.position.y + vy * vy / (2.0 * G) - y0;
             }
