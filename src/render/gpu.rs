@@ -337,6 +337,35 @@ impl FailureStreak {
     }
 }
 
+/// The surface format and its view formats, from the formats the surface offers
+/// (`default` is wgpu's pick) and whether views may reinterpret it.
+///
+/// The passes draw through a plain view and encode sRGB themselves (see `Output`). An
+/// sRGB format with a plain view still tells the compositor what the bytes are; where
+/// views cannot change the format (some GL and older drivers), the plain format is
+/// configured directly: the same bytes reach the screen.
+pub fn surface_formats(
+    offered: &[wgpu::TextureFormat],
+    default: wgpu::TextureFormat,
+    view_formats_ok: bool,
+) -> (wgpu::TextureFormat, Vec<wgpu::TextureFormat>) {
+    let format = offered
+        .iter()
+        .copied()
+        .find(|f| f.is_srgb())
+        .unwrap_or(default);
+    let plain = format.remove_srgb_suffix();
+    if plain == format {
+        (format, Vec::new())
+    } else if view_formats_ok || !offered.contains(&plain) {
+        // Without the plain format on offer, configuring the view is the only way; a
+        // driver that refuses says so in a clear error.
+        (format, vec![plain])
+    } else {
+        (plain, Vec::new())
+    }
+}
+
 /// Owns the window surface and its configuration; nothing else touches them.
 pub struct SurfaceTarget {
     surface: wgpu::Surface<'static>,
@@ -369,16 +398,14 @@ impl SurfaceTarget {
             )
             .ok_or_else(|| GpuError::Surface("adapter cannot present to it".into()))?;
         let caps = surface.get_capabilities(&gpu.adapter);
-        // The passes draw through a plain view and encode sRGB themselves (see
-        // `Output`); an sRGB format still tells the compositor what the bytes are.
-        if let Some(srgb) = caps.formats.iter().find(|f| f.is_srgb()) {
-            config.format = *srgb;
-        }
+        let view_formats_ok = gpu
+            .adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::SURFACE_VIEW_FORMATS);
+        (config.format, config.view_formats) =
+            surface_formats(&caps.formats, config.format, view_formats_ok);
         config.present_mode = wgpu::PresentMode::AutoVsync;
-        let plain = config.format.remove_srgb_suffix();
-        if plain != config.format {
-            config.view_formats = vec![plain];
-        }
         let mut target = Self {
             surface,
             config,
@@ -504,6 +531,31 @@ impl SurfaceTarget {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn without_view_formats_the_plain_format_is_configured_directly() {
+        use wgpu::TextureFormat::{Bgra8Unorm, Bgra8UnormSrgb, Rgba16Float};
+        let offered = [Rgba16Float, Bgra8Unorm, Bgra8UnormSrgb];
+        assert_eq!(
+            surface_formats(&offered, Bgra8Unorm, true),
+            (Bgra8UnormSrgb, vec![Bgra8Unorm]),
+            "sRGB for the compositor, drawn through a plain view"
+        );
+        assert_eq!(
+            surface_formats(&offered, Bgra8UnormSrgb, false),
+            (Bgra8Unorm, vec![]),
+            "no view formats: the plain format itself, never a float one"
+        );
+        assert_eq!(
+            surface_formats(&[Bgra8Unorm], Bgra8Unorm, false),
+            (Bgra8Unorm, vec![])
+        );
+        assert_eq!(
+            surface_formats(&[Bgra8UnormSrgb], Bgra8UnormSrgb, false),
+            (Bgra8UnormSrgb, vec![Bgra8Unorm]),
+            "no plain format offered: the view is the only way"
+        );
+    }
 
     #[test]
     fn the_device_select_layer_is_off_unless_the_user_steers_it() {

@@ -18,7 +18,20 @@ pub struct OffscreenTarget {
 impl OffscreenTarget {
     /// Creates a `width × height` target (clamped to ≥ 1×1).
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        Self::with_format(device, width, height, OFFSCREEN_FORMAT)
+    }
+
+    /// [`OffscreenTarget::new`] in `format`, an RGBA8 format with or without sRGB:
+    /// what a window on a driver without surface view formats draws into.
+    pub fn with_format(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Self {
         let size = (width.max(1), height.max(1));
+        let plain = format.remove_srgb_suffix();
+        let view_formats: &[wgpu::TextureFormat] = if plain == format { &[] } else { &[plain] };
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("offscreen output"),
             size: wgpu::Extent3d {
@@ -29,9 +42,9 @@ impl OffscreenTarget {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: OFFSCREEN_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[OFFSCREEN_FORMAT.remove_srgb_suffix()],
+            view_formats,
         });
         let output = super::Output::of(&texture);
         let padded_row = (size.0 * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
