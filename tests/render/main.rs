@@ -21,6 +21,8 @@ mod prepass;
 mod reload;
 mod shaders;
 mod shadows;
+mod skipped_frames;
 mod sky;
 mod soak;
+mod surface;
 mod window;

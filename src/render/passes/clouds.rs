@@ -41,6 +41,8 @@ pub struct CloudPass {
     temporal: bool,
     /// Rows of the image whose rays can meet the layer this frame (see `cloud_rows`).
     rows: Option<(u32, u32)>,
+    /// This frame's view-projection and wind, for the history once the frame is drawn.
+    drawn_as: Option<(glam::Mat4, glam::DVec2)>,
     /// How the noise was obtained (cache or generated) and how long it took.
     pub noise_load: NoiseLoad,
 }
@@ -212,6 +214,7 @@ impl CloudPass {
             history,
             temporal: false,
             rows: None,
+            drawn_as: None,
             march,
             composite,
             march_layout,
@@ -394,13 +397,18 @@ impl Pass for CloudPass {
             };
             u.motion = [moved.x as f32, moved.y as f32, 0.0, 0.0];
         }
-        self.history.prev_view_proj = view_proj;
-        self.history.prev_wind = clouds.params.wind;
+        // Kept only once the frame is drawn (in `encode`): a frame prepared and then
+        // skipped (surface outdated) must not become the view the next one reprojects.
+        self.drawn_as = Some((view_proj, clouds.params.wind));
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
 
     fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+        if let Some((view_proj, wind)) = self.drawn_as.take() {
+            self.history.prev_view_proj = view_proj;
+            self.history.prev_wind = wind;
+        }
         let targets = &self.targets;
         let (width, height) = ctx.frame.size;
         let rows = self.rows;
