@@ -146,18 +146,26 @@ fn contents(ui: &mut egui::Ui, state: &mut OverlayState) {
 /// One control for one setting: a slider, a checkbox or a menu, labelled by name.
 fn setting(ui: &mut egui::Ui, settings: &mut Settings, info: &SettingInfo) {
     match info.kind {
-        SettingKind::Number { min, max, field } => {
+        SettingKind::Number {
+            min,
+            max,
+            field,
+            powers_of_two,
+        } => {
             let value = field(settings);
-            // Wide ranges that start at 0 (exposure, cloud range) need a log scale.
-            let log = min >= 0.0 && max / min.max(1e-3) > 1000.0;
-            let response = ui
-                .add(
+            let response = if powers_of_two {
+                ui.add(power_of_two_slider(value, min, max).text(info.name))
+            } else {
+                // Wide ranges that start at 0 (exposure, cloud range) need a log scale.
+                let log = min >= 0.0 && max / min.max(1e-3) > 1000.0;
+                ui.add(
                     egui::Slider::new(value, min..=max)
                         .text(info.name)
                         .logarithmic(log)
                         .clamping(egui::SliderClamping::Always),
                 )
-                .on_hover_text(info.doc);
+            }
+            .on_hover_text(info.doc);
             if response.changed() {
                 settings.keep_cloud_layer(info.name);
             }
@@ -189,6 +197,28 @@ fn setting(ui: &mut egui::Ui, settings: &mut Settings, info: &SettingInfo) {
             }
         }
     }
+}
+
+/// A slider over the powers of two in `min..=max` that writes `value`: a drag across
+/// the rail passes through a handful of sizes (a shadow map is reallocated at each),
+/// not through every texel count between them.
+fn power_of_two_slider(value: &mut f32, min: f32, max: f32) -> egui::Slider<'_> {
+    let (lo, hi) = (f64::from(min.log2()), f64::from(max.log2()));
+    egui::Slider::from_get_set(lo..=hi, move |set| {
+        if let Some(exponent) = set {
+            *value = exponent.round().clamp(lo, hi).exp2() as f32;
+        }
+        f64::from(value.max(1.0).log2().round())
+    })
+    .step_by(1.0)
+    .custom_formatter(|exponent, _| format!("{}", exponent.exp2()))
+    .custom_parser(|text| {
+        text.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| *v >= 1.0)
+            .map(f64::log2)
+    })
 }
 
 fn lights(ui: &mut egui::Ui, state: &mut OverlayState) {

@@ -260,7 +260,12 @@ impl Settings {
             reason,
         };
         match info.kind {
-            SettingKind::Number { min, max, field } => {
+            SettingKind::Number {
+                min,
+                max,
+                field,
+                powers_of_two,
+            } => {
                 let parsed: f32 = value
                     .trim()
                     .parse()
@@ -268,7 +273,11 @@ impl Settings {
                 if !(min..=max).contains(&parsed) {
                     return Err(bad(format!("must be in {min}..={max}")));
                 }
-                *field(self) = parsed;
+                *field(self) = if powers_of_two {
+                    nearest_power_of_two(parsed)
+                } else {
+                    parsed
+                };
             }
             SettingKind::Toggle { field } => {
                 *field(self) = match value.trim() {
@@ -354,6 +363,14 @@ impl Settings {
                 SettingKind::Toggle { .. } | SettingKind::Choice { .. } => None,
             })
     }
+}
+
+/// The power of two nearest `v` on a log scale (1400 → 1024, 1500 → 2048); at least 1.
+pub fn nearest_power_of_two(v: f32) -> f32 {
+    if !(v >= 1.0) {
+        return 1.0;
+    }
+    v.log2().round().exp2()
 }
 
 #[cfg(test)]

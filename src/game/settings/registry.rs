@@ -16,6 +16,9 @@ pub enum SettingKind {
         max: f32,
         /// The field.
         field: fn(&mut Settings) -> &mut f32,
+        /// Only powers of two are valid (a texture size): the panel's slider steps
+        /// through them and a value between two is rounded to the nearer.
+        powers_of_two: bool,
     },
     /// On or off (`true`/`false`, `on`/`off`, `1`/`0`).
     Toggle {
@@ -75,7 +78,32 @@ const fn number(
     SettingInfo {
         name,
         doc,
-        kind: SettingKind::Number { min, max, field },
+        kind: SettingKind::Number {
+            min,
+            max,
+            field,
+            powers_of_two: false,
+        },
+    }
+}
+
+/// A number setting whose valid values are the powers of two in `min..=max`.
+const fn power_of_two(
+    name: &'static str,
+    min: f32,
+    max: f32,
+    doc: &'static str,
+    field: fn(&mut Settings) -> &mut f32,
+) -> SettingInfo {
+    SettingInfo {
+        name,
+        doc,
+        kind: SettingKind::Number {
+            min,
+            max,
+            field,
+            powers_of_two: true,
+        },
     }
 }
 
@@ -302,11 +330,11 @@ pub const SETTINGS: &[SettingInfo] = &[
         &mut s.light_debug
     }),
     toggle("shadows", "sun and spot light shadows", |s| &mut s.shadows),
-    number(
+    power_of_two(
         "shadow_resolution",
         256.0,
         4096.0,
-        "texels along a shadow map's side",
+        "texels along a shadow map's side (a power of two)",
         |s| &mut s.shadow_resolution,
     ),
     number(

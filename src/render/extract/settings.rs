@@ -5,7 +5,7 @@
 use glam::Vec3;
 
 use super::{BloomParams, RenderScene};
-use crate::game::settings::{LightCulling, Tonemapper};
+use crate::game::settings::{LightCulling, Tonemapper, nearest_power_of_two};
 use crate::game::{Attenuation, Light, LightKind, Settings};
 use crate::render::lights::{RenderLight, RenderLightKind, derived_range};
 use crate::render::passes::tonemap::ToneCurve;
@@ -117,7 +117,9 @@ pub fn shadow_settings(s: &Settings) -> ShadowSettings {
     };
     ShadowSettings {
         enabled: s.shadows,
-        resolution: round(s.shadow_resolution, 256.0, 4096.0) as u32,
+        // Powers of two only, as the setting itself: a value set in code between two
+        // sizes never allocates a third.
+        resolution: nearest_power_of_two(round(s.shadow_resolution, 256.0, 4096.0)) as u32,
         distance: if s.shadow_distance.is_nan() {
             1.0
         } else {
