@@ -15,4 +15,5 @@ pub mod material;
 pub mod mesh;
 pub mod render;
 pub mod scene;
+pub mod suggest;
 pub mod ui;

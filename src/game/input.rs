@@ -107,10 +107,13 @@ impl Input {
     }
 }
 
-/// One timed input event of a script; frames count from 0.
+/// One timed input event of a script; frames count from 0. An unknown field is an
+/// error naming the closest valid one, not a silently ignored value.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum ScriptEvent {
-    /// `key` is held down for frames `from..to`.
+    /// `key` is held down for frames `from..to`. Holds of one key may overlap or touch:
+    /// the key is held on every frame any of them covers.
     Hold {
         /// Which key.
         key: Key,
@@ -119,7 +122,8 @@ pub enum ScriptEvent {
         /// First frame released again.
         to: u32,
     },
-    /// `key` is tapped (pressed and released) at frame `at`.
+    /// `key` is tapped (pressed and released) at frame `at`; during a Hold of it the
+    /// key is already down and stays down.
     Press {
         /// Which key.
         key: Key,
@@ -137,15 +141,20 @@ pub enum ScriptEvent {
 
 /// Timed input that replays gameplay headlessly (`vidda render --input FILE`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct InputScript {
     /// The events, in any order.
     pub events: Vec<ScriptEvent>,
 }
 
 impl InputScript {
-    /// Parses RON text; the error names the line, column and problem.
+    /// Parses RON text; the error names the line, column and problem, and an unknown
+    /// field or variant the closest valid name.
     pub fn parse(text: &str) -> Result<Self, String> {
-        let script: Self = ron::from_str(text).map_err(|e| format!("{e}"))?;
+        let script: Self = ron::from_str(text).map_err(|e| {
+            let problem = crate::suggest::describe_ron_error(&e.code, script_term);
+            format!("{}:{}: {problem}", e.span.start.line, e.span.start.col)
+        })?;
         for (i, event) in script.events.iter().enumerate() {
             match event {
                 ScriptEvent::Hold { from, to, key } if from >= to => {
@@ -171,18 +180,34 @@ impl InputScript {
         Self::parse(&text).map_err(|e| format!("input script {}: {e}", path.display()))
     }
 
-    /// Feeds frame `frame`'s events into `input` (before the frame runs).
+    /// Feeds frame `frame`'s events into `input` (before the frame runs); call it for
+    /// frames 0, 1, 2, … in order.
+    ///
+    /// A key is pressed on the first frame a Hold of it covers and released on the
+    /// first frame none does, so overlapping or touching holds are one hold.
     pub fn apply(&self, frame: u32, input: &mut Input) {
+        let held_at = |key: Key, at: u32| {
+            self.events.iter().any(|e| {
+                matches!(*e, ScriptEvent::Hold { key: k, from, to }
+                    if k == key && (from..to).contains(&at))
+            })
+        };
+        // Holds first, so a tap on the frame a hold ends comes after its release.
+        for event in &self.events {
+            if let ScriptEvent::Hold { key, from, to } = *event {
+                // Each change is made by the hold that starts or ends it, and only if no
+                // other hold covers the frame before (a start) or this frame (an end).
+                let held_before = || frame.checked_sub(1).is_some_and(|f| held_at(key, f));
+                if frame == from && !held_before() {
+                    input.press(key);
+                } else if frame == to && !held_at(key, frame) {
+                    input.release(key);
+                }
+            }
+        }
         for event in &self.events {
             match *event {
-                ScriptEvent::Hold { key, from, to } => {
-                    if frame == from {
-                        input.press(key);
-                    } else if frame == to {
-                        input.release(key);
-                    }
-                }
-                ScriptEvent::Press { key, at } if at == frame => {
+                ScriptEvent::Press { key, at } if at == frame && !held_at(key, frame) => {
                     input.press(key);
                     input.release(key);
                 }
@@ -192,6 +217,15 @@ impl InputScript {
                 _ => {}
             }
         }
+    }
+}
+
+/// How an input script names the type `outer` in error messages.
+fn script_term(outer: &str) -> &str {
+    match outer {
+        "InputScript" => "the script",
+        "ScriptEvent" => "an event",
+        other => other,
     }
 }
 
@@ -273,6 +307,76 @@ mod tests {
         assert!(err.contains("1:"), "error has a position: {err}");
         let err = InputScript::parse("(events: [Hold(key: W, from: 5, to: 2)])").unwrap_err();
         assert!(err.contains("from (5)"), "{err}");
+    }
+
+    /// Which frames of `0..frames` `script` holds W on, and on which it presses W.
+    fn w_frames(script: &str, frames: u32) -> (Vec<u32>, Vec<u32>) {
+        let script = InputScript::parse(script).expect("valid script");
+        let mut input = Input::default();
+        let (mut held, mut pressed) = (Vec::new(), Vec::new());
+        for frame in 0..frames {
+            input.clear_frame_events();
+            script.apply(frame, &mut input);
+            if input.held(Key::W) {
+                held.push(frame);
+            }
+            if input.just_pressed(Key::W) {
+                pressed.push(frame);
+            }
+        }
+        (held, pressed)
+    }
+
+    #[test]
+    fn overlapping_or_touching_holds_of_a_key_are_one_hold() {
+        let overlapping =
+            "(events: [Hold(key: W, from: 0, to: 10), Hold(key: W, from: 5, to: 20)])";
+        let (held, pressed) = w_frames(overlapping, 25);
+        assert_eq!(
+            held,
+            (0..20).collect::<Vec<_>>(),
+            "held while any hold covers"
+        );
+        assert_eq!(pressed, vec![0], "pressed once");
+        let inner = "(events: [Hold(key: W, from: 5, to: 8), Hold(key: W, from: 0, to: 10)])";
+        assert_eq!(
+            w_frames(inner, 12).0,
+            (0..10).collect::<Vec<_>>(),
+            "in any order"
+        );
+        let touching = "(events: [Hold(key: W, from: 5, to: 10), Hold(key: W, from: 0, to: 5)])";
+        let (held, pressed) = w_frames(touching, 12);
+        assert_eq!(held, (0..10).collect::<Vec<_>>(), "one continuous hold");
+        assert_eq!(pressed, vec![0], "not released and pressed again at 5");
+        let tapped = "(events: [Press(key: W, at: 3), Hold(key: W, from: 0, to: 6), \
+                      Press(key: W, at: 6)])";
+        let (held, pressed) = w_frames(tapped, 8);
+        assert_eq!(
+            held,
+            (0..6).collect::<Vec<_>>(),
+            "a tap in a hold keeps it held"
+        );
+        assert_eq!(pressed, vec![0, 6], "a tap as the hold ends is a press");
+    }
+
+    #[test]
+    fn unknown_fields_are_errors_naming_the_closest_field() {
+        let err = InputScript::parse("(events: [Hold(key: W, from: 0, to: 10, strength: 3)])")
+            .unwrap_err();
+        assert!(err.contains("unknown field 'strength'"), "{err}");
+        assert!(
+            err.contains("'from'") && err.contains("'to'"),
+            "lists the valid: {err}"
+        );
+        let err = InputScript::parse("(events: [Press(key: W, att: 3)])").unwrap_err();
+        assert!(err.contains("did you mean 'at'?"), "{err}");
+        let err = InputScript::parse("(events: [], evnts: [])").unwrap_err();
+        assert!(
+            err.contains("'evnts'") && err.contains("did you mean 'events'?"),
+            "{err}"
+        );
+        let err = InputScript::parse("(events: [Hould(key: W, from: 0, to: 1)])").unwrap_err();
+        assert!(err.contains("did you mean 'Hold'?"), "{err}");
     }
 
     #[test]

@@ -1,4 +1,3 @@
-use super::errors::{closest_name, edit_distance};
 use super::*;
 use crate::scene::{assets_dir, default_scene};
 
@@ -321,14 +320,25 @@ fn far_off_names_get_the_list_but_no_guess() {
         err.contains("'position'") && err.contains("'scale'"),
         "{err}"
     );
-    assert_eq!(edit_distance("sacle", "scale"), 1, "a swap is one edit");
-    assert_eq!(edit_distance("", "abc"), 3);
-    assert_eq!(edit_distance("kitten", "sitting"), 3);
-    assert_eq!(
-        closest_name("COLOUR", &["name", "base_color"]),
-        Some("base_color")
+}
+
+#[test]
+fn a_ten_megabyte_unknown_field_is_rejected_at_once() {
+    // Once 41 s and 1.4 GB in the closest-name search; now the name is past the
+    // suggestion cap and skipped (this test's run time is the evidence).
+    let huge = "q".repeat(10_000_000);
+    let err = load(&variant(
+        "scale: (2.0, 2.0, 2.0)",
+        &format!("{huge}: (2.0, 2.0, 2.0)"),
+    ))
+    .unwrap_err();
+    assert!(err.len() < 1000, "a short message: {} bytes", err.len());
+    assert!(
+        err.contains("unknown field 'qqqq") && err.contains("(10000000 characters)"),
+        "{err}"
     );
-    assert_eq!(closest_name("x", &[]), None);
+    assert!(!err.contains("did you mean"), "{err}");
+    assert!(err.contains("'scale'"), "the valid names are listed: {err}");
 }
 
 #[test]
