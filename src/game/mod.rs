@@ -46,8 +46,7 @@ impl Game {
         world.insert_resource(Input::default());
         world.insert_resource(Materials::default());
         physics::colliders::init_colliders(&mut world);
-        world.init_resource::<Messages<systems::physics::TriggerEntered>>();
-        world.init_resource::<Messages<systems::physics::TriggerExited>>();
+        systems::physics::init_triggers(&mut world);
         let (startup, fixed, update) = schedule::build_schedules();
         Self {
             world,

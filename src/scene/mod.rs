@@ -349,15 +349,25 @@ pub fn scene_file(name: &str) -> Option<std::path::PathBuf> {
     path.is_file().then_some(path)
 }
 
-/// Validates `desc` and spawns it into `world`; nothing is spawned if it is invalid.
+/// Marks an entity [`spawn_scene`] spawned: a reload ([`respawn_scene`]) replaces
+/// these and leaves entities other code spawned alone.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SceneEntity;
+
+/// Validates `desc` and spawns it into `world`, every entity (the player too) marked
+/// [`SceneEntity`]; nothing is spawned if it is invalid.
 pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
     desc.validate()?;
     spawn_entities(world, desc);
-    world.spawn(player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch));
+    world.spawn((
+        player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch),
+        SceneEntity,
+    ));
     Ok(())
 }
 
-/// Spawns `desc`'s materials and entities (not the player) into `world`.
+/// Spawns `desc`'s materials and entities (not the player) into `world`, each marked
+/// [`SceneEntity`].
 fn spawn_entities(world: &mut World, desc: &SceneDesc) {
     let first = {
         let mut materials = world.resource_mut::<Materials>();
@@ -368,7 +378,7 @@ fn spawn_entities(world: &mut World, desc: &SceneDesc) {
         first
     };
     for e in &desc.entities {
-        let mut entity = world.spawn(e.transform);
+        let mut entity = world.spawn((e.transform, SceneEntity));
         if let (Some(shape), Some(material)) = (e.shape, e.material) {
             entity.insert((
                 Mesh(shape),

@@ -4,17 +4,17 @@
 
 use bevy_ecs::prelude::*;
 
-use super::{SceneDesc, player_bundle, spawn_entities};
-use crate::game::{Materials, Player, Transform};
+use super::{SceneDesc, SceneEntity, player_bundle, spawn_entities};
+use crate::game::{Materials, Player};
 
-/// Validates `desc`, then despawns every scene entity of `world` (all with a
-/// [`Transform`] but the player) and spawns `desc`'s in their place. The player keeps
-/// its body, velocity and look; only its respawn point follows the new scene. An
-/// invalid `desc` changes nothing.
+/// Validates `desc`, then despawns the entities the last scene spawned (those marked
+/// [`SceneEntity`], but the player) and spawns `desc`'s in their place; entities other
+/// code spawned stay. The player keeps its body, velocity and look; only its respawn
+/// point follows the new scene. An invalid `desc` changes nothing.
 pub fn respawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
     desc.validate()?;
     let old: Vec<Entity> = world
-        .query_filtered::<Entity, (With<Transform>, Without<Player>)>()
+        .query_filtered::<Entity, (With<SceneEntity>, Without<Player>)>()
         .iter(world)
         .collect();
     for entity in old {
@@ -32,7 +32,10 @@ pub fn respawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> 
         None => false,
     };
     if !kept {
-        world.spawn(player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch));
+        world.spawn((
+            player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch),
+            SceneEntity,
+        ));
     }
     Ok(())
 }
@@ -40,7 +43,7 @@ pub fn respawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::{Body, Game, Key, Look, Mesh, Settings};
+    use crate::game::{Body, Game, Key, Look, Mesh, Settings, Shape, Transform};
     use crate::scene::{default_scene, spawn_scene};
 
     fn meshes(game: &mut Game) -> usize {
@@ -92,6 +95,36 @@ mod tests {
             game.world.resource::<Materials>().len(),
             changed.materials.len(),
             "materials are replaced, not appended"
+        );
+    }
+
+    #[test]
+    fn a_reload_leaves_entities_other_code_spawned() {
+        let mut game = Game::new(Settings::default());
+        spawn_scene(&mut game.world, &default_scene()).unwrap();
+        let mine = game
+            .world
+            .spawn((
+                Transform::from_translation(glam::Vec3::X),
+                Mesh(Shape::Cube),
+            ))
+            .id();
+        game.frame(1.0 / 30.0);
+        let before = meshes(&mut game);
+        respawn_scene(&mut game.world, &default_scene()).unwrap();
+        game.frame(1.0 / 30.0);
+        assert!(
+            game.world.get_entity(mine).is_ok(),
+            "an entity the scene did not spawn survives its reload"
+        );
+        assert_eq!(
+            game.world.get::<Transform>(mine).map(|t| t.translation),
+            Some(glam::Vec3::X)
+        );
+        assert_eq!(
+            meshes(&mut game),
+            before,
+            "the scene's are replaced, not doubled"
         );
     }
 

@@ -173,10 +173,33 @@ pub fn remove_collider(removed: On<Remove<Hitbox>>, mut colliders: ResMut<Collid
     colliders.remove(removed.entity);
 }
 
-/// Adds [`Colliders`] and the observer that keeps removals out of it to `world`.
+/// Observer: takes a hitbox out of the broad phase the moment its entity loses the
+/// [`Transform`] that places it; inserting one again puts it back (at the next step).
+///
+/// An observer, as [`remove_collider`] is, and for the same reason.
+pub fn remove_unplaced_collider(removed: On<Remove<Transform>>, mut colliders: ResMut<Colliders>) {
+    colliders.remove(removed.entity);
+}
+
+/// Observer: a hitbox whose [`Mesh`] is removed is re-placed at the next step with the
+/// box it would have had without one (the unit cube, as [`hitbox_aabb`] gives), not
+/// left with the old mesh's bounds.
+///
+/// It marks the [`Hitbox`] changed rather than moving the collider now: while an entity
+/// is despawned its removal observers run in no set order, and placing a collider here
+/// could put back one that [`remove_collider`] had just taken out.
+pub fn replace_meshless_collider(removed: On<Remove<Mesh>>, mut hitboxes: Query<&mut Hitbox>) {
+    if let Ok(mut hitbox) = hitboxes.get_mut(removed.entity) {
+        hitbox.set_changed();
+    }
+}
+
+/// Adds [`Colliders`] and the observers that keep removals out of it to `world`.
 pub fn init_colliders(world: &mut World) {
     world.init_resource::<Colliders>();
     world.add_observer(remove_collider);
+    world.add_observer(remove_unplaced_collider);
+    world.add_observer(replace_meshless_collider);
 }
 
 #[cfg(test)]
@@ -255,5 +278,62 @@ mod tests {
             world.resource::<Colliders>().is_empty(),
             "removed hitboxes leave"
         );
+    }
+
+    #[test]
+    fn a_hitbox_without_transform_leaves_and_one_without_mesh_loses_its_bounds() {
+        let mut world = World::default();
+        init_colliders(&mut world);
+        let mut schedule = Schedule::default();
+        schedule.add_systems(sync_colliders);
+        let zone = Hitbox {
+            scale: Vec3::ONE,
+            solid: false,
+        };
+        let placed = world.spawn((Transform::default(), zone)).id();
+        // A rectangle is flat: its hitbox is 0 deep in z.
+        let flat = Transform::from_translation(Vec3::X * 10.0);
+        let drawn = world.spawn((flat, zone, Mesh(Shape::Rectangle))).id();
+        schedule.run(&mut world);
+        assert_eq!(world.resource::<Colliders>().len(), 2);
+        let depth = |world: &mut World| {
+            let mut depth = None;
+            let region = Aabb::new(Vec3::new(9.0, -1.0, -1.0), Vec3::new(11.0, 1.0, 1.0));
+            let mut colliders = world.resource_mut::<Colliders>();
+            colliders.for_each_near(DVec3::ZERO, &region, |_, c| depth = Some(c.aabb.size().z));
+            depth
+        };
+        assert_eq!(depth(&mut world), Some(0.0), "the rectangle's bounds");
+
+        world.entity_mut(placed).remove::<Transform>();
+        world.entity_mut(drawn).remove::<Mesh>();
+        schedule.run(&mut world);
+        assert_eq!(
+            world.resource::<Colliders>().len(),
+            1,
+            "a hitbox with nothing placing it is out of the broad phase"
+        );
+        assert_eq!(
+            depth(&mut world),
+            Some(1.0),
+            "without its mesh the hitbox is the unit box, as if spawned without one"
+        );
+        world.entity_mut(placed).insert(Transform::default());
+        world.entity_mut(drawn).insert(Mesh(Shape::Rectangle));
+        schedule.run(&mut world);
+        assert_eq!(
+            world.resource::<Colliders>().len(),
+            2,
+            "placed again, back in"
+        );
+        assert_eq!(depth(&mut world), Some(0.0), "with the mesh's bounds again");
+        world.despawn(drawn);
+        assert_eq!(
+            world.resource::<Colliders>().len(),
+            1,
+            "despawning a drawn hitbox (its mesh removed with it) leaves no ghost"
+        );
+        schedule.run(&mut world);
+        assert_eq!(world.resource::<Colliders>().len(), 1);
     }
 }

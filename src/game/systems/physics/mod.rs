@@ -222,6 +222,32 @@ pub fn detect_triggers(
     }
 }
 
+/// Observer: a body whose [`TriggerContacts`] go (it is despawned, or they are
+/// removed) leaves every trigger it was inside: one [`TriggerExited`] each.
+///
+/// [`detect_triggers`] never sees such a body again, so without this its triggers
+/// would stay entered for good.
+pub fn exit_triggers_of_removed_body(
+    removed: On<Remove<TriggerContacts>>,
+    bodies: Query<&TriggerContacts>,
+    mut exited: MessageWriter<TriggerExited>,
+) {
+    let Ok(contacts) = bodies.get(removed.entity) else {
+        return;
+    };
+    for &trigger in &contacts.0 {
+        exited.write(TriggerExited { trigger });
+    }
+}
+
+/// Adds the trigger messages and the observer that ends a removed body's contacts to
+/// `world`.
+pub fn init_triggers(world: &mut World) {
+    world.init_resource::<Messages<TriggerEntered>>();
+    world.init_resource::<Messages<TriggerExited>>();
+    world.add_observer(exit_triggers_of_removed_body);
+}
+
 /// Places the drawable transform between the last two fixed states, so motion is
 /// smooth at any frame rate.
 pub fn interpolate_player(fixed: Res<FixedTime>, mut players: Query<(&Body, &mut Transform)>) {

@@ -993,6 +993,23 @@ fn triggers_despawned_between_fixed_steps_send_exited_and_stop_firing() {
 }
 
 #[test]
+fn a_body_despawned_inside_a_trigger_exits_it() {
+    let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+    let (lo, hi) = floor();
+    sim.solid(lo, hi);
+    let zone = sim.block(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0), false);
+    let mut log = TriggerLog::new(&sim);
+    sim.steps(2);
+    log.read(&sim);
+    assert_eq!(log.entered, vec![zone], "standing in it");
+    sim.game.world.despawn(sim.player);
+    log.read(&sim);
+    sim.steps(2);
+    log.read(&sim);
+    assert_eq!(log.exited, vec![zone], "the despawn is an exit, sent once");
+}
+
+#[test]
 fn solids_moved_between_fixed_steps_move_in_the_broad_phase() {
     for (hz, quiet) in QUIET_RUNS {
         let mut sim = Sim::new(hz, Vec3::new(0.0, SKIN, 0.0));
