@@ -9,6 +9,7 @@ pub mod settings;
 pub mod systems;
 pub mod time;
 
+use bevy_ecs::message::{MessageRegistry, ShouldUpdateMessages};
 use bevy_ecs::prelude::*;
 
 pub use components::*;
@@ -29,9 +30,7 @@ pub struct FrameSim {
 pub struct Game {
     /// All entities and resources.
     pub world: World,
-    startup: Schedule,
-    fixed: Schedule,
-    update: Schedule,
+    schedules: schedule::Schedules,
     started: bool,
 }
 
@@ -47,32 +46,28 @@ impl Game {
         world.insert_resource(Materials::default());
         physics::colliders::init_colliders(&mut world);
         systems::physics::init_triggers(&mut world);
-        let (startup, fixed, update) = schedule::build_schedules();
+        // No swap before the first fixed step either (Bevy's default swaps every frame
+        // until one signals): a message sent then must wait for a step to read it.
+        world.resource_mut::<MessageRegistry>().should_update = ShouldUpdateMessages::Waiting;
         Self {
             world,
-            startup,
-            fixed,
-            update,
+            schedules: schedule::build_schedules(),
             started: false,
         }
     }
 
-    /// Runs one frame of `dt` seconds: `Startup` once, then the due `FixedUpdate`
-    /// steps, then `Update`. Input must already be in the [`Input`] resource.
+    /// Runs one frame of `dt` seconds: `First`, `Startup` once, then the due
+    /// `FixedUpdate` steps, then `Update`. Input must already be in the [`Input`] resource.
     pub fn frame(&mut self, dt: f64) -> FrameSim {
         // Last frame's removals have been extracted by now. Removal messages survive two
         // of these calls, fewer than the frames between two fixed steps can be, so the
         // physics does not read them: it observes `Hitbox` removal as it happens.
         self.world.clear_trackers();
-        // Messages live two frames, so readers in either schedule see each once.
-        self.world
-            .resource_mut::<Messages<systems::physics::TriggerEntered>>()
-            .update();
-        self.world
-            .resource_mut::<Messages<systems::physics::TriggerExited>>()
-            .update();
+        // Swaps the message buffers if a fixed step ran since the last swap; why this
+        // reaches readers in both schedules: `schedule::build_schedules`.
+        self.schedules.first.run(&mut self.world);
         if !self.started {
-            self.startup.run(&mut self.world);
+            self.schedules.startup.run(&mut self.world);
             self.started = true;
         }
         let hz = self.world.resource::<Settings>().fixed_hz as f64;
@@ -85,7 +80,7 @@ impl Game {
         self.world.insert_resource(clock);
         for _ in 0..steps {
             self.advance_time(clock.step);
-            self.fixed.run(&mut self.world);
+            self.schedules.fixed.run(&mut self.world);
             self.world.resource_mut::<Input>().consume_fixed_presses();
         }
         // Update sees the frame's time, but never a spike longer than the backlog cap.
@@ -95,7 +90,7 @@ impl Game {
             0.0
         };
         self.world.resource_mut::<Time>().delta = frame_dt as f32;
-        self.update.run(&mut self.world);
+        self.schedules.update.run(&mut self.world);
         self.world.resource_mut::<Input>().clear_frame_events();
         FrameSim { fixed_steps: steps }
     }
@@ -165,6 +160,83 @@ mod tests {
         let sim = game.frame(1.0);
         assert_eq!(sim.fixed_steps, 16, "a 1 s spike runs only the 250 ms cap");
         assert!(game.world.resource::<Time>().delta <= 0.25);
+    }
+
+    /// Every trigger message a reader in schedule `S` saw, in order.
+    #[derive(Resource)]
+    struct Seen<S: Send + Sync + 'static> {
+        entered: Vec<(Entity, Entity)>,
+        exited: Vec<(Entity, Entity)>,
+        schedule: std::marker::PhantomData<S>,
+    }
+
+    impl<S: Send + Sync + 'static> Default for Seen<S> {
+        fn default() -> Self {
+            Self {
+                entered: Vec::new(),
+                exited: Vec::new(),
+                schedule: std::marker::PhantomData,
+            }
+        }
+    }
+
+    fn read_triggers<S: Send + Sync + 'static>(
+        mut entered: MessageReader<systems::physics::TriggerEntered>,
+        mut exited: MessageReader<systems::physics::TriggerExited>,
+        mut seen: ResMut<Seen<S>>,
+    ) {
+        let seen = &mut *seen;
+        seen.entered
+            .extend(entered.read().map(|m| (m.trigger, m.body)));
+        seen.exited
+            .extend(exited.read().map(|m| (m.trigger, m.body)));
+    }
+
+    #[test]
+    fn trigger_messages_reach_fixed_and_update_readers_once_at_any_frame_rate() {
+        // 240 fps runs most frames without a fixed step, 10 fps six steps a frame.
+        for fps in [240.0, 10.0] {
+            let mut game = game_with_player();
+            let player = game.world.query::<(Entity, &Player)>().single(&game.world);
+            let player = player.unwrap().0;
+            // Three zones on the walk from z = 5 to −5, each entered and left.
+            let zones: Vec<Entity> = [3.0, 0.0, -3.0]
+                .map(|z| {
+                    let hitbox = Hitbox {
+                        scale: Vec3::ONE,
+                        solid: false,
+                    };
+                    let at = Transform::from_translation(Vec3::new(0.0, 0.5, z));
+                    game.world.spawn((at, hitbox)).id()
+                })
+                .into();
+            struct InFixed;
+            struct InUpdate;
+            game.world.init_resource::<Seen<InFixed>>();
+            game.world.init_resource::<Seen<InUpdate>>();
+            // Before the writer: this reader sees a step's messages only the step after.
+            let fixed = read_triggers::<InFixed>.before(schedule::FixedSystems::Physics);
+            game.schedules.fixed.add_systems(fixed);
+            game.schedules.update.add_systems(read_triggers::<InUpdate>);
+            game.input_mut().press(Key::W);
+            for _ in 0..(2.6 * fps) as usize {
+                game.frame(1.0 / fps);
+            }
+            let (body, ..) = game.player_state().unwrap();
+            assert!(body.position.z < -4.0, "{fps} fps: walked past: {body:?}");
+            // One more step for the fixed reader to see the last exit.
+            game.frame(1.0 / 64.0);
+            let expected: Vec<_> = zones.iter().map(|&zone| (zone, player)).collect();
+            let fixed = game.world.resource::<Seen<InFixed>>();
+            assert_eq!(fixed.entered, expected, "{fps} fps: fixed reader, entered");
+            assert_eq!(fixed.exited, expected, "{fps} fps: fixed reader, exited");
+            let update = game.world.resource::<Seen<InUpdate>>();
+            assert_eq!(
+                update.entered, expected,
+                "{fps} fps: update reader, entered"
+            );
+            assert_eq!(update.exited, expected, "{fps} fps: update reader, exited");
+        }
     }
 
     #[test]

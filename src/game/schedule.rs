@@ -3,6 +3,11 @@
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::ScheduleLabel;
 
+/// Runs at the start of every frame, before `Startup` and the fixed steps: swaps the
+/// message buffers (see [`build_schedules`]).
+#[derive(ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct First;
+
 /// Runs once after the scene is spawned.
 #[derive(ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Startup;
@@ -15,7 +20,7 @@ pub struct FixedUpdate;
 #[derive(ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Update;
 
-/// Sets of `FixedUpdate`, in this order: `Colliders`, `Movement`, `Physics`.
+/// Sets of `FixedUpdate`, in this order: `Colliders`, `Movement`, `Physics`, `Messages`.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FixedSystems {
     /// Brings the broad phase up to date with moved or changed hitboxes.
@@ -24,6 +29,8 @@ pub enum FixedSystems {
     Movement,
     /// Gravity, the swept move, ground detection, triggers.
     Physics,
+    /// Signals that a step ran, so the next frame's `First` swaps the message buffers.
+    Messages,
 }
 
 /// Sets of `Update`, in this order: `Interpolate`, `Input`, `Settings`.
@@ -37,10 +44,38 @@ pub enum UpdateSystems {
     Settings,
 }
 
-/// Builds the three schedules with their set order declared.
-pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
+/// The game's schedules, run by `Game::frame` in field order (`fixed` 0..n times).
+pub struct Schedules {
+    /// Message buffer swaps.
+    pub first: Schedule,
+    /// Placing the players, on the first frame only.
+    pub startup: Schedule,
+    /// The fixed-rate physics.
+    pub fixed: Schedule,
+    /// Per-frame look and settings.
+    pub update: Schedule,
+}
+
+/// Builds the schedules with their set order declared.
+///
+/// Messages ([`crate::game::systems::physics::TriggerEntered`], …) are swapped as
+/// Bevy's `App` does with fixed steps: `First` runs `message_update_system` only if a
+/// fixed step ran since its last swap (`signal_message_update_system`, last in each
+/// step, says so). A message then lives until two swaps later, and between its write
+/// and its drop come the rest of its frame (so `Update` sees it) and at least one whole
+/// fixed step (so every `FixedUpdate` reader sees it, before or after its writer), at
+/// any ratio of frames to steps; each reader's cursor makes it once. Swapping once per
+/// frame instead drops messages fixed readers have not seen when frames outnumber
+/// steps; once per step drops them before `Update` when steps outnumber frames.
+pub fn build_schedules() -> Schedules {
     use super::physics::colliders::sync_colliders;
     use super::systems::{physics, player, setting_keys};
+    use bevy_ecs::message::{
+        message_update_condition, message_update_system, signal_message_update_system,
+    };
+
+    let mut first = Schedule::new(First);
+    first.add_systems(message_update_system.run_if(message_update_condition));
 
     let mut startup = Schedule::new(Startup);
     startup.add_systems(player::place_players_at_spawn);
@@ -51,6 +86,7 @@ pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
             FixedSystems::Colliders,
             FixedSystems::Movement,
             FixedSystems::Physics,
+            FixedSystems::Messages,
         )
             .chain(),
     );
@@ -60,6 +96,7 @@ pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
         (physics::step_player, physics::detect_triggers)
             .chain()
             .in_set(FixedSystems::Physics),
+        signal_message_update_system.in_set(FixedSystems::Messages),
     ));
 
     let mut update = Schedule::new(Update);
@@ -80,5 +117,10 @@ pub fn build_schedules() -> (Schedule, Schedule, Schedule) {
         )
             .in_set(UpdateSystems::Settings),
     ));
-    (startup, fixed, update)
+    Schedules {
+        first,
+        startup,
+        fixed,
+        update,
+    }
 }

@@ -26,6 +26,8 @@ pub struct Collider {
 pub struct Colliders {
     broad: BroadPhase<Entity>,
     solid: HashMap<Entity, bool>,
+    /// How far each trigger that moved at the last [`sync_colliders`] moved, m.
+    moved: HashMap<Entity, Vec3>,
     scratch: Vec<Entity>,
 }
 
@@ -34,6 +36,7 @@ impl Default for Colliders {
         Self {
             broad: BroadPhase::new(CELL_SIZE),
             solid: HashMap::new(),
+            moved: HashMap::new(),
             scratch: Vec::new(),
         }
     }
@@ -78,6 +81,18 @@ impl Colliders {
     pub fn remove(&mut self, entity: Entity) {
         self.broad.remove(entity);
         self.solid.remove(&entity);
+        self.moved.remove(&entity);
+    }
+
+    /// Every trigger that moved at the last [`sync_colliders`] (since the step before),
+    /// as `(entity, collider, how far it moved)`, its box relative to `origin` as in
+    /// [`Colliders::for_each_near`]; in no particular order.
+    pub fn moved_triggers(&self, origin: DVec3) -> Vec<(Entity, Aabb, Vec3)> {
+        let placed = |(&entity, &motion): (&Entity, &Vec3)| {
+            let aabb = self.broad.get(entity)?;
+            Some((entity, to_local(&aabb, origin), motion))
+        };
+        self.moved.iter().filter_map(placed).collect()
     }
 
     /// Number of colliders.
@@ -154,7 +169,21 @@ type ChangedHitboxes<'w, 's> = Query<
 ///
 /// Change detection compares each component's change tick with this system's last run,
 /// so a move made on a frame that runs no fixed step is still seen by the next step.
+/// How far each trigger moved is kept for [`Colliders::moved_triggers`].
 pub fn sync_colliders(mut colliders: ResMut<Colliders>, changed: ChangedHitboxes) {
+    let colliders = &mut *colliders;
+    colliders.moved.clear();
+    for (entity, transform, hitbox, mesh) in &changed {
+        let Some(old) = colliders.broad.get(entity).filter(|_| !hitbox.solid) else {
+            continue;
+        };
+        // Centre to centre in f64: f32 positions far out would round the motion away.
+        let centre = |b: &Aabb| (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
+        let motion = centre(&hitbox_aabb(transform, hitbox, mesh)) - centre(&old);
+        if motion != DVec3::ZERO {
+            colliders.moved.insert(entity, motion.as_vec3());
+        }
+    }
     colliders.extend(changed.iter().map(|(entity, transform, hitbox, mesh)| {
         let aabb = hitbox_aabb(transform, hitbox, mesh);
         let solid = hitbox.solid;

@@ -1,10 +1,12 @@
 //! Player physics systems: jump control, the fixed-step move, triggers, interpolation.
 
+use bevy_ecs::message::MessageRegistry;
 use bevy_ecs::prelude::*;
 use glam::{DVec3, Vec3};
 
 use crate::game::components::{Body, Grounded, Look, Player, Transform, Velocity};
 use crate::game::input::{Input, Key};
+use crate::game::physics::aabb::Aabb;
 use crate::game::physics::colliders::{Colliders, to_world};
 use crate::game::physics::controller::{Obstacles, gather_and_push_out, ground_snap, step_move};
 use crate::game::physics::narrow::overlaps_on_the_way;
@@ -12,21 +14,27 @@ use crate::game::settings::Settings;
 use crate::game::systems::player::walk_direction;
 use crate::game::time::FixedTime;
 
-/// The player entered a trigger (a non-solid hitbox).
+/// A body (the player) entered a trigger (a non-solid hitbox). Sent by a fixed step;
+/// every `FixedUpdate` and `Update` reader sees it once (see `build_schedules`).
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TriggerEntered {
     /// The trigger's entity.
     pub trigger: Entity,
+    /// The entity that entered it.
+    pub body: Entity,
 }
 
-/// The player left a trigger.
+/// A body left a trigger: moved out, or it or the trigger went. Read like
+/// [`TriggerEntered`].
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TriggerExited {
-    /// The trigger's entity.
+    /// The trigger's entity (despawned already, if its despawn is the exit).
     pub trigger: Entity,
+    /// The entity that left it (despawned already, if its despawn is the exit).
+    pub body: Entity,
 }
 
-/// Triggers the player overlapped after the last step, sorted.
+/// Triggers a body overlapped after the last step, sorted.
 #[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct TriggerContacts(pub Vec<Entity>);
 
@@ -174,52 +182,73 @@ fn respawn(player: &Player, body: &mut Body, velocity: &mut Velocity) {
     velocity.0 = DVec3::ZERO;
 }
 
-/// Emits [`TriggerEntered`] / [`TriggerExited`] when the player's box starts or stops
-/// overlapping a non-solid hitbox. A trigger the box passed through during the step
-/// (from its previous position to this one, in a straight line), though it overlaps it
-/// at neither end, gets both: a thin one crossed at speed is not missed.
+/// Emits [`TriggerEntered`] / [`TriggerExited`] when a body's box starts or stops
+/// overlapping a non-solid hitbox. A trigger the box passed through during the step,
+/// though it overlaps it at neither end, gets both: a thin one crossed at speed is not
+/// missed. The motion is relative: the body's less the trigger's (a trigger that moved
+/// across a standing player is entered and left too).
 pub fn detect_triggers(
     mut colliders: ResMut<Colliders>,
-    mut players: Query<(&Body, &mut TriggerContacts)>,
+    mut bodies: Query<(Entity, &Body, &mut TriggerContacts)>,
     mut entered: MessageWriter<TriggerEntered>,
     mut exited: MessageWriter<TriggerExited>,
 ) {
-    for (body, mut contacts) in &mut players {
-        let me = body.local_box();
-        let motion = (body.position - body.previous).as_vec3();
-        let start = me.translated(-motion);
-        let world = to_world(&me.union(&start), body.position);
-        let (mut now, mut crossed) = (Vec::new(), Vec::new());
-        colliders.for_each_near(body.position, &world.expanded(Vec3::splat(0.01)), |e, c| {
-            if c.solid {
-                return;
-            }
-            if c.aabb.overlaps(&me) {
-                now.push(e);
-            } else if overlaps_on_the_way(&start, motion, &c.aabb) {
-                crossed.push(e);
-            }
-        });
-        now.sort();
-        crossed.sort();
-        for &e in now.iter().filter(|e| contacts.0.binary_search(e).is_err()) {
-            entered.write(TriggerEntered { trigger: e });
+    for (body, state, mut contacts) in &mut bodies {
+        let motion = (state.position - state.previous).as_vec3();
+        let (now, crossed) = touched_triggers(&mut colliders, state, motion);
+        let new = |e: &&Entity| contacts.0.binary_search(e).is_err();
+        for &trigger in now.iter().filter(new) {
+            entered.write(TriggerEntered { trigger, body });
         }
         // Crossed from outside to outside: in and out within the step.
-        for &e in crossed
-            .iter()
-            .filter(|e| contacts.0.binary_search(e).is_err())
-        {
-            entered.write(TriggerEntered { trigger: e });
-            exited.write(TriggerExited { trigger: e });
+        for &trigger in crossed.iter().filter(new) {
+            entered.write(TriggerEntered { trigger, body });
+            exited.write(TriggerExited { trigger, body });
         }
-        for &e in contacts.0.iter().filter(|e| now.binary_search(e).is_err()) {
-            exited.write(TriggerExited { trigger: e });
+        for &trigger in contacts.0.iter().filter(|e| now.binary_search(e).is_err()) {
+            exited.write(TriggerExited { trigger, body });
         }
         if contacts.0 != now {
             contacts.0 = now;
         }
     }
+}
+
+/// The triggers `body`'s box overlaps now, and those it passed through this step
+/// without overlapping them at its end, each sorted. `motion` is the body's this step;
+/// against a trigger that moved too, the sweep is the relative motion, in the trigger's
+/// frame.
+fn touched_triggers(
+    colliders: &mut Colliders,
+    body: &Body,
+    motion: Vec3,
+) -> (Vec<Entity>, Vec<Entity>) {
+    let me = body.local_box();
+    let (mut now, mut crossed) = (Vec::new(), Vec::new());
+    let mut sort = |e: Entity, trigger: &Aabb, relative: Vec3| {
+        if trigger.overlaps(&me) {
+            now.push(e);
+        } else if overlaps_on_the_way(&me.translated(-relative), relative, trigger) {
+            crossed.push(e);
+        }
+    };
+    // Moved triggers may have crossed the body from anywhere: each is tested by itself,
+    // not found near the body's own path.
+    let mut moved = colliders.moved_triggers(body.position);
+    moved.sort_by_key(|m| m.0);
+    for &(e, trigger, trigger_motion) in &moved {
+        sort(e, &trigger, motion - trigger_motion);
+    }
+    let path = me.union(&me.translated(-motion));
+    let region = to_world(&path, body.position).expanded(Vec3::splat(0.01));
+    colliders.for_each_near(body.position, &region, |e, c| {
+        if !c.solid && moved.binary_search_by_key(&e, |m| m.0).is_err() {
+            sort(e, &c.aabb, motion);
+        }
+    });
+    now.sort();
+    crossed.sort();
+    (now, crossed)
 }
 
 /// Observer: a body whose [`TriggerContacts`] go (it is despawned, or they are
@@ -236,15 +265,19 @@ pub fn exit_triggers_of_removed_body(
         return;
     };
     for &trigger in &contacts.0 {
-        exited.write(TriggerExited { trigger });
+        exited.write(TriggerExited {
+            trigger,
+            body: removed.entity,
+        });
     }
 }
 
 /// Adds the trigger messages and the observer that ends a removed body's contacts to
 /// `world`.
 pub fn init_triggers(world: &mut World) {
-    world.init_resource::<Messages<TriggerEntered>>();
-    world.init_resource::<Messages<TriggerExited>>();
+    // Registered, so `message_update_system` swaps them (see `build_schedules`).
+    MessageRegistry::register_message::<TriggerEntered>(world);
+    MessageRegistry::register_message::<TriggerExited>(world);
     world.add_observer(exit_triggers_of_removed_body);
 }
 

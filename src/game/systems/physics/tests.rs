@@ -141,14 +141,19 @@ impl TriggerLog {
         }
     }
 
-    /// Takes in what the last steps sent.
+    /// Takes in what the last steps sent; every message names the player as its body.
     fn read(&mut self, sim: &Sim) {
         let w = &sim.game.world;
         let (entered, exited) = &mut self.cursors;
         let entered = entered.read(w.resource::<Messages<TriggerEntered>>());
-        self.entered.extend(entered.map(|m| m.trigger));
+        let entered: Vec<_> = entered.map(|m| (m.trigger, m.body)).collect();
         let exited = exited.read(w.resource::<Messages<TriggerExited>>());
-        self.exited.extend(exited.map(|m| m.trigger));
+        let exited: Vec<_> = exited.map(|m| (m.trigger, m.body)).collect();
+        for (trigger, body) in entered.iter().chain(&exited) {
+            assert_eq!(*body, sim.player, "{trigger:?}: the body is the player");
+        }
+        self.entered.extend(entered.iter().map(|m| m.0));
+        self.exited.extend(exited.iter().map(|m| m.0));
     }
 }
 
@@ -1007,6 +1012,46 @@ fn a_body_despawned_inside_a_trigger_exits_it() {
     sim.steps(2);
     log.read(&sim);
     assert_eq!(log.exited, vec![zone], "the despawn is an exit, sent once");
+}
+
+#[test]
+fn a_trigger_moving_across_a_standing_player_is_entered_and_left() {
+    // 0.1 m thick, moving along +z: slowly it overlaps the player for a while; fast
+    // (0.78 m a step against the 0.6 m body) its steps end at z −0.39 and +0.39,
+    // either side of the body, so it passes between two steps.
+    for (speed, slow) in [(2.0f32, true), (50.0, false)] {
+        let mut sim = Sim::new(64.0, Vec3::new(0.0, SKIN, 0.0));
+        let (lo, hi) = floor();
+        sim.solid(lo, hi);
+        let zone = sim.block(
+            Vec3::new(-1.0, 0.0, -2.0025),
+            Vec3::new(1.0, 2.0, -1.9025),
+            false,
+        );
+        sim.steps(2);
+        let mut log = TriggerLog::new(&sim);
+        let mut inside = 0;
+        for _ in 0..(4.0 * 64.0 / speed) as usize {
+            shift(&mut sim, zone, Vec3::Z * speed / 64.0);
+            sim.step();
+            log.read(&sim);
+            if log.entered.len() > log.exited.len() {
+                inside += 1;
+            }
+        }
+        let z = sim.game.world.get::<Transform>(zone).unwrap().translation.z;
+        assert!(z > 1.5, "{speed} m/s: moved past the player to z {z}");
+        assert!(
+            sim.body().position.length() < 0.05,
+            "{speed} m/s: the player stood"
+        );
+        assert_eq!(
+            (log.entered, log.exited),
+            (vec![zone], vec![zone]),
+            "{speed} m/s: entered and left once"
+        );
+        assert_eq!(inside > 0, slow, "{speed} m/s: inside for {inside} steps");
+    }
 }
 
 #[test]
