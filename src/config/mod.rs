@@ -88,13 +88,15 @@ pub fn parse_bytes(bytes: &[u8]) -> (Settings, Vec<String>) {
             continue;
         }
         let Some((key, value)) = line.split_once('=') else {
+            let line = crate::suggest::shown_name(line);
             warnings.push(format!("line {number}: expected key = value, got '{line}'"));
             continue;
         };
         let key = key.trim();
         if !SETTINGS.iter().any(|i| i.name == key) {
-            let hint =
-                closest_key(key).map_or(String::new(), |k| format!(" (did you mean '{k}'?)"));
+            let hint = crate::suggest::closest_name(key, SETTINGS.iter().map(|i| i.name))
+                .map_or(String::new(), |k| format!(" (did you mean '{k}'?)"));
+            let key = crate::suggest::shown_name(key);
             warnings.push(format!(
                 "line {number}: unknown setting '{key}'{hint}; ignored"
             ));
@@ -122,33 +124,6 @@ pub fn not_text(bytes: &[u8]) -> Option<&'static str> {
     let lines = edit::text_lines(bytes);
     let bad = lines.iter().filter(|l| l.is_none()).count();
     (bad * 2 > lines.len()).then_some("most of its lines are not UTF-8 text")
-}
-
-/// The valid setting name closest to `key` (edit distance ≤ 3), for typos.
-fn closest_key(key: &str) -> Option<&'static str> {
-    SETTINGS
-        .iter()
-        .map(|i| (edit_distance(key, i.name), i.name))
-        .filter(|(d, _)| *d <= 3)
-        .min()
-        .map(|(_, name)| name)
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let next = (row[j + 1] + 1)
-                .min(row[j] + 1)
-                .min(diagonal + usize::from(ca != *cb));
-            diagonal = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 /// What starts a settings file the game creates.
@@ -375,6 +350,14 @@ mod tests {
         );
         let (_, far) = parse("zzzzzzzzzz = 1\n");
         assert!(!far[0].contains("did you mean"), "{}", far[0]);
+        // A 10 MB key is not compared character by character (it took seconds).
+        let huge = format!("{} = 1\n", "x".repeat(10_000_000));
+        let (_, huge) = parse(&huge);
+        assert!(
+            huge.len() == 1 && huge[0].len() < 1000 && !huge[0].contains("did you mean"),
+            "{:.200}",
+            huge[0]
+        );
     }
 
     #[test]

@@ -387,7 +387,14 @@ impl fmt::Display for SettingError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Malformed(s) => write!(f, "expected key=value, got '{s}'"),
-            Self::UnknownKey(k) => write!(f, "unknown setting '{k}'"),
+            Self::UnknownKey(k) => {
+                write!(f, "unknown setting '{}'", crate::suggest::shown_name(k))?;
+                let names = super::SETTINGS.iter().map(|i| i.name);
+                match crate::suggest::closest_name(k, names) {
+                    Some(near) => write!(f, "; did you mean '{near}'?"),
+                    None => Ok(()),
+                }
+            }
             Self::BadValue { key, value, reason } => {
                 write!(f, "bad value '{value}' for setting '{key}': {reason}")
             }

@@ -104,3 +104,34 @@ fn the_cloud_layer_is_never_left_empty_by_a_slider() {
     s.keep_cloud_layer("cloud_bottom");
     assert_eq!(s, before);
 }
+
+#[test]
+fn shadow_resolution_rounds_to_the_nearer_power_of_two() {
+    let mut s = Settings::default();
+    for (given, kept) in [
+        ("256", 256.0),
+        ("1400", 1024.0),
+        ("1500", 2048.0),
+        ("4096", 4096.0),
+    ] {
+        s.set("shadow_resolution", given).unwrap();
+        assert_eq!(s.shadow_resolution, kept, "{given}");
+    }
+    assert!(
+        s.set("shadow_resolution", "8192").is_err(),
+        "still range-checked"
+    );
+    assert_eq!(super::nearest_power_of_two(f32::NAN), 1.0);
+    assert_eq!(super::nearest_power_of_two(0.0), 1.0);
+}
+
+#[test]
+fn an_unknown_key_on_the_command_line_gets_the_closest_name() {
+    let err = Settings::default()
+        .apply_assignment("exposur=3")
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("did you mean 'exposure'?"),
+        "{err}"
+    );
+}
