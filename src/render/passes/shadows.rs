@@ -260,8 +260,10 @@ impl ShadowPass {
         self.plan = ShadowFrame::plan(&settings, &scene.camera, frame.aspect(), lights);
         let layers = (self.plan.layers.len() as u32).max(1);
         // Grow to what is asked, but keep a bigger array rather than reallocate each
-        // time a spot light leaves the set.
-        let fits = self.allocated.0 == settings.resolution && self.allocated.1 >= layers;
+        // time a spot light leaves the set; one over twice the size asked is freed (a
+        // smaller resolution always is: 4096² × 8 layers is 512 MiB).
+        let fits = self.allocated.0 == settings.resolution
+            && (layers..=2 * layers).contains(&self.allocated.1);
         if !self.plan.layers.is_empty() && !fits {
             let (texture, views, maps) = Self::maps(gpu.device, settings.resolution, layers);
             (self.texture, self.layer_views, self.bindings.maps) = (texture, views, maps);

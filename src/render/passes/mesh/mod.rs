@@ -58,6 +58,9 @@ pub struct DrawStats {
 /// Pipelines and buffers of the forward pass.
 pub struct MeshPass {
     pipelines: MeshPipelines,
+    /// Frames the pipelines have been more general than needed (see
+    /// [`MeshVariant::settle`]).
+    calm_frames: u32,
     /// What the pipelines are built from, kept to rebuild them (another variant, a
     /// reloaded shader).
     pipeline_layout: wgpu::PipelineLayout,
@@ -173,6 +176,7 @@ impl MeshPass {
         let frame_group = Self::frame_group(device, &frame_layout, buffers, shadow);
         Self {
             pipelines,
+            calm_frames: 0,
             pipeline_layout: layout,
             depth_layout,
             shader,
@@ -424,7 +428,11 @@ impl Pass for MeshPass {
         for batch in &scene.batches {
             self.meshes.ensure(device, batch.shape, batch.kind);
         }
-        self.specialise(device, MeshVariant::of(scene));
+        let variant = self
+            .pipelines
+            .variant
+            .settle(MeshVariant::of(scene), &mut self.calm_frames);
+        self.specialise(device, variant);
     }
 
     fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>) {

@@ -6,6 +6,9 @@ use crate::render::extract::{BatchKind, InstanceRaw, RenderScene};
 use crate::render::lights::lights_fit_uniform;
 use crate::render::shadows::any_spot_maps;
 
+/// Frames a more general variant than needed is kept (see [`MeshVariant::settle`]).
+pub const RELAX_FRAMES: u32 = 60;
+
 /// What `mesh.wgsl` is compiled for: its `override` constants. Code a switch turns
 /// off is compiled out instead of skipped per pixel, which matters on a CPU rasterizer:
 /// llvmpipe runs both sides of a branch under a mask, so a debug view that is off, or
@@ -44,6 +47,32 @@ impl MeshVariant {
             pcf_grid: scene.shadows.pcf_grid.clamp(1, 4),
             uniform_lights: lights_fit_uniform(scene.lights.len()),
         }
+    }
+
+    /// The variant to draw this frame with, when `self` is built and the frame needs
+    /// `wanted`; `calm` counts the frames since a more general build stopped being
+    /// needed.
+    ///
+    /// Two switches have a side that draws every frame right: spot maps compiled in
+    /// (a frame without maps skips them) and lights read from the texture (always
+    /// written). Moving to that side happens at once; moving back only after
+    /// [`RELAX_FRAMES`] frames without need, so a spot light dimmed to nothing and back,
+    /// or a light count going over and under [`UNIFORM_LIGHTS`], rebuilds the pipelines
+    /// once, not on every frame it crosses.
+    ///
+    /// [`UNIFORM_LIGHTS`]: crate::render::lights::UNIFORM_LIGHTS
+    pub fn settle(self, wanted: Self, calm: &mut u32) -> Self {
+        let general = Self {
+            spot_maps: self.spot_maps || wanted.spot_maps,
+            uniform_lights: self.uniform_lights && wanted.uniform_lights,
+            ..wanted
+        };
+        if general == wanted || *calm >= RELAX_FRAMES {
+            *calm = 0;
+            return wanted;
+        }
+        *calm += 1;
+        general
     }
 
     /// The pipeline constants, by their names in `mesh.wgsl` (the prepass is
@@ -224,4 +253,52 @@ fn pipeline(
         multiview_mask: None,
         cache: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_switch_crossed_every_frame_rebuilds_once() {
+        let lean = MeshVariant {
+            spot_maps: false,
+            uniform_lights: true,
+            pcf_grid: 2,
+            ..Default::default()
+        };
+        let general = MeshVariant {
+            spot_maps: true,
+            uniform_lights: false,
+            ..lean
+        };
+        let (mut built, mut calm, mut builds) = (lean, 0, 0);
+        // A spot light dimmed to nothing and back, and a 129th light coming and going,
+        // on alternate frames.
+        for frame in 0..200 {
+            let wanted = if frame % 2 == 0 { general } else { lean };
+            let next = built.settle(wanted, &mut calm);
+            builds += u32::from(next != built);
+            built = next;
+        }
+        assert_eq!(builds, 1, "one rebuild to the general variant, then none");
+        // Once nothing needs it for long enough, the lean variant comes back.
+        for _ in 0..=RELAX_FRAMES {
+            built = built.settle(lean, &mut calm);
+        }
+        assert_eq!(built, lean);
+        // Any other switch is followed at once, keeping the general side.
+        let debug = MeshVariant {
+            light_debug: true,
+            ..lean
+        };
+        let mut calm = 0;
+        assert_eq!(
+            general.settle(debug, &mut calm),
+            MeshVariant {
+                light_debug: true,
+                ..general
+            }
+        );
+    }
 }
