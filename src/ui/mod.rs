@@ -138,9 +138,27 @@ impl Overlay {
         input: egui::RawInput,
         hud: HudStats,
     ) -> (UiFrame, egui::PlatformOutput) {
+        let settings = world.resource::<Settings>().clone();
+        // The light list is read only for a panel that is open or opens this frame:
+        // hidden, the overlay costs no walk over the lights.
+        let f1 = input.events.iter().any(|e| {
+            matches!(
+                e,
+                egui::Event::Key {
+                    key: egui::Key::F1,
+                    pressed: true,
+                    ..
+                }
+            )
+        });
+        let lights = if settings.ui || f1 {
+            light_rows(world)
+        } else {
+            Vec::new()
+        };
         let mut state = OverlayState {
-            settings: world.resource::<Settings>().clone(),
-            lights: light_rows(world),
+            settings,
+            lights,
             hud,
             problems: world
                 .get_resource::<Problems>()
@@ -341,6 +359,49 @@ mod tests {
         let settings = &harness.state().settings;
         assert_eq!(settings.exposure, 1.0);
         assert!(settings.bloom && settings.ui);
+    }
+
+    #[test]
+    fn a_long_light_list_lays_out_only_the_rows_in_view() {
+        let mut world = World::default();
+        let entity = world.spawn_empty().id();
+        let mut state = open_panel();
+        state.lights = (0..2000)
+            .map(|i| LightRow {
+                entity,
+                label: format!("point {i}"),
+                on: true,
+                intensity: 1.0,
+                color: [1.0; 3],
+            })
+            .collect();
+        let harness = harness(state);
+        let laid_out = harness.query_all_by_label_contains("point ").count();
+        assert!(
+            (1..=40).contains(&laid_out),
+            "{laid_out} of 2000 light rows laid out"
+        );
+    }
+
+    #[test]
+    fn the_shadow_resolution_slider_steps_through_powers_of_two() {
+        // Tall enough that the Shadows section is in view once opened.
+        let mut harness = Harness::builder()
+            .with_size(egui::vec2(1280.0, 4000.0))
+            .build_ui_state(
+                |ui, state: &mut OverlayState| overlay_ui(ui.ctx(), state),
+                open_panel(),
+            );
+        harness.run();
+        harness.get_by_label("Shadows").click_accesskit();
+        harness.run();
+        // The slider runs over the exponent: 10.6 is between 1024 and 2048.
+        slider(&harness, "shadow_resolution").set_value_accesskit(10.6);
+        harness.run();
+        assert_eq!(harness.state().settings.shadow_resolution, 2048.0);
+        slider(&harness, "shadow_resolution").set_value_accesskit(99.0);
+        harness.run();
+        assert_eq!(harness.state().settings.shadow_resolution, 4096.0);
     }
 
     #[test]

@@ -221,19 +221,28 @@ fn power_of_two_slider(value: &mut f32, min: f32, max: f32) -> egui::Slider<'_> 
     })
 }
 
+/// The light list, in a scroll area of its own that lays out only the rows in view
+/// (a stress scene has thousands of lights).
 fn lights(ui: &mut egui::Ui, state: &mut OverlayState) {
     if state.lights.is_empty() {
         ui.label("no lights in this scene");
+        return;
     }
-    for row in &mut state.lights {
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut row.on, &row.label);
-            ui.color_edit_button_rgb(&mut row.color);
-            ui.add(
-                egui::Slider::new(&mut row.intensity, 0.0..=4.0)
-                    .text("×")
-                    .clamping(egui::SliderClamping::Always),
-            );
+    let row_height = ui.spacing().interact_size.y;
+    egui::ScrollArea::vertical()
+        .id_salt("lights")
+        .max_height(row_height * 12.0)
+        .show_rows(ui, row_height, state.lights.len(), |ui, shown| {
+            for row in &mut state.lights[shown] {
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut row.on, &row.label);
+                    ui.color_edit_button_rgb(&mut row.color);
+                    ui.add(
+                        egui::Slider::new(&mut row.intensity, 0.0..=4.0)
+                            .text("×")
+                            .clamping(egui::SliderClamping::Always),
+                    );
+                });
+            }
         });
-    }
 }
