@@ -25,11 +25,17 @@ fn has_word(code: &str, word: &str) -> bool {
     })
 }
 
-/// The files under `src/<dir>` whose code (not comments) names `needle`.
+/// The files under `src/<dir>` (a folder, or `name.rs` for a file) whose code (not
+/// comments) names `needle`.
 fn mentioning(dir: &str, needle: &str) -> Vec<String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    rust_files(&root.join(dir), &mut files);
+    let at = root.join(dir);
+    if at.is_file() {
+        files.push(at);
+    } else {
+        rust_files(&at, &mut files);
+    }
     files
         .into_iter()
         .filter(|path| {
@@ -53,6 +59,45 @@ fn the_game_knows_no_window_library() {
         mentioning("game", "winit"),
         Vec::<String>::new(),
         "the key mapping lives with the window code (src/app.rs)"
+    );
+}
+
+#[test]
+fn the_game_imports_no_renderer_window_or_overlay() {
+    for needle in [
+        "crate::render",
+        "crate::app",
+        "crate::ui",
+        "crate::headless",
+    ] {
+        let offenders = mentioning("game", needle);
+        assert!(
+            offenders.is_empty(),
+            "game/ imports {needle}: {offenders:?}"
+        );
+    }
+}
+
+#[test]
+fn nothing_below_the_offscreen_session_imports_it() {
+    // `headless` runs `vidda render` on top of the game, the renderer and the files;
+    // a module under it that reached back up made the 21-file import cycle that
+    // `write_atomically` living in headless.rs once caused.
+    let below = [
+        "clouds", "config", "fs.rs", "game", "material", "mesh", "render", "scene", "ui",
+    ];
+    for dir in below {
+        for needle in ["crate::headless", "headless::"] {
+            let offenders = mentioning(dir, needle);
+            assert!(
+                offenders.is_empty(),
+                "{dir} imports headless: {offenders:?}"
+            );
+        }
+    }
+    assert!(
+        !mentioning("app.rs", "crate::headless").is_empty(),
+        "the check sees imports: the window does use it"
     );
 }
 

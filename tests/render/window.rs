@@ -188,6 +188,48 @@ fn panel_and_slider(x: &Xvfb, game: &mut Game) {
     game.wait("F1 closes the panel", SECONDS(20), |s| !s.panel);
 }
 
+/// A key let go while egui has the keyboard is still let go: hold W, click into the
+/// exposure's number box (egui now takes key events), release W, and the player stops.
+fn release_while_typing(x: &Xvfb, game: &mut Game) {
+    x.xdotool(&["key", "F1"]);
+    let open = game.wait("F1 opens the panel", SECONDS(20), |s| {
+        s.panel && s.exposure_slider.is_some()
+    });
+    let start = game.settle();
+    x.xdotool(&["keydown", "w"]);
+    game.wait("holding W walks", SECONDS(30), |s| {
+        horizontal(s.position, start.position) > 0.5
+    });
+    let [_, y0, x1, y1] = open.exposure_slider.unwrap_or_default().map(|v| v as u32);
+    let (bx, by) = ((x1 + 25).to_string(), ((y0 + y1) / 2).to_string());
+    x.xdotool(&[
+        "mousemove",
+        "--window",
+        &game.window,
+        &bx,
+        &by,
+        "click",
+        "1",
+    ]);
+    game.settle();
+    x.xdotool(&["keyup", "w"]);
+    game.settle();
+    let released = game.settle();
+    std::thread::sleep(Duration::from_secs(1));
+    let later = game.settle();
+    let drift = horizontal(later.position, released.position);
+    eprintln!("released while typing: {drift:.3} m walked in the second after");
+    assert!(
+        drift < 0.05,
+        "W was let go: the player walked on {drift:.2} m"
+    );
+    // Leave the number box, then close the panel.
+    x.xdotool(&["key", "Escape"]);
+    game.settle();
+    x.xdotool(&["key", "F1"]);
+    game.wait("F1 closes the panel", SECONDS(20), |s| !s.panel);
+}
+
 /// Editing the scene file while playing respawns it; the player stays put. A broken
 /// file is reported with its line and column and the old scene plays on.
 fn edit_scene(game: &mut Game, scene: &Path, text: &str) {
@@ -284,7 +326,7 @@ fn edit_shader(game: &mut Game, shaders: &Path) {
 }
 
 /// A resize reaches the game and the screenshot has the new size; minimised, the
-/// game neither draws nor simulates, and restored it goes on.
+/// game neither draws nor simulates, and restored it goes on; the same unmapped alone.
 fn resize_minimise_restore(x: &Xvfb, game: &mut Game) {
     x.xdotool(&["windowsize", &game.window, "400", "260"]);
     game.wait("the resize reaches the game", SECONDS(20), |s| {
@@ -329,6 +371,28 @@ fn resize_minimise_restore(x: &Xvfb, game: &mut Game) {
     game.wait("frames resume when restored", SECONDS(20), |s| {
         s.frame > frame + 2
     });
+
+    // Unmapped with no hidden state, as some tiling window managers leave a window on
+    // another workspace: nothing can be seen, so nothing is drawn either.
+    x.xdotool(&["windowunmap", &w]);
+    std::thread::sleep(Duration::from_secs(1));
+    let frozen = game.state().map(|s| s.frame);
+    let unmapped = cores_busy(game.pid(), SECONDS(2));
+    eprintln!("unmapped: {unmapped:.3} cores busy");
+    assert!(
+        unmapped < 0.1,
+        "unmapped, the game waits: {unmapped:.2} cores busy"
+    );
+    assert_eq!(
+        game.state().map(|s| s.frame),
+        frozen,
+        "no frames while unmapped"
+    );
+    x.xdotool(&["windowmap", &w]);
+    let frame = frozen.unwrap_or(0);
+    game.wait("frames resume when mapped", SECONDS(20), |s| {
+        s.frame > frame + 2
+    });
     let shown = cores_busy(game.pid(), SECONDS(2));
     eprintln!("restored: {shown:.3} cores busy");
     assert!(
@@ -370,6 +434,7 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     edit_shader(&mut game, &shaders);
     // Last before the window steps: the drag leaves a bright exposure.
     panel_and_slider(&x, &mut game);
+    release_while_typing(&x, &mut game);
     resize_minimise_restore(&x, &mut game);
 
     // The close button: WM_DELETE_WINDOW, as a window manager sends it.
