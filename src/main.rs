@@ -42,6 +42,12 @@ enum Command {
         #[command(subcommand)]
         suite: BenchSuite,
     },
+    /// List every setting: its name, group, default, values and what it does.
+    Settings {
+        /// As the Markdown table docs/settings.md holds.
+        #[arg(long)]
+        markdown: bool,
+    },
 }
 
 #[derive(clap::Args, Clone)]
@@ -240,6 +246,30 @@ fn run(cli: Cli) -> Result<(), RunError> {
         }
         Some(Command::Render(args)) => render(args, &cli.scene, &cli.sets),
         Some(Command::Bench { suite }) => bench(suite, &cli.scene, &cli.sets),
+        Some(Command::Settings { markdown }) => {
+            list_settings(markdown);
+            Ok(())
+        }
+    }
+}
+
+/// Prints every setting, as a Markdown table or as aligned text.
+fn list_settings(markdown: bool) {
+    if markdown {
+        print!("{}", vidda::game::settings::markdown_table());
+        return;
+    }
+    let defaults = Settings::default().to_map();
+    for info in vidda::game::settings::SETTINGS {
+        let default = defaults.get(info.name).map(ToString::to_string);
+        println!(
+            "{:<18} {:<9} {:<12} {:<28} {}",
+            info.name,
+            info.group,
+            default.unwrap_or_default(),
+            info.range_text(),
+            info.doc
+        );
     }
 }
 

@@ -1,81 +1,10 @@
-//! The settings panel: every setting of [`SETTINGS`], grouped, plus the light list.
+//! The settings panel: every setting of [`SETTINGS`], in its group, plus the light
+//! list.
 
 use crate::game::Settings;
 use crate::game::settings::{SETTINGS, SettingInfo, SettingKind};
 
 use super::OverlayState;
-
-/// Panel sections and the settings each holds, in order. A setting not listed here
-/// lands in "Other", so a new setting is never missing from the panel.
-const GROUPS: &[(&str, &[&str])] = &[
-    (
-        "Image",
-        &["exposure", "exposure_step", "tonemapper", "dither", "fov"],
-    ),
-    (
-        "Bloom",
-        &["bloom", "bloom_threshold", "bloom_knee", "bloom_intensity"],
-    ),
-    (
-        "Clouds",
-        &[
-            "clouds",
-            "cloud_shadows",
-            "cloud_range",
-            "cloud_range_step",
-            "cloud_coverage",
-            "cloud_density",
-            "cloud_bottom",
-            "cloud_top",
-            "wind_speed",
-            "wind_direction",
-            "cloud_steps",
-            "cloud_light_steps",
-            "cloud_resolution",
-        ],
-    ),
-    (
-        "Materials",
-        &[
-            "skybox",
-            "normal_maps",
-            "specular_maps",
-            "parallax",
-            "parallax_steps",
-            "ao_maps",
-        ],
-    ),
-    (
-        "Physics",
-        &[
-            "walk_speed",
-            "mouse_sensitivity",
-            "fixed_hz",
-            "gravity",
-            "jump_speed",
-            "coyote_time",
-            "jump_buffer",
-            "kill_height",
-            "step_height",
-        ],
-    ),
-    (
-        "Culling",
-        &["depth_prepass", "light_culling", "light_debug"],
-    ),
-    (
-        "Shadows",
-        &[
-            "shadows",
-            "shadow_resolution",
-            "shadow_distance",
-            "shadow_cascades",
-            "shadow_pcf",
-            "shadow_debug",
-        ],
-    ),
-    ("Overlay", &["ui", "hud"]),
-];
 
 /// Draws the panel window.
 pub fn show(ctx: &egui::Context, state: &mut OverlayState) {
@@ -107,28 +36,22 @@ pub fn control_id(name: &str) -> egui::Id {
 }
 
 fn contents(ui: &mut egui::Ui, state: &mut OverlayState) {
-    for (title, names) in GROUPS {
-        let open = matches!(*title, "Image" | "Bloom" | "Clouds");
-        egui::CollapsingHeader::new(*title)
+    // The sections in the order the settings list first names them.
+    let mut groups: Vec<&str> = Vec::new();
+    for info in SETTINGS {
+        if !groups.contains(&info.group) {
+            groups.push(info.group);
+        }
+    }
+    for title in groups {
+        let open = matches!(title, "Image" | "Bloom" | "Clouds");
+        egui::CollapsingHeader::new(title)
             .default_open(open)
             .show(ui, |ui| {
-                for name in *names {
-                    if let Some(info) = SETTINGS.iter().find(|i| i.name == *name) {
-                        setting(ui, &mut state.settings, info);
-                    }
+                for info in SETTINGS.iter().filter(|i| i.group == title) {
+                    setting(ui, &mut state.settings, info);
                 }
             });
-    }
-    let others: Vec<&SettingInfo> = SETTINGS
-        .iter()
-        .filter(|i| !GROUPS.iter().any(|(_, names)| names.contains(&i.name)))
-        .collect();
-    if !others.is_empty() {
-        egui::CollapsingHeader::new("Other").show(ui, |ui| {
-            for info in others {
-                setting(ui, &mut state.settings, info);
-            }
-        });
     }
     egui::CollapsingHeader::new("Lights")
         .default_open(true)

@@ -52,7 +52,8 @@ fn python_with_xlib() -> Option<&'static str> {
     })
 }
 
-/// The tools the window tests need, or why the test is skipped (printed).
+/// The tools the window tests need, or why the test is skipped (printed); with
+/// `VIDDA_REQUIRE_WINDOW=1` a missing tool fails the test instead.
 pub fn tools() -> Option<&'static str> {
     let mut missing: Vec<&str> = ["Xvfb", "xdotool", "xprop", "timeout"]
         .into_iter()
@@ -63,11 +64,15 @@ pub fn tools() -> Option<&'static str> {
         missing.push("python3-xlib");
     }
     if !missing.is_empty() {
-        eprintln!(
-            "skipped: the window test needs {} (apt-get install xvfb xdotool x11-utils \
-             python3-xlib)",
+        let why = format!(
+            "the window test needs {} (apt-get install xvfb xdotool x11-utils python3-xlib)",
             missing.join(", ")
         );
+        // CI sets it: a broken install must fail the run, not turn it green.
+        if std::env::var("VIDDA_REQUIRE_WINDOW").is_ok_and(|v| v == "1") {
+            panic!("{why}; VIDDA_REQUIRE_WINDOW=1 makes that a failure");
+        }
+        eprintln!("skipped: {why}");
     }
     python.filter(|_| missing.is_empty())
 }
