@@ -84,7 +84,15 @@ fn nothing_below_the_offscreen_session_imports_it() {
     // a module under it that reached back up made the 21-file import cycle that
     // `write_atomically` living in headless.rs once caused.
     let below = [
-        "clouds", "config", "fs.rs", "game", "material", "mesh", "render", "scene", "ui",
+        "clouds",
+        "config",
+        "fs.rs",
+        "game",
+        "material.rs",
+        "mesh",
+        "render",
+        "scene",
+        "ui",
     ];
     for dir in below {
         for needle in ["crate::headless", "headless::"] {

@@ -76,7 +76,7 @@ pub fn control_player(
 ///
 /// The sweep between two steps follows the straight chord from one end to the other,
 /// not the parabola: at 1 Hz a jump's chord passes up to about 1.2 m under its arc, so
-/// a thin bar there is not hit (the README's Physics section says so too).
+/// a thin bar there is not hit (docs/physics.md says so too).
 pub fn step_player(
     fixed: Res<FixedTime>,
     settings: Res<Settings>,
