@@ -284,7 +284,8 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
 // of every divisor × divisor block; every other pixel reprojects last frame's result
 // to where its cloud was then, undoing the camera's motion and the wind's. Rules: the
 // freshly marched pixel is always fresh; a pixel whose scene surface lies in front of
-// the layer has no cloud; a history lookup that falls off the last frame (fast turns,
+// the layer has no cloud, nor has one that the block's ray reached or went past
+// without meeting cloud; a history lookup that falls off the last frame (fast turns,
 // the screen edge) or a history not yet valid (first frame, resize) takes the block's
 // fresh value instead. A still camera thus converges to one jittered full-resolution
 // ray per pixel in divisor² frames. (Blending fresh rays into the history as well was
@@ -299,7 +300,8 @@ fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let block = vec2<i32>(pixel / divisor);
     let low = vec2<i32>(textureDimensions(cloud_color)) - vec2<i32>(1);
     let fresh = textureLoad(cloud_color, min(block, low), 0);
-    let cloud_t = textureLoad(cloud_depth, min(block, low), 0).y;
+    let ray = textureLoad(cloud_depth, min(block, low), 0).xy;
+    let cloud_t = ray.y;
     if all(pixel % divisor == vec2<u32>(u.temporal.xy)) {
         return fresh;
     }
@@ -307,7 +309,15 @@ fn fs_resolve(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let far_point = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
     let dir = normalize(far_point.xyz / far_point.w);
     let entry = slab_interval(u.camera.xyz, dir);
-    if scene_distance(vec2<i32>(pixel), dir) < entry.x || entry.y < entry.x {
+    let here = scene_distance(vec2<i32>(pixel), dir);
+    if here < entry.x || entry.y < entry.x {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    // The block's ray reached this surface, or ran on past it (a thin object it
+    // missed), and met no cloud before it: none is drawn there (see unmatched_cloud),
+    // neither that ray's cloud behind it nor history fetched where the wind took it.
+    let reached = ray.x >= here || depth_weight(min(here, 1e6), min(ray.x, 1e6)) >= NO_MATCH;
+    if reached && here < cloud_t {
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
     if steer(u.temporal.z) < 0.5 {
@@ -384,16 +394,65 @@ fn filtered_cross(image: texture_2d<f32>, pixel: vec2<i32>) -> vec4<f32> {
     return sum / total;
 }
 
+// What the composite knows of a pixel's 2×2 low-resolution rays for when none of
+// them stopped at its surface: the most similar one (ties to the nearer by bilinear
+// weight), and of those that ran on past the surface, how many and the nearest
+// distance at which one of them first met cloud.
+struct Unmatched {
+    similar: f32,
+    bilinear: f32,
+    color: vec4<f32>,
+    went_past: u32,
+    first_cloud: f32,
+};
+
+// `ray`: the texel's stop (x) and first cloud (y) distances; `here`: the pixel's.
+fn keep_nearest(
+    n: Unmatched, here: f32, ray: vec2<f32>, bilinear: f32, color: vec4<f32>,
+) -> Unmatched {
+    let similar = depth_weight(here, min(ray.x, 1e6));
+    var out = n;
+    if min(ray.x, 1e6) >= here {
+        out.went_past += 1u;
+        out.first_cloud = min(n.first_cloud, ray.y);
+    }
+    if similar > n.similar || (similar == n.similar && bilinear > n.bilinear) {
+        out.similar = similar;
+        out.bilinear = bilinear;
+        out.color = color;
+    }
+    return out;
+}
+
+// A pixel whose surface no low-resolution ray saw. The rays that ran on past it hold
+// the cloud behind it as well as in front. Where each of them met its first cloud
+// beyond this surface, nothing was found in front of it (within the march's own
+// sampling, as a full-resolution ray would find): no cloud. Otherwise the ray of the
+// most similar depth (nearest-depth upsampling), the least wrong of the four; only a
+// full-resolution march of this pixel would be right, at a march's cost.
+fn unmatched_cloud(n: Unmatched, here: f32) -> vec4<f32> {
+    if n.went_past > 0u && here < n.first_cloud {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    return n.color;
+}
+
 fn size_from_counts(full: vec2<f32>) -> vec2<f32> {
     let divisor = f32(max(u.counts.z, 1u));
     return max(ceil(full / divisor), vec2<f32>(1.0));
 }
 
+// Below this depth similarity (the depths ~40 % apart) a low-resolution ray stopped
+// at another surface than the pixel's.
+const NO_MATCH: f32 = 0.05;
+
 // Full resolution: the cross filter above where pixels are narrow, else the ray's own
-// texel. Lower ones, depth-aware upsampling: of the
-// 2×2 low-resolution texels around a pixel, those whose
-// ray stopped at about this pixel's distance count (bilinear weights × a depth
-// similarity), so a cloud never bleeds over the edge of an object in front of it.
+// texel. Lower ones, depth-aware upsampling: of the 2×2 low-resolution texels around a
+// pixel, those whose ray stopped at about this pixel's distance count (bilinear
+// weights × a depth similarity), so a cloud never bleeds over the edge of an object in
+// front of it. Where none did (an object thinner than the texels, which every ray went
+// past), renormalising those weights would paint the cloud behind it over it; see
+// unmatched_cloud.
 @fragment
 fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     start_pixel(pos);
@@ -412,17 +471,30 @@ fn fs_composite(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let near_point = u.inv_view_proj * vec4<f32>((pos.x / full.x) * 2.0 - 1.0, 1.0 - (pos.y / full.y) * 2.0, 1.0, 1.0);
     let dir = normalize(near_point.xyz / near_point.w);
-    let here = min(scene_distance(pixel, dir), 1e6);
+    let scene_t = scene_distance(pixel, dir);
+    // The march's own test at this pixel's depth: a surface in front of the layer (or
+    // a ray that misses it, or meets it beyond the range) has no cloud, exactly.
+    let slab = slab_interval(u.camera.xyz, dir);
+    if !(min(min(slab.y, u.shape.w), scene_t) > slab.x) {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    let here = min(scene_t, 1e6);
     var sum = vec4<f32>(0.0);
     var total = 0.0;
+    var nearest = Unmatched(-1.0, -1.0, vec4<f32>(0.0, 0.0, 0.0, 1.0), 0u, 1e30);
     for (var k = 0; k < 4; k++) {
         let o = vec2<i32>(k & 1, k >> 1);
         let q = clamp(vec2<i32>(base) + o, vec2<i32>(0), vec2<i32>(low) - vec2<i32>(1));
         let bilinear = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
-        let there = min(textureLoad(cloud_depth, q, 0).r, 1e6);
-        let w = bilinear * depth_weight(here, there) + 1e-5;
-        sum += w * textureLoad(cloud_color, q, 0);
+        let ray = textureLoad(cloud_depth, q, 0).rg;
+        let color = textureLoad(cloud_color, q, 0);
+        nearest = keep_nearest(nearest, here, ray, bilinear, color);
+        let w = bilinear * depth_weight(here, min(ray.x, 1e6)) + 1e-5;
+        sum += w * color;
         total += w;
+    }
+    if nearest.similar < NO_MATCH {
+        return unmatched_cloud(nearest, here);
     }
     let c = sum / total;
     // Blended as hdr · a + rgb: the scene behind, dimmed by the cloud, plus its light.

@@ -12,7 +12,7 @@ use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
 use vidda::scene::{EntityDesc, SceneDesc, default_scene, spawn_scene};
 
 /// The default scene's sun and sky with nothing else in it, looking up at `pitch`.
-fn open_sky(pitch_degrees: f32) -> SceneDesc {
+pub(crate) fn open_sky(pitch_degrees: f32) -> SceneDesc {
     let mut scene = default_scene();
     scene
         .entities
@@ -236,7 +236,7 @@ fn from_inside_and_above_the_layer_the_gpu_still_matches_the_model() {
     let settings = reference_settings();
     let (bottom, top) = (settings.cloud_bottom, settings.cloud_top);
     // Inside: the ray starts in the slab (t0 = 0), looking level and a little up.
-    let mut inside = open_sky(10.0);
+    let mut inside = open_sky(-20.0);
     inside.spawn = Vec3::new(0.0, 0.5 * (bottom + top), 0.0);
     // Above: looking down through the layer's top.
     let mut above = open_sky(-40.0);
@@ -258,7 +258,7 @@ fn from_inside_and_above_the_layer_the_gpu_still_matches_the_model() {
     }
 }
 
-fn tall_box(at: Vec3, size: Vec3) -> EntityDesc {
+pub(crate) fn tall_box(at: Vec3, size: Vec3) -> EntityDesc {
     EntityDesc {
         casts_shadow: true,
         light_shadows: true,
@@ -270,11 +270,21 @@ fn tall_box(at: Vec3, size: Vec3) -> EntityDesc {
     }
 }
 
-fn render(scene: SceneDesc, settings: Settings, (w, h): (u32, u32)) -> image::RgbaImage {
+pub(crate) fn render(scene: SceneDesc, settings: Settings, size: (u32, u32)) -> image::RgbaImage {
+    render_frames(scene, settings, size, 1)
+}
+
+/// The last of `frames` frames of `scene`, without bloom and dither.
+pub(crate) fn render_frames(
+    scene: SceneDesc,
+    settings: Settings,
+    (w, h): (u32, u32),
+    frames: u32,
+) -> image::RgbaImage {
     let opts = RenderOptions {
         width: w,
         height: h,
-        frames: 1,
+        frames,
         dt: 1.0 / 60.0,
         scene,
         input: None,

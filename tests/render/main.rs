@@ -3,6 +3,7 @@
 
 mod cli;
 mod clouds;
+mod clouds_thin;
 mod clusters;
 mod compare;
 mod gameplay;
