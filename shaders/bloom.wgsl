@@ -1,5 +1,6 @@
 // Bloom as a mip chain (Jimenez, "Next Generation Post Processing in Call of Duty:
-// Advanced Warfare", SIGGRAPH 2014): a 13-tap downsample from the HDR image into
+// Advanced Warfare", SIGGRAPH 2014): above a 3:1 ratio, first an exact box reduction
+// of the HDR image to twice mip 0's size (fs_reduce); then a 13-tap downsample into
 // mip 0 (with sanitising, a Karis average against fireflies and the soft-knee bright
 // pass), 13-tap downsamples mip by mip, then 3×3 tent upsamples added back up the
 // chain, and mip 0 added onto the HDR image. Every filter's weights sum to 1, so each
@@ -15,6 +16,8 @@ struct Params {
     weight: f32,
     // 1: the prefilter uses the Karis average (firefly reduction).
     karis: u32,
+    // fs_reduce: HDR texels per reduced texel, x and y (≥ 3 where it runs).
+    footprint: vec2<f32>,
 };
 
 @group(0) @binding(0) var source: texture_2d<f32>;
@@ -40,16 +43,71 @@ fn tap(uv: vec2<f32>) -> vec3<f32> {
     return textureSampleLevel(source, linear_clamp, uv, 0.0).rgb;
 }
 
-fn is_finite3(c: vec3<f32>) -> bool {
-    // Bit test: NaN and inf have an all-ones exponent; `x != x` may be folded away.
-    let e = vec3<u32>(0x7f800000u);
-    return all((bitcast<vec3<u32>>(c) & e) != e);
+fn is_nan3(c: vec3<f32>) -> vec3<bool> {
+    // Bit test (an all-ones exponent and a mantissa that is not 0): `x != x` may be
+    // folded away.
+    return (bitcast<vec3<u32>>(c) & vec3<u32>(0x7fffffffu)) > vec3<u32>(0x7f800000u);
 }
 
-// A NaN or inf texel contributes nothing; negatives are clamped to 0 and the rest to
-// the f16 range, so one broken pixel can neither spread nor poison the chain.
+// One texel made safe to filter: NaN contributes nothing, negatives (−inf too) are
+// 0, and anything brighter than the largest half-float, +inf too, is that: a +inf
+// texel in a glow is the brightest texel there, not a hole. Applied per texel before
+// any filtering, since a bilinear tap that touches +inf is itself inf (or NaN).
 fn sanitise(c: vec3<f32>) -> vec3<f32> {
-    return select(vec3<f32>(0.0), clamp(c, vec3<f32>(0.0), vec3<f32>(65504.0)), is_finite3(c));
+    return select(clamp(c, vec3<f32>(0.0), vec3<f32>(65504.0)), vec3<f32>(0.0), is_nan3(c));
+}
+
+fn sane_texel(at: vec2<i32>) -> vec3<f32> {
+    return sanitise(textureLoad(source, at, 0).rgb);
+}
+
+// The bilinear tap `tap(uv)` built from four sanitised texels (clamped to the edge,
+// like the sampler), so a broken texel counts with its own weight only.
+fn sane_tap(uv: vec2<f32>) -> vec3<f32> {
+    let size = vec2<i32>(textureDimensions(source));
+    let p = uv * vec2<f32>(size) - 0.5;
+    let f = p - floor(p);
+    let i = vec2<i32>(floor(p));
+    let last = size - vec2<i32>(1);
+    let a = sane_texel(clamp(i, vec2<i32>(0), last));
+    let b = sane_texel(clamp(i + vec2<i32>(1, 0), vec2<i32>(0), last));
+    let c = sane_texel(clamp(i + vec2<i32>(0, 1), vec2<i32>(0), last));
+    let d = sane_texel(clamp(i + vec2<i32>(1, 1), vec2<i32>(0), last));
+    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+}
+
+// How much of source texel `i` lies inside the footprint [lo, hi) (texel units).
+fn overlap(i: f32, lo: f32, hi: f32) -> f32 {
+    return max(min(i + 1.0, hi) - max(i, lo), 0.0);
+}
+
+// The exact mean of the HDR image over this texel's footprint: every texel it
+// overlaps, weighted by the overlapping area, each sanitised. Its target is twice
+// mip 0's size, so the prefilter after it runs at the 2:1 ratio its 13 taps are made
+// for (on texel corners, where every texel counts the same). Why this reduction: it
+// is exact at any ratio and reads the HDR image from memory once (its ≤ (r + 1)²
+// loads per texel, 36 at 4K, overlap the neighbours' in the cache). A chain of 2:1
+// bilinear steps fetches a quarter as often but is exact only for even sizes, mixes
+// a +inf texel in before it can be clamped and writes a half-size image per step; a
+// compute reduction in shared memory loads each texel once, but at 4K the ~17 M
+// loads here are some tens of µs of GPU time (an estimate from texture rates).
+@fragment
+fn fs_reduce(in: Fullscreen) -> @location(0) vec4<f32> {
+    let r = params.footprint;
+    let size = vec2<f32>(textureDimensions(source));
+    let lo = floor(in.clip.xy) * r;
+    let hi = min(lo + r, size);
+    var sum = vec3<f32>(0.0);
+    var total = 0.0;
+    for (var y = floor(lo.y); y < hi.y; y += 1.0) {
+        let wy = overlap(y, lo.y, hi.y);
+        for (var x = floor(lo.x); x < hi.x; x += 1.0) {
+            let w = wy * overlap(x, lo.x, hi.x);
+            sum += w * sane_texel(vec2<i32>(i32(x), i32(y)));
+            total += w;
+        }
+    }
+    return vec4<f32>(sum / max(total, 1e-6), 1.0);
 }
 
 fn luma(c: vec3<f32>) -> f32 {
@@ -72,25 +130,24 @@ struct Taps {
     boxes: array<vec3<f32>, 5>,
 };
 
+const OFFSETS = array<vec2<f32>, 13>(
+    vec2<f32>(-2.0, -2.0), vec2<f32>(0.0, -2.0), vec2<f32>(2.0, -2.0),
+    vec2<f32>(-2.0, 0.0), vec2<f32>(0.0, 0.0), vec2<f32>(2.0, 0.0),
+    vec2<f32>(-2.0, 2.0), vec2<f32>(0.0, 2.0), vec2<f32>(2.0, 2.0),
+    vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(-1.0, 1.0), vec2<f32>(1.0, 1.0),
+);
+
+// `sane`: the source may hold broken texels (the prefilter), so each tap is built
+// from sanitised texels; the chain's own mips are clean and use the sampler.
 fn thirteen_taps(uv: vec2<f32>, sane: bool) -> Taps {
     let t = 1.0 / vec2<f32>(textureDimensions(source));
     var s: array<vec3<f32>, 13>;
-    s[0] = tap(uv + t * vec2<f32>(-2.0, -2.0));
-    s[1] = tap(uv + t * vec2<f32>(0.0, -2.0));
-    s[2] = tap(uv + t * vec2<f32>(2.0, -2.0));
-    s[3] = tap(uv + t * vec2<f32>(-2.0, 0.0));
-    s[4] = tap(uv);
-    s[5] = tap(uv + t * vec2<f32>(2.0, 0.0));
-    s[6] = tap(uv + t * vec2<f32>(-2.0, 2.0));
-    s[7] = tap(uv + t * vec2<f32>(0.0, 2.0));
-    s[8] = tap(uv + t * vec2<f32>(2.0, 2.0));
-    s[9] = tap(uv + t * vec2<f32>(-1.0, -1.0));
-    s[10] = tap(uv + t * vec2<f32>(1.0, -1.0));
-    s[11] = tap(uv + t * vec2<f32>(-1.0, 1.0));
-    s[12] = tap(uv + t * vec2<f32>(1.0, 1.0));
-    if sane {
-        for (var i = 0; i < 13; i++) {
-            s[i] = sanitise(s[i]);
+    for (var i = 0; i < 13; i++) {
+        let at = uv + t * OFFSETS[i];
+        if sane {
+            s[i] = sane_tap(at);
+        } else {
+            s[i] = tap(at);
         }
     }
     var out: Taps;

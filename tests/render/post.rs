@@ -100,7 +100,7 @@ fn bloom(threshold: f32, knee: f32, intensity: f32) -> BloomParams {
 }
 
 /// The soft-knee bright pass in f64 (the shader's formula, written independently).
-fn bright_pass(c: [f64; 3], threshold: f64, knee: f64) -> [f64; 3] {
+pub(crate) fn bright_pass(c: [f64; 3], threshold: f64, knee: f64) -> [f64; 3] {
     let b = c[0].max(c[1]).max(c[2]);
     let k = (knee * threshold).max(1e-5);
     let soft = (b - threshold + k).clamp(0.0, 2.0 * k);
@@ -110,7 +110,7 @@ fn bright_pass(c: [f64; 3], threshold: f64, knee: f64) -> [f64; 3] {
 }
 
 /// A smooth blob of peak `peak` and width `sigma` px centred in a `w × h` image.
-fn blob(w: u32, h: u32, peak: f32, sigma: f32) -> Vec<[f32; 3]> {
+pub(crate) fn blob(w: u32, h: u32, peak: f32, sigma: f32) -> Vec<[f32; 3]> {
     let (cx, cy) = (w as f32 / 2.0, h as f32 / 2.0);
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
@@ -162,7 +162,8 @@ fn an_inf_and_a_nan_pixel_spread_nothing() {
     let clean = blob(w, h, 20.0, 8.0);
     let mut broken = clean.clone();
     let (inf, nan) = (5 * w as usize + 5, 80 * w as usize + 150);
-    broken[inf] = [f32::INFINITY; 3];
+    // −inf: +inf is the brightest half-float instead, and glows (tests/render/bloom.rs).
+    broken[inf] = [f32::NEG_INFINITY; 3];
     broken[nan] = [f32::NAN, 0.0, 0.0];
     let params = scene(bloom(1.0, 0.5, 1.0), ToneCurve::Exponential, 1.0);
     let (reference, _) = post.run(&clean, &params);

@@ -2,11 +2,18 @@
 //! `shaders/bloom.wgsl`), added onto the HDR image before tone mapping.
 //!
 //! Mip 0 is [`MIP0_HEIGHT`] texels high whatever the output size, so the glow reaches
-//! the same fraction of the screen at 320×180 and at 4K.
+//! the same fraction of the screen at 320×180 and at 4K. The 13 taps of the first
+//! downsample span ±3 HDR texels: up to about 3:1 (720p is 2.8:1) every texel of a
+//! mip-0 texel's footprint reaches them, beyond it more and more fall between them (at
+//! 4K, 8.4:1, most). Above 3:1 an exact box reduction to twice mip 0's size runs first
+//! (see [`reduction_size`]); a one-pixel point then adds the same light wherever it
+//! is. Below, its share still varies with where it falls between the taps (measured
+//! 0.52–1.03 of its light at 1280×720, threshold 0, no Karis average); reducing there
+//! too would make it exact, but change the images of 720p and below.
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass};
+use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, Target};
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
@@ -25,6 +32,9 @@ struct Params {
     knee: f32,
     weight: f32,
     karis: u32,
+    /// HDR texels per reduced texel, x and y (the reduction only).
+    footprint: [f32; 2],
+    pad: [f32; 2],
 }
 
 /// Size of mip 0 and the mip count for an output of `size`, keeping the output's
@@ -43,10 +53,29 @@ pub fn chain_size(size: (u32, u32), max_dim: u32) -> ((u32, u32), u32) {
     ((w, h), mips)
 }
 
+/// Size of the box reduction that runs before the prefilter for an output of `size`
+/// whose mip 0 is `mip0`: twice mip 0, where the output is more than 3 texels per
+/// mip-0 texel on either axis; `None` (the prefilter reads the HDR image) elsewhere,
+/// which keeps the images of 1280×720 and below as they were.
+pub fn reduction_size(size: (u32, u32), mip0: (u32, u32)) -> Option<(u32, u32)> {
+    let beyond = |out: u32, mip: u32| out > 3 * mip.max(1);
+    (beyond(size.0, mip0.0) || beyond(size.1, mip0.1)).then_some((2 * mip0.0, 2 * mip0.1))
+}
+
+/// The reduced HDR image and the bind group that reads the HDR image into it.
+struct Reduction {
+    view: wgpu::TextureView,
+    group: wgpu::BindGroup,
+    /// HDR texels per reduced texel, x and y.
+    footprint: [f32; 2],
+}
+
 /// The chain texture, a view per mip, and the bind groups that read each level.
 struct Chain {
     mips: Vec<wgpu::TextureView>,
-    /// Reads the HDR image (prefilter into mip 0).
+    /// The box reduction in front of the prefilter, above a 3:1 ratio.
+    reduction: Option<Reduction>,
+    /// Reads the HDR image, or the reduction where there is one (prefilter into mip 0).
     prefilter: wgpu::BindGroup,
     /// `down[i]` reads mip i: the downsample into mip i + 1 and the upsample onto
     /// mip i − 1 both use it.
@@ -56,6 +85,7 @@ struct Chain {
 
 /// Pipelines, the chain and the parameters of the bloom pass.
 pub struct BloomPass {
+    reduce: wgpu::RenderPipeline,
     prefilter: wgpu::RenderPipeline,
     downsample: wgpu::RenderPipeline,
     upsample: wgpu::RenderPipeline,
@@ -98,7 +128,7 @@ impl BloomPass {
                 util::uniform_entry(2, false, wgpu::ShaderStages::FRAGMENT),
             ],
         });
-        let [prefilter, downsample, upsample, composite] =
+        let [reduce, prefilter, downsample, upsample, composite] =
             Self::pipelines(device, &shader, &layout);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("bloom sampler"),
@@ -115,6 +145,7 @@ impl BloomPass {
         let max_dim = device.limits().max_texture_dimension_2d;
         let chain = build_chain(device, &layout, &sampler, &params, frame, max_dim);
         Self {
+            reduce,
             prefilter,
             downsample,
             upsample,
@@ -128,12 +159,12 @@ impl BloomPass {
         }
     }
 
-    /// The prefilter, downsample, upsample and composite pipelines from `shader`.
+    /// The reduce, prefilter, downsample, upsample and composite pipelines from `shader`.
     fn pipelines(
         device: &wgpu::Device,
         shader: &wgpu::ShaderModule,
         layout: &wgpu::BindGroupLayout,
-    ) -> [wgpu::RenderPipeline; 4] {
+    ) -> [wgpu::RenderPipeline; 5] {
         let pipeline = |label, entry, format, blend| {
             util::fullscreen_pipeline(
                 device,
@@ -150,6 +181,7 @@ impl BloomPass {
             )
         };
         [
+            pipeline("bloom reduce", "fs_reduce", BLOOM_FORMAT, None),
             pipeline("bloom prefilter", "fs_prefilter", BLOOM_FORMAT, None),
             pipeline("bloom downsample", "fs_downsample", BLOOM_FORMAT, None),
             pipeline(
@@ -244,8 +276,21 @@ fn build_chain(
             ],
         })
     };
+    let reduction = reduction_size(frame.size, (w, h)).map(|(rw, rh)| {
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let target = Target::new(device, "bloom reduction", (rw, rh), BLOOM_FORMAT, usage);
+        Reduction {
+            group: group(&frame.hdr.view),
+            footprint: [
+                frame.size.0 as f32 / rw as f32,
+                frame.size.1 as f32 / rh as f32,
+            ],
+            view: target.view,
+        }
+    });
     Chain {
-        prefilter: group(&frame.hdr.view),
+        prefilter: group(reduction.as_ref().map_or(&frame.hdr.view, |r| &r.view)),
+        reduction,
         down: views.iter().map(group).collect(),
         composite: group(&views[0]),
         mips: views,
@@ -282,6 +327,12 @@ impl Pass for BloomPass {
             // Each level holds the image's energy once; mip 0 ends as their sum.
             weight: finite_or(bloom.intensity, 0.0).max(0.0) / self.mip_count() as f32,
             karis: self.karis as u32,
+            footprint: self
+                .chain
+                .reduction
+                .as_ref()
+                .map_or([1.0; 2], |r| r.footprint),
+            pad: [0.0; 2],
         };
         gpu.queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
@@ -291,13 +342,23 @@ impl Pass for BloomPass {
         let chain = &self.chain;
         let last = chain.mips.len() - 1;
         let mip0 = &chain.mips[0];
+        if let Some(reduction) = &chain.reduction {
+            Self::draw(
+                ctx,
+                "bloom reduce",
+                &reduction.view,
+                &self.reduce,
+                &reduction.group,
+                (true, (true, false)),
+            );
+        }
         Self::draw(
             ctx,
             "bloom prefilter",
             mip0,
             &self.prefilter,
             &chain.prefilter,
-            (true, (true, false)),
+            (true, (chain.reduction.is_none(), false)),
         );
         for level in 1..=last {
             Self::draw(
@@ -343,6 +404,7 @@ impl Pass for BloomPass {
             Self::pipelines(device, shader.module, &self.layout)
         })?;
         [
+            self.reduce,
             self.prefilter,
             self.downsample,
             self.upsample,
@@ -375,5 +437,21 @@ mod tests {
             7,
             "a 0×0 size is treated as 1×1"
         );
+    }
+
+    #[test]
+    fn the_reduction_runs_only_above_three_hdr_texels_per_mip0_texel() {
+        let at = |size| reduction_size(size, chain_size(size, 8192).0);
+        assert_eq!(at((1280, 720)), None, "720p keeps reading the HDR image");
+        assert_eq!(at((320, 180)), None);
+        assert_eq!(at((1920, 1080)), Some((910, 512)));
+        assert_eq!(at((3840, 2160)), Some((910, 512)), "twice mip 0 (455×256)");
+        assert_eq!(
+            at((2000, 3)),
+            None,
+            "a strip whose mip 0 is larger than itself"
+        );
+        assert_eq!(at((3, 2000)), Some((2, 512)), "a tall strip, by its height");
+        assert_eq!(at((0, 0)), None);
     }
 }
