@@ -4,6 +4,7 @@ pub mod components;
 pub mod input;
 pub mod materials;
 pub mod physics;
+pub mod player;
 pub mod schedule;
 pub mod settings;
 pub mod systems;
@@ -15,6 +16,7 @@ use bevy_ecs::prelude::*;
 pub use components::*;
 pub use input::{Input, Key};
 pub use materials::{MapSlot, MaterialDesc, MaterialMaps, Materials};
+pub use player::player_bundle;
 pub use schedule::{FixedUpdate, Startup, Update};
 pub use settings::Settings;
 pub use time::{FixedTime, Time};
@@ -129,11 +131,8 @@ mod tests {
             gravity: 0.0,
             ..Settings::default()
         });
-        game.world.spawn(crate::scene::player_bundle(
-            Vec3::new(0.0, 0.0, 5.0),
-            0.0,
-            0.0,
-        ));
+        game.world
+            .spawn(player_bundle(Vec3::new(0.0, 0.0, 5.0), 0.0, 0.0));
         game
     }
 

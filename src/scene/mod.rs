@@ -17,10 +17,8 @@ pub use builtin::{
     stress_scene,
 };
 
-use crate::game::systems::physics::TriggerContacts;
 use crate::game::{
-    Body, Camera, Grounded, Hitbox, Light, LightKind, Look, MaterialDesc, MaterialId, Materials,
-    Mesh, Player, Shape, Transform, Velocity,
+    Hitbox, Light, LightKind, MaterialDesc, MaterialId, Materials, Mesh, Shape, Transform,
 };
 
 /// One entity to spawn: every part optional except its transform.
@@ -258,30 +256,6 @@ fn check_direction(d: Vec3) -> Result<(), String> {
     }
 }
 
-/// Every component the player entity carries, standing at `spawn`.
-pub fn player_bundle(spawn: Vec3, yaw: f32, pitch: f32) -> impl Bundle {
-    (
-        (
-            Player {
-                spawn,
-                eye_height: 1.7,
-            },
-            Transform::from_translation(spawn),
-            Body::new(spawn.as_dvec3()),
-            Velocity::default(),
-            Grounded(false),
-        ),
-        (
-            Look {
-                yaw,
-                pitch: pitch.clamp(-Look::MAX_PITCH, Look::MAX_PITCH),
-            },
-            Camera { near: 0.05 },
-            TriggerContacts::default(),
-        ),
-    )
-}
-
 /// The folder textures and scenes are read from: `$VIDDA_ASSETS`, else `./assets` if it
 /// exists, else the `assets` folder of the source tree this binary was built from.
 pub fn assets_dir() -> std::path::PathBuf {
@@ -360,7 +334,7 @@ pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
     desc.validate()?;
     spawn_entities(world, desc);
     world.spawn((
-        player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch),
+        crate::game::player_bundle(desc.spawn, desc.spawn_yaw, desc.spawn_pitch),
         SceneEntity,
     ));
     Ok(())
@@ -403,7 +377,7 @@ fn spawn_entities(world: &mut World, desc: &SceneDesc) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::{Attenuation, LightColors};
+    use crate::game::{Attenuation, LightColors, Player};
 
     fn light(kind: LightKind) -> EntityDesc {
         EntityDesc {

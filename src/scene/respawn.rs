@@ -4,7 +4,8 @@
 
 use bevy_ecs::prelude::*;
 
-use super::{SceneDesc, SceneEntity, player_bundle, spawn_entities};
+use super::{SceneDesc, SceneEntity, spawn_entities};
+use crate::game::player_bundle;
 use crate::game::{Materials, Player};
 
 /// Validates `desc`, then despawns the entities the last scene spawned (those marked

@@ -164,8 +164,8 @@ pub(super) fn print_integrators(rows: &[IntegratorRow]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::player_bundle;
     use crate::game::{Game, Hitbox, Key, Settings, Transform};
-    use crate::scene::player_bundle;
 
     #[test]
     fn every_row_is_measured_from_the_steps_and_the_exact_one_misses_only_by_sampling() {

@@ -21,8 +21,8 @@ use crate::fs::write_atomically;
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::colliders::to_local;
 use crate::game::physics::controller::SKIN;
+use crate::game::player_bundle;
 use crate::game::{Body, Game, Hitbox, Key, Look, Settings, Transform, Velocity};
-use crate::scene::player_bundle;
 
 /// Options of `vidda bench physics`.
 #[derive(clap::Args, Clone, Debug)]

@@ -11,8 +11,8 @@ use serde::Serialize;
 use crate::bench::broad::SplitMix;
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::controller::SKIN;
+use crate::game::player_bundle;
 use crate::game::{Body, Game, Hitbox, Key, Look, Settings, Transform, Velocity};
-use crate::scene::player_bundle;
 use worlds::make_trial;
 
 /// What a tunnelling trial aims the player at.
