@@ -359,7 +359,8 @@ impl Running {
             }
         };
         let output = Output::of(&frame.texture);
-        let (commands, _stats) = self.renderer.encode(&inputs, &output);
+        let (commands, stats) = self.renderer.encode(&inputs, &output);
+        self.hud.culling = Some((stats.scene, stats.shadows));
         self.renderer.submit(commands);
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);

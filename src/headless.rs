@@ -9,6 +9,7 @@ use serde::Serialize;
 use crate::game::input::InputScript;
 use crate::game::settings::SettingValue;
 use crate::game::{Game, Settings};
+use crate::render::culling::CullStats;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::texture::TextureLoad;
 use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer, UiFrame};
@@ -154,6 +155,11 @@ pub struct RenderReport {
     pub draw_calls: u32,
     /// Triangles in the last frame.
     pub triangles: u64,
+    /// The last frame's scene pass: instances and triangles drawn and culled.
+    pub scene_culling: CullStats,
+    /// The same over every shadow map layer the last frame drew (a spot light's map
+    /// that still held was not drawn, and counts nothing).
+    pub shadow_culling: CullStats,
     /// Fixed steps run in total.
     pub fixed_steps: u64,
     /// Times lights were uploaded over the run.
@@ -319,6 +325,8 @@ impl Session {
         self.renderer.submit(commands);
         samples.encode_submit.push(ms(t));
         (report.draw_calls, report.triangles) = (stats.draw_calls, stats.triangles);
+        (report.scene_culling, report.shadow_culling) = (stats.scene, stats.shadows);
+        self.hud.culling = Some((stats.scene, stats.shadows));
         gpu.wait_idle().map_err(RunError::Gpu)?;
         samples.frame_total.push(ms(start));
         self.hud.push_frame(ms(start) as f32);

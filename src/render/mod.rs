@@ -6,6 +6,7 @@
 //! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
 
 pub mod clusters;
+pub mod culling;
 pub mod data_texture;
 pub mod extract;
 pub mod gpu;
@@ -286,7 +287,9 @@ impl Renderer {
         if let Some(timer) = self.timer.as_ref().filter(|_| timing) {
             timer.resolve(&mut encoder);
         }
-        (encoder.finish(), self.passes.mesh.stats)
+        let mut stats = self.passes.mesh.stats;
+        stats.shadows = self.passes.shadows.stats;
+        (encoder.finish(), stats)
     }
 
     /// Submits recorded work and starts reading its GPU times back.

@@ -7,6 +7,7 @@ use bevy_ecs::prelude::*;
 
 use crate::game::systems::physics::TriggerContacts;
 use crate::game::{Body, Grounded, Player, Settings, Velocity};
+use crate::render::culling::CullStats;
 
 /// Seconds of frame times the graph keeps.
 pub const HISTORY_SECONDS: f32 = 5.0;
@@ -28,6 +29,8 @@ pub struct HudStats {
     pub grounded: bool,
     /// The trigger zones the player is in (entity ids), empty when none.
     pub zones: Vec<String>,
+    /// What the last frame's scene pass and shadow maps drew and culled.
+    pub culling: Option<(CullStats, CullStats)>,
 }
 
 impl HudStats {
@@ -115,6 +118,10 @@ pub fn show(ctx: &egui::Context, stats: &HudStats, settings: &Settings) {
                 "airborne"
             };
             ui.monospace(format!("{ground}  zone: {zone}"));
+            if let Some((scene, shadows)) = stats.culling {
+                ui.monospace(culling_line("scene", scene));
+                ui.monospace(culling_line("shadows", shadows));
+            }
             ui.monospace(format!(
                 "exposure {:.2} (Q/E)  cloud range {:.0} m (1/2)",
                 settings.exposure, settings.cloud_range
@@ -151,6 +158,14 @@ fn graph(ui: &mut egui::Ui, frame_ms: &VecDeque<f32>) {
         egui::FontId::monospace(10.0),
         egui::Color32::GRAY,
     );
+}
+
+/// One HUD line: what a view drew and what culling left out.
+fn culling_line(what: &str, c: CullStats) -> String {
+    format!(
+        "{what:<7} {} draws  {} inst  {} tris  culled {} inst  {} tris",
+        c.draws, c.instances, c.triangles, c.instances_culled, c.triangles_culled
+    )
 }
 
 #[cfg(test)]

@@ -197,12 +197,26 @@ fn equal_mesh_and_material_draw_in_one_call() {
         "one draw per (mesh, material)"
     );
 
+    // Batching alone: with culling on, a batch is drawn as one call per run of
+    // instances the view sees (tests/render/culling.rs).
     let stress = builtin_scene("stress:3000").expect("stress scene");
-    let (report, _) = render(&options(stress, 32, 18, 1));
+    let mut opts = options(stress, 32, 18, 1);
+    opts.settings.frustum_culling = false;
+    let (report, _) = render(&opts);
     assert!(
         report.draw_calls <= 16,
         "3000 cubes in {} draws",
         report.draw_calls
+    );
+    opts.settings.frustum_culling = true;
+    let (culled, _) = render(&opts);
+    assert!(
+        culled.scene_culling.instances_culled > 0
+            && culled.scene_culling.instances + culled.scene_culling.instances_culled
+                == report.scene_culling.instances,
+        "culled {:?} of {:?}",
+        culled.scene_culling,
+        report.scene_culling
     );
 }
 

@@ -7,6 +7,7 @@ mod clouds;
 mod clouds_thin;
 mod clusters;
 mod compare;
+mod culling;
 mod gameplay;
 mod gpu_errors;
 mod images;

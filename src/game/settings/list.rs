@@ -231,6 +231,9 @@ settings! {
         /// Draw the scene's depth first, so each pixel is shaded once however many surfaces
         /// cover it.
         depth_prepass: toggle = true, "draw depth first, shade each pixel once";
+        /// Leave out of each view (the camera, every shadow cascade and spot map) the
+        /// instances whose box is outside it; off draws everything everywhere.
+        frustum_culling: toggle = true, "draw only what each view can see";
         /// How pixels find their lights.
         light_culling: choice(LightCulling) = LightCulling::Clustered, "lights per pixel: its cluster's, or every one";
         /// Colour pixels by how many point and spot lights they test (their cluster's list;

@@ -168,6 +168,8 @@ pub struct RenderScene {
     pub dither: bool,
     /// Depth is drawn before the lit pass, which then shades only visible surfaces.
     pub depth_prepass: bool,
+    /// Each view draws only the instances whose box it meets.
+    pub frustum_culling: bool,
     /// Bloom settings.
     pub bloom: BloomParams,
     /// Cloud settings.

@@ -26,6 +26,7 @@ pub(super) fn apply_settings(scene: &mut RenderScene, settings: &Settings) {
     scene.skybox = settings.skybox;
     scene.clustered = settings.light_culling == LightCulling::Clustered;
     scene.depth_prepass = settings.depth_prepass;
+    scene.frustum_culling = settings.frustum_culling;
     scene.light_debug = settings.light_debug;
     scene.shadows = shadow_settings(settings);
     scene.parallax_steps = settings.parallax_steps.clamp(1.0, 256.0) as u32;

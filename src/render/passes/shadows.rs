@@ -3,8 +3,12 @@
 //! by the scene pass with a comparison sampler. Where the maps look from is planned in
 //! `render::shadows`; the casters are the scene pass's own meshes and instances.
 
+use std::sync::Arc;
+
 use super::mesh::MeshPass;
+use super::shadow_layers::{CasterSpan, LayerDraws, LayerKey};
 use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass};
+use crate::render::culling::{CullStats, Frustum, WorldBox};
 use crate::render::extract::InstanceRaw;
 use crate::render::shaders::ShaderError;
 use crate::render::shadows::{MAX_CASCADES, MAX_SPOT_SHADOWS, ShadowFrame, ShadowUniform};
@@ -41,8 +45,8 @@ pub struct CasterDraw {
     pub indices: wgpu::Buffer,
     /// Number of indices.
     pub index_count: u32,
-    /// Instances in the scene pass's instance buffer.
-    pub instances: std::ops::Range<u32>,
+    /// Its mesh and instances, as culling sees them.
+    pub span: CasterSpan,
 }
 
 /// The maps, their pipeline and this frame's plan.
@@ -59,6 +63,15 @@ pub struct ShadowPass {
     plan: ShadowFrame,
     draws: Vec<CasterDraw>,
     instances: Option<wgpu::Buffer>,
+    /// Every instance's box and data, from the scene pass.
+    culling_data: (Arc<Vec<WorldBox>>, Arc<Vec<InstanceRaw>>),
+    /// Each layer culls its casters to its own frustum.
+    culling: bool,
+    /// What each spot light's layer holds, from the frame that drew it (`None`: nothing
+    /// known, draw it).
+    kept: Vec<Option<LayerKey>>,
+    /// What the layers drew and culled last frame.
+    pub stats: CullStats,
 }
 
 impl ShadowPass {
@@ -125,6 +138,10 @@ impl ShadowPass {
             },
             draws: Vec::new(),
             instances: None,
+            culling_data: Default::default(),
+            culling: false,
+            kept: Vec::new(),
+            stats: CullStats::default(),
         }
     }
 
@@ -249,6 +266,7 @@ impl ShadowPass {
         inputs: &FrameInputs<'_>,
         mesh: &mut MeshPass,
     ) {
+        self.stats = CullStats::default();
         let scene = inputs.scene;
         let order = mesh.lights.order();
         let lights = (&scene.lights[..], scene.sun_index, order);
@@ -268,6 +286,8 @@ impl ShadowPass {
             let (texture, views, maps) = Self::maps(gpu.device, settings.resolution, layers);
             (self.texture, self.layer_views, self.bindings.maps) = (texture, views, maps);
             self.allocated = (settings.resolution, layers);
+            // A new texture holds nothing: every spot map is drawn again.
+            self.kept.clear();
             mesh.set_shadow_maps(gpu.device, &self.bindings);
         }
         gpu.queue.write_buffer(
@@ -283,12 +303,54 @@ impl ShadowPass {
         }
     }
 
+    /// A layer's depth attachment, cleared to the far plane or kept.
+    fn depth_attachment(
+        view: &wgpu::TextureView,
+        load: wgpu::LoadOp<f32>,
+    ) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+        wgpu::RenderPassDepthStencilAttachment {
+            view,
+            depth_ops: Some(wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }
+    }
+
     /// Takes this frame's casters from the scene pass, just before encoding: meshes
     /// that finished loading after `prepare` (offscreen renders wait for them) cast too.
     pub fn take_casters(&mut self, mesh: &MeshPass, inputs: &FrameInputs<'_>) {
         let (draws, instances) = mesh.caster_draws(inputs.scene);
         self.draws = draws;
         self.instances = Some(instances);
+        self.culling_data = mesh.culling_data();
+        self.culling = inputs.scene.frustum_culling;
+    }
+
+    /// Each layer's draws, culled to its frustum, or `None` for a spot light's layer
+    /// whose map still holds what it would draw.
+    fn plan_layers(&mut self, count: usize) -> Vec<Option<LayerDraws>> {
+        let spans: Vec<CasterSpan> = self.draws.iter().map(|d| d.span.clone()).collect();
+        let (boxes, instances) = &self.culling_data;
+        self.kept.resize(count, None);
+        (0..count)
+            .map(|i| {
+                let clip = self.plan.layers[i];
+                let frustum = self.culling.then(|| Frustum::from_clip(clip));
+                let layer = LayerDraws::cull(&spans, boxes, frustum.as_ref());
+                if i < self.plan.cascades {
+                    // Cascades follow the camera: drawn every frame, over whatever a
+                    // spot light left in this layer.
+                    self.kept[i] = None;
+                    return Some(layer);
+                }
+                let key = layer.key(clip, &spans, instances);
+                let holds = self.kept[i] == Some(key);
+                self.kept[i] = Some(key);
+                (!holds).then_some(layer)
+            })
+            .collect()
     }
 }
 
@@ -313,33 +375,45 @@ impl Pass for ShadowPass {
         self.pipeline = crate::render::shaders::build(device, shader.shown_as, || {
             Self::pipeline(device, layout, shader.module)
         })?;
+        // Maps drawn by the old shader are drawn again by the new one.
+        self.kept.clear();
         Ok(true)
     }
 
     fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+        let count = self.plan.layers.len().min(self.layer_views.len());
+        let layers = self.plan_layers(count);
         let Some(instances) = &self.instances else {
             return;
         };
-        let count = self.plan.layers.len().min(self.layer_views.len());
-        for (i, view) in self.layer_views.iter().take(count).enumerate() {
-            let depth = wgpu::RenderPassDepthStencilAttachment {
-                view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            };
-            let times = (i == 0, i + 1 == count);
+        let drawn: Vec<usize> = (0..count).filter(|&i| layers[i].is_some()).collect();
+        self.stats = CullStats::default();
+        if drawn.is_empty() {
+            // Every map still holds: an empty pass keeps the GPU timer's pair written.
+            let depth = Self::depth_attachment(&self.layer_views[0], wgpu::LoadOp::Load);
+            ctx.render_pass_into("shadow maps kept", &[], Some(depth), (true, true));
+            return;
+        }
+        for (n, &i) in drawn.iter().enumerate() {
+            let Some(layer) = &layers[i] else { continue };
+            self.stats += layer.stats;
+            let depth = Self::depth_attachment(&self.layer_views[i], wgpu::LoadOp::Clear(1.0));
+            let times = (n == 0, n + 1 == drawn.len());
             let mut pass = ctx.render_pass_into("shadow map", &[], Some(depth), times);
             pass.set_pipeline(&self.pipeline);
             let offset = (i as u64 * LAYER_STRIDE) as u32;
             pass.set_bind_group(0, &self.layer_group, &[offset]);
             pass.set_vertex_buffer(1, instances.slice(..));
-            for draw in &self.draws {
+            for (d, draw) in self.draws.iter().enumerate() {
+                let runs = layer.runs_of(d);
+                if runs.is_empty() {
+                    continue;
+                }
                 pass.set_vertex_buffer(0, draw.positions.slice(..));
                 pass.set_index_buffer(draw.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..draw.index_count, 0, draw.instances.clone());
+                for run in runs {
+                    pass.draw_indexed(0..draw.index_count, 0, run.clone());
+                }
             }
         }
     }

@@ -9,30 +9,39 @@ impl MeshPass {
         pass.set_pipeline(&self.pipelines.depth);
         pass.set_bind_group(0, &self.frame_group, &[]);
         pass.set_vertex_buffer(1, self.instance_buffer.slice(..));
-        for batch in &scene.batches {
-            // Exactly the batches `draw` shades: depth without colour would be a hole.
+        for (index, batch) in scene.batches.iter().enumerate() {
+            // Exactly the batches and runs `draw` shades: depth without colour would be
+            // a hole.
             let Some(mesh) = self.meshes.get(batch.shape) else {
                 continue;
             };
-            if !self.materials.has(batch.material) {
+            let runs = self.runs_of(index);
+            if !self.materials.has(batch.material) || runs.is_empty() {
                 continue;
             }
             pass.set_vertex_buffer(0, mesh.positions.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            let instances = batch.first_instance..batch.first_instance + batch.count;
-            pass.draw_indexed(0..mesh.index_count, 0, instances);
+            for run in runs {
+                pass.draw_indexed(0..mesh.index_count, 0, run.clone());
+            }
         }
     }
 
-    /// Records one instanced draw per batch.
+    /// Records one instanced draw per run of visible instances of each batch.
     pub(super) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {
         let mut stats = DrawStats::default();
         pass.set_bind_group(0, &self.frame_group, &[]);
-        for batch in &scene.batches {
+        for (index, batch) in scene.batches.iter().enumerate() {
             let Some(mesh) = self.meshes.get(batch.shape) else {
                 continue;
             };
-            if !self.materials.bind(pass, batch.material) {
+            let runs = self.runs_of(index);
+            let seen: u32 = runs.iter().map(|r| r.len() as u32).sum();
+            let triangles = u64::from(mesh.index_count / 3);
+            let culled = u64::from(batch.count - seen);
+            stats.scene.instances_culled += culled;
+            stats.scene.triangles_culled += culled * triangles;
+            if runs.is_empty() || !self.materials.bind(pass, batch.material) {
                 continue;
             }
             pass.set_vertex_buffer(0, mesh.positions.slice(..));
@@ -58,11 +67,15 @@ impl MeshPass {
             };
             pass.set_vertex_buffer(instance_slot, self.instance_buffer.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            let instances = batch.first_instance..batch.first_instance + batch.count;
-            pass.draw_indexed(0..mesh.index_count, 0, instances);
-            stats.draw_calls += 1;
-            stats.triangles += (mesh.index_count / 3) as u64 * batch.count as u64;
+            for run in runs {
+                pass.draw_indexed(0..mesh.index_count, 0, run.clone());
+            }
+            stats.draw_calls += runs.len() as u32;
+            stats.triangles += triangles * u64::from(seen);
+            stats.scene.instances += u64::from(seen);
         }
+        stats.scene.draws = u64::from(stats.draw_calls);
+        stats.scene.triangles = stats.triangles;
         stats
     }
 }

@@ -6,9 +6,14 @@ mod pipelines;
 use bytemuck::{Pod, Zeroable};
 
 use super::cloud_shadow::ShadowArea;
+use super::shadow_layers::CasterSpan;
 use super::shadows::{CasterDraw, ShadowBindings};
 use super::{Encode, FrameInputs, FrameResources, Gpu, Pass};
+use std::ops::Range;
+use std::sync::Arc;
+
 use crate::render::clusters::{self, ClusterBuffer, ClusterView};
+use crate::render::culling::{CullStats, Frustum, WorldBox, visible_runs};
 use crate::render::extract::{self, InstanceRaw, RenderScene};
 use crate::render::lights::LightBuffer;
 use crate::render::materials::MaterialBindings;
@@ -49,10 +54,14 @@ struct FrameUniform {
 /// Counts of what a frame drew.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct DrawStats {
-    /// Draw calls issued.
+    /// Draw calls issued by the scene pass.
     pub draw_calls: u32,
-    /// Triangles submitted (instances × triangles per mesh).
+    /// Triangles the scene pass submitted (instances × triangles per mesh).
     pub triangles: u64,
+    /// The scene pass's instances drawn and culled, and the triangles culled.
+    pub scene: CullStats,
+    /// The same summed over every shadow map layer drawn this frame.
+    pub shadows: CullStats,
 }
 
 /// Pipelines and buffers of the forward pass.
@@ -86,6 +95,15 @@ pub struct MeshPass {
     shadow_maps: ShadowBindings,
     /// Instance data writes so far (tests check static scenes are not re-sent).
     pub instance_uploads: u64,
+    /// Every instance's world box, for culling (this pass's and the shadow maps').
+    boxes: Arc<Vec<WorldBox>>,
+    /// The instances as uploaded (the shadow pass tells by them whether a spot light's
+    /// casters changed).
+    instance_data: Arc<Vec<InstanceRaw>>,
+    /// This frame's camera view: the visible runs of instances, and where each batch's
+    /// runs start in them (one more entry than batches).
+    runs: Vec<Range<u32>>,
+    batch_runs: Vec<usize>,
     /// What the last encoded frame drew.
     pub stats: DrawStats,
 }
@@ -199,6 +217,10 @@ impl MeshPass {
             shadow_maps: shadow_maps.clone(),
             instance_uploads: 0,
             stats: DrawStats::default(),
+            boxes: Arc::default(),
+            instance_data: Arc::default(),
+            runs: Vec::new(),
+            batch_runs: Vec::new(),
         }
     }
 
@@ -264,6 +286,34 @@ impl MeshPass {
         self.rebind(device);
     }
 
+    /// Finds the runs of instances the camera sees, batch by batch (every instance with
+    /// culling off).
+    fn cull(&mut self, scene: &RenderScene, view_proj: glam::Mat4) {
+        let frustum = scene.frustum_culling.then(|| Frustum::from_clip(view_proj));
+        self.runs.clear();
+        self.batch_runs.clear();
+        for batch in &scene.batches {
+            self.batch_runs.push(self.runs.len());
+            let range = batch.first_instance..batch.first_instance + batch.count;
+            visible_runs(&self.boxes, range, frustum.as_ref(), &mut self.runs);
+        }
+        self.batch_runs.push(self.runs.len());
+    }
+
+    /// Every instance's world box (the shadow pass culls its views with them) and the
+    /// instances themselves.
+    pub fn culling_data(&self) -> (Arc<Vec<WorldBox>>, Arc<Vec<InstanceRaw>>) {
+        (Arc::clone(&self.boxes), Arc::clone(&self.instance_data))
+    }
+
+    /// The runs of batch `index` the camera sees this frame.
+    fn runs_of(&self, index: usize) -> &[Range<u32>] {
+        match (self.batch_runs.get(index), self.batch_runs.get(index + 1)) {
+            (Some(&start), Some(&end)) => &self.runs[start..end],
+            _ => &[],
+        }
+    }
+
     /// The batches that cast shadows, as draws of their meshes' positions, and the
     /// instance buffer they index (meshes still loading are left out, as here).
     pub fn caster_draws(&self, scene: &RenderScene) -> (Vec<CasterDraw>, wgpu::Buffer) {
@@ -277,7 +327,11 @@ impl MeshPass {
                     positions: mesh.positions.clone(),
                     indices: mesh.indices.clone(),
                     index_count: mesh.index_count,
-                    instances: b.first_instance..b.first_instance + b.count,
+                    span: CasterSpan {
+                        shape: b.shape,
+                        triangles: mesh.index_count / 3,
+                        instances: b.first_instance..b.first_instance + b.count,
+                    },
                 })
             })
             .collect();
@@ -424,7 +478,11 @@ impl Pass for MeshPass {
         }
         if scene.instances_changed {
             self.upload_instances(device, queue, &scene.instances);
+            self.boxes = Arc::new(WorldBox::all(&scene.batches, &scene.instances));
+            self.instance_data = Arc::new(scene.instances.clone());
         }
+        let view_proj = extract::view_projection(&scene.camera, frame.aspect());
+        self.cull(scene, view_proj);
         for batch in &scene.batches {
             self.meshes.ensure(device, batch.shape, batch.kind);
         }

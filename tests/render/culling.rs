@@ -1,0 +1,267 @@
+//! Frustum culling leaves out only what no view can see: the same image with culling
+//! on and off, for a view with objects across every edge of the frustum and casters
+//! behind the camera whose sun and spot shadows fall into view.
+
+use glam::Vec3;
+use vidda::game::Transform;
+use vidda::game::{Attenuation, Light, LightColors, LightKind, MaterialDesc, Settings, Shape};
+use vidda::headless::{RenderOptions, RenderReport, run};
+use vidda::scene::{EntityDesc, SceneDesc};
+
+fn solid(at: Vec3, size: Vec3) -> EntityDesc {
+    EntityDesc {
+        transform: Transform::from_translation(at).with_scale(size),
+        shape: Some(Shape::Cube),
+        material: Some(0),
+        hitbox: None,
+        light: None,
+        casts_shadow: true,
+        light_shadows: true,
+    }
+}
+
+fn light(kind: LightKind, at: Vec3) -> EntityDesc {
+    EntityDesc {
+        transform: Transform::from_translation(at),
+        shape: None,
+        material: None,
+        hitbox: None,
+        light: Some(Light {
+            kind,
+            colors: LightColors {
+                ambient: Vec3::splat(0.05),
+                diffuse: Vec3::splat(1.0),
+                specular: Vec3::ZERO,
+            },
+        }),
+        casts_shadow: true,
+        light_shadows: true,
+    }
+}
+
+/// A floor; cubes across the left, right, top and bottom edges of the view and one
+/// cut by the near plane; a tower behind the camera in a low sun that throws its shadow
+/// forward; a spot light behind the camera with a post in its cone; a row of cubes
+/// nothing sees. The camera at the origin, 1.7 m up, looks down −Z and 15° down.
+fn scene(with_tower: bool) -> SceneDesc {
+    let mut entities = vec![
+        solid(Vec3::new(0.0, -0.1, 0.0), Vec3::new(200.0, 0.2, 200.0)),
+        solid(Vec3::new(-7.0, 1.0, -8.0), Vec3::splat(2.0)),
+        solid(Vec3::new(7.5, 1.0, -8.0), Vec3::splat(2.0)),
+        solid(Vec3::new(0.0, 9.0, -12.0), Vec3::new(1.0, 6.0, 1.0)),
+        solid(Vec3::new(1.5, 1.2, -0.3), Vec3::splat(0.6)),
+        solid(Vec3::new(1.0, 1.0, -6.0), Vec3::new(0.3, 2.0, 0.3)),
+        light(
+            LightKind::Directional {
+                direction: Vec3::new(0.3, -1.0, -1.2),
+            },
+            Vec3::ZERO,
+        ),
+        light(
+            LightKind::Spot {
+                direction: Vec3::new(0.0, -0.5, -1.0),
+                attenuation: Attenuation {
+                    constant: 1.0,
+                    linear: 0.0,
+                    quadratic: 0.02,
+                },
+                inner_angle: 25f32.to_radians(),
+                outer_angle: 35f32.to_radians(),
+                range: Some(20.0),
+            },
+            Vec3::new(-1.0, 4.0, 4.0),
+        ),
+    ];
+    if with_tower {
+        entities.push(solid(Vec3::new(-1.0, 5.0, 3.0), Vec3::new(1.0, 10.0, 1.0)));
+    }
+    // Out of every view: behind the camera, beyond the shadows' reach and the spot's cone.
+    for i in 0..8 {
+        entities.push(solid(
+            Vec3::new(-80.0 + 20.0 * i as f32, 1.0, 90.0),
+            Vec3::ONE,
+        ));
+    }
+    SceneDesc {
+        materials: vec![MaterialDesc::flat("grey", Vec3::splat(0.7))],
+        entities,
+        spawn: Vec3::ZERO,
+        spawn_yaw: 0.0,
+        spawn_pitch: -15f32.to_radians(),
+    }
+}
+
+fn render(scene: SceneDesc, culling: bool) -> (RenderReport, image::RgbaImage) {
+    let settings = Settings {
+        frustum_culling: culling,
+        clouds: false,
+        bloom: false,
+        dither: false,
+        ..Settings::default()
+    };
+    let options = RenderOptions {
+        width: 192,
+        height: 108,
+        frames: 2,
+        dt: 1.0 / 60.0,
+        scene,
+        input: None,
+        settings,
+    };
+    run(&options).expect("render")
+}
+
+#[test]
+fn culling_changes_no_pixel_and_leaves_out_what_nothing_sees() {
+    let (culled, seen) = render(scene(true), true);
+    let (all, everything) = render(scene(true), false);
+    let differ = seen
+        .pixels()
+        .zip(everything.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    if differ > 0 {
+        let dir = crate::compare::output_dir();
+        let _ = seen.save(dir.join("culling-on.png"));
+        let _ = everything.save(dir.join("culling-off.png"));
+    }
+    assert_eq!(differ, 0, "{differ} pixels differ with culling on");
+    assert_eq!(all.scene_culling.instances_culled, 0, "off: nothing culled");
+    assert!(
+        culled.scene_culling.instances_culled >= 9,
+        "the tower and the far row are behind the camera: {:?}",
+        culled.scene_culling
+    );
+    assert!(
+        culled.shadow_culling.instances_culled > 0,
+        "the far row is in no shadow map: {:?}",
+        culled.shadow_culling
+    );
+    // The tower is culled from the scene pass, yet its shadow is in the image.
+    let (_, without) = render(scene(false), true);
+    let shadowed = seen
+        .pixels()
+        .zip(without.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        shadowed > 100,
+        "the tower behind the camera shadows the view: {shadowed} pixels"
+    );
+}
+
+/// A spot light over a floor with a post in its cone and one far outside it, no sun.
+fn spot_scene() -> SceneDesc {
+    let spot = light(
+        LightKind::Spot {
+            direction: Vec3::NEG_Y,
+            attenuation: Attenuation {
+                constant: 1.0,
+                linear: 0.0,
+                quadratic: 0.02,
+            },
+            inner_angle: 25f32.to_radians(),
+            outer_angle: 35f32.to_radians(),
+            range: Some(20.0),
+        },
+        Vec3::new(0.0, 6.0, -6.0),
+    );
+    SceneDesc {
+        materials: vec![MaterialDesc::flat("grey", Vec3::splat(0.7))],
+        entities: vec![
+            solid(Vec3::new(0.0, -0.1, -6.0), Vec3::new(40.0, 0.2, 40.0)),
+            solid(Vec3::new(0.5, 1.0, -6.0), Vec3::new(0.4, 2.0, 0.4)),
+            solid(Vec3::new(30.0, 1.0, -6.0), Vec3::ONE),
+            spot,
+        ],
+        spawn: Vec3::ZERO,
+        spawn_yaw: 0.0,
+        spawn_pitch: -25f32.to_radians(),
+    }
+}
+
+/// A game, its extractor and a renderer for `spot_scene`, and a way to draw a frame.
+struct SpotShots {
+    gpu: vidda::render::Gpu,
+    game: vidda::game::Game,
+    extractor: vidda::render::Extractor,
+    renderer: vidda::render::Renderer,
+    target: vidda::render::offscreen::OffscreenTarget,
+}
+
+impl SpotShots {
+    fn new() -> Self {
+        let gpu = vidda::render::Gpu::headless().expect("a GPU adapter");
+        let settings = Settings {
+            clouds: false,
+            bloom: false,
+            ..Settings::default()
+        };
+        let mut game = vidda::game::Game::new(settings);
+        vidda::scene::spawn_scene(&mut game.world, &spot_scene()).expect("scene");
+        let extractor = vidda::render::Extractor::new(&mut game.world);
+        let format = vidda::render::offscreen::OFFSCREEN_FORMAT;
+        let renderer = vidda::render::Renderer::new(&gpu, format, 96, 54);
+        let target = vidda::render::offscreen::OffscreenTarget::new(&gpu.device, 96, 54);
+        Self {
+            gpu,
+            game,
+            extractor,
+            renderer,
+            target,
+        }
+    }
+
+    /// Draws a frame; the shadow layers' draw calls and its HDR image.
+    fn frame(&mut self) -> (u64, Vec<[f32; 3]>) {
+        self.game.frame(1.0 / 60.0);
+        let scene = self.extractor.extract(&self.game.world);
+        let inputs = vidda::render::FrameInputs { scene, ui: None };
+        self.renderer.prepare(&inputs);
+        self.renderer.wait_for_assets();
+        let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
+        self.renderer.submit(commands);
+        let hdr = &self.renderer.frame_resources().hdr.texture;
+        let image = vidda::render::offscreen::read_hdr(&self.gpu.device, &self.gpu.queue, hdr);
+        (stats.shadows.draws, image.expect("read the HDR image"))
+    }
+
+    /// Moves the `index`th cube of the scene (0 is the floor) by `by`.
+    fn shift(&mut self, index: usize, by: Vec3) {
+        let mut cubes = self
+            .game
+            .world
+            .query::<(&mut Transform, &vidda::game::Mesh)>();
+        let mut cube = cubes
+            .iter_mut(&mut self.game.world)
+            .nth(index)
+            .expect("a cube");
+        cube.0.translation += by;
+    }
+}
+
+#[test]
+fn a_spot_map_is_drawn_again_only_when_its_light_or_a_caster_in_its_cone_changed() {
+    let mut shots = SpotShots::new();
+    let (first, _) = shots.frame();
+    assert!(first > 0, "the first frame draws the spot map");
+    let (still, kept) = shots.frame();
+    assert_eq!(still, 0, "nothing changed: the map is kept");
+    // The same two frames, the second drawing the map afresh: culling off changes the
+    // casters the layer lists (not what lands in its cone), so it is drawn again.
+    let mut fresh = SpotShots::new();
+    fresh.frame();
+    fresh.game.world.resource_mut::<Settings>().frustum_culling = false;
+    let (redrawn, fresh) = fresh.frame();
+    assert!(redrawn > 0, "culling switched off draws the map again");
+    let differ = kept.iter().zip(&fresh).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "a kept map shades as a freshly drawn one");
+    shots.shift(2, Vec3::new(0.0, 0.0, 1.0));
+    assert_eq!(shots.frame().0, 0, "a caster outside the cone moved: kept");
+    shots.shift(1, Vec3::new(0.3, 0.0, 0.0));
+    assert!(
+        shots.frame().0 > 0,
+        "the post in the cone moved: drawn again"
+    );
+    assert_eq!(shots.frame().0, 0, "and kept after that");
+}
