@@ -253,7 +253,7 @@ mod tests {
         assert_eq!(visible_runs(&boxes, 2..3, Some(&f), &mut runs), 0);
         assert!(runs.is_empty());
         assert_eq!(visible_runs(&boxes, 1..6, None, &mut runs), 5, "off: all");
-        assert_eq!(runs, [1..6]);
+        assert_eq!(runs, vec![1..6]);
         runs.clear();
         assert_eq!(
             visible_runs(&[], 0..3, Some(&f), &mut runs),

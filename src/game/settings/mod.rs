@@ -210,7 +210,8 @@ impl Settings {
 
 /// The power of two nearest `v` on a log scale (1400 → 1024, 1500 → 2048); at least 1.
 pub fn nearest_power_of_two(v: f32) -> f32 {
-    if !(v >= 1.0) {
+    // NaN fails the comparison too.
+    if v.is_nan() || v < 1.0 {
         return 1.0;
     }
     v.log2().round().exp2()
