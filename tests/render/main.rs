@@ -8,6 +8,7 @@ mod clouds_thin;
 mod clusters;
 mod compare;
 mod culling;
+mod docs;
 mod gameplay;
 mod gpu_errors;
 mod images;
