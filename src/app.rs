@@ -302,8 +302,11 @@ impl Running {
     /// Runs the overlay (its keys work whether or not it is shown) and follows the
     /// panel opening or closing with the cursor.
     fn overlay(&mut self) -> Option<UiFrame> {
-        self.hud.read_player(&mut self.game.world);
-        self.hud.gpu_ms = self.renderer.gpu_pass_ms();
+        // The HUD's numbers are gathered only while it is shown.
+        if self.game.world.resource::<Settings>().hud {
+            self.hud.read_player(&mut self.game.world);
+            self.hud.gpu_ms = self.renderer.gpu_pass_ms();
+        }
         let input = self.egui_input.take_egui_input(&self.window);
         let (frame, output) = self
             .overlay
