@@ -21,10 +21,11 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{CursorGrabMode, Window};
 
 use crate::config::Persisted;
+use crate::frame::FrameDriver;
 use crate::game::{Game, Settings};
 use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Output, Renderer, UiFrame};
+use crate::render::{Gpu, GpuError, Output, UiFrame};
 use crate::scene::{SceneDesc, spawn_scene};
 use crate::ui::{HudStats, Overlay, Problems};
 
@@ -60,9 +61,8 @@ struct Running {
     window: Arc<Window>,
     gpu: Gpu,
     surface: SurfaceTarget,
-    renderer: Renderer,
-    game: Game,
-    extractor: Extractor,
+    /// The game and the renderer, stepped and drawn together.
+    driver: FrameDriver,
     overlay: Overlay,
     egui_input: egui_winit::State,
     hud: HudStats,
@@ -154,7 +154,7 @@ impl App {
         else {
             return;
         };
-        let current = running.game.world.resource::<Settings>();
+        let current = running.driver.game.world.resource::<Settings>();
         match persisted.save_if_changed(current) {
             Ok(true) => log::debug!("saved settings to {}", persisted.path().display()),
             Ok(false) => {}
@@ -164,7 +164,7 @@ impl App {
                 let path = persisted.path().to_path_buf();
                 self.persisted = None;
                 if let Some(running) = self.running.as_mut() {
-                    running.reload.note(path, note, &mut running.game);
+                    running.reload.note(path, note, &mut running.driver.game);
                 }
             }
         }
@@ -194,15 +194,11 @@ impl App {
         let surface =
             SurfaceTarget::new(surface, &gpu, size.width, size.height).map_err(RunError::Gpu)?;
         let (width, height) = surface.size();
-        let renderer = gpu
-            .scoped("building the passes", || {
-                Renderer::new(&gpu, surface.format(), width, height)
-            })
-            .map_err(RunError::Gpu)?;
         let mut game = Game::new(self.options.settings.clone());
         spawn_scene(&mut game.world, &self.options.scene).map_err(RunError::Usage)?;
         game.world.init_resource::<Problems>();
-        let extractor = Extractor::new(&mut game.world);
+        let driver = FrameDriver::new(&gpu, game, surface.format(), (width, height))
+            .map_err(RunError::Gpu)?;
         let overlay = Overlay::new();
         let egui_input = egui_winit::State::new(
             overlay.context().clone(),
@@ -212,7 +208,7 @@ impl App {
             window.theme(),
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
-        let panel_open = game.world.resource::<Settings>().ui;
+        let panel_open = driver.game.world.resource::<Settings>().ui;
         let (adapter, backend) = gpu.adapter_summary();
         log::info!("rendering on {adapter} ({backend}); click to grab the mouse, Esc releases");
         #[cfg(all(unix, not(target_os = "macos")))]
@@ -221,9 +217,7 @@ impl App {
             window,
             gpu,
             surface,
-            renderer,
-            game,
-            extractor,
+            driver,
             overlay,
             egui_input,
             hud: HudStats::default(),
@@ -245,7 +239,7 @@ impl App {
             state_file: self.options.state_file.clone().map(state::StateFile::new),
         };
         for (path, note) in self.options.notes.drain(..) {
-            running.reload.note(path, note, &mut running.game);
+            running.reload.note(path, note, &mut running.driver.game);
         }
         running.set_grab(!panel_open);
         Ok(running)
@@ -287,7 +281,7 @@ impl Running {
     }
 
     fn apply_events(&mut self, events: &mut Vec<Buffered>) {
-        let mut input = self.game.input_mut();
+        let mut input = self.driver.game.input_mut();
         input.cursor_grabbed = self.grabbed;
         for event in events.drain(..) {
             match event {
@@ -303,17 +297,17 @@ impl Running {
     /// panel opening or closing with the cursor.
     fn overlay(&mut self) -> Option<UiFrame> {
         // The HUD's numbers are gathered only while it is shown.
-        if self.game.world.resource::<Settings>().hud {
-            self.hud.read_player(&mut self.game.world);
-            self.hud.gpu_ms = self.renderer.gpu_pass_ms();
+        if self.driver.game.world.resource::<Settings>().hud {
+            self.hud.read_player(&mut self.driver.game.world);
+            self.hud.gpu_ms = self.driver.renderer.gpu_pass_ms();
         }
         let input = self.egui_input.take_egui_input(&self.window);
-        let (frame, output) = self
-            .overlay
-            .run(&mut self.game.world, input, self.hud.clone());
+        let (frame, output) =
+            self.overlay
+                .run(&mut self.driver.game.world, input, self.hud.clone());
         self.egui_input.handle_platform_output(&self.window, output);
-        let settings = self.game.world.resource::<Settings>();
-        let problems = !self.game.world.resource::<Problems>().0.is_empty();
+        let settings = self.driver.game.world.resource::<Settings>();
+        let problems = !self.driver.game.world.resource::<Problems>().0.is_empty();
         let (open, shown) = (settings.ui, settings.ui || settings.hud || problems);
         if open != self.panel_open {
             self.panel_open = open;
@@ -329,23 +323,20 @@ impl Running {
             // Neither drawn nor simulated: the game waits while nobody can see it.
             return Ok(());
         }
-        self.reload.apply(&mut self.game, &mut self.renderer);
+        self.reload
+            .apply(&mut self.driver.game, &mut self.driver.renderer);
         self.apply_events(events);
         let now = Instant::now();
         let dt = (now - self.last_frame).as_secs_f64();
         self.last_frame = now;
-        self.game.frame(dt);
+        self.driver.step(dt);
         let sim_ms = now.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         let ui = self.overlay();
         let ui_ms = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs {
-            scene,
-            ui: ui.as_ref(),
-        };
-        self.renderer.prepare(&inputs);
+        // Never waits for assets: what is still loading is drawn as a stand-in.
+        self.driver.prepare(ui.as_ref(), false);
         let upload_ms = t.elapsed().as_secs_f64() * 1e3;
         self.hud.push_frame((dt * 1e3) as f32);
         self.hud.cpu_ms = vec![("sim", sim_ms), ("ui", ui_ms), ("upload", upload_ms)];
@@ -361,10 +352,8 @@ impl Running {
                 return self.device_state();
             }
         };
-        let output = Output::of(&frame.texture);
-        let (commands, stats) = self.renderer.encode(&inputs, &output);
+        let stats = self.driver.draw(ui.as_ref(), &Output::of(&frame.texture));
         self.hud.culling = Some((stats.scene, stats.shadows));
-        self.renderer.submit(commands);
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
         self.frames += 1;
@@ -406,7 +395,7 @@ impl Running {
         let elapsed = (now - self.title_timer.0).as_secs_f64();
         if elapsed >= 0.5 {
             let fps = self.title_timer.1 as f64 / elapsed;
-            let exposure = self.game.world.resource::<Settings>().exposure;
+            let exposure = self.driver.game.world.resource::<Settings>().exposure;
             self.window.set_title(&format!(
                 "vidda — {fps:.0} fps — exposure {exposure:.2} (Q/E)"
             ));
@@ -421,7 +410,7 @@ impl Running {
         }
         if self.surface.visible() {
             let (width, height) = self.surface.size();
-            self.renderer.resize(width, height);
+            self.driver.renderer.resize(width, height);
         }
     }
 

@@ -6,13 +6,14 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::frame::FrameDriver;
 use crate::game::input::InputScript;
 use crate::game::settings::SettingValue;
 use crate::game::{Game, Settings};
 use crate::render::culling::CullStats;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::texture::TextureLoad;
-use crate::render::{Extractor, FrameInputs, Gpu, GpuError, Renderer, UiFrame};
+use crate::render::{Gpu, GpuError, UiFrame};
 use crate::scene::{SceneDesc, spawn_scene};
 use crate::ui::{HudStats, Overlay};
 
@@ -215,9 +216,8 @@ impl Samples {
 
 /// The game and the renderer of one headless run.
 pub(crate) struct Session {
-    game: Game,
-    extractor: Extractor,
-    pub(crate) renderer: Renderer,
+    /// The game and the renderer.
+    pub(crate) driver: FrameDriver,
     pub(crate) target: OffscreenTarget,
     overlay: Overlay,
     hud: HudStats,
@@ -232,21 +232,17 @@ impl Session {
         spawn_scene(&mut game.world, &opts.scene).map_err(RunError::Usage)?;
         // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
         game.input_mut().cursor_grabbed = true;
-        let extractor = Extractor::new(&mut game.world);
         // A pass the adapter cannot build (a format it cannot render to) is an error
         // that names the pass, not a panic.
-        let (renderer, target) = gpu
-            .scoped("building the passes", || {
-                (
-                    Renderer::new(gpu, OFFSCREEN_FORMAT, opts.width, opts.height),
-                    OffscreenTarget::new(&gpu.device, opts.width, opts.height),
-                )
+        let size = (opts.width, opts.height);
+        let driver = FrameDriver::new(gpu, game, OFFSCREEN_FORMAT, size).map_err(RunError::Gpu)?;
+        let target = gpu
+            .scoped("building the output", || {
+                OffscreenTarget::new(&gpu.device, opts.width, opts.height)
             })
             .map_err(RunError::Gpu)?;
         Ok(Self {
-            game,
-            extractor,
-            renderer,
+            driver,
             target,
             overlay: Overlay::without_animations(),
             hud: HudStats::default(),
@@ -258,12 +254,12 @@ impl Session {
     /// Runs the overlay when the panel or HUD is on, as the window does, with a
     /// still pointer outside the window.
     fn overlay(&mut self, time: f64) -> Option<UiFrame> {
-        let settings = self.game.world.resource::<Settings>();
+        let settings = self.driver.game.world.resource::<Settings>();
         if !(settings.ui || settings.hud) {
             return None;
         }
-        self.hud.read_player(&mut self.game.world);
-        self.hud.gpu_ms = self.renderer.gpu_pass_ms();
+        self.hud.read_player(&mut self.driver.game.world);
+        self.hud.gpu_ms = self.driver.renderer.gpu_pass_ms();
         let input = || egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
@@ -274,14 +270,14 @@ impl Session {
         };
         let mut textures = egui::TexturesDelta::default();
         if !std::mem::replace(&mut self.overlay_started, true) {
-            let (first, _) = self
-                .overlay
-                .run(&mut self.game.world, input(), self.hud.clone());
+            let (first, _) =
+                self.overlay
+                    .run(&mut self.driver.game.world, input(), self.hud.clone());
             textures = first.textures;
         }
-        let (mut frame, _) = self
-            .overlay
-            .run(&mut self.game.world, input(), self.hud.clone());
+        let (mut frame, _) =
+            self.overlay
+                .run(&mut self.driver.game.world, input(), self.hud.clone());
         textures.append(frame.textures);
         frame.textures = textures;
         Some(frame)
@@ -298,31 +294,25 @@ impl Session {
     ) -> Result<(), RunError> {
         let start = Instant::now();
         if let Some(script) = &opts.input {
-            script.apply(frame, &mut self.game.input_mut());
+            script.apply(frame, &mut self.driver.game.input_mut());
         }
-        report.fixed_steps += self.game.frame(opts.dt).fixed_steps as u64;
+        report.fixed_steps += self.driver.step(opts.dt).fixed_steps as u64;
         samples.simulation.push(ms(start));
 
         let t = Instant::now();
         let ui = self.overlay(f64::from(frame) * opts.dt);
         samples.ui.push(ms(t));
 
-        let t = Instant::now();
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs {
-            scene,
-            ui: ui.as_ref(),
-        };
-        self.renderer.prepare(&inputs);
-        samples.extract_upload.push(ms(t));
-        samples.sim_extract_upload.push(ms(start));
         // Deterministic output: every frame (not only the last, since the clouds'
         // history carries over) draws all it asked for, however fast the workers were.
-        samples.asset_wait.push(self.renderer.wait_for_assets());
+        let t = Instant::now();
+        let waited = self.driver.prepare(ui.as_ref(), true);
+        samples.extract_upload.push(ms(t) - waited);
+        samples.sim_extract_upload.push(ms(start) - waited);
+        samples.asset_wait.push(waited);
 
         let t = Instant::now();
-        let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
-        self.renderer.submit(commands);
+        let stats = self.driver.draw(ui.as_ref(), &self.target.output);
         samples.encode_submit.push(ms(t));
         (report.draw_calls, report.triangles) = (stats.draw_calls, stats.triangles);
         (report.scene_culling, report.shadow_culling) = (stats.scene, stats.shadows);
@@ -342,7 +332,7 @@ impl Session {
                 samples.encode_submit.last().copied().unwrap_or(0.0),
             ),
         ];
-        if let Some(passes) = self.renderer.gpu_pass_ms() {
+        if let Some(passes) = self.driver.renderer.gpu_pass_ms() {
             for (name, ms) in passes {
                 samples.gpu.entry(name).or_default().push(ms);
             }
@@ -352,18 +342,18 @@ impl Session {
 
     /// Fills in what the run left behind: uploads, textures, the player, the settings.
     fn describe(&mut self, report: &mut RenderReport) {
-        (report.light_uploads, report.instance_uploads) = self.renderer.upload_counts();
-        report.textures = self.renderer.texture_loads();
-        report.texture_load_ms = self.renderer.texture_load_ms();
-        report.cloud_noise = self.renderer.cloud_noise_load().clone();
-        if let Some((body, v, g, _)) = self.game.player_state() {
+        (report.light_uploads, report.instance_uploads) = self.driver.renderer.upload_counts();
+        report.textures = self.driver.renderer.texture_loads();
+        report.texture_load_ms = self.driver.renderer.texture_load_ms();
+        report.cloud_noise = self.driver.renderer.cloud_noise_load().clone();
+        if let Some((body, v, g, _)) = self.driver.game.player_state() {
             report.player = PlayerReport {
                 position: body.position.to_array(),
                 velocity: v.0.to_array(),
                 grounded: g.0,
             };
         }
-        let settings = self.game.world.resource::<Settings>().to_map();
+        let settings = self.driver.game.world.resource::<Settings>().to_map();
         report.settings = settings
             .into_iter()
             .map(|(k, v)| (k.to_string(), v))
@@ -396,7 +386,7 @@ pub fn run(opts: &RenderOptions) -> Result<(RenderReport, image::RgbaImage), Run
     report.size = [opts.width, opts.height];
     report.dt = opts.dt;
     report.cpu_ms = samples.summary();
-    report.gpu_timing = if session.renderer.gpu_pass_ms().is_some() {
+    report.gpu_timing = if session.driver.renderer.gpu_pass_ms().is_some() {
         "timestamp queries".to_string()
     } else {
         "unavailable: the adapter has no timestamp queries".to_string()

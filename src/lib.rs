@@ -9,6 +9,7 @@ pub mod app;
 pub mod bench;
 pub mod clouds;
 pub mod config;
+pub mod frame;
 pub mod fs;
 pub mod game;
 pub mod headless;

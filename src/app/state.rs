@@ -94,14 +94,15 @@ impl super::Running {
     /// The state as it is now.
     fn play_state(&mut self) -> PlayState {
         use crate::game::{Mesh, Settings};
-        let player = self.game.player_state();
+        let player = self.driver.game.player_state();
         let meshes = self
+            .driver
             .game
             .world
             .query::<&Mesh>()
-            .iter(&self.game.world)
+            .iter(&self.driver.game.world)
             .count();
-        let settings = self.game.world.resource::<Settings>();
+        let settings = self.driver.game.world.resource::<Settings>();
         let panel = settings.ui;
         // The surface's size, not the window's: asking X for the latter panics in
         // winit once the window was destroyed from outside.
@@ -123,6 +124,7 @@ impl super::Running {
             meshes,
             reloads: self.reload.applied,
             problems: self
+                .driver
                 .game
                 .world
                 .get_resource::<crate::ui::Problems>()

@@ -66,6 +66,7 @@ fn load_edited(session: &mut Session, dir: &Path) -> Result<Vec<&'static str>, R
         };
         let shown = path.display().to_string();
         session
+            .driver
             .renderer
             .reload_shader(name, &shown, &source)
             .map_err(|e| RunError::Usage(format!("--dir: {e}")))?;

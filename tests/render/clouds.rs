@@ -3,13 +3,14 @@
 use glam::{DVec3, DVec4, Vec3};
 use vidda::clouds::model::march;
 use vidda::clouds::shared_noise;
+use vidda::frame::Offscreen;
 use vidda::game::settings::CloudResolution;
-use vidda::game::{Game, Settings, Shape, Transform};
+use vidda::game::{Settings, Shape, Transform};
 use vidda::headless::{RenderOptions, run};
+use vidda::render::Gpu;
 use vidda::render::extract::{CloudFrame, view_projection};
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr, read_rgba16f};
-use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
-use vidda::scene::{EntityDesc, SceneDesc, default_scene, spawn_scene};
+use vidda::render::offscreen::read_rgba16f;
+use vidda::scene::{EntityDesc, SceneDesc, default_scene};
 
 /// The default scene's sun and sky with nothing else in it, looking up at `pitch`.
 pub(crate) fn open_sky(pitch_degrees: f32) -> SceneDesc {
@@ -46,48 +47,36 @@ fn march_texels(
 }
 
 /// One frame of `scene` with `settings`, read back (see [`Rendered`]).
-/// A game and a renderer drawing it offscreen, frame by frame, with every asset loaded.
-struct Offscreen {
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
-}
+/// The frame driver drawing `scene` offscreen, frame by frame, with every asset loaded.
+struct Clouds(Offscreen);
 
-impl Offscreen {
-    fn new(gpu: &Gpu, scene: &SceneDesc, settings: Settings, (w, h): (u32, u32)) -> Self {
-        let mut game = Game::new(settings);
-        spawn_scene(&mut game.world, scene).expect("scene");
-        let extractor = Extractor::new(&mut game.world);
-        Self {
-            game,
-            extractor,
-            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, w, h),
-            target: OffscreenTarget::new(&gpu.device, w, h),
-        }
+impl Clouds {
+    fn new(gpu: &Gpu, scene: &SceneDesc, settings: Settings, size: (u32, u32)) -> Self {
+        Self(Offscreen::new(gpu, scene, settings, size).expect("scene"))
     }
 
     /// Runs the game for 1/60 s and draws it; returns what was drawn.
     fn frame(&mut self) -> vidda::render::extract::RenderScene {
-        self.game.frame(1.0 / 60.0);
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs { scene, ui: None };
-        self.renderer.draw_loaded(&inputs, &self.target.output);
-        scene.clone()
+        self.0.frame(1.0 / 60.0);
+        self.0.driver.scene().clone()
     }
 
     /// The HDR image of the last frame.
     fn hdr(&self, gpu: &Gpu) -> Vec<[f32; 3]> {
-        let hdr = &self.renderer.frame_resources().hdr.texture;
-        read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image")
+        self.0.hdr(gpu).expect("read the HDR image")
+    }
+
+    /// The renderer, for its cloud textures.
+    fn renderer(&self) -> &vidda::render::Renderer {
+        &self.0.driver.renderer
     }
 }
 
 fn render_clouds(scene: &SceneDesc, settings: Settings, size: (u32, u32)) -> Rendered {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
-    let mut offscreen = Offscreen::new(&gpu, scene, settings, size);
+    let mut offscreen = Clouds::new(&gpu, scene, settings, size);
     let scene = offscreen.frame();
-    let clouds = offscreen.renderer.cloud_texture();
+    let clouds = offscreen.renderer().cloud_texture();
     let texels = read_rgba16f(&gpu.device, &gpu.queue, clouds).expect("read");
     (texels, offscreen.hdr(&gpu), scene.clouds, scene.camera)
 }
@@ -444,9 +433,9 @@ fn the_cloud_shadow_map_matches_the_f64_model_and_darkens_the_ground() {
         ..Settings::default()
     };
     let gpu = Gpu::headless().expect("a GPU adapter");
-    let mut offscreen = Offscreen::new(&gpu, &default_scene(), settings, (32, 18));
+    let mut offscreen = Clouds::new(&gpu, &default_scene(), settings, (32, 18));
     let scene = offscreen.frame();
-    let map = read_r16f(&gpu, offscreen.renderer.cloud_shadow_map());
+    let map = read_r16f(&gpu, offscreen.renderer().cloud_shadow_map());
     let (noise, _) = shared_noise();
     let centre = vidda::render::passes::cloud_shadow::snapped_centre(
         scene.camera.position.x,
@@ -568,9 +557,9 @@ fn clouds_switched_off_and_back_on_do_not_reproject_a_stale_history() {
     let turned = std::f32::consts::PI;
     // The HDR image after frames of (clouds on, view yaw), in order.
     let play = |resolution, plan: &[(bool, f32)]| {
-        let mut offscreen = Offscreen::new(&gpu, &open_sky(30.0), settings(resolution), (w, h));
+        let mut offscreen = Clouds::new(&gpu, &open_sky(30.0), settings(resolution), (w, h));
         for &(clouds, yaw) in plan {
-            let world = &mut offscreen.game.world;
+            let world = &mut offscreen.0.game().world;
             world.resource_mut::<Settings>().clouds = clouds;
             let mut looks = world.query::<&mut vidda::game::Look>();
             for mut look in looks.iter_mut(world) {

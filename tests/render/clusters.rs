@@ -2,15 +2,14 @@
 //! unwindowed light: neither may change a pixel by more than 1/256 (HDR, exposure 1).
 
 use glam::{Quat, Vec3};
+use vidda::frame::Offscreen;
 use vidda::game::settings::LightCulling;
 use vidda::game::{
-    Attenuation, Game, Hitbox, Light, LightColors, LightKind, MaterialDesc, Settings, Shape,
-    Transform,
+    Attenuation, Hitbox, Light, LightColors, LightKind, MaterialDesc, Settings, Shape, Transform,
 };
+use vidda::render::Gpu;
 use vidda::render::clusters::ClusterStats;
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr};
-use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
-use vidda::scene::{EntityDesc, SceneDesc, lights_scene, spawn_scene};
+use vidda::scene::{EntityDesc, SceneDesc, lights_scene};
 
 const TOLERANCE: f32 = 1.0 / 256.0;
 
@@ -35,18 +34,13 @@ impl Rng {
     }
 }
 
-/// A game and its renderer, drawing into an offscreen target.
-struct Session {
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
-}
+/// The frame driver drawing `scene` offscreen with one light culling.
+struct Session(Offscreen);
 
 impl Session {
     /// `scene` with `culling`, sky, clouds and bloom off: the HDR image is the scene
     /// pass alone.
-    fn new(gpu: &Gpu, scene: &SceneDesc, culling: LightCulling, (w, h): (u32, u32)) -> Self {
+    fn new(gpu: &Gpu, scene: &SceneDesc, culling: LightCulling, size: (u32, u32)) -> Self {
         let settings = Settings {
             light_culling: culling,
             clouds: false,
@@ -57,26 +51,20 @@ impl Session {
             shadows: false,
             ..Settings::default()
         };
-        let mut game = Game::new(settings);
-        spawn_scene(&mut game.world, scene).expect("valid scene");
-        Self {
-            extractor: Extractor::new(&mut game.world),
-            game,
-            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, w, h),
-            target: OffscreenTarget::new(&gpu.device, w, h),
-        }
+        Self(Offscreen::new(gpu, scene, settings, size).expect("valid scene"))
+    }
+
+    /// The world, to edit between frames.
+    fn world(&mut self) -> &mut bevy_ecs::world::World {
+        &mut self.0.game().world
     }
 
     /// Runs and draws one frame: its HDR image and what the clusters did.
     fn frame(&mut self, gpu: &Gpu) -> (Vec<[f32; 3]>, ClusterStats) {
-        self.game.frame(1.0 / 60.0);
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs { scene, ui: None };
-        self.renderer.draw_loaded(&inputs, &self.target.output);
-        let hdr = &self.renderer.frame_resources().hdr.texture;
-        let pixels = read_hdr(&gpu.device, &gpu.queue, hdr).expect("read back");
+        self.0.frame(1.0 / 60.0);
+        let pixels = self.0.hdr(gpu).expect("read back");
         gpu.errors.check().expect("no GPU errors");
-        (pixels, self.renderer.light_cluster_stats())
+        (pixels, self.0.driver.renderer.light_cluster_stats())
     }
 }
 
@@ -281,19 +269,19 @@ fn lights_past_the_uniform_copy_shade_the_same_from_the_texture() {
     let mut running = Session::new(&gpu, &fits, LightCulling::Clustered, size);
     running.frame(&gpu);
     let extra = unseen_light();
-    let world = &mut running.game.world;
+    let world = running.world();
     let spawned = world
         .spawn((extra.transform, extra.light.expect("a light")))
         .id();
     running.frame(&gpu);
-    edit_lights(&mut running.game.world, Vec3::new(1.0, 1.0, -4.0));
+    edit_lights(&mut running.world(), Vec3::new(1.0, 1.0, -4.0));
     running.frame(&gpu);
-    running.game.world.despawn(spawned);
+    running.world().despawn(spawned);
     let (now, _) = running.frame(&gpu);
     // The edited lights from the first upload on, and as many frames: the player
     // falls alike.
     let mut fresh = Session::new(&gpu, &fits, LightCulling::Clustered, size);
-    edit_lights(&mut fresh.game.world, Vec3::new(1.0, 1.0, -4.0));
+    edit_lights(&mut fresh.world(), Vec3::new(1.0, 1.0, -4.0));
     for _ in 0..3 {
         fresh.frame(&gpu);
     }
@@ -446,8 +434,8 @@ fn lights_added_moved_and_removed_every_frame_stay_exact() {
     for frame in 0..5 {
         if (1..4).contains(&frame) {
             let at = Vec3::new(frame as f32 * 3.0 - 6.0, 1.0, -4.0);
-            edit_lights(&mut clustered.game.world, at);
-            edit_lights(&mut brute.game.world, at);
+            edit_lights(&mut clustered.world(), at);
+            edit_lights(&mut brute.world(), at);
         }
         let (a, stats) = clustered.frame(&gpu);
         let (b, _) = brute.frame(&gpu);

@@ -3,6 +3,7 @@
 //! behind the camera whose sun and spot shadows fall into view.
 
 use glam::Vec3;
+use vidda::frame::Offscreen;
 use vidda::game::Transform;
 use vidda::game::{Attenuation, Light, LightColors, LightKind, MaterialDesc, Settings, Shape};
 use vidda::headless::{RenderOptions, RenderReport, run};
@@ -180,13 +181,10 @@ fn spot_scene() -> SceneDesc {
     }
 }
 
-/// A game, its extractor and a renderer for `spot_scene`, and a way to draw a frame.
+/// The frame driver drawing `spot_scene` offscreen.
 struct SpotShots {
     gpu: vidda::render::Gpu,
-    game: vidda::game::Game,
-    extractor: vidda::render::Extractor,
-    renderer: vidda::render::Renderer,
-    target: vidda::render::offscreen::OffscreenTarget,
+    offscreen: Offscreen,
 }
 
 impl SpotShots {
@@ -197,45 +195,27 @@ impl SpotShots {
             bloom: false,
             ..Settings::default()
         };
-        let mut game = vidda::game::Game::new(settings);
-        vidda::scene::spawn_scene(&mut game.world, &spot_scene()).expect("scene");
-        let extractor = vidda::render::Extractor::new(&mut game.world);
-        let format = vidda::render::offscreen::OFFSCREEN_FORMAT;
-        let renderer = vidda::render::Renderer::new(&gpu, format, 96, 54);
-        let target = vidda::render::offscreen::OffscreenTarget::new(&gpu.device, 96, 54);
-        Self {
-            gpu,
-            game,
-            extractor,
-            renderer,
-            target,
-        }
+        let offscreen = Offscreen::new(&gpu, &spot_scene(), settings, (96, 54)).expect("scene");
+        Self { gpu, offscreen }
     }
 
     /// Draws a frame; the shadow layers' draw calls and its HDR image.
     fn frame(&mut self) -> (u64, Vec<[f32; 3]>) {
-        self.game.frame(1.0 / 60.0);
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = vidda::render::FrameInputs { scene, ui: None };
-        self.renderer.prepare(&inputs);
-        self.renderer.wait_for_assets();
-        let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
-        self.renderer.submit(commands);
-        let hdr = &self.renderer.frame_resources().hdr.texture;
-        let image = vidda::render::offscreen::read_hdr(&self.gpu.device, &self.gpu.queue, hdr);
-        (stats.shadows.draws, image.expect("read the HDR image"))
+        let stats = self.offscreen.frame(1.0 / 60.0);
+        let image = self.offscreen.hdr(&self.gpu).expect("read the HDR image");
+        (stats.shadows.draws, image)
+    }
+
+    /// The world, to move things or change settings between frames.
+    fn world(&mut self) -> &mut bevy_ecs::world::World {
+        &mut self.offscreen.game().world
     }
 
     /// Moves the `index`th cube of the scene (0 is the floor) by `by`.
     fn shift(&mut self, index: usize, by: Vec3) {
-        let mut cubes = self
-            .game
-            .world
-            .query::<(&mut Transform, &vidda::game::Mesh)>();
-        let mut cube = cubes
-            .iter_mut(&mut self.game.world)
-            .nth(index)
-            .expect("a cube");
+        let world = self.world();
+        let mut cubes = world.query::<(&mut Transform, &vidda::game::Mesh)>();
+        let mut cube = cubes.iter_mut(world).nth(index).expect("a cube");
         cube.0.translation += by;
     }
 }
@@ -251,7 +231,7 @@ fn a_spot_map_is_drawn_again_only_when_its_light_or_a_caster_in_its_cone_changed
     // casters the layer lists (not what lands in its cone), so it is drawn again.
     let mut fresh = SpotShots::new();
     fresh.frame();
-    fresh.game.world.resource_mut::<Settings>().frustum_culling = false;
+    fresh.world().resource_mut::<Settings>().frustum_culling = false;
     let (redrawn, fresh) = fresh.frame();
     assert!(redrawn > 0, "culling switched off draws the map again");
     let differ = kept.iter().zip(&fresh).filter(|(a, b)| a != b).count();

@@ -184,8 +184,16 @@ fn the_window_never_waits_for_assets() {
     // Only offscreen renders block on loads; the window shows stand-ins instead.
     let waiting = mentioning("", "wait_for_assets()");
     assert!(
-        !waiting.iter().any(|f| f == "app.rs") && waiting.iter().any(|f| f == "headless.rs"),
+        !waiting.iter().any(|f| f.starts_with("app")) && waiting.iter().any(|f| f == "frame.rs"),
         "{waiting:?}"
+    );
+    // The frame driver waits only when asked; the window never asks.
+    let app = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/app.rs"))
+        .expect("src/app.rs");
+    let prepares: Vec<&str> = app.lines().filter(|l| l.contains(".prepare(")).collect();
+    assert!(
+        !prepares.is_empty() && prepares.iter().all(|l| l.contains(", false)")),
+        "{prepares:?}"
     );
 }
 

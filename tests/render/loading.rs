@@ -6,10 +6,10 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use vidda::game::{Game, Light, LightColors, LightKind, MaterialDesc, Settings, Shape, Transform};
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
-use vidda::scene::{EntityDesc, SceneDesc, spawn_scene};
+use vidda::frame::Offscreen;
+use vidda::game::{Light, LightColors, LightKind, MaterialDesc, Settings, Shape, Transform};
+use vidda::render::Gpu;
+use vidda::scene::{EntityDesc, SceneDesc};
 
 /// A wall filling the view whose diffuse map is `texture`, lit by ambient light only.
 fn wall_scene(texture: &std::path::Path) -> SceneDesc {
@@ -80,26 +80,18 @@ fn a_frame_never_waits_for_a_texture_and_shows_it_once_it_is_ready() {
         clouds: false,
         ..Settings::default()
     };
-    let mut game = Game::new(settings);
-    spawn_scene(&mut game.world, &wall_scene(&pipe)).expect("scene");
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 32, 18);
-    let target = OffscreenTarget::new(&gpu.device, 32, 18);
-    let mut frame = |renderer: &mut Renderer, wait: bool| {
-        game.frame(1.0 / 60.0);
-        let inputs = FrameInputs {
-            scene: extractor.extract(&game.world),
-            ui: None,
-        };
+    let mut offscreen =
+        Offscreen::new(&gpu, &wall_scene(&pipe), settings, (32, 18)).expect("scene");
+    let frame = |offscreen: &mut Offscreen, wait: bool| {
+        offscreen.driver.step(1.0 / 60.0);
         let start = Instant::now();
-        renderer.prepare(&inputs);
+        offscreen.driver.prepare(None, false);
         let prepare = start.elapsed();
         if wait {
-            renderer.wait_for_assets();
+            offscreen.driver.renderer.wait_for_assets();
         }
-        let (commands, stats) = renderer.encode(&inputs, &target.output);
-        renderer.submit(commands);
-        let image = target.read(&gpu.device, &gpu.queue).expect("read back");
+        let stats = offscreen.driver.draw(None, &offscreen.target.output);
+        let image = offscreen.image(&gpu).expect("read back");
         (prepare, stats.draw_calls, image)
     };
 
@@ -118,7 +110,7 @@ fn a_frame_never_waits_for_a_texture_and_shows_it_once_it_is_ready() {
     // Frames until the cube's mesh (built on a worker too) is drawn; none may wait.
     let start = Instant::now();
     let standin = loop {
-        let (prepare, draws, image) = frame(&mut renderer, false);
+        let (prepare, draws, image) = frame(&mut offscreen, false);
         assert!(
             prepare < Duration::from_secs(2),
             "prepare waited {prepare:?} for the texture"
@@ -131,7 +123,10 @@ fn a_frame_never_waits_for_a_texture_and_shows_it_once_it_is_ready() {
             "the mesh never came"
         );
     };
-    assert!(renderer.is_loading(), "the texture is still in the pipe");
+    assert!(
+        offscreen.driver.renderer.is_loading(),
+        "the texture is still in the pipe"
+    );
     let centre = |image: &image::RgbaImage| image.get_pixel(16, 9).0;
     let [r, g, b, _] = centre(&standin);
     assert!(
@@ -141,9 +136,9 @@ fn a_frame_never_waits_for_a_texture_and_shows_it_once_it_is_ready() {
     );
 
     release.send(()).expect("the writer waits");
-    let (_, _, loaded) = frame(&mut renderer, true);
+    let (_, _, loaded) = frame(&mut offscreen, true);
     writer.join().expect("writer");
-    assert!(!renderer.is_loading());
+    assert!(!offscreen.driver.renderer.is_loading());
     let [r, g, b, _] = centre(&loaded);
     assert!(
         r > 60 && g < r / 4 && b < r / 4,

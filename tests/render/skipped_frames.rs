@@ -2,36 +2,37 @@
 //! timed out) leaves no trace: the next frame shows what it would have shown had the
 //! skipped one never been prepared.
 
-use glam::Vec3;
-use vidda::game::{Game, Settings};
-use vidda::render::extract::RenderScene;
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr};
-use vidda::render::{Extractor, FrameInputs, Gpu, Renderer};
-use vidda::scene::{default_scene, spawn_scene};
+use bevy_ecs::query::With;
+use vidda::frame::Offscreen;
+use vidda::game::{Look, Player, Settings};
+use vidda::render::Gpu;
+use vidda::scene::default_scene;
 
-/// The HDR image of two frames of `scene` (temporal clouds, looking up into them),
-/// with a frame looking elsewhere prepared and skipped between them if `skip`.
+/// The HDR image of two frames of the default scene (temporal clouds, looking up into
+/// them), with a frame looking elsewhere prepared and skipped between them if `skip`.
 fn two_frames(gpu: &Gpu, skip: bool) -> Vec<[f32; 3]> {
-    let (w, h) = (96, 54);
-    let mut game = Game::new(Settings::default());
-    spawn_scene(&mut game.world, &default_scene()).expect("the default scene");
-    let mut extractor = Extractor::new(&mut game.world);
-    game.frame(1.0 / 60.0);
-    let mut scene: RenderScene = extractor.extract(&game.world).clone();
-    assert!(scene.clouds.temporal, "the default clouds are temporal");
-    scene.camera.forward = Vec3::new(0.0, 0.6, -1.0).normalize();
-    let mut elsewhere = scene.clone();
-    elsewhere.camera.forward = Vec3::new(1.0, 0.3, 0.2).normalize();
-    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
-    let target = OffscreenTarget::new(&gpu.device, w, h);
-    let inputs = |scene| FrameInputs { scene, ui: None };
-    renderer.draw_loaded(&inputs(&scene), &target.output);
+    let mut offscreen = Offscreen::new(gpu, &default_scene(), Settings::default(), (96, 54))
+        .expect("the default scene");
+    let look = |o: &mut Offscreen, yaw: f32, pitch: f32| {
+        let world = &mut o.game().world;
+        let mut player = world.query_filtered::<&mut Look, With<Player>>();
+        let mut look = player.single_mut(world).expect("one player");
+        (look.yaw, look.pitch) = (yaw, pitch);
+    };
+    look(&mut offscreen, 0.0, 0.55);
+    offscreen.frame(1.0 / 60.0);
+    assert!(
+        offscreen.driver.scene().clouds.temporal,
+        "the default clouds are temporal"
+    );
     if skip {
-        renderer.prepare(&inputs(&elsewhere));
+        // Prepared, then the surface was outdated: never encoded.
+        look(&mut offscreen, 1.4, 0.3);
+        offscreen.driver.prepare(None, true);
+        look(&mut offscreen, 0.0, 0.55);
     }
-    renderer.draw_loaded(&inputs(&scene), &target.output);
-    let hdr = &renderer.frame_resources().hdr.texture;
-    read_hdr(&gpu.device, &gpu.queue, hdr).expect("read the HDR image")
+    offscreen.frame(0.0);
+    offscreen.hdr(gpu).expect("read the HDR image")
 }
 
 #[test]

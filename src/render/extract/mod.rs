@@ -133,8 +133,6 @@ pub struct CloudFrame {
     pub temporal: bool,
     /// The layer, its light and the wind.
     pub params: CloudParams,
-    /// Frames drawn so far (varies the march's jitter).
-    pub frame: u32,
 }
 
 impl CloudFrame {
@@ -294,6 +292,11 @@ impl Extractor {
         }
     }
 
+    /// The scene the last [`Extractor::extract`] made.
+    pub fn scene(&self) -> &RenderScene {
+        &self.scene
+    }
+
     /// Reads the world into the scene; unchanged parts are reused, not rebuilt.
     pub fn extract(&mut self, world: &World) -> &RenderScene {
         let Ok((
@@ -389,7 +392,6 @@ impl Extractor {
             divisor: settings.cloud_resolution.divisor(),
             temporal: settings.cloud_resolution == crate::game::settings::CloudResolution::Temporal,
             params: crate::clouds::cloud_params(&settings, self.sun, elapsed),
-            frame: scene.clouds.frame.wrapping_add(1),
         };
         self.first = false;
         &self.scene

@@ -55,7 +55,8 @@ pub(super) fn uniform(clouds: &CloudFrame, camera: &CameraView, aspect: f32) -> 
         forward: camera
             .forward
             .normalize_or(glam::Vec3::NEG_Z)
-            .extend(clouds.frame as f32)
+            // The march's jitter frame, set by the pass: frames drawn, not extracted.
+            .extend(0.0)
             .to_array(),
         sun_dir: v4(p.sun_dir, p.g_forward),
         sun_color: v4(p.sun_color, p.g_back),

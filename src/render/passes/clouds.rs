@@ -43,6 +43,8 @@ pub struct CloudPass {
     rows: Option<(u32, u32)>,
     /// This frame's view-projection and wind, for the history once the frame is drawn.
     drawn_as: Option<(glam::Mat4, glam::DVec2)>,
+    /// Frames this pass has drawn (varies the march's jitter).
+    drawn_frames: u32,
     /// How the noise was obtained (cache or generated) and how long it took.
     pub noise_load: NoiseLoad,
 }
@@ -215,6 +217,7 @@ impl CloudPass {
             temporal: false,
             rows: None,
             drawn_as: None,
+            drawn_frames: 0,
             march,
             composite,
             march_layout,
@@ -368,6 +371,8 @@ impl Pass for CloudPass {
             self.rebuild(gpu.device, frame, divisor, clouds.temporal);
         }
         let mut u = uniform(clouds, &inputs.scene.camera, frame.aspect());
+        // The jitter follows the frames drawn: one prepared and skipped moves nothing.
+        u.forward[3] = (self.drawn_frames % (1 << 24)) as f32;
         let p = &clouds.params;
         self.rows = cloud_rows(
             glam::Mat4::from_cols_array_2d(&u.inv_view_proj),
@@ -409,6 +414,7 @@ impl Pass for CloudPass {
             self.history.prev_view_proj = view_proj;
             self.history.prev_wind = wind;
         }
+        self.drawn_frames = self.drawn_frames.wrapping_add(1);
         let targets = &self.targets;
         let (width, height) = ctx.frame.size;
         let rows = self.rows;
