@@ -24,20 +24,7 @@ struct Params {
 @group(0) @binding(1) var linear_clamp: sampler;
 @group(0) @binding(2) var<uniform> params: Params;
 
-struct Fullscreen {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-};
-
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> Fullscreen {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    var out: Fullscreen;
-    out.clip = vec4<f32>(x, y, 0.0, 1.0);
-    out.uv = vec2<f32>(0.5 * x + 0.5, 0.5 - 0.5 * y);
-    return out;
-}
+#include "common/fullscreen.wgsl"
 
 fn tap(uv: vec2<f32>) -> vec3<f32> {
     return textureSampleLevel(source, linear_clamp, uv, 0.0).rgb;

@@ -19,33 +19,16 @@ struct Shadow {
 @group(0) @binding(1) var base_noise: texture_3d<f32>;
 @group(0) @binding(2) var repeat: sampler;
 
-const HEIGHT_PEAK: f32 = 0.7518817;
 // Texels along each side of the map (src/render/passes/cloud_shadow.rs SHADOW_SIZE).
 const SHADOW_SIZE: f32 = 128.0;
 
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
-}
+#include "common/fullscreen.wgsl"
+#include "common/cloud_density.wgsl"
 
-fn remap(v: f32, lo: f32, hi: f32) -> f32 {
-    return clamp((v - lo) / max(hi - lo, 1e-6), 0.0, 1.0);
-}
-
-// The same coarse density as shaders/clouds.wgsl and src/clouds/model.rs.
-fn coarse_density(x: vec3<f32>) -> f32 {
-    let h = (x.y - s.layer.x) / (s.layer.y - s.layer.x);
-    if h < 0.0 || h > 1.0 {
-        return 0.0;
-    }
-    let profile = (1.0 - exp(-50.0 * h)) * exp(-4.0 * h) / HEIGHT_PEAK;
+// The clouds' coarse density at `x`, moved by the wind as the cloud march moves it.
+fn coarse(x: vec3<f32>) -> f32 {
     let q = vec3<f32>(x.x + s.wind.x, x.y, x.z + s.wind.y);
-    let b = textureSampleLevel(base_noise, repeat, q / s.layer.w, 0.0);
-    let worley = 0.625 * b.g + 0.25 * b.b + 0.125 * b.a;
-    let shaped = remap(b.r, 0.3 * (1.0 - worley), 1.0) * profile;
-    return remap(shaped, 1.0 - s.layer.z, 1.0) * s.layer.z;
+    return coarse_density(q, s.layer, s.layer.w);
 }
 
 @fragment
@@ -63,7 +46,7 @@ fn fs_shadow(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let dt = (t1 - t0) / f32(steps);
     var depth = 0.0;
     for (var i = 0u; i < steps; i++) {
-        depth += coarse_density(p0 + sun * (t0 + (f32(i) + 0.5) * dt));
+        depth += coarse(p0 + sun * (t0 + (f32(i) + 0.5) * dt));
     }
     let transmittance = exp(-depth * dt * s.sun_dir.w);
     return vec4<f32>(transmittance, 0.0, 0.0, 1.0);

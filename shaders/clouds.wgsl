@@ -67,25 +67,9 @@ fn steer_u(x: u32) -> u32 {
 @group(0) @binding(8) var history_sampler: sampler;
 
 const PI: f32 = 3.14159265;
-const HEIGHT_PEAK: f32 = 0.7518817;
 
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
-}
-
-fn remap(v: f32, lo: f32, hi: f32) -> f32 {
-    return clamp((v - lo) / max(hi - lo, 1e-6), 0.0, 1.0);
-}
-
-fn height_profile(h: f32) -> f32 {
-    if h < 0.0 || h > 1.0 {
-        return 0.0;
-    }
-    return (1.0 - exp(-50.0 * h)) * exp(-4.0 * h) / HEIGHT_PEAK;
-}
+#include "common/fullscreen.wgsl"
+#include "common/cloud_density.wgsl"
 
 fn henyey_greenstein(g: f32, cos_theta: f32) -> f32 {
     let gg = clamp(g, -0.9999, 0.9999);
@@ -97,24 +81,14 @@ fn noise_point(x: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(x.x + u.wind.x, x.y, x.z + u.wind.y);
 }
 
-// The coverage-shaped density before detail erosion: 0 means empty for sure, so the
-// march skips the detail sample and the light march there.
-fn coarse_density(q: vec3<f32>) -> f32 {
-    let h = (q.y - u.layer.x) / (u.layer.y - u.layer.x);
-    let profile = height_profile(h);
-    if profile <= 0.0 {
-        return 0.0;
-    }
-    let b = textureSampleLevel(base_noise, repeat, q / u.shape.x, 0.0);
-    // Perlin-Worley blobs, their edges eaten by the Worley FBM's cells.
-    let worley = 0.625 * b.g + 0.25 * b.b + 0.125 * b.a;
-    let shaped = remap(b.r, 0.3 * (1.0 - worley), 1.0) * profile;
-    return remap(shaped, 1.0 - u.layer.z, 1.0) * u.layer.z;
+// The coarse density (common/cloud_density.wgsl) with this pass's layer and tile.
+fn coarse(q: vec3<f32>) -> f32 {
+    return coarse_density(q, u.layer, u.shape.x);
 }
 
 fn density(x: vec3<f32>) -> f32 {
     let q = noise_point(x);
-    let covered = coarse_density(q);
+    let covered = coarse(q);
     if covered <= 0.0 {
         return 0.0;
     }
@@ -153,7 +127,7 @@ fn sun_optical_depth(x: vec3<f32>) -> f32 {
     for (var j = 0u; j < steps; j++) {
         let a = len * (f32(j) / n) * (f32(j) / n);
         let b = len * (f32(j + 1u) / n) * (f32(j + 1u) / n);
-        depth += coarse_density(noise_point(x + u.sun_dir.xyz * (0.5 * (a + b)))) * (b - a);
+        depth += coarse(noise_point(x + u.sun_dir.xyz * (0.5 * (a + b)))) * (b - a);
     }
     return depth * u.layer.w;
 }
@@ -243,7 +217,7 @@ fn fs_march(@builtin(position) pos: vec4<f32>) -> MarchOut {
     for (var i = 0u; i < 8u * steps && t < t1; i++) {
         let x = origin + dir * t;
         if !fine {
-            if coarse_density(noise_point(x)) <= 0.0 {
+            if coarse(noise_point(x)) <= 0.0 {
                 t += long_dt;
                 continue;
             }

@@ -13,12 +13,7 @@ struct Params {
 @group(0) @binding(0) var source: texture_2d<f32>;
 @group(0) @binding(1) var<uniform> params: Params;
 
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
-}
+#include "common/fullscreen.wgsl"
 
 fn load(p: vec2<i32>) -> vec3<f32> {
     let size = vec2<i32>(textureDimensions(source)) - vec2<i32>(1);

@@ -18,13 +18,7 @@ override DITHER: bool = true;
 @group(0) @binding(0) var hdr: texture_2d<f32>;
 @group(0) @binding(1) var<uniform> params: Params;
 
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    // One triangle that covers the screen: (-1,-1), (3,-1), (-1,3).
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
-}
+#include "common/fullscreen.wgsl"
 
 fn is_nan(x: f32) -> bool {
     // Bit test: comparisons like x != x may be folded away by shader compilers.

@@ -31,7 +31,7 @@ use crate::ui::{HudStats, Overlay, Problems};
 use keys::{Buffered, HeldKeys};
 
 pub use keys::key_from_winit;
-pub use reload::reload_scene;
+pub use reload::{LiveReload, reload_scene};
 pub use state::PlayState;
 
 /// Grabs the cursor with `set`: Locked keeps it still (true relative motion), and
@@ -241,7 +241,10 @@ impl App {
             surface_lost: None,
             recreated: 0,
             frames: 0,
-            reload: reload::LiveReload::new(self.options.scene_file.clone()),
+            reload: reload::LiveReload::new(
+                self.options.scene_file.clone(),
+                crate::render::shaders::shaders_dir(),
+            ),
             state_file: self.options.state_file.clone().map(state::StateFile::new),
         };
         for (path, note) in self.options.notes.drain(..) {

@@ -1,7 +1,8 @@
 //! Live reload while playing: a changed scene file is respawned (the player keeps
-//! its place and view), a changed shader rebuilds its pipelines. A file with an
-//! error leaves the last good version running and is listed in [`Problems`] (the
-//! panel shows it) and the log until a later save fixes it.
+//! its place and view), a changed shader file rebuilds the pipelines of every shader
+//! composed from it (a part like `mesh/lighting.wgsl` rebuilds `mesh.wgsl`). A scene
+//! or shader with an error leaves the last good version running and is listed in
+//! [`Problems`] (the panel shows it) and the log until a later save fixes it.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -10,54 +11,70 @@ use std::time::Duration;
 use super::watch::FileWatcher;
 use crate::game::Game;
 use crate::render::Renderer;
-use crate::render::shaders::shaders_dir;
+use crate::render::shaders::{Folder, wgsl_names};
 use crate::scene::{assets_dir, file::load_scene, respawn_scene};
 use crate::ui::Problems;
 
 /// How often the files are looked at: a change shows within this plus one frame.
 const POLL: Duration = Duration::from_millis(250);
 
+/// How many folders below `shaders/` parts are looked for (`shaders/mesh/…` is one).
+const PART_DEPTH: usize = 3;
+
 /// The watched files and what is wrong with them.
 pub struct LiveReload {
     watcher: FileWatcher,
     scene_file: Option<PathBuf>,
-    /// Errors by file, until the file is fixed.
+    shaders: PathBuf,
+    /// Errors by scene file or top-level shader, until it loads again.
     problems: BTreeMap<PathBuf, String>,
-    /// Files applied successfully so far (for the state file and tests).
+    /// Reloads applied successfully so far, a scene or a shader's pipelines (for the
+    /// state file and tests).
     pub applied: u32,
 }
 
-/// The `.wgsl` files in `dir`, sorted.
+/// The `.wgsl` files in `dir` and its folders, sorted.
 fn shader_files(dir: &Path) -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|entries| {
-            entries
-                .flatten()
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|e| e == "wgsl"))
-                .collect()
-        })
-        .unwrap_or_default();
-    files.sort();
-    files
+    wgsl_names(dir, PART_DEPTH)
+        .iter()
+        .map(|name| name.split('/').fold(dir.to_path_buf(), |p, s| p.join(s)))
+        .collect()
+}
+
+/// The name in `shaders/` (`mesh/lighting.wgsl`) of the file at `path` in `dir`.
+fn shader_name(dir: &Path, path: &Path) -> Option<String> {
+    let parts: Option<Vec<&str>> = path
+        .strip_prefix(dir)
+        .ok()?
+        .components()
+        .map(|c| c.as_os_str().to_str())
+        .collect();
+    Some(parts?.join("/"))
 }
 
 impl LiveReload {
-    /// Watches `scene_file` (if the scene came from one) and `shaders/`.
-    pub fn new(scene_file: Option<PathBuf>) -> Self {
-        let shaders = shaders_dir();
+    /// Watches `scene_file` (if the scene came from one) and the shaders in
+    /// `shaders` (`render::shaders::shaders_dir()`), parts in its folders included.
+    pub fn new(scene_file: Option<PathBuf>, shaders: PathBuf) -> Self {
         let watched_scene = scene_file.clone();
+        let dir = shaders.clone();
         let watcher = FileWatcher::spawn(POLL, move || {
-            let mut files = shader_files(&shaders);
+            let mut files = shader_files(&dir);
             files.extend(watched_scene.clone());
             files
         });
         Self {
             watcher,
             scene_file,
+            shaders,
             problems: BTreeMap::new(),
             applied: 0,
         }
+    }
+
+    /// The problems listed now, as [`Problems`] shows them.
+    pub fn problems(&self) -> Vec<String> {
+        self.problems.values().cloned().collect()
     }
 
     /// Lists `problem` with the file at `path` in [`Problems`] until it is replaced (a
@@ -68,8 +85,7 @@ impl LiveReload {
     }
 
     fn publish(&self, game: &mut Game) {
-        let problems = Problems(self.problems.values().cloned().collect());
-        game.world.insert_resource(problems);
+        game.world.insert_resource(Problems(self.problems()));
     }
 
     /// Applies every file changed since the last frame and refreshes [`Problems`].
@@ -79,25 +95,32 @@ impl LiveReload {
             return;
         }
         for path in changed {
-            let result = if Some(&path) == self.scene_file.as_ref() {
-                reload_scene(game, &path)
+            if Some(&path) == self.scene_file.as_ref() {
+                let result = reload_scene(game, &path);
+                self.record(path, result);
             } else {
-                reload_shader(renderer, &path)
-            };
-            match result {
-                Ok(()) => {
-                    self.applied += 1;
-                    if self.problems.remove(&path).is_some() {
-                        log::info!("{} is fixed", path.display());
-                    }
-                }
-                Err(e) => {
-                    log::error!("{e}; the last good version stays in use");
-                    self.problems.insert(path, e);
+                for (shader, result) in reload_shaders(renderer, &self.shaders, &path) {
+                    self.record(shader, result);
                 }
             }
         }
         self.publish(game);
+    }
+
+    /// Notes how reloading the scene file or shader at `path` went.
+    fn record(&mut self, path: PathBuf, result: Result<(), String>) {
+        match result {
+            Ok(()) => {
+                self.applied += 1;
+                if self.problems.remove(&path).is_some() {
+                    log::info!("{} is fixed", path.display());
+                }
+            }
+            Err(e) => {
+                log::error!("{e}; the last good version stays in use");
+                self.problems.insert(path, e);
+            }
+        }
     }
 }
 
@@ -109,15 +132,29 @@ pub fn reload_scene(game: &mut Game, path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Rebuilds the pipelines made from the shader file at `path`.
-fn reload_shader(renderer: &mut Renderer, path: &Path) -> Result<(), String> {
-    let shown = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    match renderer.reload_shader(name, &shown, &source) {
-        Ok(true) => log::info!("reloaded {shown}"),
-        Ok(false) => log::info!("{shown} changed; the frame does not use it"),
-        Err(e) => return Err(e.to_string()),
+/// Rebuilds the pipelines of every shader composed from the file at `path` in `dir`,
+/// each composed anew from `dir`: each such shader's path and how it went.
+fn reload_shaders(
+    renderer: &mut Renderer,
+    dir: &Path,
+    path: &Path,
+) -> Vec<(PathBuf, Result<(), String>)> {
+    let users = shader_name(dir, path).map_or_else(Vec::new, |n| renderer.shaders_using(&n));
+    if users.is_empty() {
+        log::info!("{} changed; the frame does not use it", path.display());
     }
-    Ok(())
+    let files = Folder::new(dir);
+    users
+        .into_iter()
+        .map(|shader| {
+            let result = match renderer.reload_shader(&files, shader) {
+                Ok(_) => {
+                    log::info!("reloaded {shader} after {} changed", path.display());
+                    Ok(())
+                }
+                Err(e) => Err(e.to_string()),
+            };
+            (dir.join(shader), result)
+        })
+        .collect()
 }

@@ -1,6 +1,7 @@
 //! The shipped parallax march run on the GPU for chosen rays: `parallax_uv` is cut out
-//! of `shaders/mesh.wgsl` as it is and called from a compute shader, so the bench
-//! measures the code the mesh pass runs, not a copy of it.
+//! of `shaders/mesh.wgsl` as composed (its part `mesh/parallax.wgsl`) as it is and
+//! called from a compute shader, so the bench measures the code the mesh pass runs,
+//! not a copy of it.
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -8,8 +9,12 @@ use wgpu::util::DeviceExt;
 use crate::render::texture::{self, ColorSpace, MipChain};
 use crate::render::{Gpu, GpuError};
 
-/// The mesh shader, whose `parallax_uv` is measured.
-const MESH_SHADER: &str = include_str!("../../shaders/mesh.wgsl");
+/// The mesh shader as the mesh pass composes it, whose `parallax_uv` is measured.
+fn mesh_shader() -> Result<String, String> {
+    crate::render::shaders::builtin("mesh.wgsl")
+        .map(|composed| composed.text)
+        .map_err(|e| e.to_string())
+}
 
 /// What the march functions read besides their arguments, with the names they use, and
 /// the entry point that marches each ray with the layer count its pixel's UV derivatives
@@ -60,9 +65,10 @@ const MARCH_FUNCTIONS: [&str; 3] = ["parallax_slope", "parallax_layers", "parall
 
 /// The harness with the shipped march functions, or which one mesh.wgsl lacks.
 fn harness_source() -> Result<String, String> {
+    let mesh = mesh_shader()?;
     let mut source = HARNESS.to_string();
     for name in MARCH_FUNCTIONS {
-        let function = function_text(MESH_SHADER, name)
+        let function = function_text(&mesh, name)
             .ok_or_else(|| format!("shaders/mesh.wgsl has no fn {name}"))?;
         source.push('\n');
         source.push_str(function);
@@ -225,8 +231,9 @@ mod tests {
     fn the_harness_around_the_shipped_function_validates() {
         // Parsed and validated with naga as the GPU would get it, so an edit to
         // mesh.wgsl that the harness no longer fits fails here, not in the bench.
+        let mesh = mesh_shader().expect("mesh.wgsl composes");
         for name in MARCH_FUNCTIONS {
-            let function = function_text(MESH_SHADER, name).expect("in mesh.wgsl");
+            let function = function_text(&mesh, name).expect("in mesh.wgsl");
             assert!(function.starts_with(&format!("fn {name}(")) && function.ends_with("\n}"));
         }
         let source = harness_source().expect("the functions");

@@ -44,11 +44,7 @@ impl SeedBloom {
         threshold: f32,
         knee: f32,
     ) -> Self {
-        let shader = util::shader(
-            device,
-            "seed_bloom.wgsl",
-            include_str!("../../shaders/seed_bloom.wgsl"),
-        );
+        let shader = crate::render::shaders::builtin_module(device, "seed_bloom.wgsl");
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("seed bloom layout"),
             entries: &[

@@ -3,7 +3,8 @@
 //! whose speed drifts by more than that between runs.
 //!
 //! Two headless sessions of the same scene and settings share one GPU; the second
-//! rebuilds its pipelines from the `.wgsl` files in DIR (as `VIDDA_SHADERS` does). Each
+//! rebuilds its pipelines from the `.wgsl` files in DIR, laid out as `shaders/` is
+//! (parts in its folders), over the shipped ones for the files DIR lacks. Each
 //! round draws one frame of each, the order swapping every round, and the ratio of the
 //! two frames' times is taken per round: a slow spell of the machine falls on both.
 
@@ -13,14 +14,15 @@ use serde::Serialize;
 
 use crate::game::Settings;
 use crate::headless::{self, RenderOptions, RunError, Samples, Session, median, percentile};
+use crate::render::shaders::{Builtin, Folder, Layered, ShaderFiles, compose};
 use crate::render::{Gpu, RELOADABLE_SHADERS};
 use crate::scene::default_scene;
 
 /// Options of `vidda bench shaders`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct ShaderBenchArgs {
-    /// Folder of edited shaders (files named as in `shaders/`; a missing one keeps the
-    /// shipped shader).
+    /// Folder of edited shaders (files named as in `shaders/`, parts in its folders
+    /// such as `mesh/lighting.wgsl`; a missing one keeps the shipped file).
     #[arg(long)]
     pub dir: PathBuf,
     /// Rounds measured (each draws one frame of both), after 3 warm-up rounds.
@@ -56,24 +58,32 @@ pub struct ShaderRow {
     pub ratio_quartiles: [f64; 2],
 }
 
-/// Reads the edited shaders of `dir` into `session`; the files it used.
+/// Reads the edited shaders of `dir` into `session`: every shader composed from a file
+/// that `dir` has, the others' files taken from the shipped ones; the shaders rebuilt.
 fn load_edited(session: &mut Session, dir: &Path) -> Result<Vec<&'static str>, RunError> {
+    let edited = Folder::new(dir);
+    let files = Layered {
+        over: &edited,
+        under: &Builtin,
+    };
     let mut used = Vec::new();
     for name in RELOADABLE_SHADERS {
-        let path = dir.join(name);
-        let Ok(source) = std::fs::read_to_string(&path) else {
+        let shipped = compose(&Builtin, name).files;
+        if shipped
+            .iter()
+            .all(|file| matches!(edited.read(file), Ok(None)))
+        {
             continue;
-        };
-        let shown = path.display().to_string();
+        }
         session
             .renderer
-            .reload_shader(name, &shown, &source)
+            .reload_shader(&files, name)
             .map_err(|e| RunError::Usage(format!("--dir: {e}")))?;
         used.push(name);
     }
     if used.is_empty() {
         return Err(RunError::Usage(format!(
-            "--dir {}: no shader of shaders/ there ({})",
+            "--dir {}: no shader of shaders/ there ({}, or a part such as mesh/lighting.wgsl)",
             dir.display(),
             RELOADABLE_SHADERS.join(", ")
         )));

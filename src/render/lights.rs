@@ -388,7 +388,9 @@ mod tests {
 
     #[test]
     fn the_shaders_uniform_copy_holds_uniform_lights_and_fits_16_kib() {
-        let shader = include_str!("../../shaders/mesh.wgsl");
+        // The composed shader: the declarations may live in any of its parts.
+        let mesh = crate::render::shaders::builtin("mesh.wgsl").expect("mesh.wgsl composes");
+        let shader = mesh.text.as_str();
         let rows = UNIFORM_LIGHTS * LIGHT_TEXELS as usize;
         let declared = format!("var<uniform> uniform_lights: array<vec4<f32>, {rows}>;");
         assert!(shader.contains(&declared), "mesh.wgsl declares {declared}");

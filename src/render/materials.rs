@@ -346,7 +346,9 @@ mod tests {
     #[test]
     fn slots_bind_in_the_shaders_order() {
         // Slot i is binding i of group 2 and bit 1 << i in the shader: one list for both.
-        let shader = include_str!("../../shaders/mesh.wgsl");
+        // The composed shader: the declarations may live in any of its parts.
+        let mesh = crate::render::shaders::builtin("mesh.wgsl").expect("mesh.wgsl composes");
+        let shader = mesh.text.as_str();
         for slot in MapSlot::ALL {
             let binding = format!(
                 "@group(2) @binding({}) var {}_map:",

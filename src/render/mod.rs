@@ -27,6 +27,7 @@ pub use passes::mesh::{CLEAR_COLOR, DrawStats};
 pub use passes::ui::UiFrame;
 pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use loader::Workers;
@@ -41,7 +42,7 @@ use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
 use passes::ui::UiPass;
 use passes::{NewShader, Pass};
-use shaders::ShaderError;
+use shaders::{Builtin, Folder, ShaderError, ShaderFiles};
 use timing::GpuTimer;
 
 /// The passes in frame order, by name (the HUD and reports list them so).
@@ -56,8 +57,8 @@ pub const PASS_NAMES: [&str; 8] = [
     "ui",
 ];
 
-/// The files of `shaders/` that [`Renderer::reload_shader`] rebuilds pipelines from
-/// (all the frame's passes use).
+/// The top-level files of `shaders/` that [`Renderer::reload_shader`] rebuilds
+/// pipelines from (all the frame's passes use); the parts they include are in folders.
 pub const RELOADABLE_SHADERS: [&str; 8] = [
     "bloom.wgsl",
     "cloud_shadow.wgsl",
@@ -105,6 +106,9 @@ pub struct Renderer {
     frame: FrameResources,
     passes: Passes,
     timer: Option<GpuTimer>,
+    /// The files each of [`RELOADABLE_SHADERS`] was last composed from (or looked
+    /// for), itself first: which shaders a changed part rebuilds.
+    sources: BTreeMap<&'static str, Vec<String>>,
 }
 
 impl Renderer {
@@ -147,6 +151,10 @@ impl Renderer {
             device,
             queue: gpu.queue.clone(),
             frame,
+            sources: RELOADABLE_SHADERS
+                .into_iter()
+                .map(|name| (name, shaders::compose(&Builtin, name).files))
+                .collect(),
         };
         if let Some(dir) = std::env::var_os("VIDDA_SHADERS") {
             renderer.load_shaders_from(Path::new(&dir));
@@ -156,19 +164,13 @@ impl Renderer {
 
     /// Replaces the compiled-in shaders with those in `dir` (`$VIDDA_SHADERS`), so a
     /// shader edit can be tried with any headless command or bench without a rebuild.
-    /// A file that is missing or rejected keeps the compiled-in copy, with a warning.
+    /// A shader whose file or parts are missing or rejected keeps the compiled-in
+    /// copy, with a warning.
     fn load_shaders_from(&mut self, dir: &Path) {
+        let files = Folder::new(dir);
         for name in RELOADABLE_SHADERS {
-            let path = dir.join(name);
-            let shown = path.display().to_string();
-            let result = std::fs::read_to_string(&path)
-                .map_err(|e| e.to_string())
-                .and_then(|source| {
-                    self.reload_shader(name, &shown, &source)
-                        .map_err(|e| e.to_string())
-                });
-            if let Err(e) = result {
-                log::warn!("{shown}: {e}; using the built-in {name}");
+            if let Err(e) = self.reload_shader(&files, name) {
+                log::warn!("{e}; using the built-in {name}");
             }
         }
     }
@@ -189,22 +191,24 @@ impl Renderer {
         }
     }
 
-    /// Rebuilds the pipelines made from the file `name` of `shaders/` out of `source`
-    /// (`shown_as` names it in errors). `Ok(false)` for a file no pass reloads; on
-    /// `Err` the passes keep the pipelines they had and the frame draws as before.
+    /// Rebuilds the pipelines made from the top-level shader `name` of `shaders/`,
+    /// composed from `files`. `Ok(false)` for a file no pass reloads; on `Err` the
+    /// passes keep the pipelines they had and the frame draws as before.
     pub fn reload_shader(
         &mut self,
+        files: &dyn ShaderFiles,
         name: &str,
-        shown_as: &str,
-        source: &str,
     ) -> Result<bool, ShaderError> {
-        if !RELOADABLE_SHADERS.contains(&name) {
+        let Some(name) = RELOADABLE_SHADERS.into_iter().find(|n| *n == name) else {
             return Ok(false);
-        }
-        let module = shaders::compile(&self.device, shown_as, source)?;
+        };
+        let composition = shaders::compose(files, name);
+        self.sources.insert(name, composition.files);
+        let composed = composition.result?;
+        let module = shaders::compile(&self.device, &composed)?;
         let shader = NewShader {
             name,
-            shown_as,
+            shown_as: composed.shown(),
             module: &module,
         };
         let mut used = false;
@@ -212,6 +216,20 @@ impl Renderer {
             used |= pass.reload_shader(&self.device, &shader)?;
         }
         Ok(used)
+    }
+
+    /// The reloadable shaders made from the file `name` of `shaders/` (`mesh.wgsl`
+    /// itself, or a part like `mesh/lighting.wgsl`), as last composed: what
+    /// [`Renderer::reload_shader`] must rebuild when that file changes.
+    pub fn shaders_using(&self, name: &str) -> Vec<&'static str> {
+        RELOADABLE_SHADERS
+            .into_iter()
+            .filter(|shader| {
+                self.sources
+                    .get(shader)
+                    .is_some_and(|files| files.iter().any(|f| f == name))
+            })
+            .collect()
     }
 
     /// Uploads this frame's data; only what the scene marks as changed is written.

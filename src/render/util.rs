@@ -63,14 +63,6 @@ pub fn writable_buffer(
     })
 }
 
-/// Compiles a WGSL source into a module.
-pub fn shader(device: &wgpu::Device, label: &str, source: &'static str) -> wgpu::ShaderModule {
-    device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    })
-}
-
 /// What a fullscreen pass draws with: one bind group, no vertex buffers.
 pub struct Fullscreen<'a> {
     /// Pipeline label.

@@ -18,6 +18,7 @@ mod materials;
 mod mesh_cases;
 mod overlay;
 mod parallax;
+mod parts;
 mod post;
 mod prepass;
 mod reload;

@@ -1,5 +1,6 @@
-//! Runs functions of `shaders/mesh.wgsl` itself on the GPU, in a compute shader appended
-//! to it, for a list of cases: the lighting tests check the shipped code, not a copy.
+//! Runs functions of `shaders/mesh.wgsl` itself (composed with its parts) on the GPU, in
+//! a compute shader appended to it, for a list of cases: the lighting tests check the
+//! shipped code, not a copy.
 
 use wgpu::util::DeviceExt;
 
@@ -10,7 +11,8 @@ use wgpu::util::DeviceExt;
 pub fn run<T: bytemuck::Pod>(cases: &[T], harness: &str, entry: &str) -> Vec<[f32; 4]> {
     let gpu = vidda::render::Gpu::headless().expect("a GPU adapter");
     let device = &gpu.device;
-    let source = format!("{}\n{harness}", include_str!("../../shaders/mesh.wgsl"));
+    let mesh = vidda::render::shaders::builtin("mesh.wgsl").expect("mesh.wgsl composes");
+    let source = format!("{}\n{harness}", mesh.text);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(entry),
         source: wgpu::ShaderSource::Wgsl(source.into()),

@@ -3,9 +3,20 @@
 
 use vidda::render::extract::RenderScene;
 use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+use vidda::render::shaders::{Builtin, Edited, Folder, ShaderError};
 use vidda::render::{FrameInputs, Gpu, Renderer};
 
 const TONEMAP: &str = include_str!("../../shaders/tonemap.wgsl");
+
+/// Rebuilds the shipped shader `name` with its own file's text replaced by `text`.
+fn reload_edited(renderer: &mut Renderer, name: &str, text: &str) -> Result<bool, ShaderError> {
+    let files = Edited {
+        base: &Builtin,
+        name,
+        text,
+    };
+    renderer.reload_shader(&files, name)
+}
 
 /// Mean red and blue of a frame of the empty scene (the clear colour, a daytime blue).
 fn red_blue(gpu: &Gpu, renderer: &mut Renderer, target: &OffscreenTarget) -> (f64, f64) {
@@ -41,8 +52,8 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
     let broken = format!("{TONEMAP}\nfn broken() {{ let x = ; }}\n");
     let line = broken.lines().count() as u32;
     let column = "fn broken() { let x = ".len() as u32 + 1;
-    let err = renderer
-        .reload_shader("tonemap.wgsl", "shaders/tonemap.wgsl", &broken)
+    // Its line in tonemap.wgsl, although the fullscreen part comes before it.
+    let err = reload_edited(&mut renderer, "tonemap.wgsl", &broken)
         .expect_err("a syntax error is refused");
     assert_eq!(err.location, Some((line, column)), "{err}");
     assert!(
@@ -52,8 +63,7 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
     );
     // Valid WGSL the pipeline cannot use (its entry point is gone): refused too.
     let renamed = TONEMAP.replace("fn fs_tonemap(", "fn fs_renamed(");
-    let err = renderer
-        .reload_shader("tonemap.wgsl", "shaders/tonemap.wgsl", &renamed)
+    let err = reload_edited(&mut renderer, "tonemap.wgsl", &renamed)
         .expect_err("a missing entry point is refused");
     assert!(
         err.to_string().starts_with("shaders/tonemap.wgsl: "),
@@ -77,7 +87,7 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
     );
     assert_ne!(fixed, TONEMAP, "the line to change is in tonemap.wgsl");
     assert_eq!(
-        renderer.reload_shader("tonemap.wgsl", "shaders/tonemap.wgsl", &fixed),
+        reload_edited(&mut renderer, "tonemap.wgsl", &fixed),
         Ok(true)
     );
     let (new_red, new_blue) = red_blue(&gpu, &mut renderer, &target);
@@ -86,7 +96,7 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
         "red and blue swapped: ({red:.0}, {blue:.0}) → ({new_red:.0}, {new_blue:.0})"
     );
     assert_eq!(
-        renderer.reload_shader("seed_bloom.wgsl", "shaders/seed_bloom.wgsl", "not wgsl"),
+        reload_edited(&mut renderer, "seed_bloom.wgsl", "not wgsl"),
         Ok(false),
         "a shader the frame does not use is not compiled"
     );
@@ -95,7 +105,7 @@ fn a_broken_shader_keeps_the_last_good_one_and_the_fixed_one_shows() {
 
 /// The default scene's frames `0..frames` (clouds, bloom, sky, parallax), drawn by
 /// each renderer from the same extracted scene; the last frame of each.
-fn default_scene_frames(
+pub fn default_scene_frames(
     gpu: &Gpu,
     renderers: &mut [Renderer],
     target: &OffscreenTarget,
@@ -132,9 +142,8 @@ fn every_reloadable_shader_rebuilds_its_pipelines_from_its_file() {
     let target = OffscreenTarget::new(&gpu.device, w, h);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
     for name in vidda::render::RELOADABLE_SHADERS {
-        let source = std::fs::read_to_string(dir.join(name)).expect("the shader file");
         assert_eq!(
-            renderers[1].reload_shader(name, name, &source),
+            renderers[1].reload_shader(&Folder::new(&dir), name),
             Ok(true),
             "{name}: a pass rebuilt its pipelines"
         );

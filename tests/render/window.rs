@@ -412,12 +412,14 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     let text = std::fs::read_to_string(default).expect("the default scene");
     std::fs::write(&scene, &text).expect("a scene to edit");
     let scene_arg = scene.to_string_lossy().into_owned();
-    // A copy of shaders/ to edit, read by the game instead of the source tree's.
+    // A copy of shaders/ (parts in its folders) to edit, read by the game instead of
+    // the source tree's.
     let shaders = scratch.path().join("shaders");
-    std::fs::create_dir_all(&shaders).expect("a shader folder");
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
-    for entry in std::fs::read_dir(source).expect("shaders/").flatten() {
-        std::fs::copy(entry.path(), shaders.join(entry.file_name())).expect("copy a shader");
+    for name in vidda::render::shaders::wgsl_names(&source, 4) {
+        let to = shaders.join(&name);
+        std::fs::create_dir_all(to.parent().expect("in the folder")).expect("a shader folder");
+        std::fs::copy(source.join(&name), to).expect("copy a shader");
     }
     let mut game = Game::launch(
         &x,

@@ -115,11 +115,7 @@ const ADDITIVE: wgpu::BlendState = wgpu::BlendState {
 impl BloomPass {
     /// Builds the four pipelines and a chain for `frame`.
     pub fn new(device: &wgpu::Device, frame: &FrameResources) -> Self {
-        let shader = util::shader(
-            device,
-            "bloom.wgsl",
-            include_str!("../../../shaders/bloom.wgsl"),
-        );
+        let shader = shaders::builtin_module(device, "bloom.wgsl");
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("bloom layout"),
             entries: &[

@@ -92,11 +92,7 @@ impl CloudShadowPass {
         device: &wgpu::Device,
         (base_noise, sampler): (&wgpu::TextureView, &wgpu::Sampler),
     ) -> Self {
-        let shader = util::shader(
-            device,
-            "cloud_shadow.wgsl",
-            include_str!("../../../shaders/cloud_shadow.wgsl"),
-        );
+        let shader = shaders::builtin_module(device, "cloud_shadow.wgsl");
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("cloud shadow layout"),
             entries: &[

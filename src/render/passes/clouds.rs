@@ -158,11 +158,7 @@ impl CloudPass {
         frame: &FrameResources,
         (noise, noise_load): (&CloudNoise, NoiseLoad),
     ) -> Self {
-        let shader = util::shader(
-            device,
-            "clouds.wgsl",
-            include_str!("../../../shaders/clouds.wgsl"),
-        );
+        let shader = shaders::builtin_module(device, "clouds.wgsl");
         let uniform_entry = util::uniform_entry(0, false, wgpu::ShaderStages::FRAGMENT);
         let depth_entry = entry(
             1,

@@ -64,11 +64,7 @@ pub struct ShadowPass {
 impl ShadowPass {
     /// The pipeline and a 1-layer placeholder map (the first frame sizes it).
     pub fn new(device: &wgpu::Device) -> Self {
-        let shader = util::shader(
-            device,
-            "shadow.wgsl",
-            include_str!("../../../shaders/shadow.wgsl"),
-        );
+        let shader = crate::render::shaders::builtin_module(device, "shadow.wgsl");
         let layer_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow layer layout"),
             entries: &[util::uniform_entry(0, true, wgpu::ShaderStages::VERTEX)],

@@ -170,11 +170,7 @@ impl SkyboxPass {
 
     /// Builds the pipeline and loads the cubemap from `dir`.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, dir: &Path) -> Self {
-        let shader = util::shader(
-            device,
-            "skybox.wgsl",
-            include_str!("../../../shaders/skybox.wgsl"),
-        );
+        let shader = shaders::builtin_module(device, "skybox.wgsl");
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("skybox layout"),
             entries: &[

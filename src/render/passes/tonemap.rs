@@ -93,11 +93,7 @@ impl TonemapPass {
         frame: &FrameResources,
     ) -> Self {
         let output_format = output_format.remove_srgb_suffix();
-        let shader = util::shader(
-            device,
-            "tonemap.wgsl",
-            include_str!("../../../shaders/tonemap.wgsl"),
-        );
+        let shader = shaders::builtin_module(device, "tonemap.wgsl");
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap layout"),
             entries: &[

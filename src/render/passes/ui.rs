@@ -64,7 +64,7 @@ impl UiPass {
     /// A pass for `output_format`, a format without sRGB encoding (egui blends in gamma
     /// space, as its colours are specified).
     pub fn new(device: &wgpu::Device, output_format: wgpu::TextureFormat) -> Self {
-        let shader = util::shader(device, "ui.wgsl", include_str!("../../../shaders/ui.wgsl"));
+        let shader = shaders::builtin_module(device, "ui.wgsl");
         let screen_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ui screen layout"),
             entries: &[util::uniform_entry(0, false, wgpu::ShaderStages::VERTEX)],

@@ -99,11 +99,7 @@ impl MeshPass {
         (shadow_map, shadow_maps): (&wgpu::TextureView, &ShadowBindings),
     ) -> Self {
         let lights = LightBuffer::new(device, 16);
-        let shader = util::shader(
-            device,
-            "mesh.wgsl",
-            include_str!("../../../../shaders/mesh.wgsl"),
-        );
+        let shader = crate::render::shaders::builtin_module(device, "mesh.wgsl");
         let cluster_entry = wgpu::BindGroupLayoutEntry {
             binding: 4,
             visibility: wgpu::ShaderStages::FRAGMENT,

@@ -1,28 +1,41 @@
-//! Shaders at run time: where `shaders/` is, compiling a WGSL source with its errors
-//! located (file, line, column), and building pipelines so that a rejected one never
-//! replaces the one in use. Passes start from their compiled-in copies; live reload
-//! (the window) reads the folder.
+//! Shaders at run time: where `shaders/` is, composing a shader from its parts
+//! ([`compose`]), compiling it with its errors located (file, line, column of the part
+//! a person wrote), and building pipelines so that a rejected one never replaces the
+//! one in use. Passes start from their compiled-in copies ([`builtin_module`]); live
+//! reload (the window) reads the folder.
+
+pub mod compose;
+pub mod files;
 
 use std::fmt;
 use std::path::PathBuf;
+
+pub use compose::{Composed, Composition, compose};
+pub use files::{Builtin, Edited, Folder, Layered, ShaderFile, ShaderFiles, wgsl_names};
 
 /// Why a shader could not be used: where (line and column, 1-based, when wgpu knows
 /// them) and what wgpu said.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ShaderError {
-    /// The file, as named to [`compile`] (e.g. `shaders/tonemap.wgsl`).
+    /// The file, as its [`ShaderFiles`] show it (e.g. `shaders/mesh/lighting.wgsl`).
     pub file: String,
-    /// Line and column of the first error, if it has a place in the source.
+    /// Line and column of the first error in `file`, if it has a place there.
     pub location: Option<(u32, u32)>,
     /// wgpu's message, first line only (the rest repeats the source).
     pub message: String,
+    /// The top-level shader being composed, when `file` is one of its parts.
+    pub part_of: Option<String>,
 }
 
 impl fmt::Display for ShaderError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.location {
-            Some((line, column)) => write!(f, "{}:{line}:{column}: {}", self.file, self.message),
-            None => write!(f, "{}: {}", self.file, self.message),
+            Some((line, column)) => write!(f, "{}:{line}:{column}: {}", self.file, self.message)?,
+            None => write!(f, "{}: {}", self.file, self.message)?,
+        }
+        match &self.part_of {
+            Some(shader) => write!(f, " (part of {shader})"),
+            None => Ok(()),
         }
     }
 }
@@ -55,18 +68,36 @@ fn first_line(message: &str) -> String {
     unnamed.to_string()
 }
 
-/// Compiles `source` (the text of `file`) into a module, or says where it is wrong.
-/// The device's error scope catches the failure, so nothing reaches the uncaptured
-/// error handler and the caller keeps whatever it used before.
+/// The compiled-in shader `name` (`mesh.wgsl`), composed.
+pub fn builtin(name: &str) -> Result<Composed, ShaderError> {
+    compose(&Builtin, name).result
+}
+
+/// The compiled-in shader `name` as a module, for a pass's first pipelines.
+///
+/// # Panics
+///
+/// If the shipped files do not compose: a defect of the build, which the tests of
+/// [`compose`] and `tests/render/shaders.rs` catch, not something a person's edit does.
+pub fn builtin_module(device: &wgpu::Device, name: &str) -> wgpu::ShaderModule {
+    let composed = builtin(name).unwrap_or_else(|e| panic!("the built-in {name}: {e}"));
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(composed.text.into()),
+    })
+}
+
+/// Compiles `composed` into a module, or says where it is wrong, in the file and line
+/// of the part the error is in. The device's error scope catches the failure, so
+/// nothing reaches the uncaptured error handler and the caller keeps what it had.
 pub fn compile(
     device: &wgpu::Device,
-    file: &str,
-    source: &str,
+    composed: &Composed,
 ) -> Result<wgpu::ShaderModule, ShaderError> {
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(file),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
+        label: Some(composed.shown()),
+        source: wgpu::ShaderSource::Wgsl(composed.text.as_str().into()),
     });
     let Some(error) = pollster::block_on(scope.pop()) else {
         return Ok(module);
@@ -77,13 +108,11 @@ pub fn compile(
         .messages
         .iter()
         .find(|m| m.message_type == wgpu::CompilationMessageType::Error);
-    Err(ShaderError {
-        file: file.to_string(),
-        location: first
-            .and_then(|m| m.location)
-            .map(|l| (l.line_number, l.line_position)),
-        message: first_line(&first.map_or_else(|| error.to_string(), |m| m.message.clone())),
-    })
+    let place = first
+        .and_then(|m| m.location)
+        .map(|l| (l.line_number, l.line_position));
+    let message = first.map_or_else(|| error.to_string(), |m| m.message.clone());
+    Err(composed.error_at(place, first_line(&message)))
 }
 
 /// Runs `build` (pipeline creation from a module of `file`) inside a validation
@@ -102,6 +131,7 @@ pub fn build<T>(
             file: file.to_string(),
             location: None,
             message: first_line(&error.to_string()),
+            part_of: None,
         }),
     }
 }
@@ -116,6 +146,7 @@ mod tests {
             file: "shaders/a.wgsl".into(),
             location: Some((3, 7)),
             message: "expected ';'".into(),
+            part_of: None,
         };
         assert_eq!(e.to_string(), "shaders/a.wgsl:3:7: expected ';'");
         let e = ShaderError {
@@ -123,6 +154,16 @@ mod tests {
             ..e
         };
         assert_eq!(e.to_string(), "shaders/a.wgsl: expected ';'");
+        let e = ShaderError {
+            file: "shaders/mesh/lighting.wgsl".into(),
+            location: Some((3, 7)),
+            part_of: Some("mesh.wgsl".into()),
+            ..e
+        };
+        assert_eq!(
+            e.to_string(),
+            "shaders/mesh/lighting.wgsl:3:7: expected ';' (part of mesh.wgsl)"
+        );
         assert_eq!(first_line("\nerror: bad thing\n  ┌─ x"), "bad thing");
         assert_eq!(
             first_line("Shader 'shaders/a.wgsl' parsing error: expected ';'"),
