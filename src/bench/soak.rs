@@ -9,10 +9,10 @@ use std::time::Instant;
 use glam::Vec2;
 use serde::Serialize;
 
+use crate::frame::Offscreen;
 use crate::game::{Game, Key, Player, Settings, Transform, Velocity};
 use crate::headless::{RunError, Stat};
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, RenderScene, Renderer};
+use crate::render::{Gpu, RenderScene};
 use crate::scene::{default_scene, respawn_scene, spawn_scene};
 
 /// Options of `vidda bench soak`.
@@ -244,9 +244,7 @@ pub fn soak(args: &SoakArgs, settings: Settings) -> Result<SoakReport, RunError>
     let scene = default_scene();
     let mut game = Game::new(settings);
     spawn_scene(&mut game.world, &scene).map_err(RunError::Usage)?;
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, size.0, size.1);
-    let target = OffscreenTarget::new(&gpu.device, size.0, size.1);
+    let mut soak = Offscreen::with_game(&gpu, game, size).map_err(RunError::Gpu)?;
     let mut rng = Rng(super::broad::SplitMix(args.seed));
     let (mut times, mut samples) = (Vec::new(), Vec::new());
     let (mut bad, mut first_bad, mut changed, mut reloads) = (0, None, 0, 0);
@@ -277,29 +275,24 @@ pub fn soak(args: &SoakArgs, settings: Settings) -> Result<SoakReport, RunError>
     };
     for frame in 0..args.frames {
         let t = Instant::now();
-        let dt = play(&mut rng, &mut game, &mut counts);
+        let dt = play(&mut rng, soak.game(), &mut counts);
         let every = |n: u32| n > 0 && frame % n == n - 1;
-        if every(args.change_every) && change_setting(&mut rng, &mut game) {
+        if every(args.change_every) && change_setting(&mut rng, soak.game()) {
             changed += 1;
         }
         if every(args.reload_every) {
-            respawn_scene(&mut game.world, &scene).map_err(RunError::Usage)?;
+            respawn_scene(&mut soak.game().world, &scene).map_err(RunError::Usage)?;
             reloads += 1;
         }
-        game.frame(dt);
-        let ok = player_finite(&mut game);
-        let view = extractor.extract(&game.world);
-        if !(ok && finite(view)) {
+        soak.driver.step(dt);
+        let ok = player_finite(soak.game());
+        // As the window does: what is still loading is drawn as a stand-in.
+        soak.driver.prepare(None, false);
+        if !(ok && finite(soak.driver.scene())) {
             bad += 1;
             first_bad.get_or_insert(frame);
         }
-        let inputs = FrameInputs {
-            scene: view,
-            ui: None,
-        };
-        renderer.prepare(&inputs);
-        let (commands, _) = renderer.encode(&inputs, &target.output);
-        renderer.submit(commands);
+        soak.driver.draw(None, &soak.target.output);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
         if (frame + 1) % 100 == 0 || frame + 1 == args.frames || frame + 1 == args.warmup {
