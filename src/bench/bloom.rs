@@ -6,9 +6,10 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use super::harness::{Blocks, Harness, Spread};
 use super::seed_bloom::{PASS_VARIANCE, SeedBloom};
 use crate::game::{Game, Settings};
-use crate::headless::{self, RenderOptions, RunError, Stat};
+use crate::headless::{self, RenderOptions, RunError};
 use crate::render::extract::{BloomParams, RenderScene};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr, write_hdr};
 use crate::render::passes::bloom::BloomPass;
@@ -20,8 +21,9 @@ use crate::scene::{default_scene, spawn_scene};
 /// Options of `vidda bench bloom`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct BloomBenchArgs {
-    /// Timed runs per method and size, after two warm-up runs (the median is reported).
-    #[arg(long, default_value_t = 15)]
+    /// Blocks timed per size, each one run of every method, after two warm-up rounds
+    /// (the median is reported).
+    #[arg(long, visible_alias = "blocks", default_value_t = 15)]
     pub runs: u32,
     /// Also write the rows as JSON here.
     #[arg(long)]
@@ -37,7 +39,7 @@ pub struct BloomRow {
     pub method: String,
     /// Blur passes (mip levels for the chain).
     pub passes: u32,
-    /// GPU time, median over the runs, ms (extrapolated rows: from the measured rows).
+    /// GPU time, median over the blocks, ms (extrapolated rows: from the measured rows).
     pub gpu_ms: f64,
     /// Radius holding half the added light of a point, pixels.
     pub r50_px: f64,
@@ -45,6 +47,9 @@ pub struct BloomRow {
     pub r50_percent_height: f64,
     /// Whether the row is extrapolated rather than measured.
     pub extrapolated: bool,
+    /// The chain's row only: its time over the seed's at the same radius, block by
+    /// block (each block's own seed runs extrapolated): smallest, median, largest.
+    pub vs_seed: Option<Spread>,
 }
 
 /// Share of one frame per pass, from `vidda render`'s report.
@@ -154,23 +159,6 @@ impl Bench {
         Ok(self.timer.latest().first().map_or(f64::NAN, |(_, ms)| *ms))
     }
 
-    /// Median GPU ms over `runs` after two warm-up runs.
-    fn time(
-        &mut self,
-        method: &mut Method<'_>,
-        input: &[[f32; 3]],
-        runs: u32,
-    ) -> Result<f64, RunError> {
-        let mut samples = Vec::new();
-        for i in 0..runs + 2 {
-            let ms = self.run(method, input)?;
-            if i >= 2 {
-                samples.push(ms);
-            }
-        }
-        Ok(Stat::of(&samples).median)
-    }
-
     /// Radius holding half the light `method` adds around one bright pixel.
     fn r50(&mut self, method: &mut Method<'_>) -> Result<f64, RunError> {
         let (w, h) = self.frame.size;
@@ -203,6 +191,27 @@ impl Bench {
         }
         Ok(f64::NAN)
     }
+}
+
+/// GPU ms per block of the chain and of the seed at 2 and 10 passes, on one
+/// [`Harness`]: two warm-up rounds, then `runs` blocks of one run each, the order
+/// rotating.
+fn time_methods(
+    bench: &mut Bench,
+    (chain, seed): (&mut BloomPass, &SeedBloom),
+    input: &[[f32; 3]],
+    runs: u32,
+) -> Result<Blocks<f64>, RunError> {
+    let mut methods = [
+        Method::Chain(chain),
+        Method::Seed(seed, 2),
+        Method::Seed(seed, 10),
+    ];
+    let harness = Harness {
+        warmup: 2,
+        blocks: runs as usize,
+    };
+    harness.run(methods.len(), |k| bench.run(&mut methods[k], input))
 }
 
 /// Measures both methods at `size`.
@@ -240,28 +249,34 @@ fn measure(size: (u32, u32), runs: u32) -> Result<Vec<BloomRow>, RunError> {
         r50_px,
         r50_percent_height: 100.0 * r50_px / f64::from(size.1),
         extrapolated,
+        vs_seed: None,
     };
     let mips = chain.mip_count();
-    let chain_ms = bench.time(&mut Method::Chain(&mut chain), &input, runs)?;
+    let blocks = time_methods(&mut bench, (&mut chain, &seed), &input, runs)?;
     // A point's bloom must pass the threshold: the point image uses threshold 1.5 too.
     let chain_r50 = bench.r50(&mut Method::Chain(&mut chain))?;
-    let seed2 = bench.time(&mut Method::Seed(&seed, 2), &input, runs)?;
-    let seed10 = bench.time(&mut Method::Seed(&seed, 10), &input, runs)?;
     let seed_r50 = bench.r50(&mut Method::Seed(&seed, 10))?;
     // The seed's blur is Gaussian: σ² per axis grows by PASS_VARIANCE every two passes,
     // and r50 = σ·√(2 ln 2). Its time is linear in the passes (measured at 2 and 10).
     let sigma = chain_r50 / (2.0 * std::f64::consts::LN_2).sqrt();
     let passes = (2.0 * sigma * sigma / PASS_VARIANCE).ceil().max(2.0) as u32;
-    let per_pass = (seed10 - seed2) / 8.0;
-    let seed_same = seed2 + per_pass * f64::from(passes.saturating_sub(2));
+    let same = |two: f64, ten: f64| two + (ten - two) / 8.0 * f64::from(passes.saturating_sub(2));
+    // Per block: the chain over the seed at its radius, from that block's two runs.
+    let per_block: Vec<f64> = (0..blocks.of(0).len())
+        .map(|b| blocks.of(0)[b] / same(blocks.of(1)[b], blocks.of(2)[b]))
+        .collect();
+    let (chain_ms, seed2, seed10) = (blocks.median(0), blocks.median(1), blocks.median(2));
     Ok(vec![
-        row("mip chain (shipped)", mips, chain_ms, chain_r50, false),
+        BloomRow {
+            vs_seed: Some(Spread::of(&per_block)),
+            ..row("mip chain (shipped)", mips, chain_ms, chain_r50, false)
+        },
         row("seed, 2 passes", 2, seed2, f64::NAN, false),
         row("seed, 10 passes", 10, seed10, seed_r50, false),
         row(
             "seed at the chain's radius",
             passes,
-            seed_same,
+            same(seed2, seed10),
             chain_r50,
             true,
         ),
@@ -336,21 +351,22 @@ pub fn run(args: &BloomBenchArgs) -> Result<(), RunError> {
         );
     }
     for pair in rows.chunks(4) {
-        if let [chain, _, ten, same] = pair {
+        if let [chain, _, ten, _] = pair {
             // The extrapolation's model checked where it can be: r50 after 10 passes.
             let predicted = (5.0 * PASS_VARIANCE).sqrt() * (2.0 * std::f64::consts::LN_2).sqrt();
             println!(
-                "{}x{}: the chain takes {:.3}× the seed's time at the same radius \
+                "{}x{}: the chain takes {} the seed's time at the same radius, per block \
                  (seed model: r50 after 10 passes {predicted:.2} px predicted, {:.2} measured)",
                 chain.size[0],
                 chain.size[1],
-                chain.gpu_ms / same.gpu_ms,
+                chain.vs_seed.unwrap_or_default().times(3),
                 ten.r50_px
             );
         }
     }
     println!(
-        "\nGPU timestamps on {adapter}, median of {runs} runs after 2 warm-up runs, on the default \
+        "\nGPU timestamps on {adapter}, median of {runs} blocks after 2 warm-up rounds, a block \
+         being one run of every method in an order that rotates block by block, on the default \
          scene's HDR frame; r50 = radius holding half the light added around one bright pixel."
     );
     println!(

@@ -10,6 +10,7 @@ use std::time::Instant;
 
 use glam::{DVec3, Vec3};
 
+use super::harness::{Blocks, Harness, Spread};
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::broad::{BroadPhase, DEFAULT_CELL_SIZE};
 use crate::game::physics::colliders::to_local;
@@ -17,38 +18,30 @@ use crate::game::physics::controller::{Obstacles, push_out, step_move};
 use crate::headless::median;
 
 mod bvh;
+mod worlds;
 pub use bvh::Bvh;
+use worlds::{BOX_EDGES, MAX_SPEED, PLAYER_HALF, SKIN, STEP_S, STOREYS};
+pub use worlds::{SplitMix, large_world, player_regions, random_world};
 
 /// World sizes the suite measures, up to `--max-boxes`.
 pub const DEFAULT_COUNTS: [usize; 3] = [10_000, 100_000, 1_000_000];
 
-/// Half extents of the player's body (0.6 × 1.8 × 0.6 m).
-const PLAYER_HALF: Vec3 = Vec3::new(0.3, 0.9, 0.3);
-/// One fixed step at 64 Hz.
-const STEP_S: f32 = 1.0 / 64.0;
-/// Fastest player speed swept in one step, m/s.
-const MAX_SPEED: f32 = 10.0;
-/// Contact skin added around the swept box, metres.
-const SKIN: f32 = 0.02;
 /// Floor area per box of the sparse world, m².
 pub const SPARSE_AREA: f32 = 100.0;
 /// Floor area per box of the dense world, m²: a step's region touches about three boxes.
 pub const DENSE_AREA: f32 = 2.0;
-/// Smallest and largest box edge, metres.
-const BOX_EDGES: (f32, f32) = (0.3, 3.0);
 /// Queries per timed run, each at a different random place.
 const QUERIES: usize = 4096;
 /// Free places per world where the whole step is timed (one run steps at each).
 const STEPS: usize = 1024;
-/// Timed runs per structure (after untimed warm-up runs); the median counts.
+/// Blocks of query and step runs per structure (after a warm-up round); the median
+/// counts.
 const RUNS: usize = 35;
-/// Runs of one structure in a row before the next takes its turn.
-const BLOCK_RUNS: usize = 7;
-/// Timed builds per structure; the median counts.
+/// Blocks of builds per structure; the median counts.
 const BUILDS: usize = 7;
 /// Box tests one linear-scan run may spend; at large `n` it answers fewer queries.
 const SCAN_BOX_TESTS: usize = 32_000_000;
-/// Timed runs of the linear scan (after a warm-up run).
+/// Blocks of the linear scan (after a warm-up run).
 const SCAN_RUNS: usize = 5;
 /// Seed of the world and query generators, so every run measures the same scene.
 const SEED: u64 = 0x5EED_B0C5;
@@ -71,107 +64,19 @@ pub struct BroadRow {
     pub hits_per_query: f64,
     /// Median time of a whole player step using this structure's answer, ns.
     pub step_ns: f64,
+    /// The grid's time over the BVH's, block by block (on the grid's rows only).
+    pub vs_bvh: Option<Comparison>,
 }
 
-/// SplitMix64: a tiny deterministic generator, enough for benchmark scenes.
-#[derive(Clone, Debug)]
-pub struct SplitMix(pub u64);
-
-impl SplitMix {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `lo..hi`.
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        // 24 random bits: every value is an exact f32 in [0, 1).
-        let unit = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
-        lo + (hi - lo) * unit
-    }
-}
-
-/// A square world for `n` boxes, `area` m² of floor per box: one floor slab (id 0) and
-/// `n − 1` boxes with edges 0.3..3 m on or above it. Returns the boxes and the side.
-pub fn random_world(n: usize, area: f32, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
-    let side = (n.max(1) as f32 * area).sqrt();
-    let mut rng = SplitMix(seed);
-    let floor = Aabb::new(Vec3::new(0.0, -0.2, 0.0), Vec3::new(side, 0.0, side));
-    let mut boxes = Vec::with_capacity(n);
-    boxes.push((0, floor));
-    for id in 1..n as u32 {
-        let (lo, hi) = BOX_EDGES;
-        let size = Vec3::new(rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi));
-        // Most boxes stand on the floor; some are stacked or floating.
-        let y = if rng.range(0.0, 1.0) < 0.7 {
-            0.0
-        } else {
-            rng.range(0.0, 3.0)
-        };
-        let min = Vec3::new(rng.range(0.0, side), y, rng.range(0.0, side));
-        boxes.push((id, Aabb::new(min, min + size)));
-    }
-    (boxes, side)
-}
-
-/// Floor heights of the large world, metres.
-const STOREYS: [f32; 3] = [0.0, 4.0, 8.0];
-
-/// A level built of large pieces: `n` floors (20–80 m square, 0.3 m thick, on storeys
-/// 4 m apart) and long walls (30–120 m × 3 m × 0.3 m), about one piece per 400 m² of
-/// plan, most of them too big for the grid's finest cells.
-pub fn large_world(n: usize, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
-    let side = (n.max(1) as f32 * 400.0).sqrt();
-    let mut rng = SplitMix(seed ^ 0x1A26_E000);
-    let boxes = (0..n as u32)
-        .map(|id| {
-            let storey = STOREYS[(rng.range(0.0, 3.0) as usize).min(2)];
-            let at = Vec3::new(rng.range(0.0, side), storey, rng.range(0.0, side));
-            let aabb = if id % 2 == 0 {
-                let w = rng.range(20.0, 80.0);
-                let d = rng.range(20.0, 80.0);
-                Aabb::new(at - Vec3::Y * 0.3, at + Vec3::new(w, 0.0, d))
-            } else if rng.range(0.0, 1.0) < 0.5 {
-                Aabb::new(at, at + Vec3::new(rng.range(30.0, 120.0), 3.0, 0.3))
-            } else {
-                Aabb::new(at, at + Vec3::new(0.3, 3.0, rng.range(30.0, 120.0)))
-            };
-            (id, aabb)
-        })
-        .collect();
-    (boxes, side)
-}
-
-/// `count` player steps in a world of side `side`: the body's box swept by one 64 Hz
-/// step at a random velocity up to 10 m/s, grown by the skin. Most stand on one of
-/// `storeys` (floor heights); the rest are mid-jump or on boxes, up to 2 m above the top.
-pub fn player_regions(count: usize, side: f32, storeys: &[f32], seed: u64) -> Vec<Aabb> {
-    let mut rng = SplitMix(seed ^ 0xA5A5_A5A5);
-    let top = storeys.iter().copied().fold(0.0, f32::max) + 2.0;
-    (0..count)
-        .map(|_| {
-            let y = if rng.range(0.0, 1.0) < 0.6 {
-                let pick = rng.range(0.0, storeys.len() as f32) as usize;
-                storeys[pick.min(storeys.len() - 1)]
-            } else {
-                rng.range(0.0, top)
-            };
-            let feet = Vec3::new(rng.range(0.0, side), y, rng.range(0.0, side));
-            let dir = Vec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
-            let velocity = dir.normalize_or_zero() * rng.range(0.0, MAX_SPEED);
-            Aabb::from_center_half_extents(feet + Vec3::Y * PLAYER_HALF.y, PLAYER_HALF)
-                .swept(velocity * STEP_S)
-                .expanded(Vec3::splat(SKIN))
-        })
-        .collect()
+/// One structure's time over another's, per block, as spreads over the blocks.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Comparison {
+    /// Query time ratio.
+    pub query: Spread,
+    /// Build time ratio.
+    pub build: Spread,
+    /// Whole-step time ratio.
+    pub step: Spread,
 }
 
 /// The linear scan: every box of a prebuilt list through the same closed-interval test.
@@ -282,9 +187,65 @@ impl Built<'_> {
 /// A way to build a structure under test.
 type Builder<'a> = Box<dyn Fn() -> Built<'a> + 'a>;
 
-/// Measures every structure on one world. Runs of the structures are interleaved (one
-/// run of each, then again), so a burst of load on a shared machine slows all of them
-/// rather than one; each figure is the median of its runs, after a warm-up run.
+/// Builds every structure of `kinds` on a [`Harness`], one build of each per block
+/// ([`BUILDS`] blocks): the last build of each, and the build ms per block.
+fn build_all<'a>(kinds: &[(&'static str, Builder<'a>)]) -> (Vec<Built<'a>>, Blocks<f64>) {
+    let mut built: Vec<Option<Built>> = kinds.iter().map(|_| None).collect();
+    let builds = Harness {
+        warmup: 0,
+        blocks: BUILDS,
+    }
+    .run_plain(kinds.len(), |k| {
+        built[k] = None;
+        let start = Instant::now();
+        built[k] = Some((kinds[k].1)());
+        start.elapsed().as_secs_f64() * 1e3
+    });
+    (built.into_iter().flatten().collect(), builds)
+}
+
+/// Per structure of `built`, its blocks of ns per query and ns per step: the indexed
+/// ones on one [`Harness`] ([`RUNS`] blocks of one run of each after a warm-up round,
+/// the order rotating), then the scan, which streams every box through the caches, on
+/// a harness of its own ([`SCAN_RUNS`] blocks, fewer queries at large `n`).
+fn run_all(
+    built: &[Built],
+    boxes: &[(u32, Aabb)],
+    regions: &[Aabb],
+    places: &[(DVec3, Vec3)],
+) -> Vec<[Vec<f64>; 2]> {
+    let (mut out, mut ids) = (Vec::with_capacity(64), Vec::new());
+    let scanned = (SCAN_BOX_TESTS / boxes.len().max(1)).clamp(16, QUERIES);
+    let mut time = |k: usize| -> [f64; 2] {
+        let b = &built[k];
+        let (regions, places) = match b {
+            Built::Scan(_) => (
+                &regions[..scanned],
+                &places[..places.len().min((scanned / 4).clamp(8, 64))],
+            ),
+            _ => (regions, places),
+        };
+        let q = query_run(regions, |r| {
+            b.query(r, &mut out);
+            out.len()
+        });
+        [q, step_run(boxes, places, &mut ids, |r, o| b.query(r, o))]
+    };
+    let (indexed, scans): (Vec<usize>, Vec<usize>) =
+        (0..built.len()).partition(|&k| !matches!(built[k], Built::Scan(_)));
+    let mut per = vec![[Vec::new(), Vec::new()]; built.len()];
+    for (ks, blocks) in [(indexed, RUNS), (scans, SCAN_RUNS)] {
+        let runs = Harness { warmup: 1, blocks }.run_plain(ks.len(), |i| time(ks[i]));
+        for (i, &k) in ks.iter().enumerate() {
+            per[k] = [0, 1].map(|c| runs.of(i).iter().map(|r| r[c]).collect());
+        }
+    }
+    per
+}
+
+/// Measures every structure on one world: builds ([`build_all`]), then queries and
+/// whole steps ([`run_all`]). Each figure is the median over its blocks, and the grid's
+/// row carries its per-block ratios against the BVH.
 fn measure_world(
     world: &'static str,
     boxes: &[(u32, Aabb)],
@@ -292,7 +253,54 @@ fn measure_world(
     storeys: &[f32],
 ) -> Vec<BroadRow> {
     let regions = player_regions(QUERIES, side, storeys, SEED);
-    let mut out = Vec::with_capacity(64);
+    let kinds = structures(world, boxes);
+    let (built, builds) = build_all(&kinds);
+    // Every structure returns the same ids (a test checks it): the first one answers.
+    let mut out = Vec::new();
+    let total: usize = regions
+        .iter()
+        .map(|r| {
+            built[0].query(r, &mut out);
+            out.len()
+        })
+        .sum();
+    let hits = total as f64 / regions.len() as f64;
+    let places = step_places(boxes, side, storeys, STEPS, SEED, |r, o| {
+        built[0].query(r, o)
+    });
+    let runs = run_all(&built, boxes, &regions, &places);
+    let bvh = kinds.iter().position(|(name, _)| *name == "BVH");
+    kinds
+        .iter()
+        .zip(&built)
+        .enumerate()
+        .map(|(k, (&(structure, _), b))| BroadRow {
+            world,
+            boxes: boxes.len(),
+            structure,
+            build_ms: match b {
+                Built::Scan(_) => 0.0,
+                _ => builds.median(k),
+            },
+            query_ns: median(&runs[k][0]),
+            hits_per_query: hits,
+            step_ns: median(&runs[k][1]),
+            vs_bvh: bvh.filter(|_| structure == "grid").map(|j| Comparison {
+                query: Spread::of(&per_block(&runs[k][0], &runs[j][0])),
+                build: builds.ratio(k, j),
+                step: Spread::of(&per_block(&runs[k][1], &runs[j][1])),
+            }),
+        })
+        .collect()
+}
+
+/// Per block, `a` over `b`.
+fn per_block(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(a, b)| a / b).collect()
+}
+
+/// The structures measured on `world`, by name, each with how to build it.
+fn structures<'a>(world: &str, boxes: &'a [(u32, Aabb)]) -> Vec<(&'static str, Builder<'a>)> {
     let levels = BroadPhase::<u32>::LEVELS;
     let mut kinds: Vec<(&'static str, Builder)> = vec![(
         "grid",
@@ -306,84 +314,7 @@ fn measure_world(
     }
     kinds.push(("BVH", Box::new(|| Built::Bvh(Bvh::build(boxes)))));
     kinds.push(("linear scan", Box::new(|| Built::Scan(boxes))));
-    let mut builds = vec![Vec::new(); kinds.len()];
-    let mut built: Vec<Option<Built>> = kinds.iter().map(|_| None).collect();
-    for _ in 0..BUILDS {
-        for (k, (_, build)) in kinds.iter().enumerate() {
-            built[k] = None;
-            let start = Instant::now();
-            built[k] = Some(build());
-            builds[k].push(start.elapsed().as_secs_f64() * 1e3);
-        }
-    }
-    let built: Vec<Built> = built.into_iter().flatten().collect();
-    // Every structure returns the same ids (a test checks it): the first one answers.
-    let total: usize = regions
-        .iter()
-        .map(|r| {
-            built[0].query(r, &mut out);
-            out.len()
-        })
-        .sum();
-    let hits = total as f64 / regions.len() as f64;
-    let places = step_places(boxes, side, storeys, STEPS, SEED, |r, o| {
-        built[0].query(r, o)
-    });
-    let (mut queries, mut steps) = (vec![Vec::new(); built.len()], vec![Vec::new(); built.len()]);
-    let mut ids = Vec::new();
-    // The indexed structures take turns, a block of runs each; the scan streams every
-    // box through the caches, so it runs on its own afterwards (fewer runs at large n).
-    let scan = built.iter().position(|b| matches!(b, Built::Scan(_)));
-    let scanned = (SCAN_BOX_TESTS / boxes.len().max(1)).clamp(16, QUERIES);
-    let mut time = |k: usize, kept: bool| {
-        let b = &built[k];
-        let (regions, places) = match b {
-            Built::Scan(_) => (
-                &regions[..scanned],
-                &places[..places.len().min((scanned / 4).clamp(8, 64))],
-            ),
-            _ => (&regions[..], &places[..]),
-        };
-        let q = query_run(regions, |r| {
-            b.query(r, &mut out);
-            out.len()
-        });
-        let s = step_run(boxes, places, &mut ids, |r, o| b.query(r, o));
-        if kept {
-            queries[k].push(q);
-            steps[k].push(s);
-        }
-    };
-    for _ in 0..RUNS.div_ceil(BLOCK_RUNS) {
-        for k in (0..built.len()).filter(|&k| Some(k) != scan) {
-            // Each block begins with a warm-up run that is not kept.
-            for run in 0..=BLOCK_RUNS {
-                time(k, run > 0);
-            }
-        }
-    }
-    if let Some(k) = scan {
-        for run in 0..=SCAN_RUNS {
-            time(k, run > 0);
-        }
-    }
     kinds
-        .iter()
-        .zip(&built)
-        .enumerate()
-        .map(|(k, (&(structure, _), b))| BroadRow {
-            world,
-            boxes: boxes.len(),
-            structure,
-            build_ms: match b {
-                Built::Scan(_) => 0.0,
-                _ => median(&builds[k]),
-            },
-            query_ns: median(&queries[k]),
-            hits_per_query: hits,
-            step_ns: median(&steps[k]),
-        })
-        .collect()
 }
 
 /// For each `n` in `counts`: every structure on the sparse and the dense world of `n`
@@ -414,9 +345,10 @@ pub fn print_table(rows: &[BroadRow]) {
         BOX_EDGES.0, BOX_EDGES.1
     );
     println!(
-        "  medians of {RUNS} runs, in blocks of {BLOCK_RUNS} after a warm-up run, grid and BVH \
-         blocks taking turns, the scan alone after them ({SCAN_RUNS} runs, ≤{SCAN_BOX_TESTS} box \
-         tests each); build: median of {BUILDS}; step: a whole player step (query, push-out, \
+        "  medians over blocks: {RUNS} blocks after a warm-up round, each one run (all \
+         {QUERIES} queries) of every indexed structure, the order rotating block by block; the \
+         scan on its own after them ({SCAN_RUNS} blocks, ≤{SCAN_BOX_TESTS} box tests each); \
+         build: {BUILDS} blocks of one build each; step: a whole player step (query, push-out, \
          slide + step-up, ground probe) at {STEPS} free places (8..64 for the scan)"
     );
     println!(
@@ -436,31 +368,25 @@ pub fn print_table(rows: &[BroadRow]) {
         );
     }
     println!(
-        "Grid against the BVH (time ratios, < 1: the grid is faster; the goal is ≤ 1 for query \
-         and build; ratios move ±20 % run to run on a shared machine):"
+        "Grid against the BVH (time ratios per block, median (min–max) over the blocks; < 1: \
+         the grid is faster; the goal is ≤ 1 for query and build):"
     );
-    for grid in rows.iter().filter(|r| r.structure == "grid") {
-        let Some(bvh) = rows
-            .iter()
-            .find(|r| r.structure == "BVH" && r.world == grid.world && r.boxes == grid.boxes)
-        else {
+    for grid in rows.iter() {
+        let Some(c) = grid.vs_bvh else {
             continue;
         };
-        let ratio = |a: f64, b: f64| a / b.max(1e-12);
-        let query = ratio(grid.query_ns, bvh.query_ns);
-        let build = ratio(grid.build_ms, bvh.build_ms);
-        let verdict = if query <= 1.0 && build <= 1.0 {
+        let verdict = if c.query.median <= 1.0 && c.build.median <= 1.0 {
             "goal met"
         } else {
             "goal NOT met"
         };
         println!(
-            "  {:<7} {:>8}: query {:.2}×, build {:.2}×, step {:.2}× — {verdict}",
+            "  {:<7} {:>8}: query {}, build {}, step {} — {verdict}",
             grid.world,
             grid.boxes,
-            query,
-            build,
-            ratio(grid.step_ns, bvh.step_ns)
+            c.query.times(2),
+            c.build.times(2),
+            c.step.times(2)
         );
     }
 }

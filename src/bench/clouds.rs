@@ -8,6 +8,7 @@ use std::time::Instant;
 use glam::{DVec3, DVec4, Vec3};
 use serde::Serialize;
 
+use super::harness::{Harness, Spread};
 use crate::clouds::cache::{encode, file_name, load_or_generate};
 use crate::clouds::model::{CloudParams, march};
 use crate::clouds::noise::{NoiseParams, generate};
@@ -35,8 +36,9 @@ pub struct CloudBenchArgs {
     /// Steps of each march towards the sun [default: `cloud_light_steps`].
     #[arg(long)]
     pub light_steps: Option<u32>,
-    /// Timed frames per row after one warm-up frame (the median is reported).
-    #[arg(long, default_value_t = 5)]
+    /// Blocks timed, each one frame of every row, after one warm-up round (the median
+    /// is reported).
+    #[arg(long, visible_alias = "blocks", default_value_t = 5)]
     pub frames: u32,
     /// Primary step counts of the full-resolution rows (0: none).
     #[arg(long, value_delimiter = ',', default_values_t = [8, 16, 32, 64, 128, 256])]
@@ -56,8 +58,10 @@ pub struct CloudRow {
     pub steps: u32,
     /// "full", "half" or "quarter".
     pub resolution: String,
-    /// GPU time of the cloud pass (march + composite), median ms.
+    /// GPU time of the cloud pass (march + composite), median ms over the blocks.
     pub gpu_ms: f64,
+    /// The same: smallest, median, largest over the blocks.
+    pub gpu_spread: Spread,
     /// RMSE of the composited luminance against the reference, % of the mean cloud
     /// luminance.
     pub rmse_percent: f64,
@@ -107,44 +111,76 @@ struct Sky {
     size: (u32, u32),
 }
 
-/// The HDR image, the cloud pass's median GPU ms, the cloud frame and the camera.
-type Rendered = (Vec<[f32; 3]>, f64, CloudFrame, CameraView);
+/// The HDR image, the cloud frame and the camera of a case's last frame.
+type Rendered = (Vec<[f32; 3]>, CloudFrame, CameraView);
+
+/// One configuration of the open sky: its own game and renderer, turning the view by
+/// `turn` mouse units a frame.
+struct SkyCase {
+    game: Game,
+    extractor: Extractor,
+    renderer: Renderer,
+    target: OffscreenTarget,
+    turn: f32,
+    drawn: u32,
+    last: Option<(CloudFrame, CameraView)>,
+}
+
+impl SkyCase {
+    fn new(sky: &Sky, settings: Settings, turn: f32) -> Result<Self, RunError> {
+        let mut game = Game::new(settings);
+        spawn_scene(&mut game.world, &open_sky()).map_err(RunError::Usage)?;
+        game.input_mut().cursor_grabbed = true;
+        let (w, h) = sky.size;
+        Ok(Self {
+            extractor: Extractor::new(&mut game.world),
+            game,
+            renderer: Renderer::new(&sky.gpu, OFFSCREEN_FORMAT, w, h),
+            target: OffscreenTarget::new(&sky.gpu.device, w, h),
+            turn,
+            drawn: 0,
+            last: None,
+        })
+    }
+
+    /// Draws one frame and waits for it: the cloud pass's GPU ms (NaN without it).
+    fn frame(&mut self, gpu: &Gpu) -> Result<f64, RunError> {
+        let turn = glam::Vec2::new(self.turn, 0.0);
+        self.game.input_mut().add_mouse_delta(turn);
+        self.game.frame(1.0 / 60.0);
+        let scene = self.extractor.extract(&self.game.world);
+        let inputs = FrameInputs { scene, ui: None };
+        self.renderer.draw_loaded(&inputs, &self.target.output);
+        gpu.wait_idle().map_err(RunError::Gpu)?;
+        self.drawn += 1;
+        self.last = Some((scene.clouds, scene.camera));
+        let passes = self.renderer.gpu_pass_ms().unwrap_or_default();
+        let clouds = passes.iter().find(|(n, _)| *n == "clouds");
+        Ok(clouds.map_or(f64::NAN, |(_, ms)| *ms))
+    }
+
+    /// Draws untimed frames until `frames` are drawn, then reads the last one back.
+    fn finish(&mut self, gpu: &Gpu, frames: u32) -> Result<Rendered, RunError> {
+        while self.drawn < frames {
+            self.frame(gpu)?;
+        }
+        let hdr = read_hdr(
+            &gpu.device,
+            &gpu.queue,
+            &self.renderer.frame_resources().hdr.texture,
+        )
+        .map_err(RunError::Io)?;
+        let (clouds, camera) = self
+            .last
+            .ok_or_else(|| RunError::Usage("no frames".into()))?;
+        Ok((hdr, clouds, camera))
+    }
+}
 
 impl Sky {
     /// Renders `frames` + 1 frames, turning the view by `turn` mouse units a frame.
     fn render(&self, settings: Settings, frames: u32, turn: f32) -> Result<Rendered, RunError> {
-        let mut game = Game::new(settings);
-        spawn_scene(&mut game.world, &open_sky()).map_err(RunError::Usage)?;
-        game.input_mut().cursor_grabbed = true;
-        let mut extractor = Extractor::new(&mut game.world);
-        let (w, h) = self.size;
-        let mut renderer = Renderer::new(&self.gpu, OFFSCREEN_FORMAT, w, h);
-        let target = OffscreenTarget::new(&self.gpu.device, w, h);
-        let mut times = Vec::new();
-        let mut last = None;
-        for frame in 0..frames + 1 {
-            game.input_mut().add_mouse_delta(glam::Vec2::new(turn, 0.0));
-            game.frame(1.0 / 60.0);
-            let scene = extractor.extract(&game.world);
-            let inputs = FrameInputs { scene, ui: None };
-            renderer.draw_loaded(&inputs, &target.output);
-            self.gpu.wait_idle().map_err(RunError::Gpu)?;
-            let clouds = renderer
-                .gpu_pass_ms()
-                .and_then(|p| p.iter().find(|(n, _)| *n == "clouds").map(|(_, ms)| *ms));
-            if frame > 0 {
-                times.push(clouds.unwrap_or(f64::NAN));
-            }
-            last = Some((scene.clouds, scene.camera));
-        }
-        let hdr = read_hdr(
-            &self.gpu.device,
-            &self.gpu.queue,
-            &renderer.frame_resources().hdr.texture,
-        )
-        .map_err(RunError::Io)?;
-        let (clouds, camera) = last.ok_or_else(|| RunError::Usage("no frames".into()))?;
-        Ok((hdr, Stat::of(&times).median, clouds, camera))
+        SkyCase::new(self, settings, turn)?.finish(&self.gpu, frames + 1)
     }
 }
 
@@ -275,6 +311,86 @@ fn noise_times() -> Result<(f64, f64), RunError> {
     Ok((Stat::of(&made).median, Stat::of(&loaded).median))
 }
 
+/// The references of the still rows so far, over the still sky `background`: one per
+/// view and cloud state, since rows that ran more frames saw the wind carry the layer
+/// further, and are measured against the layer as it was then.
+struct References {
+    background: Vec<[f32; 3]>,
+    known: Vec<(CloudParams, CameraView, Reference)>,
+}
+
+impl References {
+    /// The reference for `clouds` seen from `camera`, computed the first time.
+    fn of(&mut self, size: (u32, u32), clouds: &CloudFrame, camera: &CameraView) -> &Reference {
+        let at = self
+            .known
+            .iter()
+            .position(|(p, c, _)| *p == clouds.params && c == camera);
+        let index = at.unwrap_or_else(|| {
+            let pixels = reference(size, clouds, camera, &self.background);
+            self.known.push((clouds.params, *camera, pixels));
+            self.known.len() - 1
+        });
+        &self.known[index].2
+    }
+}
+
+/// Every row of [`configs_of`] from `base` on one [`Harness`] (a warm-up round, then
+/// `--frames` blocks of one frame per row, the order rotating); then each row's error
+/// against the reference for its last frame (`no_clouds` draws the sky behind it).
+fn measure_rows(
+    sky: &Sky,
+    args: &CloudBenchArgs,
+    base: &Settings,
+    no_clouds: &Settings,
+) -> Result<Vec<CloudRow>, RunError> {
+    let (background, ..) = sky.render(no_clouds.clone(), 1, 0.0)?;
+    let mut cases = Vec::new();
+    let mut configs = Vec::new();
+    for (steps, resolution, name, turn) in configs_of(args) {
+        let settings = Settings {
+            cloud_steps: steps as f32,
+            cloud_resolution: resolution,
+            ..base.clone()
+        };
+        cases.push(SkyCase::new(sky, settings, turn)?);
+        configs.push((steps, resolution, name, turn));
+    }
+    // Every row on one harness: a warm-up round, then blocks of one frame per row.
+    let harness = Harness {
+        warmup: 1,
+        blocks: args.frames.max(1) as usize,
+    };
+    let times = harness.run(cases.len(), |k| cases[k].frame(&sky.gpu))?;
+    let mut rows = Vec::new();
+    let mut references = References {
+        background,
+        known: Vec::new(),
+    };
+    for (k, (steps, resolution, name, turn)) in configs.into_iter().enumerate() {
+        let temporal = resolution == CloudResolution::Temporal;
+        let total = if temporal { TEMPORAL_FRAMES + 1 } else { 0 };
+        let (hdr, clouds, camera) = cases[k].finish(&sky.gpu, total)?;
+        let reference = if turn != 0.0 {
+            // The turned view's own sky behind the clouds.
+            let (turned, ..) = sky.render(no_clouds.clone(), TEMPORAL_FRAMES, turn)?;
+            reference(sky.size, &clouds, &camera, &turned)
+        } else {
+            references.of(sky.size, &clouds, &camera).clone()
+        };
+        let gpu = times.spread(k);
+        println!("measured {steps} steps at {name}: {:.1} ms", gpu.median);
+        rows.push(CloudRow {
+            steps,
+            resolution: name,
+            gpu_ms: gpu.median,
+            gpu_spread: gpu,
+            rmse_percent: rmse_percent(&hdr, &reference),
+        });
+    }
+    Ok(rows)
+}
+
 /// Runs the suite from `settings` (the defaults with `--set` applied), prints the
 /// tables and writes JSON if asked.
 pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
@@ -297,54 +413,10 @@ pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
         clouds: false,
         ..base.clone()
     };
-    let (background, ..) = sky.render(no_clouds.clone(), 1, 0.0)?;
-    let mut rows = Vec::new();
-    // One reference per view and cloud state: rows that ran more frames saw the wind
-    // carry the layer further, and are measured against the layer as it was then.
-    let mut references: Vec<(CloudParams, CameraView, Reference)> = Vec::new();
-    let extra = [
-        (32, CloudResolution::Half, ""),
-        (32, CloudResolution::Quarter, ""),
-        (32, CloudResolution::Temporal, " (still, 128 frames)"),
-    ];
-    let configs = args
-        .steps
-        .iter()
-        .filter(|&&s| s > 0)
-        .map(|&s| (s.min(4096), CloudResolution::Full, ""))
-        .chain(extra.into_iter().filter(|_| !args.full_only));
-    for (steps, resolution, note) in configs {
-        let settings = Settings {
-            cloud_steps: steps as f32,
-            cloud_resolution: resolution,
-            ..base.clone()
-        };
-        let temporal = resolution == CloudResolution::Temporal;
-        let run_frames = if temporal { TEMPORAL_FRAMES } else { frames };
-        let (hdr, gpu_ms, clouds, camera) = sky.render(settings, run_frames, 0.0)?;
-        let known = references
-            .iter()
-            .position(|(p, c, _)| *p == clouds.params && *c == camera);
-        let index = known.unwrap_or_else(|| {
-            let pixels = reference(size, &clouds, &camera, &background);
-            references.push((clouds.params, camera, pixels));
-            references.len() - 1
-        });
-        let reference = &references[index].2;
-        let names = ["full", "half", "quarter", "temporal"];
-        let name = format!("{}{note}", names[resolution as usize]);
-        println!("measured {steps} steps at {name}: {gpu_ms:.1} ms");
-        rows.push(CloudRow {
-            steps,
-            resolution: name,
-            gpu_ms,
-            rmse_percent: rmse_percent(&hdr, reference),
-        });
-    }
+    let rows = measure_rows(&sky, args, &base, &no_clouds)?;
     let (noise_generate_ms, noise_cached_ms, frame_ms, frame_passes) = if args.full_only {
         (f64::NAN, f64::NAN, f64::NAN, Vec::new())
     } else {
-        rows.push(turning_row(&sky, &base, &no_clouds)?);
         let (generated, cached) = noise_times()?;
         let (frame_ms, passes) = default_frame(size, frames)?;
         (generated, cached, frame_ms, passes)
@@ -367,22 +439,34 @@ pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
     Ok(())
 }
 
-/// A steady turn (2 mouse units a frame: about 17°/s at 60 fps and the default
-/// sensitivity) in temporal mode: the last frame against the reference for its view.
-fn turning_row(sky: &Sky, base: &Settings, no_clouds: &Settings) -> Result<CloudRow, RunError> {
-    let turning = Settings {
-        cloud_resolution: CloudResolution::Temporal,
-        ..base.clone()
-    };
-    let (hdr, gpu_ms, clouds, camera) = sky.render(turning, TEMPORAL_FRAMES, 2.0)?;
-    let (turned_background, ..) = sky.render(no_clouds.clone(), TEMPORAL_FRAMES, 2.0)?;
-    let turned_reference = reference(sky.size, &clouds, &camera, &turned_background);
-    Ok(CloudRow {
-        steps: 32,
-        resolution: "temporal (turning 17°/s)".to_string(),
-        gpu_ms,
-        rmse_percent: rmse_percent(&hdr, &turned_reference),
-    })
+/// The rows: the full-resolution step counts of `--steps`, then (unless `--full-only`)
+/// half, quarter and temporal at 32 steps, still, and temporal while turning steadily
+/// (2 mouse units a frame: about 17°/s at 60 fps and the default sensitivity). Each:
+/// steps, resolution, its name in the table, and the turn per frame.
+fn configs_of(args: &CloudBenchArgs) -> Vec<(u32, CloudResolution, String, f32)> {
+    let full = args
+        .steps
+        .iter()
+        .filter(|&&s| s > 0)
+        .map(|&s| (s.min(4096), CloudResolution::Full, "full".into(), 0.0));
+    let extra = [
+        (32, CloudResolution::Half, "half".into(), 0.0),
+        (32, CloudResolution::Quarter, "quarter".into(), 0.0),
+        (
+            32,
+            CloudResolution::Temporal,
+            format!("temporal (still, {TEMPORAL_FRAMES} frames)"),
+            0.0,
+        ),
+        (
+            32,
+            CloudResolution::Temporal,
+            "temporal (turning 17°/s)".into(),
+            2.0,
+        ),
+    ];
+    full.chain(extra.into_iter().filter(|_| !args.full_only))
+        .collect()
 }
 
 /// The default scene with clouds, bloom and the HUD: median frame ms and GPU ms per pass.
@@ -409,17 +493,21 @@ fn default_frame(size: (u32, u32), frames: u32) -> Result<(f64, Vec<(String, f64
 }
 
 fn print_report(report: &CloudReport, frames: u32) {
-    println!("\n| steps | resolution | cloud pass GPU ms | RMSE, % of mean cloud luminance |");
-    println!("| --- | --- | --- | --- |");
+    println!(
+        "\n| steps | resolution | cloud pass GPU ms | min–max | RMSE, % of mean cloud luminance |"
+    );
+    println!("| --- | --- | --- | --- | --- |");
     for r in &report.rows {
         println!(
-            "| {} | {} | {:.1} | {:.2} |",
-            r.steps, r.resolution, r.gpu_ms, r.rmse_percent
+            "| {} | {} | {:.1} | {:.1}–{:.1} | {:.2} |",
+            r.steps, r.resolution, r.gpu_ms, r.gpu_spread.min, r.gpu_spread.max, r.rmse_percent
         );
     }
     println!(
         "\n{}x{} on {}, open sky 25° up, {} light steps; GPU timestamps, median of {frames} \
-         frames after one warm-up; error of {} sample pixels (one per cell of a \
+         blocks after a warm-up round, a block being one frame of every row in an order \
+         that rotates block by block (the temporal rows then draw untimed frames up to \
+         {TEMPORAL_FRAMES}); error of {} sample pixels (one per cell of a \
          {SAMPLE_COLUMNS} × {SAMPLE_ROWS} grid) against the f64 model marched with 2048 steps and \
          64 towards the sun (no jitter, no early exit), composited over the same sky.",
         report.size[0],

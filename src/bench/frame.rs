@@ -8,6 +8,7 @@ use std::time::Instant;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
+use super::harness::{Harness, Spread};
 use crate::game::{Game, Mesh, Settings, Transform};
 use crate::headless::{RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
@@ -26,10 +27,11 @@ pub struct FrameBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 180)]
     pub height: u32,
-    /// Frames timed per case, after the warm-up.
-    #[arg(long, default_value_t = 30)]
+    /// Blocks timed, each one frame of every case (the median is reported).
+    #[arg(long, visible_alias = "blocks", default_value_t = 30)]
     pub frames: u32,
-    /// Frames drawn first and not timed (mesh builds, uploads, caches).
+    /// Rounds of one frame per case drawn first and not timed (mesh builds, uploads,
+    /// caches).
     #[arg(long, default_value_t = 5)]
     pub warmup: u32,
     /// Also write the rows as JSON here.
@@ -62,6 +64,8 @@ pub struct FrameRow {
     pub submit_ms: Stat,
     /// Sum of the five above: the CPU's share of a frame, ms.
     pub cpu_ms: Stat,
+    /// The same over the blocks: smallest, median, largest.
+    pub cpu_spread: Spread,
     /// Sum of the passes' GPU times (timestamp queries), ms.
     pub gpu_ms: Option<Stat>,
     /// Wall time of the whole frame, GPU included, ms.
@@ -83,100 +87,128 @@ fn ms_since(start: Instant) -> f64 {
     start.elapsed().as_secs_f64() * 1e3
 }
 
-/// Measures one case: the stress grid of `cubes` at `size` with default settings.
-pub fn measure(
-    gpu: &Gpu,
-    (cubes, moving): (usize, bool),
-    size: (u32, u32),
-    (warmup, frames): (u32, u32),
-) -> Result<FrameRow, RunError> {
-    let mut game = Game::new(Settings::default());
-    spawn_scene(&mut game.world, &stress_scene(cubes)).map_err(RunError::Usage)?;
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1);
-    let target = OffscreenTarget::new(&gpu.device, size.0, size.1);
-    // sim, extract, prepare, encode, submit, cpu, gpu, frame
-    let mut samples: [Vec<f64>; 8] = Default::default();
-    let mut stats = Default::default();
-    let mut instances = 0;
-    for frame in 0..warmup + frames.max(1) {
-        if moving {
-            bob_cubes(&mut game.world, frame);
+/// Times of one frame: sim, extract, prepare, encode, submit, their sum (CPU), the
+/// passes' GPU sum (NaN without timestamps) and the wall time, ms.
+type Sample = [f64; 8];
+
+/// One case: the stress grid of `cubes`, static or moving, with its own renderer.
+struct Case {
+    cubes: usize,
+    moving: bool,
+    game: Game,
+    extractor: Extractor,
+    renderer: Renderer,
+    target: OffscreenTarget,
+    frames: u32,
+    instances: usize,
+    stats: crate::render::DrawStats,
+}
+
+impl Case {
+    /// The stress grid of `cubes` at `size` with default settings.
+    fn new(gpu: &Gpu, (cubes, moving): (usize, bool), size: (u32, u32)) -> Result<Self, RunError> {
+        let mut game = Game::new(Settings::default());
+        spawn_scene(&mut game.world, &stress_scene(cubes)).map_err(RunError::Usage)?;
+        Ok(Self {
+            cubes,
+            moving,
+            extractor: Extractor::new(&mut game.world),
+            game,
+            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1),
+            target: OffscreenTarget::new(&gpu.device, size.0, size.1),
+            frames: 0,
+            instances: 0,
+            stats: Default::default(),
+        })
+    }
+
+    /// Draws one frame, waits for the GPU, returns its times.
+    fn frame(&mut self, gpu: &Gpu) -> Result<Sample, RunError> {
+        if self.moving {
+            bob_cubes(&mut self.game.world, self.frames);
         }
+        self.frames += 1;
         let start = Instant::now();
-        game.frame(1.0 / 60.0);
+        self.game.frame(1.0 / 60.0);
         let sim = ms_since(start);
         let t = Instant::now();
-        let scene = extractor.extract(&game.world);
-        instances = scene.instances.len();
+        let scene = self.extractor.extract(&self.game.world);
+        self.instances = scene.instances.len();
         let extract = ms_since(t);
         let inputs = FrameInputs { scene, ui: None };
         let t = Instant::now();
-        renderer.prepare(&inputs);
+        self.renderer.prepare(&inputs);
         let prepare = ms_since(t);
         // Not timed: offscreen frames wait for the meshes the workers build.
-        let waited = renderer.wait_for_assets();
+        let waited = self.renderer.wait_for_assets();
         let t = Instant::now();
-        let (commands, draws) = renderer.encode(&inputs, &target.output);
+        let (commands, draws) = self.renderer.encode(&inputs, &self.target.output);
         let encode = ms_since(t);
         let t = Instant::now();
-        renderer.submit(commands);
+        self.renderer.submit(commands);
         let submit = ms_since(t);
         gpu.wait_idle().map_err(RunError::Gpu)?;
-        stats = draws;
-        if frame < warmup {
-            continue;
-        }
+        self.stats = draws;
+        let gpu_ms = self
+            .renderer
+            .gpu_pass_ms()
+            .map_or(f64::NAN, |passes| passes.iter().map(|(_, ms)| ms).sum());
         let cpu = sim + extract + prepare + encode + submit;
-        for (k, v) in [sim, extract, prepare, encode, submit, cpu]
-            .into_iter()
-            .enumerate()
-        {
-            samples[k].push(v);
-        }
-        if let Some(passes) = renderer.gpu_pass_ms() {
-            samples[6].push(passes.iter().map(|(_, ms)| ms).sum());
-        }
-        samples[7].push(ms_since(start) - waited);
+        let frame = ms_since(start) - waited;
+        Ok([sim, extract, prepare, encode, submit, cpu, gpu_ms, frame])
     }
-    Ok(FrameRow {
-        cubes,
-        moving,
-        instances,
-        draw_calls: stats.draw_calls,
-        triangles: stats.triangles,
-        sim_ms: Stat::of(&samples[0]),
-        extract_ms: Stat::of(&samples[1]),
-        prepare_ms: Stat::of(&samples[2]),
-        encode_ms: Stat::of(&samples[3]),
-        submit_ms: Stat::of(&samples[4]),
-        cpu_ms: Stat::of(&samples[5]),
-        gpu_ms: (!samples[6].is_empty()).then(|| Stat::of(&samples[6])),
-        frame_ms: Stat::of(&samples[7]),
-    })
+
+    /// The row of this case from its samples, one per block.
+    fn row(&self, samples: &[Sample]) -> FrameRow {
+        let column = |c: usize| -> Vec<f64> {
+            samples
+                .iter()
+                .map(|s| s[c])
+                .filter(|v| v.is_finite())
+                .collect()
+        };
+        let gpu = column(6);
+        FrameRow {
+            cubes: self.cubes,
+            moving: self.moving,
+            instances: self.instances,
+            draw_calls: self.stats.draw_calls,
+            triangles: self.stats.triangles,
+            sim_ms: Stat::of(&column(0)),
+            extract_ms: Stat::of(&column(1)),
+            prepare_ms: Stat::of(&column(2)),
+            encode_ms: Stat::of(&column(3)),
+            submit_ms: Stat::of(&column(4)),
+            cpu_ms: Stat::of(&column(5)),
+            cpu_spread: Spread::of(&column(5)),
+            gpu_ms: (!gpu.is_empty()).then(|| Stat::of(&gpu)),
+            frame_ms: Stat::of(&column(7)),
+        }
+    }
 }
 
-/// Runs every count static and moving; prints the table and writes JSON if asked.
+/// Runs every count static and moving, all cases on one [`Harness`] (`--warmup`
+/// rounds, then `--frames` blocks of one frame per case, the order rotating); prints the
+/// table and writes JSON if asked.
 pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
     let gpu = Gpu::headless().map_err(RunError::Gpu)?;
     let size = (args.width.clamp(16, 4096), args.height.clamp(16, 4096));
-    let mut rows = Vec::new();
+    let mut cases = Vec::new();
     for &cubes in &args.cubes {
         for moving in [false, true] {
-            let row = measure(
-                &gpu,
-                (cubes.min(1_000_000), moving),
-                size,
-                (args.warmup, args.frames),
-            )?;
-            eprintln!(
-                "measured {cubes} cubes{}: {:.2} ms CPU",
-                if moving { " moving" } else { "" },
-                row.cpu_ms.median
-            );
-            rows.push(row);
+            cases.push(Case::new(&gpu, (cubes.min(1_000_000), moving), size)?);
         }
     }
+    let harness = Harness {
+        warmup: args.warmup as usize,
+        blocks: args.frames.max(1) as usize,
+    };
+    let blocks = harness.run(cases.len(), |k| cases[k].frame(&gpu))?;
+    let rows: Vec<FrameRow> = cases
+        .iter()
+        .enumerate()
+        .map(|(k, c)| c.row(blocks.of(k)))
+        .collect();
     let adapter = gpu.adapter_summary().0;
     print_table(&rows, &adapter, size, args);
     if let Some(path) = &args.json {
@@ -190,13 +222,13 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
 
 fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameBenchArgs) {
     println!(
-        "| cubes | cubes move | draws | triangles | sim ms | extract ms | prepare ms | encode ms | submit ms | **CPU ms** | GPU ms | frame ms |"
+        "| cubes | cubes move | draws | triangles | sim ms | extract ms | prepare ms | encode ms | submit ms | **CPU ms** | CPU min–max | GPU ms | frame ms |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for r in rows {
         let gpu = r.gpu_ms.map_or("–".into(), |s| format!("{:.1}", s.median));
         println!(
-            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | **{:.3}** | {gpu} | {:.1} |",
+            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | **{:.3}** | {:.3}–{:.3} | {gpu} | {:.1} |",
             r.cubes,
             if r.moving { "all" } else { "no" },
             r.draw_calls,
@@ -207,12 +239,15 @@ fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameB
             r.encode_ms.median,
             r.submit_ms.median,
             r.cpu_ms.median,
+            r.cpu_spread.min,
+            r.cpu_spread.max,
             r.frame_ms.median,
         );
     }
     println!(
         "\n{adapter} at {}×{}, the stress grid with default settings (clouds, shadows, bloom), \
-         medians of {} frames after {} warm-up frames; CPU = simulation + extract + \
+         medians of {} blocks after {} warm-up rounds, a block being one frame of every \
+         case in an order that rotates block by block; CPU = simulation + extract + \
          prepare + encode + submit on the main thread, GPU = the passes' timestamps summed.",
         size.0, size.1, args.frames, args.warmup
     );

@@ -7,6 +7,7 @@ use std::time::Instant;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
+use super::harness::{Harness, Spread};
 use crate::game::settings::LightCulling;
 use crate::game::{Game, Light, Settings, Transform};
 use crate::headless::{RunError, Stat};
@@ -25,10 +26,11 @@ pub struct LightBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 720)]
     pub height: u32,
-    /// Frames timed per case, after the warm-up (the median is reported).
-    #[arg(long, default_value_t = 7)]
+    /// Blocks timed, each one frame of every case (the median is reported).
+    #[arg(long, visible_alias = "blocks", default_value_t = 7)]
     pub frames: u32,
-    /// Frames drawn first and not timed (pipelines, uploads, caches).
+    /// Rounds of one frame per case drawn first and not timed (pipelines, uploads,
+    /// caches).
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
     /// Light counts, comma separated.
@@ -51,6 +53,8 @@ pub struct LightRow {
     pub method: String,
     /// Whole frame: CPU wall time from simulation to the GPU finishing, ms.
     pub frame_ms: Stat,
+    /// The same over the blocks: smallest, median, largest.
+    pub frame_spread: Spread,
     /// The scene pass on the GPU (timestamp queries), ms; `None` without timestamps.
     pub scene_gpu_ms: Option<Stat>,
     /// CPU time of the cluster build per frame, ms (0 for brute force).
@@ -72,6 +76,17 @@ pub struct BuildRow {
     pub list_entries: usize,
 }
 
+/// A goal on the clustered frame time: `lights` lights against one light, per block.
+#[derive(Clone, Debug, Serialize)]
+pub struct GoalRow {
+    /// Point lights.
+    pub lights: usize,
+    /// At most this many times one light's frame.
+    pub goal: f64,
+    /// The ratio block by block: smallest, median, largest.
+    pub ratio: Spread,
+}
+
 /// Everything the bench measured.
 #[derive(Clone, Debug, Serialize)]
 pub struct LightReport {
@@ -85,6 +100,8 @@ pub struct LightReport {
     pub warmup: u32,
     /// One row per light count and method.
     pub rows: Vec<LightRow>,
+    /// The goals on the clustered frame time.
+    pub goals: Vec<GoalRow>,
     /// The cluster build alone.
     pub builds: Vec<BuildRow>,
 }
@@ -121,9 +138,11 @@ struct Case {
     renderer: Renderer,
     target: OffscreenTarget,
     frames: u32,
-    /// Frame ms, cluster build ms, scene pass GPU ms.
-    samples: [Vec<f64>; 3],
 }
+
+/// One frame of a case: frame ms, cluster build ms, scene pass GPU ms (NaN without
+/// timestamps).
+type Sample = [f64; 3];
 
 impl Case {
     fn new(
@@ -148,12 +167,11 @@ impl Case {
             renderer,
             target,
             frames: 0,
-            samples: Default::default(),
         })
     }
 
-    /// Draws one frame and waits for it; keeps its times when `timed`.
-    fn frame(&mut self, gpu: &Gpu, timed: bool) -> Result<(), RunError> {
+    /// Draws one frame, waits for it and returns its times.
+    fn frame(&mut self, gpu: &Gpu) -> Result<Sample, RunError> {
         let start = Instant::now();
         bob_lights(&mut self.game.world, self.frames);
         self.frames += 1;
@@ -163,57 +181,90 @@ impl Case {
         // Offscreen: the first frame waits for the floor mesh the workers build.
         self.renderer.draw_loaded(&inputs, &self.target.output);
         gpu.wait_idle().map_err(RunError::Gpu)?;
-        if !timed {
-            return Ok(());
-        }
-        self.samples[0].push(start.elapsed().as_secs_f64() * 1e3);
+        let frame_ms = start.elapsed().as_secs_f64() * 1e3;
         let stats = self.renderer.light_cluster_stats();
-        self.samples[1].push(if stats.rebuilt { stats.build_ms } else { 0.0 });
+        let build_ms = if stats.rebuilt { stats.build_ms } else { 0.0 };
         let passes = self.renderer.gpu_pass_ms().unwrap_or_default();
-        if let Some((_, ms)) = passes.iter().find(|(name, _)| *name == "scene") {
-            self.samples[2].push(*ms);
-        }
-        Ok(())
+        let scene_ms = passes
+            .iter()
+            .find(|(name, _)| *name == "scene")
+            .map_or(f64::NAN, |(_, ms)| *ms);
+        Ok([frame_ms, build_ms, scene_ms])
     }
 
-    fn row(&self) -> LightRow {
+    /// The row of this case from its samples, one per block.
+    fn row(&self, samples: &[Sample]) -> LightRow {
         let stats = self.renderer.light_cluster_stats();
+        let column = |c: usize| -> Vec<f64> { samples.iter().map(|s| s[c]).collect() };
+        let scene: Vec<f64> = column(2).into_iter().filter(|v| v.is_finite()).collect();
         LightRow {
             lights: self.lights,
             method: match self.culling {
                 LightCulling::Clustered => "clustered".into(),
                 LightCulling::Off => "brute force".into(),
             },
-            frame_ms: Stat::of(&self.samples[0]),
-            scene_gpu_ms: (!self.samples[2].is_empty()).then(|| Stat::of(&self.samples[2])),
-            cluster_build_ms: Stat::of(&self.samples[1]),
+            frame_ms: Stat::of(&column(0)),
+            frame_spread: Spread::of(&column(0)),
+            scene_gpu_ms: (!scene.is_empty()).then(|| Stat::of(&scene)),
+            cluster_build_ms: Stat::of(&column(1)),
             list_entries: if stats.in_use { stats.entries } else { 0 },
             longest_list: if stats.in_use { stats.longest } else { 0 },
         }
     }
 }
 
-/// Measures every case in rounds, one frame of each per round, so a change in the
-/// machine's load during the run falls on every case alike.
+/// The goals: `lights` lights at most `goal` times one light's clustered frame time.
+const GOALS: [(usize, f64); 2] = [(256, 2.0), (1024, 3.0)];
+
+/// Measures every case on [`Harness`]: `--warmup` rounds, then `--frames` blocks of one
+/// frame per case, the order rotating, so a change in the machine's load during the run
+/// falls on every case alike; the goals from the per-block ratios.
 fn measure(
     gpu: &Gpu,
     args: &LightBenchArgs,
     methods: &[LightCulling],
-) -> Result<Vec<LightRow>, RunError> {
+) -> Result<(Vec<LightRow>, Vec<GoalRow>), RunError> {
     let mut cases = Vec::new();
     for &lights in &args.counts {
         for &culling in methods {
             cases.push(Case::new(gpu, (args.width, args.height), lights, culling)?);
         }
     }
-    let rounds = args.warmup + args.frames.max(1);
-    for round in 0..rounds {
-        for case in &mut cases {
-            case.frame(gpu, round >= args.warmup)?;
+    let harness = Harness {
+        warmup: args.warmup as usize,
+        blocks: args.frames.max(1) as usize,
+    };
+    let (mut calls, per_round) = (0, cases.len());
+    let blocks = harness.run(cases.len(), |k| {
+        calls += 1;
+        if calls % per_round == 0 {
+            eprintln!("round {} done", calls / per_round);
         }
-        eprintln!("round {} of {rounds} done", round + 1);
-    }
-    Ok(cases.iter().map(Case::row).collect())
+        cases[k].frame(gpu)
+    })?;
+    let rows = cases
+        .iter()
+        .enumerate()
+        .map(|(k, c)| c.row(blocks.of(k)))
+        .collect();
+    let frames = blocks.map(|s| s[0]);
+    let find = |lights: usize| {
+        cases
+            .iter()
+            .position(|c| c.lights == lights && c.culling == LightCulling::Clustered)
+    };
+    let goals = GOALS
+        .iter()
+        .filter_map(|&(lights, goal)| {
+            let (k, one) = (find(lights)?, find(1)?);
+            Some(GoalRow {
+                lights,
+                goal,
+                ratio: frames.ratio(k, one),
+            })
+        })
+        .collect();
+    Ok((rows, goals))
 }
 
 /// The cluster build alone for `lights` lights, seen from the bench's spawn point.
@@ -258,7 +309,7 @@ pub fn run(args: &LightBenchArgs) -> Result<(), RunError> {
             }
         });
     }
-    let rows = measure(&gpu, args, &methods)?;
+    let (rows, goals) = measure(&gpu, args, &methods)?;
     let mut builds = Vec::new();
     for lights in [1, 16, 256, 1024, 4096] {
         builds.push(time_build(args, lights, 25)?);
@@ -269,6 +320,7 @@ pub fn run(args: &LightBenchArgs) -> Result<(), RunError> {
         frames: args.frames.max(1),
         warmup: args.warmup,
         rows,
+        goals,
         builds,
     };
     print_tables(&report);
@@ -316,23 +368,26 @@ fn print_tables(report: &LightReport) {
     }
     println!(
         "\n{}×{} on {}; frame = CPU wall time of a whole frame (simulation to the GPU \
-         finishing it), scene pass = GPU timestamp queries, both the median of {} frames \
-         after {} warm-up frames, measured in rounds of one frame per case so load \
-         changes fall on all cases alike; every light moves every frame, so each frame \
+         finishing it), scene pass = GPU timestamp queries, both the median of {} blocks \
+         after {} warm-up rounds, a block being one frame of every case in an order that \
+         rotates block by block, so load changes fall on all cases alike; every light moves every frame, so each frame \
          uploads the lights and rebuilds the clusters; sky, clouds and bloom off; \
          clustered and brute force measured in this same run.",
         report.size[0], report.size[1], report.adapter, report.frames, report.warmup
     );
-    for (lights, goal) in [(256, 2.0), (1024, 3.0)] {
-        let ratio = frame_of(rows, lights, "clustered")
-            .zip(frame_of(rows, 1, "clustered"))
-            .map(|(n, one)| n / one);
-        if let Some(ratio) = ratio {
-            let verdict = if ratio <= goal { "met" } else { "NOT met" };
-            println!(
-                "Goal {lights} lights ≤ {goal}× one light (clustered frame time): {ratio:.2}× — {verdict}."
-            );
-        }
+    for g in &report.goals {
+        let verdict = if g.ratio.median <= g.goal {
+            "met"
+        } else {
+            "NOT met"
+        };
+        println!(
+            "Goal {} lights ≤ {}× one light (clustered frame time, ratio per block, median \
+             (min–max)): {} — {verdict}.",
+            g.lights,
+            g.goal,
+            g.ratio.times(2),
+        );
     }
     println!("\n| lights | cluster build CPU ms (median of 25) | list entries |");
     println!("| --- | --- | --- |");

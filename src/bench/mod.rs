@@ -4,6 +4,7 @@ pub mod bloom;
 pub mod broad;
 pub mod clouds;
 pub mod frame;
+pub mod harness;
 pub mod lights;
 pub mod parallax;
 pub mod parallax_exact;

@@ -15,11 +15,12 @@ use std::time::Instant;
 use glam::{DVec2, Vec3};
 use serde::Serialize;
 
+use super::harness::Harness;
 use super::parallax_exact::{HeightField, slope};
 use super::parallax_floor::{FloorRay, floor_height, floor_rays};
 use super::parallax_gpu::{MarchRay, ParallaxMarch};
 use crate::game::{Game, LightColors, Settings};
-use crate::headless::{RunError, median, percentile};
+use crate::headless::{RunError, percentile};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
@@ -40,8 +41,8 @@ pub struct ParallaxBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 360)]
     pub height: u32,
-    /// Frames timed per step count (the median is reported; they take turns).
-    #[arg(long, default_value_t = 25)]
+    /// Blocks timed, each one frame of every step count (the median is reported).
+    #[arg(long, visible_alias = "blocks", default_value_t = 25)]
     pub frames: u32,
     /// Every how many pixels, across and down, a pixel is a sample for the error.
     #[arg(long, default_value_t = 4)]
@@ -140,9 +141,9 @@ pub(super) fn settings(steps: u32) -> Settings {
 /// timestamp queries) of each step count in `steps`.
 type Costs = Vec<(f64, Option<f64>)>;
 
-/// Times every step count in one session, in rounds: each round renders one frame of
-/// each step count in turn, so they all see the same load on a shared machine. The
-/// first round warms up and is not counted; medians over `args.frames` rounds.
+/// Times every step count in one session on [`Harness`]: a warm-up round, then
+/// `args.frames` blocks of one frame of each step count, the order rotating block by
+/// block, so they all see the same load on a shared machine; medians over the blocks.
 fn interleaved_costs(
     gpu: &Gpu,
     scene: &SceneDesc,
@@ -155,34 +156,32 @@ fn interleaved_costs(
     let mut extractor = Extractor::new(&mut game.world);
     let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
     let target = OffscreenTarget::new(&gpu.device, w, h);
-    let mut frames = vec![Vec::new(); steps.len()];
-    let mut scenes = vec![Vec::new(); steps.len()];
-    for round in 0..=args.frames.max(1) {
-        for (k, &n) in steps.iter().enumerate() {
-            *game.world.resource_mut::<Settings>() = settings(n);
-            let start = Instant::now();
-            game.frame(1.0 / 60.0);
-            let inputs = FrameInputs {
-                scene: extractor.extract(&game.world),
-                ui: None,
-            };
-            renderer.draw_loaded(&inputs, &target.output);
-            gpu.wait_idle().map_err(RunError::Gpu)?;
-            if round == 0 {
-                continue;
-            }
-            frames[k].push(start.elapsed().as_secs_f64() * 1e3);
-            // Waited for above, so these are this frame's timestamps.
-            let passes = renderer.gpu_pass_ms().unwrap_or_default();
-            if let Some((_, ms)) = passes.iter().find(|(name, _)| *name == "scene") {
-                scenes[k].push(*ms);
-            }
-        }
-    }
-    Ok(frames
-        .iter()
-        .zip(&scenes)
-        .map(|(f, s)| (median(f), (!s.is_empty()).then(|| median(s))))
+    let harness = Harness {
+        warmup: 1,
+        blocks: args.frames.max(1) as usize,
+    };
+    let blocks = harness.run(steps.len(), |k| -> Result<[f64; 2], RunError> {
+        *game.world.resource_mut::<Settings>() = settings(steps[k]);
+        let start = Instant::now();
+        game.frame(1.0 / 60.0);
+        let inputs = FrameInputs {
+            scene: extractor.extract(&game.world),
+            ui: None,
+        };
+        renderer.draw_loaded(&inputs, &target.output);
+        gpu.wait_idle().map_err(RunError::Gpu)?;
+        let frame = start.elapsed().as_secs_f64() * 1e3;
+        // Waited for above, so these are this frame's timestamps.
+        let passes = renderer.gpu_pass_ms().unwrap_or_default();
+        let scene = passes.iter().find(|(name, _)| *name == "scene");
+        Ok([frame, scene.map_or(f64::NAN, |(_, ms)| *ms)])
+    })?;
+    let (frames, scenes) = (blocks.map(|s| s[0]), blocks.map(|s| s[1]));
+    Ok((0..steps.len())
+        .map(|k| {
+            let scene = scenes.spread(k).median;
+            (frames.median(k), scene.is_finite().then_some(scene))
+        })
         .collect())
 }
 
@@ -391,8 +390,8 @@ fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSwee
     );
     println!(
         "  cost: scene-pass GPU time over parallax off, per floor pixel; medians of {} \
-         rounds after a warm-up round, each round one frame of every step count in turn (so \
-         all see the same load); frame ms: CPU wall time of a frame",
+         blocks after a warm-up round, each block one frame of every step count in an order \
+         that rotates block by block (so all see the same load); frame ms: CPU wall time of a frame",
         args.frames
     );
     println!(

@@ -6,6 +6,7 @@ use std::time::Instant;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
+use super::harness::Harness;
 use crate::game::{Game, Settings, Transform};
 use crate::headless::{self, RenderOptions, RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
@@ -18,8 +19,9 @@ pub struct SceneBenchArgs {
     /// Cubes in the stress grid.
     #[arg(long, default_value_t = 10_000)]
     pub cubes: usize,
-    /// Frames measured per case.
-    #[arg(long, default_value_t = 120)]
+    /// Frames measured per case (the stress rows: blocks of one frame of each, the order
+    /// rotating).
+    #[arg(long, visible_alias = "blocks", default_value_t = 120)]
     pub frames: u32,
     /// Also write the rows as JSON here.
     #[arg(long)]
@@ -75,9 +77,7 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
         encode_submit_ms: report.cpu_ms.encode_submit,
         frame_ms: report.cpu_ms.frame_total,
     });
-    for moving in [false, true] {
-        rows.push(stress(&gpu, args.cubes, frames, moving)?);
-    }
+    rows.extend(stress(&gpu, args.cubes, frames)?);
     print_table(&rows, &adapter, &backend);
     if let Some(path) = &args.json {
         let json = serde_json::json!({ "adapter": adapter, "backend": backend, "rows": rows });
@@ -87,63 +87,105 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
     Ok(())
 }
 
-/// The stress grid at a small size: static (steady state) or with every cube moved
+/// Size of the stress rows.
+const STRESS_SIZE: (u32, u32) = (320, 180);
+
+/// The stress grid of `cubes` with its own renderer, static or with every cube moved
 /// each frame (the worst case: all instance data rebuilt and re-uploaded).
-fn stress(gpu: &Gpu, cubes: usize, frames: u32, moving: bool) -> Result<SceneRow, RunError> {
-    let (w, h) = (320, 180);
-    let scene = stress_scene(cubes);
-    let mut game = Game::new(Settings::default());
-    spawn_scene(&mut game.world, &scene).map_err(RunError::Usage)?;
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
-    let target = OffscreenTarget::new(&gpu.device, w, h);
-    let mut samples: [Vec<f64>; 3] = Default::default();
-    let mut draw_calls = 0;
-    for frame in 0..frames + 5 {
-        if moving {
+struct Stress {
+    moving: bool,
+    game: Game,
+    extractor: Extractor,
+    renderer: Renderer,
+    target: OffscreenTarget,
+    frames: u32,
+    draw_calls: u32,
+}
+
+impl Stress {
+    fn new(gpu: &Gpu, cubes: usize, moving: bool) -> Result<Self, RunError> {
+        let (w, h) = STRESS_SIZE;
+        let mut game = Game::new(Settings::default());
+        spawn_scene(&mut game.world, &stress_scene(cubes)).map_err(RunError::Usage)?;
+        Ok(Self {
+            moving,
+            extractor: Extractor::new(&mut game.world),
+            game,
+            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, w, h),
+            target: OffscreenTarget::new(&gpu.device, w, h),
+            frames: 0,
+            draw_calls: 0,
+        })
+    }
+
+    /// One frame: simulation + extract + upload ms, encode + submit ms, whole frame ms.
+    fn frame(&mut self, gpu: &Gpu) -> Result<[f64; 3], RunError> {
+        if self.moving {
             // Every cube bobs (not the floor, which would lift the player).
-            let mut q = game
-                .world
-                .query_filtered::<&mut Transform, bevy_ecs::query::With<crate::game::Mesh>>();
-            for mut t in q.iter_mut(&mut game.world) {
+            let step = if self.frames.is_multiple_of(2) {
+                1e-3
+            } else {
+                -1e-3
+            };
+            let world = &mut self.game.world;
+            let mut q = world.query_filtered::<&mut Transform, With<crate::game::Mesh>>();
+            for mut t in q.iter_mut(world) {
                 if t.scale.x < 10.0 {
-                    t.translation.y += if frame % 2 == 0 { 1e-3 } else { -1e-3 };
+                    t.translation.y += step;
                 }
             }
         }
+        self.frames += 1;
         let start = Instant::now();
-        game.frame(1.0 / 60.0);
-        let scene = extractor.extract(&game.world);
+        self.game.frame(1.0 / 60.0);
+        let scene = self.extractor.extract(&self.game.world);
         let inputs = crate::render::FrameInputs { scene, ui: None };
-        renderer.prepare(&inputs);
+        self.renderer.prepare(&inputs);
         let sim_upload = start.elapsed().as_secs_f64() * 1e3;
         // The first frame's meshes build on the workers; steady state starts later.
-        renderer.wait_for_assets();
+        self.renderer.wait_for_assets();
         let t = Instant::now();
-        let (commands, stats) = renderer.encode(&inputs, &target.output);
-        renderer.submit(commands);
+        let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
+        self.renderer.submit(commands);
         let encode = t.elapsed().as_secs_f64() * 1e3;
         gpu.wait_idle().map_err(RunError::Gpu)?;
-        draw_calls = stats.draw_calls;
-        // The first frames upload meshes and warm caches; they are not steady state.
-        if frame >= 5 {
-            samples[0].push(sim_upload);
-            samples[1].push(encode);
-            samples[2].push(start.elapsed().as_secs_f64() * 1e3);
-        }
+        self.draw_calls = stats.draw_calls;
+        Ok([sim_upload, encode, start.elapsed().as_secs_f64() * 1e3])
     }
-    Ok(SceneRow {
-        case: format!(
-            "{cubes} cubes, {}",
-            if moving { "all moving" } else { "static" }
-        ),
-        size: [w, h],
-        instances: extractor.extract(&game.world).instances.len(),
-        draw_calls,
-        sim_extract_upload_ms: Stat::of(&samples[0]),
-        encode_submit_ms: Stat::of(&samples[1]),
-        frame_ms: Stat::of(&samples[2]),
-    })
+}
+
+/// The stress grid static and moving on one [`Harness`]: 5 warm-up rounds (meshes
+/// uploaded, caches warm), then `frames` blocks of one frame of each, the order
+/// rotating.
+fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunError> {
+    let mut cases = [
+        Stress::new(gpu, cubes, false)?,
+        Stress::new(gpu, cubes, true)?,
+    ];
+    let harness = Harness {
+        warmup: 5,
+        blocks: frames as usize,
+    };
+    let blocks = harness.run(cases.len(), |k| cases[k].frame(gpu))?;
+    Ok(cases
+        .iter_mut()
+        .enumerate()
+        .map(|(k, c)| {
+            let column = |i: usize| blocks.map(|s| s[i]).of(k).to_vec();
+            SceneRow {
+                case: format!(
+                    "{cubes} cubes, {}",
+                    if c.moving { "all moving" } else { "static" }
+                ),
+                size: [STRESS_SIZE.0, STRESS_SIZE.1],
+                instances: c.extractor.extract(&c.game.world).instances.len(),
+                draw_calls: c.draw_calls,
+                sim_extract_upload_ms: Stat::of(&column(0)),
+                encode_submit_ms: Stat::of(&column(1)),
+                frame_ms: Stat::of(&column(2)),
+            }
+        })
+        .collect())
 }
 
 fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
@@ -180,4 +222,9 @@ fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
             format!("{:.2} / {:.2}", r.frame_ms.median, r.frame_ms.max),
         );
     }
+    println!(
+        "{adapter}: the default scene through `vidda render`'s path, medians over its frames; \
+         the stress grid static and moving on one harness, 5 warm-up rounds, then blocks of \
+         one frame of each in an order that rotates block by block; max: the slowest frame."
+    );
 }

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use super::harness::Harness;
 use crate::game::Settings;
 use crate::headless::{self, RenderOptions, RunError, Samples, Session, median, percentile};
 use crate::render::{Gpu, RELOADABLE_SHADERS};
@@ -123,13 +124,17 @@ pub fn run(args: &ShaderBenchArgs, settings: Settings) -> Result<(), RunError> {
     let used = load_edited(&mut sessions[1], &args.dir)?;
     let mut samples: [Samples; 2] = Default::default();
     let mut report = headless::RenderReport::default();
-    let rounds = WARM_UP + args.frames.max(1);
-    for round in 0..rounds {
-        let order = if round % 2 == 0 { [0, 1] } else { [1, 0] };
-        for i in order {
-            sessions[i].frame(&gpu, &opts, round, &mut samples[i], &mut report)?;
-        }
-    }
+    // Both builds on one harness: a block is one frame of each, the order swapping
+    // block by block. Every frame's times land in `samples`; the warm-up's are cut below.
+    let harness = Harness {
+        warmup: WARM_UP as usize,
+        blocks: args.frames.max(1) as usize,
+    };
+    let mut drawn = [0u32; 2];
+    harness.run(2, |i| {
+        drawn[i] += 1;
+        sessions[i].frame(&gpu, &opts, drawn[i] - 1, &mut samples[i], &mut report)
+    })?;
     let keep = |v: &[f64]| v.get(WARM_UP as usize..).unwrap_or(&[]).to_vec();
     let mut rows = vec![row(
         "frame",

@@ -10,6 +10,7 @@ use clap::Args;
 use glam::DVec3;
 use serde::Serialize;
 
+use super::harness::{Blocks, Harness, Spread};
 use super::shadow_reference::{DebugFrame, Occluders, ShadowMistakes, count_mistakes};
 use crate::game::{Game, LightKind, Settings};
 use crate::headless::{RunError, Stat};
@@ -27,10 +28,10 @@ pub struct ShadowBenchArgs {
     /// Output height, pixels.
     #[arg(long, default_value_t = 720)]
     pub height: u32,
-    /// Frames timed per case, after the warm-up (the median is reported).
-    #[arg(long, default_value_t = 5)]
+    /// Blocks timed, each one frame of every case (the median is reported).
+    #[arg(long, visible_alias = "blocks", default_value_t = 5)]
     pub frames: u32,
-    /// Frames drawn first and not timed.
+    /// Rounds of one frame per case drawn first and not timed.
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
     /// Shadow map sizes, comma separated.
@@ -110,9 +111,9 @@ pub struct ShadowReport {
     pub without: FrameCost,
     /// The default frame with the default shadows.
     pub default: FrameCost,
-    /// Share of the default frame's time that shadows take, % (GPU time if measured,
-    /// else wall time).
-    pub default_share_percent: f64,
+    /// Share of the default frame's time that shadows take, %, block by block (GPU
+    /// time if measured, else wall time): smallest, median, largest.
+    pub default_share_percent: Spread,
     /// One row per size and filter.
     pub rows: Vec<ShadowRow>,
 }
@@ -271,24 +272,37 @@ fn summary(samples: &CostSamples) -> FrameCost {
     }
 }
 
-/// Times `frames` frames of every shot after `warmup` untimed ones, in rounds of one
-/// frame per shot, so a change in load falls on all of them alike.
+/// Times every shot on [`Harness`]: `warmup` rounds, then `frames` blocks of one frame
+/// per shot in an order that rotates block by block, so a change in load falls on all
+/// of them alike. Per shot its cost, and per block the GPU sum (else the wall time).
 fn costs(
     gpu: &Gpu,
     shots: &mut [Shot],
     warmup: u32,
     frames: u32,
-) -> Result<Vec<FrameCost>, RunError> {
-    let mut samples: Vec<CostSamples> = shots.iter().map(|_| Default::default()).collect();
-    for round in 0..warmup + frames.max(1) {
-        for (shot, samples) in shots.iter_mut().zip(&mut samples) {
-            let frame = shot.frame(gpu, 1.0 / 60.0)?;
-            if round >= warmup {
-                record(samples, frame);
+) -> Result<(Vec<FrameCost>, Blocks<f64>), RunError> {
+    let harness = Harness {
+        warmup: warmup as usize,
+        blocks: frames.max(1) as usize,
+    };
+    let blocks = harness.run(shots.len(), |k| shots[k].frame(gpu, 1.0 / 60.0))?;
+    let costs = (0..shots.len())
+        .map(|k| {
+            let mut samples = CostSamples::default();
+            for frame in blocks.of(k) {
+                record(&mut samples, frame.clone());
             }
+            summary(&samples)
+        })
+        .collect();
+    let totals = blocks.map(|(ms, passes)| {
+        if passes.is_empty() {
+            *ms
+        } else {
+            passes.iter().map(|(_, ms)| ms).sum()
         }
-    }
-    Ok(samples.iter().map(summary).collect())
+    });
+    Ok((costs, totals))
 }
 
 /// The GPU sum if measured, else the wall time.
@@ -296,32 +310,9 @@ fn total(cost: &FrameCost) -> f64 {
     cost.gpu_ms.map_or(cost.frame_ms.median, |s| s.median)
 }
 
-/// Runs the suite: the default frame without and with shadows, then every size and
-/// filter; prints the tables and writes JSON if asked.
-pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
-    let gpu = Gpu::headless().map_err(RunError::Gpu)?;
-    let size = (args.width.clamp(16, 4096), args.height.clamp(16, 4096));
-    let scene = default_scene();
-    let base = Settings::default();
-    let measure = |settings: Settings| -> Result<(FrameCost, ShadowMistakes), RunError> {
-        let reach = f64::from(settings.shadow_distance) * 0.9;
-        let mut shots = [Shot::new(&gpu, &scene, settings, size)?];
-        let cost = costs(&gpu, &mut shots, args.warmup, args.frames)?.remove(0);
-        Ok((cost, mistakes(&gpu, &mut shots[0], &scene, reach)?))
-    };
-    // The share shadows take: with and without, frame by frame in turn.
-    let off = Settings {
-        shadows: false,
-        ..base.clone()
-    };
-    let mut pair = [
-        Shot::new(&gpu, &scene, base.clone(), size)?,
-        Shot::new(&gpu, &scene, off, size)?,
-    ];
-    let mut pair_costs = costs(&gpu, &mut pair, args.warmup, args.frames.max(7))?;
-    let (default, without) = (pair_costs.remove(0), pair_costs.remove(0));
-    drop(pair);
-    let mut rows = Vec::new();
+/// The settings of every row: each map size with each filter.
+fn row_settings(args: &ShadowBenchArgs, base: &Settings) -> Vec<(u32, u32, Settings)> {
+    let mut out = Vec::new();
     for &resolution in &args.resolutions {
         for &pcf in &args.pcf {
             let settings = Settings {
@@ -329,28 +320,64 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
                 shadow_pcf: pcf.clamp(1, 16) as f32,
                 ..base.clone()
             };
-            let (cost, mistakes) = measure(settings)?;
-            println!(
-                "measured {resolution}² × {pcf} taps: {:.1} ms, {:.2} % wrong",
-                total(&cost),
-                mistakes.percent()
-            );
-            rows.push(ShadowRow {
-                resolution,
-                pcf,
-                cost,
-                mistakes: mistakes.into(),
-            });
+            out.push((resolution, pcf, settings));
         }
     }
-    let share = 100.0 * (total(&default) - total(&without)) / total(&default).max(1e-9);
+    out
+}
+
+/// Runs the suite: the default frame with and without shadows and every size and
+/// filter, all on one harness; then each row's mistakes; prints the tables and writes
+/// JSON if asked.
+pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
+    let gpu = Gpu::headless().map_err(RunError::Gpu)?;
+    let size = (args.width.clamp(16, 4096), args.height.clamp(16, 4096));
+    let scene = default_scene();
+    let base = Settings::default();
+    let off = Settings {
+        shadows: false,
+        ..base.clone()
+    };
+    let rows_of = row_settings(args, &base);
+    let mut shots = vec![
+        Shot::new(&gpu, &scene, base.clone(), size)?,
+        Shot::new(&gpu, &scene, off, size)?,
+    ];
+    for (_, _, settings) in &rows_of {
+        shots.push(Shot::new(&gpu, &scene, settings.clone(), size)?);
+    }
+    let (mut all, totals) = costs(&gpu, &mut shots, args.warmup, args.frames)?;
+    // Per block, the share of the default frame that shadows take.
+    let shares: Vec<f64> = totals
+        .ratios(1, 0)
+        .iter()
+        .map(|off| 100.0 * (1.0 - off))
+        .collect();
+    let mut rows = Vec::new();
+    for (k, (resolution, pcf, settings)) in rows_of.into_iter().enumerate() {
+        let reach = f64::from(settings.shadow_distance) * 0.9;
+        let mistakes = mistakes(&gpu, &mut shots[k + 2], &scene, reach)?;
+        let cost = std::mem::take(&mut all[k + 2]);
+        println!(
+            "measured {resolution}² × {pcf} taps: {:.1} ms, {:.2} % wrong",
+            total(&cost),
+            mistakes.percent()
+        );
+        rows.push(ShadowRow {
+            resolution,
+            pcf,
+            cost,
+            mistakes: mistakes.into(),
+        });
+    }
+    let (default, without) = (std::mem::take(&mut all[0]), std::mem::take(&mut all[1]));
     let report = ShadowReport {
         adapter: gpu.adapter_summary().0,
         size: [size.0, size.1],
         frames: args.frames,
         without,
         default,
-        default_share_percent: share,
+        default_share_percent: Spread::of(&shares),
         rows,
     };
     print_report(&report);
@@ -384,16 +411,18 @@ fn print_report(r: &ShadowReport) {
         );
     }
     println!(
-        "\nDefault frame: {} GPU ms with shadows, {} without: shadows take {:.1} % of it \
-         (wall {:.1} vs {:.1} ms).",
+        "\nDefault frame: {} GPU ms with shadows, {} without: shadows take {} % of it, per \
+         block (wall {:.1} vs {:.1} ms).",
         ms(r.default.gpu_ms),
         ms(r.without.gpu_ms),
-        r.default_share_percent,
+        r.default_share_percent.text(1),
         r.default.frame_ms.median,
         r.without.frame_ms.median,
     );
     println!(
-        "{} at {}×{}, default scene from the spawn, medians of {} frames after warm-up; \
+        "{} at {}×{}, default scene from the spawn, medians of {} blocks after warm-up, a \
+         block being one frame of every row and of the default frame with and without \
+         shadows, the order rotating block by block; \
          wrong = map visibility on the other side of ½ from an f64 ray test against the \
          casters' triangles, at every second pixel each way that faces the sun, near < {NEAR_SPLIT} m.",
         r.adapter, r.size[0], r.size[1], r.frames

@@ -5,8 +5,8 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+use super::harness::Harness;
 use crate::fs::write_atomically;
-use crate::headless::median;
 use crate::mesh::accuracy::{
     indexed_triangles, max_radial_error, relative_area_error, soup_triangles,
 };
@@ -19,7 +19,7 @@ use ratios::{equal_error_ratios, equal_triangle_ratios};
 /// Subdivision levels measured.
 const LEVELS: std::ops::RangeInclusive<u32> = 0..=6;
 
-/// Timed runs per row after one warm-up run; the median is reported.
+/// Blocks per build after one warm-up round (see [`Harness`]); the median is reported.
 const RUNS: usize = 15;
 
 /// One scheme at one subdivision level.
@@ -60,21 +60,19 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
     let times = interleaved_times(RUNS);
     let mut rows: Vec<Row> = LEVELS
         .zip(&times)
-        .flat_map(
-            |(level, &[geometry, full, seed_g, seed_f, tuned_g, tuned_f])| {
-                [
-                    icosphere_row(ICOSPHERE, level, RUNS, geometry, full),
-                    seed_row(level, SEED, seed_g, seed_f),
-                    seed_row(level, TUNED, tuned_g, tuned_f),
-                ]
-            },
-        )
+        .flat_map(|(level, t)| {
+            [
+                icosphere_row(ICOSPHERE, level, [t[0], t[1], t[2]]),
+                seed_row(level, SEED, t[3], t[4]),
+                seed_row(level, TUNED, t[5], t[6]),
+            ]
+        })
         .collect();
-    let [geometry, full, seed_g0, seed_f0, seed_g1, seed_f1] = alone_times(ALONE_ROUNDS);
+    let t = alone_times(ALONE_ROUNDS);
     rows.extend([
-        icosphere_row(ICOSPHERE_ALONE, 0, RUNS, geometry, full),
-        seed_row(0, SEED_ALONE, seed_g0, seed_f0),
-        seed_row(1, SEED_ALONE, seed_g1, seed_f1),
+        icosphere_row(ICOSPHERE_ALONE, 0, [t[0], t[1], t[2]]),
+        seed_row(0, SEED_ALONE, t[3], t[4]),
+        seed_row(1, SEED_ALONE, t[5], t[6]),
     ]);
     print_table(&rows);
     match json {
@@ -82,10 +80,6 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
         None => Ok(()),
     }
 }
-
-/// Runs of one build in a row, after a warm-up run of its own, before the next build
-/// takes its turn.
-const BLOCK_RUNS: usize = 5;
 
 /// Ours, `Shape::Sphere`.
 const ICOSPHERE: &str = "icosphere";
@@ -98,92 +92,99 @@ const ICOSPHERE_ALONE: &str = "icosphere-alone";
 /// The seed's levels 0 and 1, which bracket our level 0, measured alone with it.
 const SEED_ALONE: &str = "octahedron-seed-alone";
 
-/// Rounds of [`alone_times`]; the median is reported.
+/// Blocks of [`alone_times`]; the median is reported.
 const ALONE_ROUNDS: usize = 101;
 
-/// Median µs of our positions + indices, our full build, and the positions alone and
-/// whole build of [`SEED`] and of [`TUNED`] at every level of [`LEVELS`], from `runs`
-/// timed runs each, a run being a batch of builds (see [`batch_for`]). The builds take
-/// turns in blocks of [`BLOCK_RUNS`] (each after warm-up calls, so the allocator reaches
-/// its steady state for that build's sizes): a burst of load on a shared machine then
-/// slows every row alike rather than the one being measured.
-fn interleaved_times(runs: usize) -> Vec<[f64; 6]> {
-    let levels: Vec<u32> = LEVELS.collect();
-    let mut times = vec![[const { Vec::new() }; 6]; levels.len()];
-    for _ in 0..runs.max(1).div_ceil(BLOCK_RUNS) {
-        for (&level, slots) in levels.iter().zip(&mut times) {
-            let shape = Shape::Sphere {
-                subdivisions: level,
-            };
-            let seed = |uvs, reserve| black_box(octahedron_sphere_seed(level, uvs, reserve));
-            let builds: [&dyn Fn() -> usize; 6] = [
-                &|| black_box(icosphere_geometry(level)).vertex_count(),
-                &|| black_box(shape.build()).vertex_count(),
-                &|| seed(false, false).positions.len(),
-                &|| seed(true, false).uvs.len(),
-                &|| seed(false, true).positions.len(),
-                &|| seed(true, true).uvs.len(),
-            ];
-            for (build, slot) in builds.iter().zip(slots.iter_mut()) {
-                let batch = batch_for(build);
-                for _ in 0..BLOCK_RUNS {
-                    slot.push(batch_micros(build, batch));
-                }
-            }
-        }
-    }
-    times
-        .iter()
-        .map(|slots| slots.each_ref().map(|t| median(t)))
+/// Builds timed per level: our positions + indices, our full build, ours with
+/// MikkTSpace tangents, then the seed's positions and whole build, then the same of
+/// [`TUNED`].
+const BUILDS: usize = 7;
+
+/// One build under test: the vertex count it made, so it cannot be optimised away.
+type Build = Box<dyn Fn() -> usize>;
+
+/// Our three builds of `level`, in the order of [`BUILDS`].
+fn our_builds(level: u32) -> [Build; 3] {
+    let shape = Shape::Sphere {
+        subdivisions: level,
+    };
+    [
+        Box::new(move || black_box(icosphere_geometry(level)).vertex_count()),
+        Box::new(move || black_box(shape.build()).vertex_count()),
+        Box::new(move || {
+            let mut mesh = icosphere(level);
+            compute_tangents(&mut mesh);
+            black_box(mesh).vertex_count()
+        }),
+    ]
+}
+
+/// The seed's positions alone and whole build at `level`, as coded (`tuned` false) or
+/// with its lists made at their final size.
+fn seed_builds(level: u32, tuned: bool) -> [Build; 2] {
+    [false, true].map(|uvs| -> Build {
+        Box::new(move || {
+            let mesh = black_box(octahedron_sphere_seed(level, uvs, tuned));
+            mesh.positions.len() + mesh.uvs.len()
+        })
+    })
+}
+
+/// Median µs of every build of `builds` on [`Harness`] (one warm-up round, `blocks`
+/// blocks, the order rotating): a sample is one batch (see [`batch_for`]) after one
+/// untimed call, which brings the allocator back to this build's sizes after the
+/// others'.
+fn timed(builds: &[Build], blocks: usize) -> Vec<f64> {
+    let batches: Vec<usize> = builds.iter().map(|b| batch_for(b.as_ref())).collect();
+    let harness = Harness { warmup: 1, blocks };
+    let times = harness.run_plain(builds.len(), |k| {
+        black_box(builds[k]());
+        batch_micros(builds[k].as_ref(), batches[k])
+    });
+    (0..builds.len()).map(|k| times.median(k)).collect()
+}
+
+/// Median µs of the [`BUILDS`] builds at every level of [`LEVELS`], all of them taking
+/// turns on one harness: a burst of load on a shared machine then slows every row alike
+/// rather than the one being measured.
+fn interleaved_times(blocks: usize) -> Vec<[f64; BUILDS]> {
+    let builds: Vec<Build> = LEVELS
+        .flat_map(|level| {
+            let [g, f, m] = our_builds(level);
+            let [sg, sf] = seed_builds(level, false);
+            let [tg, tf] = seed_builds(level, true);
+            [g, f, m, sg, sf, tg, tf]
+        })
+        .collect();
+    timed(&builds, blocks)
+        .chunks_exact(BUILDS)
+        .map(|t| std::array::from_fn(|j| t[j]))
         .collect()
 }
 
-/// Median µs of our level-0 positions + indices and full build, and of the seed's
-/// positions and whole build at its levels 0 and 1, measured by themselves: the six
-/// builds take turns a batch at a time (see [`batch_for`]) for `rounds` rounds, with
-/// nothing else between. A level-0 build is mostly fixed costs (allocations, a few
-/// calls), and in [`interleaved_times`] it follows the larger levels, whose traces in
-/// the caches and the allocator slow the seed's short build more than ours: alone,
-/// both settle, which is the harder bar for us.
-fn alone_times(rounds: usize) -> [f64; 6] {
-    let shape = Shape::Sphere { subdivisions: 0 };
-    let seed = |level, uvs| black_box(octahedron_sphere_seed(level, uvs, false));
-    let builds: [&dyn Fn() -> usize; 6] = [
-        &|| black_box(icosphere_geometry(0)).vertex_count(),
-        &|| black_box(shape.build()).vertex_count(),
-        &|| seed(0, false).positions.len(),
-        &|| seed(0, true).uvs.len(),
-        &|| seed(1, false).positions.len(),
-        &|| seed(1, true).uvs.len(),
-    ];
-    let batches = builds.map(batch_for);
-    let mut times = [const { Vec::new() }; 6];
-    for _ in 0..rounds.max(1) {
-        for ((build, &batch), slot) in builds.iter().zip(&batches).zip(&mut times) {
-            slot.push(batch_micros(*build, batch));
-        }
-    }
-    times.each_ref().map(|t| median(t))
+/// Median µs of our three level-0 builds and of the seed's positions and whole build at
+/// its levels 0 and 1, measured by themselves on a harness of their own with nothing
+/// else between: a level-0 build is mostly fixed costs (allocations, a few calls), and
+/// among the larger levels it runs after their traces in the caches and the allocator.
+fn alone_times(blocks: usize) -> [f64; BUILDS] {
+    let [g, f, m] = our_builds(0);
+    let [s0g, s0f] = seed_builds(0, false);
+    let [s1g, s1f] = seed_builds(1, false);
+    let t = timed(&[g, f, m, s0g, s0f, s1g, s1f], blocks);
+    std::array::from_fn(|j| t[j])
 }
 
 /// Our sphere at `level` (`scheme` names how it was timed), with its measured times
-/// (µs) of positions + indices and of the full `Shape::Sphere::build()`; the
-/// MikkTSpace variant is timed here.
+/// (µs) of positions + indices, of the full `Shape::Sphere::build()` and of the build
+/// with MikkTSpace tangents.
 fn icosphere_row(
     scheme: &'static str,
     level: u32,
-    runs: usize,
-    geometry_us: f64,
-    build_us: f64,
+    [geometry_us, build_us, with_mikktspace_us]: [f64; 3],
 ) -> Row {
     let shape = Shape::Sphere {
         subdivisions: level,
     };
-    let with_mikktspace_us = timed_micros(runs, || {
-        let mut mesh = icosphere(level);
-        compute_tangents(&mut mesh);
-        black_box(mesh).vertex_count()
-    });
     let mesh = shape.build();
     let triangles = || indexed_triangles(&mesh.positions, &mesh.indices);
     Row {
@@ -258,25 +259,12 @@ fn batch_micros(build: &dyn Fn() -> usize, batch: usize) -> f64 {
     start.elapsed().as_secs_f64() * 1e6 / batch as f64
 }
 
-/// Median wall time of `runs` calls of `f` after one untimed warm-up call, µs.
-fn timed_micros(runs: usize, mut f: impl FnMut() -> usize) -> f64 {
-    black_box(f());
-    let times: Vec<f64> = (0..runs.max(1))
-        .map(|_| {
-            let start = Instant::now();
-            black_box(f());
-            start.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
-    median(&times)
-}
-
 fn print_table(rows: &[Row]) {
     println!(
         "Sphere tessellation, radius {RADIUS}: errors exact in f64; times: median of {RUNS} \
-         runs (each run as many builds as last {MIN_SAMPLE_US} µs, at least one), one thread, \
-         in blocks of {BLOCK_RUNS} after a warm-up, the builds and \
-         levels taking turns block by block"
+         blocks after a warm-up round, one thread, every build of every level taking one \
+         sample per block in an order that rotates block by block (a sample: one untimed \
+         call, then as many builds as last {MIN_SAMPLE_US} µs, at least one)"
     );
     println!(
         "  icosphere: geometry = icosphere_geometry(): positions and indices only (the full \
@@ -293,9 +281,7 @@ fn print_table(rows: &[Row]) {
     );
     println!(
         "  -alone rows: our level 0 and the seed's levels 0 and 1 measured by themselves, \
-         the six builds in turns a batch at a time, median of {ALONE_ROUNDS} rounds (the \
-         levels above them leave the caches and allocator slower for the seed's short \
-         builds than for ours: alone is the harder bar)"
+         the same way on a harness of their own, median of {ALONE_ROUNDS} blocks"
     );
     println!(
         "{:<22} {:>5} {:>9} {:>9} {:>9} {:>14} {:>13} {:>8} {:>7} {:>9} {:>7} {:>11}",
@@ -392,7 +378,7 @@ mod tests {
     #[test]
     fn rows_report_counts_and_exact_level_zero_errors() {
         let (ico, seed) = (
-            icosphere_row(ICOSPHERE, 0, 1, 1.0, 2.0),
+            icosphere_row(ICOSPHERE, 0, [1.0, 2.0, 3.0]),
             seed_row(0, SEED, 0.5, 0.7),
         );
         assert_eq!((ico.triangles, seed.triangles, seed.vertices), (20, 8, 24));
