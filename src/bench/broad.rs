@@ -11,6 +11,7 @@ use std::time::Instant;
 use glam::{DVec3, Vec3};
 
 use super::harness::{Blocks, Harness, Spread};
+use super::verdict::{Better, Verdict, verdict};
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::broad::{BroadPhase, DEFAULT_CELL_SIZE};
 use crate::game::physics::colliders::to_local;
@@ -77,6 +78,9 @@ pub struct Comparison {
     pub build: Spread,
     /// Whole-step time ratio.
     pub step: Spread,
+    /// The goal, query and build no slower: met only when every block of both is
+    /// (see [`verdict`]).
+    pub verdict: Verdict,
 }
 
 /// The linear scan: every box of a prebuilt list through the same closed-interval test.
@@ -285,13 +289,28 @@ fn measure_world(
             query_ns: median(&runs[k][0]),
             hits_per_query: hits,
             step_ns: median(&runs[k][1]),
-            vs_bvh: bvh.filter(|_| structure == "grid").map(|j| Comparison {
-                query: Spread::of(&per_block(&runs[k][0], &runs[j][0])),
-                build: builds.ratio(k, j),
-                step: Spread::of(&per_block(&runs[k][1], &runs[j][1])),
-            }),
+            vs_bvh: bvh
+                .filter(|_| structure == "grid")
+                .map(|j| compare(&runs[k], &runs[j], (&builds, k, j))),
         })
         .collect()
+}
+
+/// Structure `a` against `b` from their query and step blocks, and their builds
+/// (`builds.0` holds structure `builds.1`'s and `builds.2`'s).
+fn compare(
+    a: &[Vec<f64>; 2],
+    b: &[Vec<f64>; 2],
+    builds: (&Blocks<f64>, usize, usize),
+) -> Comparison {
+    let query = per_block(&a[0], &b[0]);
+    let build = builds.0.ratios(builds.1, builds.2);
+    Comparison {
+        query: Spread::of(&query),
+        build: Spread::of(&build),
+        step: Spread::of(&per_block(&a[1], &b[1])),
+        verdict: verdict(&query, 1.0, Better::Lower).and(verdict(&build, 1.0, Better::Lower)),
+    }
 }
 
 /// Per block, `a` over `b`.
@@ -369,24 +388,21 @@ pub fn print_table(rows: &[BroadRow]) {
     }
     println!(
         "Grid against the BVH (time ratios per block, median (min–max) over the blocks; < 1: \
-         the grid is faster; the goal is ≤ 1 for query and build):"
+         the grid is faster; the goal is ≤ 1 for query and build: met when every block of \
+         both is, within noise when the blocks fall on both sides, missed when none is):"
     );
     for grid in rows.iter() {
         let Some(c) = grid.vs_bvh else {
             continue;
         };
-        let verdict = if c.query.median <= 1.0 && c.build.median <= 1.0 {
-            "goal met"
-        } else {
-            "goal NOT met"
-        };
         println!(
-            "  {:<7} {:>8}: query {}, build {}, step {} — {verdict}",
+            "  {:<7} {:>8}: query {}, build {}, step {} — {}",
             grid.world,
             grid.boxes,
             c.query.times(2),
             c.build.times(2),
-            c.step.times(2)
+            c.step.times(2),
+            c.verdict
         );
     }
 }

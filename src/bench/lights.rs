@@ -8,6 +8,7 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use super::harness::{Harness, Spread};
+use super::verdict::{Better, Verdict, verdict};
 use crate::game::settings::LightCulling;
 use crate::game::{Game, Light, Settings, Transform};
 use crate::headless::{RunError, Stat};
@@ -85,6 +86,8 @@ pub struct GoalRow {
     pub goal: f64,
     /// The ratio block by block: smallest, median, largest.
     pub ratio: Spread,
+    /// Met only when every block's ratio is within the goal (see [`verdict`]).
+    pub verdict: Verdict,
 }
 
 /// Everything the bench measured.
@@ -257,10 +260,12 @@ fn measure(
         .iter()
         .filter_map(|&(lights, goal)| {
             let (k, one) = (find(lights)?, find(1)?);
+            let ratios = frames.ratios(k, one);
             Some(GoalRow {
                 lights,
                 goal,
-                ratio: frames.ratio(k, one),
+                ratio: Spread::of(&ratios),
+                verdict: verdict(&ratios, goal, Better::Lower),
             })
         })
         .collect();
@@ -376,17 +381,13 @@ fn print_tables(report: &LightReport) {
         report.size[0], report.size[1], report.adapter, report.frames, report.warmup
     );
     for g in &report.goals {
-        let verdict = if g.ratio.median <= g.goal {
-            "met"
-        } else {
-            "NOT met"
-        };
         println!(
             "Goal {} lights ≤ {}× one light (clustered frame time, ratio per block, median \
-             (min–max)): {} — {verdict}.",
+             (min–max)): {} — {}.",
             g.lights,
             g.goal,
             g.ratio.times(2),
+            g.verdict
         );
     }
     println!("\n| lights | cluster build CPU ms (median of 25) | list entries |");

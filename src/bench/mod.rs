@@ -20,3 +20,4 @@ pub mod shadow_reference;
 pub mod shadows;
 pub mod soak;
 pub mod sphere;
+pub mod verdict;
