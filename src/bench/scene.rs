@@ -6,11 +6,12 @@ use std::time::Instant;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 
-use super::harness::Harness;
-use crate::game::{Game, Settings, Transform};
+use super::harness::{Harness, Spread};
+use super::verdict::{Better, verdict};
+use crate::frame::Offscreen;
+use crate::game::{Game, Look, Player, Settings, Transform};
 use crate::headless::{self, RenderOptions, RunError, Stat};
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, Gpu, Renderer};
+use crate::render::{DrawStats, Gpu};
 use crate::scene::{default_scene, spawn_scene, stress_scene};
 
 /// Options of `vidda bench scene`.
@@ -37,14 +38,23 @@ pub struct SceneRow {
     pub size: [u32; 2],
     /// Entities drawn.
     pub instances: usize,
-    /// Draw calls per frame.
+    /// Draw calls per frame (the scene pass).
     pub draw_calls: u32,
+    /// Triangles the scene pass drew in the last frame.
+    pub triangles: u64,
+    /// Triangles every shadow map layer drew in the last frame.
+    pub shadow_triangles: u64,
     /// Simulation + extract + upload CPU ms per frame.
     pub sim_extract_upload_ms: Stat,
     /// Encode + submit CPU ms per frame.
     pub encode_submit_ms: Stat,
     /// Whole frame including the GPU finishing it, ms.
     pub frame_ms: Stat,
+    /// Turned away: the frame against the same grid faced, block by block (with culling
+    /// against the culled facing row, without against the unculled one).
+    pub away_over_facing: Option<Spread>,
+    /// Turned away with culling: the goal's verdict ([`AWAY_GOAL`]).
+    pub verdict: Option<String>,
 }
 
 /// Runs the suite, prints a table and optionally writes JSON.
@@ -73,9 +83,13 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
             .filter(|e| e.shape.is_some())
             .count(),
         draw_calls: report.draw_calls,
+        triangles: report.triangles,
+        shadow_triangles: report.shadow_culling.triangles,
         sim_extract_upload_ms: report.cpu_ms.sim_extract_upload,
         encode_submit_ms: report.cpu_ms.encode_submit,
         frame_ms: report.cpu_ms.frame_total,
+        away_over_facing: None,
+        verdict: None,
     });
     rows.extend(stress(&gpu, args.cubes, frames)?);
     print_table(&rows, &adapter, &backend);
@@ -90,44 +104,70 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
 /// Size of the stress rows.
 const STRESS_SIZE: (u32, u32) = (320, 180);
 
-/// The stress grid of `cubes` with its own renderer, static or with every cube moved
-/// each frame (the worst case: all instance data rebuilt and re-uploaded).
+/// One stress case: how the grid is seen and changed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum View {
+    /// Facing the grid, nothing moving.
+    Facing,
+    /// Facing it, every cube moved each frame (all instance data rebuilt and re-sent).
+    Moving,
+    /// Turned half round, away from every cube.
+    Away,
+}
+
+/// The stress grid of `cubes` driven offscreen, seen as `view`, culled or not.
 struct Stress {
-    moving: bool,
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
+    view: View,
+    culling: bool,
+    offscreen: Offscreen,
     frames: u32,
-    draw_calls: u32,
+    stats: DrawStats,
 }
 
 impl Stress {
-    fn new(gpu: &Gpu, cubes: usize, moving: bool) -> Result<Self, RunError> {
-        let (w, h) = STRESS_SIZE;
-        let mut game = Game::new(Settings::default());
+    fn new(gpu: &Gpu, cubes: usize, view: View, culling: bool) -> Result<Self, RunError> {
+        let settings = Settings {
+            frustum_culling: culling,
+            ..Settings::default()
+        };
+        let mut game = Game::new(settings);
         spawn_scene(&mut game.world, &stress_scene(cubes)).map_err(RunError::Usage)?;
+        if view == View::Away {
+            let mut looks = game.world.query_filtered::<&mut Look, With<Player>>();
+            for mut look in looks.iter_mut(&mut game.world) {
+                look.yaw += std::f32::consts::PI;
+            }
+        }
         Ok(Self {
-            moving,
-            extractor: Extractor::new(&mut game.world),
-            game,
-            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, w, h),
-            target: OffscreenTarget::new(&gpu.device, w, h),
+            view,
+            culling,
+            offscreen: Offscreen::with_game(gpu, game, STRESS_SIZE).map_err(RunError::Gpu)?,
             frames: 0,
-            draw_calls: 0,
+            stats: DrawStats::default(),
         })
+    }
+
+    /// What the row is called.
+    fn case(&self, cubes: usize) -> String {
+        let view = match self.view {
+            View::Facing => "static",
+            View::Moving => "all moving",
+            View::Away => "turned away",
+        };
+        let culling = if self.culling { "" } else { ", no culling" };
+        format!("{cubes} cubes, {view}{culling}")
     }
 
     /// One frame: simulation + extract + upload ms, encode + submit ms, whole frame ms.
     fn frame(&mut self, gpu: &Gpu) -> Result<[f64; 3], RunError> {
-        if self.moving {
+        if self.view == View::Moving {
             // Every cube bobs (not the floor, which would lift the player).
             let step = if self.frames.is_multiple_of(2) {
                 1e-3
             } else {
                 -1e-3
             };
-            let world = &mut self.game.world;
+            let world = &mut self.offscreen.game().world;
             let mut q = world.query_filtered::<&mut Transform, With<crate::game::Mesh>>();
             for mut t in q.iter_mut(world) {
                 if t.scale.x < 10.0 {
@@ -136,95 +176,114 @@ impl Stress {
             }
         }
         self.frames += 1;
+        let driver = &mut self.offscreen.driver;
         let start = Instant::now();
-        self.game.frame(1.0 / 60.0);
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = crate::render::FrameInputs { scene, ui: None };
-        self.renderer.prepare(&inputs);
+        driver.step(1.0 / 60.0);
+        driver.prepare(None, false);
         let sim_upload = start.elapsed().as_secs_f64() * 1e3;
         // The first frame's meshes build on the workers; steady state starts later.
-        self.renderer.wait_for_assets();
+        driver.renderer.wait_for_assets();
         let t = Instant::now();
-        let (commands, stats) = self.renderer.encode(&inputs, &self.target.output);
-        self.renderer.submit(commands);
+        self.stats = driver.draw(None, &self.offscreen.target.output);
         let encode = t.elapsed().as_secs_f64() * 1e3;
         gpu.wait_idle().map_err(RunError::Gpu)?;
-        self.draw_calls = stats.draw_calls;
         Ok([sim_upload, encode, start.elapsed().as_secs_f64() * 1e3])
     }
 }
 
-/// The stress grid static and moving on one [`Harness`]: 5 warm-up rounds (meshes
-/// uploaded, caches warm), then `frames` blocks of one frame of each, the order
-/// rotating.
+/// The stress grid facing, moving and turned away, with culling and without, on one
+/// [`Harness`]: 5 warm-up rounds (meshes uploaded, caches warm), then `frames` blocks of
+/// one frame of each, the order rotating.
 fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunError> {
     let mut cases = [
-        Stress::new(gpu, cubes, false)?,
-        Stress::new(gpu, cubes, true)?,
+        Stress::new(gpu, cubes, View::Facing, true)?,
+        Stress::new(gpu, cubes, View::Moving, true)?,
+        Stress::new(gpu, cubes, View::Away, true)?,
+        Stress::new(gpu, cubes, View::Facing, false)?,
+        Stress::new(gpu, cubes, View::Away, false)?,
     ];
     let harness = Harness {
         warmup: 5,
         blocks: frames as usize,
     };
     let blocks = harness.run(cases.len(), |k| cases[k].frame(gpu))?;
+    let frame_ms = blocks.map(|s| s[2]);
+    // Turned away against facing, block by block, with culling (the goal) and without.
+    let away = |k: usize, base: usize| frame_ms.ratios(k, base);
     Ok(cases
         .iter_mut()
         .enumerate()
         .map(|(k, c)| {
             let column = |i: usize| blocks.map(|s| s[i]).of(k).to_vec();
+            let ratios = match (c.view, c.culling) {
+                (View::Away, true) => away(k, 0),
+                (View::Away, false) => away(k, 3),
+                _ => Vec::new(),
+            };
             SceneRow {
-                case: format!(
-                    "{cubes} cubes, {}",
-                    if c.moving { "all moving" } else { "static" }
-                ),
+                case: c.case(cubes),
                 size: [STRESS_SIZE.0, STRESS_SIZE.1],
-                instances: c.extractor.extract(&c.game.world).instances.len(),
-                draw_calls: c.draw_calls,
+                instances: c.offscreen.driver.scene().instances.len(),
+                draw_calls: c.stats.draw_calls,
+                triangles: c.stats.triangles,
+                shadow_triangles: c.stats.shadows.triangles,
                 sim_extract_upload_ms: Stat::of(&column(0)),
                 encode_submit_ms: Stat::of(&column(1)),
                 frame_ms: Stat::of(&column(2)),
+                away_over_facing: (!ratios.is_empty()).then(|| Spread::of(&ratios)),
+                verdict: (c.view == View::Away && c.culling)
+                    .then(|| verdict(&ratios, AWAY_GOAL, Better::Lower).to_string()),
             }
         })
         .collect())
 }
 
+/// The goal for the grid turned away with culling: at most this share of the frame
+/// facing it.
+const AWAY_GOAL: f64 = 0.45;
+
 fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
     println!("vidda bench scene — adapter: {adapter} ({backend})");
     println!(
-        "{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}",
+        "{:<36} {:>8} {:>9} {:>6} {:>8} {:>8} {:>16} {:>16} {:>16} {:>20}",
         "case",
         "size",
         "instances",
         "draws",
-        "sim+extract+upload ms",
-        "encode+submit ms",
-        "frame ms"
-    );
-    println!(
-        "{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}",
-        "", "", "", "", "median / max", "median / max", "median / max"
+        "tris",
+        "shadow",
+        "sim+upload ms",
+        "encode+submit",
+        "frame ms",
+        "away / facing"
     );
     for r in rows {
+        let away = match (&r.away_over_facing, &r.verdict) {
+            (Some(s), Some(v)) => format!("{} {v}", s.times(2)),
+            (Some(s), None) => s.times(2),
+            _ => String::new(),
+        };
+        let stat = |s: &Stat| format!("{:.2} / {:.2}", s.median, s.max);
         println!(
-            "{:<26} {:>9} {:>9} {:>6} {:>22} {:>18} {:>18}",
+            "{:<36} {:>8} {:>9} {:>6} {:>8} {:>8} {:>16} {:>16} {:>16} {:>20}",
             r.case,
             format!("{}x{}", r.size[0], r.size[1]),
             r.instances,
             r.draw_calls,
-            format!(
-                "{:.3} / {:.3}",
-                r.sim_extract_upload_ms.median, r.sim_extract_upload_ms.max
-            ),
-            format!(
-                "{:.3} / {:.3}",
-                r.encode_submit_ms.median, r.encode_submit_ms.max
-            ),
-            format!("{:.2} / {:.2}", r.frame_ms.median, r.frame_ms.max),
+            r.triangles,
+            r.shadow_triangles,
+            stat(&r.sim_extract_upload_ms),
+            stat(&r.encode_submit_ms),
+            stat(&r.frame_ms),
+            away,
         );
     }
     println!(
-        "{adapter}: the default scene through `vidda render`'s path, medians over its frames; \
-         the stress grid static and moving on one harness, 5 warm-up rounds, then blocks of \
-         one frame of each in an order that rotates block by block; max: the slowest frame."
+        "{adapter}: the default scene through `vidda render`'s path, medians over its frames \
+         (median / max); the stress grid's five cases on one harness, 5 warm-up rounds, then \
+         blocks of one frame of each in an order that rotates block by block; tris: the \
+         scene pass's last frame, shadow: every shadow layer's; away / facing: the frame \
+         turned away over the same grid faced, block by block (min–max), goal ≤ \
+         {AWAY_GOAL}× with culling."
     );
 }
