@@ -76,6 +76,9 @@ struct Material {
 // pixel its price even when off; code an override turns off is compiled out.
 // Pixels show how many lights they loop over (`light_debug`).
 override LIGHT_DEBUG: bool = false;
+// Every pixel loops over every light, with no cluster lookup compiled in
+// (`light_culling = off`: brute force, the plain loop clustering is measured against).
+override ALL_LIGHTS: bool = false;
 // Pixels show the sun's shadow and cascades (`shadow_debug`).
 override SHADOW_DEBUG: bool = false;
 // Some spot light has a shadow map this frame.
@@ -448,7 +451,8 @@ fn light_count_color(count: u32, s: Surface) -> vec3<f32> {
 }
 
 // Emission plus every light that reaches the surface: the first `light_mode.x` lights
-// everywhere, then the cluster's list (or, with culling off, every other light).
+// everywhere, then the cluster's list (or, with culling off or lists over their budget,
+// every other light).
 fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> {
     var color = emission;
     let globals = min(frame.light_mode.x, frame.counts.x);
@@ -457,7 +461,9 @@ fn shade_surface(s: Surface, frag: vec2<f32>, emission: vec3<f32>) -> vec3<f32> 
     }
     // One loop for both ways of finding the bounded lights: a CPU rasterizer runs both
     // sides of a branch under a mask, so two loops would shade every light twice.
-    let use_lists = frame.light_mode.y == 1u;
+    // ALL_LIGHTS compiles the lists out: the loop below is then the plain one over
+    // every light, with no per-pixel cluster lookup or per-light list read.
+    let use_lists = !ALL_LIGHTS && frame.light_mode.y == 1u;
     var first = globals;
     var visited = frame.counts.x - globals;
     if use_lists {

@@ -377,7 +377,8 @@ fn print_tables(report: &LightReport) {
          after {} warm-up rounds, a block being one frame of every case in an order that \
          rotates block by block, so load changes fall on all cases alike; every light moves every frame, so each frame \
          uploads the lights and rebuilds the clusters; sky, clouds and bloom off; \
-         clustered and brute force measured in this same run.",
+         clustered and brute force measured in this same run (brute force: every light in \
+         one plain loop, its pipeline compiled without the cluster lookups).",
         report.size[0], report.size[1], report.adapter, report.frames, report.warmup
     );
     for g in &report.goals {

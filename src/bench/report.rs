@@ -258,15 +258,15 @@ fn plots_for(name: &str, v: &Value) -> Vec<Plot> {
             ),
         )],
         "shadows" => vec![plot(
-            "Shadows: wrong pixels against map size",
+            "Shadows: the sun's shadow edges against map size",
             "texels along a map's side",
-            "pixels wrong against the ray test, %",
+            "edge pixels wrong against the ray test, %",
             (true, false),
             grouped(
                 rows(v, Some("rows")),
                 |r| format!("{} taps", text(r, "pcf")),
                 |r| field(r, &["resolution"]),
-                |r| field(r, &["mistakes", "wrong_percent"]),
+                |r| field(r, &["mistakes", "sun", "edge_wrong_percent"]),
             ),
         )],
         "frame" => vec![plot(

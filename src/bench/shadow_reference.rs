@@ -7,6 +7,9 @@ use glam::{DMat4, DVec3, DVec4};
 use crate::render::extract::{CameraView, view_projection};
 use crate::scene::SceneDesc;
 
+mod classes;
+pub use classes::{Classes, Tally, classify};
+
 /// One caster: its world → local transform, local bounds and local triangles.
 struct Occluder {
     to_local: DMat4,
@@ -170,20 +173,41 @@ pub struct DebugFrame<'a> {
     pub size: (u32, u32),
 }
 
-/// Compares the map's visibility with the ray test at the pixels `sample` picks: every
-/// pixel showing a surface turned to the sun (n·l > `0.05`) within `reach` metres of
-/// view depth, split into near and far at `split` metres. `to_sun` is unit.
-pub fn count_mistakes(
+/// One sample pixel: the map's visibility of a light there (0..1) and whether the ray
+/// test reaches that light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Column.
+    pub x: u32,
+    /// Row.
+    pub y: u32,
+    /// The map's visibility.
+    pub visibility: f64,
+    /// The ray from the surface reaches the light.
+    pub lit: bool,
+}
+
+impl Sample {
+    /// The map says the other side of ½ from the ray test.
+    pub fn wrong(&self) -> bool {
+        (self.visibility - f64::from(u8::from(self.lit))).abs() > 0.5
+    }
+}
+
+/// The debug view's sun visibility against the ray test at the pixels `sample` picks:
+/// every pixel showing a surface turned to the sun (n·l > `0.05`) within `reach`
+/// metres of view depth, each with its view depth. `to_sun` is unit.
+pub fn sun_samples(
     frame: &DebugFrame<'_>,
     occluders: &Occluders,
     to_sun: DVec3,
-    (split, reach): (f64, f64),
+    reach: f64,
     sample: impl Fn(u32, u32) -> bool,
-) -> ShadowMistakes {
+) -> Vec<(Sample, f64)> {
     let points = surface_points(frame.depth, frame.camera, frame.size);
     let eye = frame.camera.position.as_dvec3();
     let forward = frame.camera.forward.as_dvec3().normalize_or_zero();
-    let mut out = ShadowMistakes::default();
+    let mut out = Vec::new();
     for (i, p) in points.iter().enumerate() {
         let (x, y) = (i as u32 % frame.size.0, i as u32 / frame.size.0);
         let (Some(p), [lit, _, facing]) = (p, frame.hdr[i]) else {
@@ -195,19 +219,99 @@ pub fn count_mistakes(
         }
         // Off the surface by a hair (depth is interpolated in f32) towards the sun.
         let start = *p + to_sun * (1e-4 + 2e-6 * depth);
-        let truth = if occluders.blocked(start, to_sun, f64::INFINITY) {
-            0.0
-        } else {
-            1.0
+        let sample = Sample {
+            x,
+            y,
+            visibility: f64::from(lit),
+            lit: !occluders.blocked(start, to_sun, f64::INFINITY),
         };
-        let wrong = (f64::from(lit) - truth).abs() > 0.5;
+        out.push((sample, depth));
+    }
+    out
+}
+
+/// Compares the map's visibility with the ray test at the pixels `sample` picks (see
+/// [`sun_samples`]), split into near and far at `split` metres.
+pub fn count_mistakes(
+    frame: &DebugFrame<'_>,
+    occluders: &Occluders,
+    to_sun: DVec3,
+    (split, reach): (f64, f64),
+    sample: impl Fn(u32, u32) -> bool,
+) -> ShadowMistakes {
+    let mut out = ShadowMistakes::default();
+    for (s, depth) in sun_samples(frame, occluders, to_sun, reach, sample) {
+        let wrong = usize::from(s.wrong());
         if depth < split {
             out.near += 1;
-            out.near_wrong += usize::from(wrong);
+            out.near_wrong += wrong;
         } else {
             out.far += 1;
-            out.far_wrong += usize::from(wrong);
+            out.far_wrong += wrong;
         }
+    }
+    out
+}
+
+/// Three frames of one view with one spot light as the only light: `shadowed` with its
+/// map, `open` with shadows off, `dark` without the light (what else the frame emits).
+/// The spot has no ambient term, so where it shines the map's visibility is
+/// (shadowed − dark) / (open − dark). HDR targets and depth buffer row-major.
+pub struct SpotFrames<'a> {
+    /// With the spot's map.
+    pub shadowed: &'a [[f32; 3]],
+    /// With shadows off.
+    pub open: &'a [[f32; 3]],
+    /// Without the spot light.
+    pub dark: &'a [[f32; 3]],
+    /// The depth buffer (the same in all three).
+    pub depth: &'a [f32],
+    /// The camera (the same in all three).
+    pub camera: &'a CameraView,
+    /// Their size.
+    pub size: (u32, u32),
+}
+
+/// Light below this share of the brightest pixel's spot light is left out: at the cone's
+/// and the range's fade the ratio of two half floats says nothing.
+pub const SPOT_FLOOR: f64 = 0.02;
+
+fn luminance(c: [f32; 3]) -> f64 {
+    0.2126 * f64::from(c[0]) + 0.7152 * f64::from(c[1]) + 0.0722 * f64::from(c[2])
+}
+
+/// The spot map's visibility against the ray test towards the light at `light`, at the
+/// pixels `sample` picks where the spot adds at least [`SPOT_FLOOR`] of its brightest.
+pub fn spot_samples(
+    frames: &SpotFrames<'_>,
+    occluders: &Occluders,
+    light: DVec3,
+    sample: impl Fn(u32, u32) -> bool,
+) -> Vec<Sample> {
+    let points = surface_points(frames.depth, frames.camera, frames.size);
+    let eye = frames.camera.position.as_dvec3();
+    let added = |i: usize, of: &[[f32; 3]]| luminance(of[i]) - luminance(frames.dark[i]);
+    let brightest = (0..points.len())
+        .filter(|&i| points[i].is_some())
+        .map(|i| added(i, frames.open))
+        .fold(0.0, f64::max);
+    let mut out = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        let (x, y) = (i as u32 % frames.size.0, i as u32 / frames.size.0);
+        let Some(p) = p else { continue };
+        let open = added(i, frames.open);
+        if open < SPOT_FLOOR * brightest || brightest <= 0.0 || !sample(x, y) {
+            continue;
+        }
+        let (to_light, distance) = ((light - *p).normalize(), (light - *p).length());
+        let lift = 1e-4 + 2e-6 * (*p - eye).length();
+        let blocked = occluders.blocked(*p + to_light * lift, to_light, distance - lift);
+        out.push(Sample {
+            x,
+            y,
+            visibility: added(i, frames.shadowed) / open,
+            lit: !blocked,
+        });
     }
     out
 }
@@ -256,5 +360,42 @@ mod tests {
         // Degenerate directions hit nothing and do not panic.
         assert!(!o.blocked(DVec3::new(5.0, 5.0, 5.0), DVec3::ZERO, f64::INFINITY));
         assert!(!o.blocked(DVec3::new(5.0, 5.0, 5.0), DVec3::NAN, f64::INFINITY));
+    }
+
+    #[test]
+    fn a_spot_samples_where_it_shines_and_reads_the_ratio() {
+        // Three pixels 10 m away, metres apart: the light 5 m above the first, a box
+        // between the second and the light; the third gets none of the spot's light.
+        let camera = CameraView::default();
+        let size = (3, 1);
+        // Reversed-Z: depth = near / distance.
+        let depth = [camera.near / 10.0; 3];
+        let p: Vec<DVec3> = surface_points(&depth, &camera, size)
+            .into_iter()
+            .map(|p| p.expect("a surface"))
+            .collect();
+        let light = p[0] + DVec3::Y * 5.0;
+        let mut scene = crate::scene::default_scene();
+        let mid = (p[1] + light) * 0.5;
+        scene.entities = vec![cube(mid.as_vec3(), Vec3::splat(0.2))];
+        let o = Occluders::of(&scene);
+        let open = [[1.0; 3], [1.0; 3], [0.0; 3]];
+        let shadowed = [[1.0; 3], [0.0; 3], [0.0; 3]];
+        let dark = [[0.0; 3]; 3];
+        let frames = SpotFrames {
+            shadowed: &shadowed,
+            open: &open,
+            dark: &dark,
+            depth: &depth,
+            camera: &camera,
+            size,
+        };
+        let s = spot_samples(&frames, &o, light, |_, _| true);
+        assert_eq!(s.len(), 2, "the unlit pixel is left out: {s:?}");
+        assert!(s[0].lit && s[0].visibility == 1.0 && !s[0].wrong(), "{s:?}");
+        assert!(
+            !s[1].lit && s[1].visibility == 0.0 && !s[1].wrong(),
+            "{s:?}"
+        );
     }
 }

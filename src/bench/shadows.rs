@@ -1,7 +1,10 @@
 //! `vidda bench shadows`: what shadow maps cost per frame and how often they are wrong,
 //! per map size and filter, on the default scene. The error is the share of pixels
 //! whose map visibility is on the other side of ½ from an f64 ray test against the
-//! casters' own triangles ([`super::shadow_reference`]), near and far.
+//! casters' own triangles ([`super::shadow_reference`]), for the sun and for the spot
+//! light ([`spot`]), counted apart over pixels in shadow, at shadow edges and lit.
+
+pub mod spot;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -11,13 +14,17 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::harness::{Blocks, Harness, Spread};
-use super::shadow_reference::{DebugFrame, Occluders, ShadowMistakes, count_mistakes};
+use super::shadow_reference::{
+    Classes, DebugFrame, Occluders, SPOT_FLOOR, Sample, ShadowMistakes, Tally, classify,
+    sun_samples,
+};
 use crate::game::{Game, LightKind, Settings};
 use crate::headless::{RunError, Stat};
 use crate::render::extract::CameraView;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_depth, read_hdr};
 use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{SceneDesc, default_scene, spawn_scene};
+use spot::SpotCheck;
 
 /// Options of `vidda bench shadows`.
 #[derive(Args, Clone, Debug)]
@@ -67,33 +74,68 @@ pub struct ShadowRow {
     pub pcf: u32,
     /// What a default frame with these maps costs.
     pub cost: FrameCost,
-    /// Pixels nearer than [`NEAR_SPLIT`] and beyond, and how many were wrong.
+    /// The sun's pixels nearer than [`NEAR_SPLIT`] and beyond, its pixels by class and
+    /// the spot light's by class, and how many were wrong.
     pub mistakes: MistakeCounts,
 }
 
-/// [`ShadowMistakes`] with its shares, for JSON.
+/// The sun's [`ShadowMistakes`] with their shares, and both lights' [`Classes`], for
+/// JSON.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct MistakeCounts {
-    /// Near pixels counted.
+    /// The sun's near pixels counted.
     pub near: usize,
     /// Near pixels wrong, %.
     pub near_wrong_percent: f64,
-    /// Far pixels counted.
+    /// The sun's far pixels counted.
     pub far: usize,
     /// Far pixels wrong, %.
     pub far_wrong_percent: f64,
-    /// All pixels wrong, %.
+    /// All the sun's pixels wrong, % (mostly open floor: see `sun` for the shadows).
+    pub wrong_percent: f64,
+    /// The sun's pixels in shadow, at an edge and lit, with their shares wrong.
+    pub sun: ClassShares,
+    /// The same for the spot light (none counted when the scene has no shadowed spot).
+    pub spot: ClassShares,
+}
+
+/// [`Classes`] with the share of each that was wrong.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ClassShares {
+    /// The counts.
+    pub classes: Classes,
+    /// Pixels in shadow (by the ray test, as are their neighbours) wrong, %.
+    pub shadowed_wrong_percent: f64,
+    /// Pixels at a shadow's edge wrong, %.
+    pub edge_wrong_percent: f64,
+    /// Lit pixels wrong, %.
+    pub lit_wrong_percent: f64,
+    /// All of them wrong, %.
     pub wrong_percent: f64,
 }
 
-impl From<ShadowMistakes> for MistakeCounts {
-    fn from(m: ShadowMistakes) -> Self {
+impl From<Classes> for ClassShares {
+    fn from(c: Classes) -> Self {
+        Self {
+            classes: c,
+            shadowed_wrong_percent: c.shadowed.percent(),
+            edge_wrong_percent: c.edge.percent(),
+            lit_wrong_percent: c.lit.percent(),
+            wrong_percent: c.all().percent(),
+        }
+    }
+}
+
+impl MistakeCounts {
+    fn new(m: ShadowMistakes, sun: Classes, spot: Classes) -> Self {
         Self {
             near: m.near,
             near_wrong_percent: m.near_percent(),
             far: m.far,
             far_wrong_percent: m.far_percent(),
             wrong_percent: m.percent(),
+            sun: sun.into(),
+            spot: spot.into(),
         }
     }
 }
@@ -212,13 +254,13 @@ pub fn to_sun(scene: &SceneDesc) -> Option<DVec3> {
 
 /// Draws the shadow debug view of `shot`'s current view (clouds and bloom off, so the
 /// HDR target holds the view's values as written) and counts its mistakes against the
-/// ray test, at every second pixel each way.
+/// ray test, at every second pixel each way: near and far, and by class.
 pub fn mistakes(
     gpu: &Gpu,
     shot: &mut Shot,
     scene: &SceneDesc,
     reach: f64,
-) -> Result<ShadowMistakes, RunError> {
+) -> Result<(ShadowMistakes, Classes), RunError> {
     let saved = shot.game.world.resource::<Settings>().clone();
     *shot.game.world.resource_mut::<Settings>() = Settings {
         shadow_debug: true,
@@ -238,13 +280,20 @@ pub fn mistakes(
     };
     let occluders = Occluders::of(scene);
     let every_second = |x: u32, y: u32| x.is_multiple_of(2) && y.is_multiple_of(2);
-    Ok(count_mistakes(
-        &frame,
-        &occluders,
-        sun,
-        (NEAR_SPLIT, reach),
-        every_second,
-    ))
+    let samples = sun_samples(&frame, &occluders, sun, reach, every_second);
+    let mut near_far = ShadowMistakes::default();
+    for (s, depth) in &samples {
+        let wrong = usize::from(s.wrong());
+        if *depth < NEAR_SPLIT {
+            near_far.near += 1;
+            near_far.near_wrong += wrong;
+        } else {
+            near_far.far += 1;
+            near_far.far_wrong += wrong;
+        }
+    }
+    let samples: Vec<Sample> = samples.into_iter().map(|(s, _)| s).collect();
+    Ok((near_far, classify(&samples, 2)))
 }
 
 /// Frame wall ms, GPU ms summed, shadow pass ms, scene pass ms.
@@ -353,21 +402,29 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
         .iter()
         .map(|off| 100.0 * (1.0 - off))
         .collect();
+    drop(shots.drain(..2));
+    let mut spot = SpotCheck::new(&gpu, &scene, size)?;
     let mut rows = Vec::new();
     for (k, (resolution, pcf, settings)) in rows_of.into_iter().enumerate() {
         let reach = f64::from(settings.shadow_distance) * 0.9;
-        let mistakes = mistakes(&gpu, &mut shots[k + 2], &scene, reach)?;
+        let (near_far, sun) = mistakes(&gpu, &mut shots[k], &scene, reach)?;
+        let spot = match &mut spot {
+            Some(check) => check.mistakes(&gpu, &settings)?,
+            None => Classes::default(),
+        };
         let cost = std::mem::take(&mut all[k + 2]);
         println!(
-            "measured {resolution}² × {pcf} taps: {:.1} ms, {:.2} % wrong",
+            "measured {resolution}² × {pcf} taps: {:.1} ms, sun edge {:.2} % wrong, spot edge \
+             {:.2} % wrong",
             total(&cost),
-            mistakes.percent()
+            sun.edge.percent(),
+            spot.edge.percent()
         );
         rows.push(ShadowRow {
             resolution,
             pcf,
             cost,
-            mistakes: mistakes.into(),
+            mistakes: MistakeCounts::new(near_far, sun, spot),
         });
     }
     let (default, without) = (std::mem::take(&mut all[0]), std::mem::take(&mut all[1]));
@@ -388,26 +445,34 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
     Ok(())
 }
 
+/// `share % (pixels)` of one class.
+fn tally(t: Tally) -> String {
+    format!("{:.2} ({})", t.percent(), t.pixels)
+}
+
 fn print_report(r: &ShadowReport) {
     let ms = |s: Option<Stat>| s.map_or("–".to_string(), |s| format!("{:.1}", s.median));
     println!(
-        "\n| map | taps | shadow pass GPU ms | scene pass GPU ms | frame GPU ms | wrong near % | wrong far % | wrong all % |"
+        "\n| map | taps | shadow pass GPU ms | scene pass GPU ms | frame GPU ms | sun: wrong in \
+         shadow % (px) | at edges % (px) | all % | spot: wrong in shadow % (px) | at edges % \
+         (px) | all % |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for row in &r.rows {
-        let m = &row.mistakes;
+        let (sun, spot) = (&row.mistakes.sun.classes, &row.mistakes.spot.classes);
         println!(
-            "| {}² | {} | {} | {} | {} | {:.2} ({}) | {:.2} ({}) | {:.2} |",
+            "| {}² | {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {:.2} |",
             row.resolution,
             row.pcf,
             ms(row.cost.shadow_pass_ms),
             ms(row.cost.scene_pass_ms),
             ms(row.cost.gpu_ms),
-            m.near_wrong_percent,
-            m.near,
-            m.far_wrong_percent,
-            m.far,
-            m.wrong_percent,
+            tally(sun.shadowed),
+            tally(sun.edge),
+            sun.all().percent(),
+            tally(spot.shadowed),
+            tally(spot.edge),
+            spot.all().percent(),
         );
     }
     println!(
@@ -422,9 +487,18 @@ fn print_report(r: &ShadowReport) {
     println!(
         "{} at {}×{}, default scene from the spawn, medians of {} blocks after warm-up, a \
          block being one frame of every row and of the default frame with and without \
-         shadows, the order rotating block by block; \
-         wrong = map visibility on the other side of ½ from an f64 ray test against the \
-         casters' triangles, at every second pixel each way that faces the sun, near < {NEAR_SPLIT} m.",
-        r.adapter, r.size[0], r.size[1], r.frames
+         shadows, the order rotating block by block; wrong = map visibility on the other \
+         side of ½ from an f64 ray test against the casters' triangles, at every second \
+         pixel each way: for the sun, pixels facing it within 90 % of the shadow distance \
+         (the debug view's visibility); for the spot, pixels it lights (at least {:.0} % of \
+         its brightest), its visibility read from three frames with it as the only light \
+         (with its map, shadows off, without it); edges: samples whose ray test differs from \
+         a neighbour's 2 px away; in shadow / lit: the others; near/far split at {NEAR_SPLIT} \
+         m in the JSON.",
+        r.adapter,
+        r.size[0],
+        r.size[1],
+        r.frames,
+        100.0 * SPOT_FLOOR
     );
 }

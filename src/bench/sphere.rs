@@ -330,10 +330,9 @@ fn print_table(rows: &[Row]) {
     );
     println!(
         "Time against the seed's scheme at an equal triangle count (the lower ns/triangle of \
-         its two levels around our count; the goal is ≤ 1 against the seed as coded): our \
-         positions + indices against its positions, our full build against its whole build:"
+         its two levels around our count), as measured: our positions + indices against its \
+         positions, our full build against its whole build:"
     );
-    let verdict = |ratio: f64| if ratio <= 1.0 { "met" } else { "NOT met" };
     let pairs = [
         (ICOSPHERE, SEED),
         (ICOSPHERE, TUNED),
@@ -343,16 +342,13 @@ fn print_table(rows: &[Row]) {
         for (level, (seed_g, geometry), (seed_f, full)) in equal_triangle_ratios(rows, ours, seed) {
             println!(
                 "  {ours} level {level} vs {seed}: positions + indices {geometry:.2}× \
-                 (its level {seed_g}) — {}; full build {full:.2}× (its level {seed_f}) — {}",
-                verdict(geometry),
-                verdict(full)
+                 (its level {seed_g}); full build {full:.2}× (its level {seed_f})"
             );
         }
     }
     println!(
         "Full build against the seed's at an equal error (its coarsest level that sags no \
-         deeper and misses no more area than ours; the issue's bar is the triangle count \
-         above, this is what the triangles buy):"
+         deeper and misses no more area than ours: what the triangles buy):"
     );
     for (ours, seed) in pairs {
         let ratios: Vec<String> = equal_error_ratios(rows, ours, seed)

@@ -1,5 +1,5 @@
 //! How our sphere's build time compares with the seed's scheme: at an equal triangle
-//! count (the bar) and at an equal error (what the triangles buy).
+//! count and at an equal error (what the triangles buy).
 
 use super::Row;
 

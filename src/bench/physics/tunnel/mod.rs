@@ -65,18 +65,19 @@ pub struct TrialRow {
     /// Trials run.
     pub trials: u32,
     /// Trials in which the player came within two skins of the obstacle (or got into
-    /// or through it); only these are counted below.
+    /// or through it): how many of the trials tested it. The counts below are over all
+    /// trials, so a trial that missed its obstacle cannot hide a penetration elsewhere.
     pub reached: u32,
-    /// Reached trials in which, after some step, the player was inside a static solid
-    /// by more than the skin or had gone through one in a single step.
+    /// Trials in which, after some step, the player was inside a static solid by more
+    /// than the skin or had gone through one in a single step.
     pub penetrations: u32,
-    /// Reached trials in which a moving solid went through the player (the crush way
-    /// out when every push would cross a static solid: the mover passes the player).
+    /// Trials in which a moving solid went through the player (the crush way out when
+    /// every push would cross a static solid: the mover passes the player).
     pub passed_by_mover: u32,
-    /// Reached trials that ended inside a solid, or could not walk 0.5 m away in the
-    /// 32 steps after (crushed, wedged).
+    /// Trials that ended inside a solid, or could not walk 0.5 m away in the steps
+    /// after (crushed, wedged).
     pub stuck: u32,
-    /// Deepest overlap with a static solid after any step, metres.
+    /// Deepest overlap with a static solid after any step of any trial, metres.
     pub max_depth_m: f64,
     /// Fastest player (or pusher) speed tried, m/s.
     pub max_speed: f32,
@@ -347,13 +348,11 @@ pub(super) fn tunnel_trials(trials: u32) -> TunnelReport {
         row.trials += 1;
         row.max_speed = row.max_speed.max(trial.speed);
         let outcome = run_trial(trial, TRIAL_KINDS[k]);
-        if outcome.reached {
-            row.reached += 1;
-            row.penetrations += u32::from(outcome.penetrated);
-            row.passed_by_mover += u32::from(outcome.passed_by_mover);
-            row.stuck += u32::from(outcome.stuck);
-            row.max_depth_m = row.max_depth_m.max(outcome.max_depth);
-        }
+        row.reached += u32::from(outcome.reached);
+        row.penetrations += u32::from(outcome.penetrated);
+        row.passed_by_mover += u32::from(outcome.passed_by_mover);
+        row.stuck += u32::from(outcome.stuck);
+        row.max_depth_m = row.max_depth_m.max(outcome.max_depth);
     }
     log::set_max_level(level);
     TunnelReport {
@@ -370,7 +369,8 @@ pub(super) fn print_tunnel(report: &TunnelReport) {
         report.seconds
     );
     println!(
-        "  counted: trials that came within 2 skins of the obstacle; penetration: inside a \
+        "  reached: trials that came within 2 skins of the obstacle; the other columns count \
+         every trial, reached or not; penetration: inside a \
          static solid by more than the {SKIN} m skin after a step, or through one in a single \
          step; passed by mover: a moving solid went through the player instead of pushing it \
          through a static one; stuck: ended inside a solid, or could not walk 0.5 m in any of \

@@ -18,6 +18,10 @@ pub const RELAX_FRAMES: u32 = 60;
 pub struct MeshVariant {
     /// Pixels show how many lights they loop over instead of their colour.
     pub light_debug: bool,
+    /// Pixels loop over every light with no cluster lookup compiled in (light culling
+    /// off): brute force is then the plain loop, not the clustered shader with its
+    /// lists switched off by a uniform, whose lookups llvmpipe would still run.
+    pub all_lights: bool,
     /// Pixels show the sun's shadow and cascades instead of their colour.
     pub shadow_debug: bool,
     /// Some spot light has a shadow map (see [`any_spot_maps`]).
@@ -41,6 +45,7 @@ impl MeshVariant {
     pub fn of(scene: &RenderScene) -> Self {
         Self {
             light_debug: scene.light_debug,
+            all_lights: !scene.clustered,
             shadow_debug: scene.shadows.debug,
             spot_maps: any_spot_maps(&scene.shadows, &scene.lights),
             prepass: scene.depth_prepass,
@@ -77,10 +82,11 @@ impl MeshVariant {
 
     /// The pipeline constants, by their names in `mesh.wgsl` (the prepass is
     /// pipeline state, not a constant).
-    fn constants(self) -> [(&'static str, f64); 5] {
+    fn constants(self) -> [(&'static str, f64); 6] {
         let flag = |on: bool| f64::from(u8::from(on));
         [
             ("LIGHT_DEBUG", flag(self.light_debug)),
+            ("ALL_LIGHTS", flag(self.all_lights)),
             ("SHADOW_DEBUG", flag(self.shadow_debug)),
             ("SPOT_MAPS", flag(self.spot_maps)),
             ("PCF_GRID", f64::from(self.pcf_grid)),
