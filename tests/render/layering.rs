@@ -148,9 +148,15 @@ fn the_renderer_reads_the_game_only_in_extract() {
 fn one_median_for_every_report_and_benchmark() {
     // Three copies of "sort, take the middle" (headless, bench/broad.rs,
     // bench/sphere.rs) differed when empty (NaN or 0); `headless::median` is the one.
+    // A method of that name (the harness's `Blocks::median`) may call it.
+    let helpers: Vec<String> = code_lines("src")
+        .into_iter()
+        .filter(|(_, line)| line.contains("fn median(") && !line.contains("&self"))
+        .map(|(file, _)| file)
+        .collect();
     assert_eq!(
-        mentioning("", "fn median"),
-        vec!["headless.rs".to_string()],
+        helpers,
+        vec!["src/headless.rs".to_string()],
         "one median helper"
     );
     // A median written out by hand sorts floats and takes the middle one; the one
