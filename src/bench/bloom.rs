@@ -8,14 +8,15 @@ use serde::Serialize;
 
 use super::harness::{Blocks, Harness, Spread};
 use super::seed_bloom::{PASS_VARIANCE, SeedBloom};
+use crate::frame::Offscreen;
 use crate::game::{Game, Settings};
 use crate::headless::{self, RenderOptions, RunError};
+use crate::render::Gpu;
 use crate::render::extract::{BloomParams, RenderScene};
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr, write_hdr};
+use crate::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use crate::render::passes::bloom::BloomPass;
 use crate::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
 use crate::render::timing::GpuTimer;
-use crate::render::{Extractor, Gpu, Renderer};
 use crate::scene::{default_scene, spawn_scene};
 
 /// Options of `vidda bench bloom`.
@@ -83,24 +84,15 @@ const KNEE: f32 = 0.5;
 
 /// The default scene's HDR image at `size`, without bloom.
 fn scene_hdr(gpu: &Gpu, size: (u32, u32)) -> Result<Vec<[f32; 3]>, RunError> {
-    let mut game = Game::new(Settings {
+    let settings = Settings {
         bloom: false,
         ..Settings::default()
-    });
+    };
+    let mut game = Game::new(settings);
     spawn_scene(&mut game.world, &default_scene()).map_err(RunError::Usage)?;
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1);
-    let target = OffscreenTarget::new(&gpu.device, size.0, size.1);
-    game.frame(1.0 / 60.0);
-    let scene = extractor.extract(&game.world);
-    let inputs = FrameInputs { scene, ui: None };
-    renderer.draw_loaded(&inputs, &target.output);
-    read_hdr(
-        &gpu.device,
-        &gpu.queue,
-        &renderer.frame_resources().hdr.texture,
-    )
-    .map_err(RunError::Io)
+    let mut offscreen = Offscreen::with_game(gpu, game, size).map_err(RunError::Gpu)?;
+    offscreen.frame(1.0 / 60.0);
+    offscreen.hdr(gpu).map_err(RunError::Io)
 }
 
 /// A method under test: records itself onto `frame.hdr`, timed in the given slot.

@@ -13,12 +13,12 @@ use crate::clouds::cache::{encode, file_name, load_or_generate};
 use crate::clouds::model::{CloudParams, march};
 use crate::clouds::noise::{NoiseParams, generate};
 use crate::clouds::shared_noise;
+use crate::frame::Offscreen;
 use crate::game::settings::CloudResolution;
 use crate::game::{Game, Settings};
 use crate::headless::{self, RenderOptions, RunError, Stat};
+use crate::render::Gpu;
 use crate::render::extract::{CameraView, CloudFrame, view_projection};
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_hdr};
-use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
 use crate::scene::{FLOOR_MATERIAL, SceneDesc, default_scene, spawn_scene};
 
 /// Frames of the temporal rows: every pixel marched eight times over.
@@ -117,10 +117,7 @@ type Rendered = (Vec<[f32; 3]>, CloudFrame, CameraView);
 /// One configuration of the open sky: its own game and renderer, turning the view by
 /// `turn` mouse units a frame.
 struct SkyCase {
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
+    offscreen: Offscreen,
     turn: f32,
     drawn: u32,
     last: Option<(CloudFrame, CameraView)>,
@@ -131,12 +128,8 @@ impl SkyCase {
         let mut game = Game::new(settings);
         spawn_scene(&mut game.world, &open_sky()).map_err(RunError::Usage)?;
         game.input_mut().cursor_grabbed = true;
-        let (w, h) = sky.size;
         Ok(Self {
-            extractor: Extractor::new(&mut game.world),
-            game,
-            renderer: Renderer::new(&sky.gpu, OFFSCREEN_FORMAT, w, h),
-            target: OffscreenTarget::new(&sky.gpu.device, w, h),
+            offscreen: Offscreen::with_game(&sky.gpu, game, sky.size).map_err(RunError::Gpu)?,
             turn,
             drawn: 0,
             last: None,
@@ -146,15 +139,18 @@ impl SkyCase {
     /// Draws one frame and waits for it: the cloud pass's GPU ms (NaN without it).
     fn frame(&mut self, gpu: &Gpu) -> Result<f64, RunError> {
         let turn = glam::Vec2::new(self.turn, 0.0);
-        self.game.input_mut().add_mouse_delta(turn);
-        self.game.frame(1.0 / 60.0);
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs { scene, ui: None };
-        self.renderer.draw_loaded(&inputs, &self.target.output);
+        self.offscreen.game().input_mut().add_mouse_delta(turn);
+        self.offscreen.frame(1.0 / 60.0);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         self.drawn += 1;
+        let scene = self.offscreen.driver.scene();
         self.last = Some((scene.clouds, scene.camera));
-        let passes = self.renderer.gpu_pass_ms().unwrap_or_default();
+        let passes = self
+            .offscreen
+            .driver
+            .renderer
+            .gpu_pass_ms()
+            .unwrap_or_default();
         let clouds = passes.iter().find(|(n, _)| *n == "clouds");
         Ok(clouds.map_or(f64::NAN, |(_, ms)| *ms))
     }
@@ -164,12 +160,7 @@ impl SkyCase {
         while self.drawn < frames {
             self.frame(gpu)?;
         }
-        let hdr = read_hdr(
-            &gpu.device,
-            &gpu.queue,
-            &self.renderer.frame_resources().hdr.texture,
-        )
-        .map_err(RunError::Io)?;
+        let hdr = self.offscreen.hdr(gpu).map_err(RunError::Io)?;
         let (clouds, camera) = self
             .last
             .ok_or_else(|| RunError::Usage("no frames".into()))?;
