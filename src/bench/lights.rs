@@ -9,13 +9,13 @@ use serde::Serialize;
 
 use super::harness::{Harness, Spread};
 use super::verdict::{Better, Verdict, verdict};
+use crate::frame::Offscreen;
 use crate::game::settings::LightCulling;
 use crate::game::{Game, Light, Settings, Transform};
 use crate::headless::{RunError, Stat};
 use crate::render::clusters::{ClusterLists, ClusterView, MAX_INDICES};
 use crate::render::lights::ShaderOrder;
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
+use crate::render::{Extractor, Gpu};
 use crate::scene::{lights_scene, spawn_scene};
 
 /// Options of `vidda bench lights`.
@@ -136,10 +136,7 @@ fn bob_lights(world: &mut World, frame: u32) {
 struct Case {
     lights: usize,
     culling: LightCulling,
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
+    offscreen: Offscreen,
     frames: u32,
 }
 
@@ -156,19 +153,10 @@ impl Case {
     ) -> Result<Self, RunError> {
         let mut game = Game::new(settings(culling));
         spawn_scene(&mut game.world, &lights_scene(lights)).map_err(RunError::Usage)?;
-        let (renderer, target) = gpu
-            .scoped("building the passes", || {
-                let renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1);
-                (renderer, OffscreenTarget::new(&gpu.device, size.0, size.1))
-            })
-            .map_err(RunError::Gpu)?;
         Ok(Self {
             lights,
             culling,
-            extractor: Extractor::new(&mut game.world),
-            game,
-            renderer,
-            target,
+            offscreen: Offscreen::with_game(gpu, game, size).map_err(RunError::Gpu)?,
             frames: 0,
         })
     }
@@ -176,18 +164,16 @@ impl Case {
     /// Draws one frame, waits for it and returns its times.
     fn frame(&mut self, gpu: &Gpu) -> Result<Sample, RunError> {
         let start = Instant::now();
-        bob_lights(&mut self.game.world, self.frames);
+        bob_lights(&mut self.offscreen.game().world, self.frames);
         self.frames += 1;
-        self.game.frame(1.0 / 60.0);
-        let scene = self.extractor.extract(&self.game.world);
-        let inputs = FrameInputs { scene, ui: None };
         // Offscreen: the first frame waits for the floor mesh the workers build.
-        self.renderer.draw_loaded(&inputs, &self.target.output);
+        self.offscreen.frame(1.0 / 60.0);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         let frame_ms = start.elapsed().as_secs_f64() * 1e3;
-        let stats = self.renderer.light_cluster_stats();
+        let renderer = &mut self.offscreen.driver.renderer;
+        let stats = renderer.light_cluster_stats();
         let build_ms = if stats.rebuilt { stats.build_ms } else { 0.0 };
-        let passes = self.renderer.gpu_pass_ms().unwrap_or_default();
+        let passes = renderer.gpu_pass_ms().unwrap_or_default();
         let scene_ms = passes
             .iter()
             .find(|(name, _)| *name == "scene")
@@ -197,7 +183,7 @@ impl Case {
 
     /// The row of this case from its samples, one per block.
     fn row(&self, samples: &[Sample]) -> LightRow {
-        let stats = self.renderer.light_cluster_stats();
+        let stats = self.offscreen.driver.renderer.light_cluster_stats();
         let column = |c: usize| -> Vec<f64> { samples.iter().map(|s| s[c]).collect() };
         let scene: Vec<f64> = column(2).into_iter().filter(|v| v.is_finite()).collect();
         LightRow {
