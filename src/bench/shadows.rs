@@ -18,11 +18,12 @@ use super::shadow_reference::{
     Classes, DebugFrame, Occluders, SPOT_FLOOR, Sample, ShadowMistakes, Tally, classify,
     sun_samples,
 };
+use crate::frame::Offscreen;
 use crate::game::{Game, LightKind, Settings};
 use crate::headless::{RunError, Stat};
 use crate::render::extract::CameraView;
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, read_depth, read_hdr};
-use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
+use crate::render::offscreen::{read_depth, read_hdr};
+use crate::render::{Gpu, Renderer};
 use crate::scene::{SceneDesc, default_scene, spawn_scene};
 use spot::SpotCheck;
 
@@ -163,12 +164,9 @@ pub struct ShadowReport {
 /// View depth splitting "near" from "far" pixels, metres.
 pub const NEAR_SPLIT: f64 = 10.0;
 
-/// A game and a renderer of one scene at one size, drawing frames offscreen.
+/// The frame driver on one scene at one size, drawing frames offscreen.
 pub struct Shot {
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
+    offscreen: Offscreen,
     size: (u32, u32),
     camera: CameraView,
 }
@@ -189,17 +187,8 @@ impl Shot {
     ) -> Result<Self, RunError> {
         let mut game = Game::new(settings);
         spawn_scene(&mut game.world, scene).map_err(RunError::Usage)?;
-        let (renderer, target) = gpu
-            .scoped("building the passes", || {
-                let renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1);
-                (renderer, OffscreenTarget::new(&gpu.device, size.0, size.1))
-            })
-            .map_err(RunError::Gpu)?;
         Ok(Self {
-            extractor: Extractor::new(&mut game.world),
-            game,
-            renderer,
-            target,
+            offscreen: Offscreen::with_game(gpu, game, size).map_err(RunError::Gpu)?,
             size,
             camera: CameraView::default(),
         })
@@ -207,31 +196,29 @@ impl Shot {
 
     /// The game, to move the player or change settings between frames.
     pub fn game_mut(&mut self) -> &mut Game {
-        &mut self.game
+        self.offscreen.game()
     }
 
     /// The renderer (for its plan and textures).
     pub fn renderer(&self) -> &Renderer {
-        &self.renderer
+        &self.offscreen.driver.renderer
     }
 
     /// Draws one frame (after `dt` of game time) and waits for the GPU: wall ms and
     /// the GPU ms of every pass that ran.
     pub fn frame(&mut self, gpu: &Gpu, dt: f64) -> Result<(f64, PassTimes), RunError> {
         let start = Instant::now();
-        self.game.frame(dt);
-        let scene = self.extractor.extract(&self.game.world);
-        self.camera = scene.camera;
-        let inputs = FrameInputs { scene, ui: None };
-        self.renderer.draw_loaded(&inputs, &self.target.output);
+        self.offscreen.frame(dt);
+        self.camera = self.offscreen.driver.scene().camera;
         gpu.wait_idle().map_err(RunError::Gpu)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
-        Ok((ms, self.renderer.gpu_pass_ms().unwrap_or_default()))
+        let passes = self.offscreen.driver.renderer.gpu_pass_ms();
+        Ok((ms, passes.unwrap_or_default()))
     }
 
     /// The last frame's HDR target and depth buffer, and the camera it was drawn from.
     pub fn read_back(&self, gpu: &Gpu) -> Result<ReadBack, RunError> {
-        let frame = self.renderer.frame_resources();
+        let frame = self.renderer().frame_resources();
         let hdr = read_hdr(&gpu.device, &gpu.queue, &frame.hdr.texture).map_err(RunError::Io)?;
         let depth =
             read_depth(&gpu.device, &gpu.queue, &frame.depth.texture).map_err(RunError::Io)?;
@@ -261,8 +248,8 @@ pub fn mistakes(
     scene: &SceneDesc,
     reach: f64,
 ) -> Result<(ShadowMistakes, Classes), RunError> {
-    let saved = shot.game.world.resource::<Settings>().clone();
-    *shot.game.world.resource_mut::<Settings>() = Settings {
+    let saved = shot.game_mut().world.resource::<Settings>().clone();
+    *shot.game_mut().world.resource_mut::<Settings>() = Settings {
         shadow_debug: true,
         clouds: false,
         bloom: false,
@@ -270,7 +257,7 @@ pub fn mistakes(
     };
     shot.frame(gpu, 0.0)?;
     let (hdr, depth, camera) = shot.read_back(gpu)?;
-    *shot.game.world.resource_mut::<Settings>() = saved;
+    *shot.game_mut().world.resource_mut::<Settings>() = saved;
     let sun = to_sun(scene).ok_or_else(|| RunError::Usage("the scene has no sun".into()))?;
     let frame = DebugFrame {
         hdr: &hdr,
