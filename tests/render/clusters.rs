@@ -274,14 +274,14 @@ fn lights_past_the_uniform_copy_shade_the_same_from_the_texture() {
         .spawn((extra.transform, extra.light.expect("a light")))
         .id();
     running.frame(&gpu);
-    edit_lights(&mut running.world(), Vec3::new(1.0, 1.0, -4.0));
+    edit_lights(running.world(), Vec3::new(1.0, 1.0, -4.0));
     running.frame(&gpu);
     running.world().despawn(spawned);
     let (now, _) = running.frame(&gpu);
     // The edited lights from the first upload on, and as many frames: the player
     // falls alike.
     let mut fresh = Session::new(&gpu, &fits, LightCulling::Clustered, size);
-    edit_lights(&mut fresh.world(), Vec3::new(1.0, 1.0, -4.0));
+    edit_lights(fresh.world(), Vec3::new(1.0, 1.0, -4.0));
     for _ in 0..3 {
         fresh.frame(&gpu);
     }
@@ -434,8 +434,8 @@ fn lights_added_moved_and_removed_every_frame_stay_exact() {
     for frame in 0..5 {
         if (1..4).contains(&frame) {
             let at = Vec3::new(frame as f32 * 3.0 - 6.0, 1.0, -4.0);
-            edit_lights(&mut clustered.world(), at);
-            edit_lights(&mut brute.world(), at);
+            edit_lights(clustered.world(), at);
+            edit_lights(brute.world(), at);
         }
         let (a, stats) = clustered.frame(&gpu);
         let (b, _) = brute.frame(&gpu);
