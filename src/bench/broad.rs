@@ -1,9 +1,11 @@
 //! Broad-phase benchmark: one player step's swept query against worlds of static boxes,
-//! the grid ([`BroadPhase`]) against the two simple alternatives a reader would try
-//! first: a bounding-volume hierarchy ([`Bvh`], binned SAH, built once) and a linear
-//! scan of a prebuilt box list with the same exact test. All three answer the same
-//! queries with the same ids; each is timed alone (build, ns per query) and inside a
-//! whole player step that uses its answer (push-out, slide with step-up, ground probe).
+//! with and without a world-sized floor slab, the grid ([`BroadPhase`]) against the
+//! alternatives a reader would try: a bounding-volume hierarchy of our own ([`Bvh`],
+//! binned SAH, built once), parry3d's BVH (the crate a user would pick; the `parry`
+//! feature) and a linear scan of a prebuilt box list with the same exact test. All
+//! answer the same queries with the same ids; each is timed alone (build, ns per query)
+//! and inside a whole player step that uses its answer (push-out, slide with step-up,
+//! ground probe).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -19,10 +21,14 @@ use crate::game::physics::controller::{Obstacles, push_out, step_move};
 use crate::headless::median;
 
 mod bvh;
+#[cfg(feature = "parry")]
+mod parry;
+mod table;
 mod worlds;
 pub use bvh::Bvh;
+pub use table::print_table;
 use worlds::{BOX_EDGES, MAX_SPEED, PLAYER_HALF, SKIN, STEP_S, STOREYS};
-pub use worlds::{SplitMix, large_world, player_regions, random_world};
+pub use worlds::{SplitMix, large_world, player_regions, random_world, without_slab};
 
 /// World sizes the suite measures, up to `--max-boxes`.
 pub const DEFAULT_COUNTS: [usize; 3] = [10_000, 100_000, 1_000_000];
@@ -52,9 +58,13 @@ const SEED: u64 = 0x5EED_B0C5;
 pub struct BroadRow {
     /// `sparse`, `dense` or `large` (see [`print_table`]).
     pub world: &'static str,
-    /// Static boxes in the world, the floor included.
+    /// Whether the world has its world-sized floor slab (the large world has floors of
+    /// its own and none).
+    pub slab: bool,
+    /// Static boxes in the world, the slab included.
     pub boxes: usize,
-    /// `grid`, `BVH`, `linear scan`, or `grid, 1 level` (large boxes in a list).
+    /// `grid`, `BVH` (ours), `parry3d BVH`, `linear scan`, or `grid, 1 level` (large
+    /// boxes in a list).
     pub structure: &'static str,
     /// Median time to build the structure from the box list, ms (0 for the scan: its
     /// list is the input).
@@ -65,8 +75,10 @@ pub struct BroadRow {
     pub hits_per_query: f64,
     /// Median time of a whole player step using this structure's answer, ns.
     pub step_ns: f64,
-    /// The grid's time over the BVH's, block by block (on the grid's rows only).
+    /// The grid's time over our BVH's, block by block (on the grid's rows only).
     pub vs_bvh: Option<Comparison>,
+    /// The grid's time over parry3d's BVH's (grid rows, with the `parry` feature).
+    pub vs_parry: Option<Comparison>,
 }
 
 /// One structure's time over another's, per block, as spreads over the blocks.
@@ -175,6 +187,8 @@ fn step_run(
 enum Built<'a> {
     Grid(BroadPhase<u32>),
     Bvh(Bvh),
+    #[cfg(feature = "parry")]
+    Parry(parry::ParryBvh),
     Scan(&'a [(u32, Aabb)]),
 }
 
@@ -183,10 +197,17 @@ impl Built<'_> {
         match self {
             Built::Grid(grid) => grid.query(region, out),
             Built::Bvh(bvh) => bvh.query(region, out),
+            #[cfg(feature = "parry")]
+            Built::Parry(bvh) => bvh.query(region, out),
             Built::Scan(boxes) => scan_query(boxes, region, out),
         }
     }
 }
+
+/// Our BVH's name in the tables.
+const OUR_BVH: &str = "BVH";
+/// parry3d's BVH's name in the tables.
+const PARRY_BVH: &str = "parry3d BVH";
 
 /// A way to build a structure under test.
 type Builder<'a> = Box<dyn Fn() -> Built<'a> + 'a>;
@@ -249,9 +270,9 @@ fn run_all(
 
 /// Measures every structure on one world: builds ([`build_all`]), then queries and
 /// whole steps ([`run_all`]). Each figure is the median over its blocks, and the grid's
-/// row carries its per-block ratios against the BVH.
+/// row carries its per-block ratios against both BVHs.
 fn measure_world(
-    world: &'static str,
+    (world, slab): (&'static str, bool),
     boxes: &[(u32, Aabb)],
     side: f32,
     storeys: &[f32],
@@ -273,13 +294,15 @@ fn measure_world(
         built[0].query(r, o)
     });
     let runs = run_all(&built, boxes, &regions, &places);
-    let bvh = kinds.iter().position(|(name, _)| *name == "BVH");
+    let find = |name: &str| kinds.iter().position(|(n, _)| *n == name);
+    let (bvh, parry) = (find(OUR_BVH), find(PARRY_BVH));
     kinds
         .iter()
         .zip(&built)
         .enumerate()
         .map(|(k, (&(structure, _), b))| BroadRow {
             world,
+            slab,
             boxes: boxes.len(),
             structure,
             build_ms: match b {
@@ -290,6 +313,9 @@ fn measure_world(
             hits_per_query: hits,
             step_ns: median(&runs[k][1]),
             vs_bvh: bvh
+                .filter(|_| structure == "grid")
+                .map(|j| compare(&runs[k], &runs[j], (&builds, k, j))),
+            vs_parry: parry
                 .filter(|_| structure == "grid")
                 .map(|j| compare(&runs[k], &runs[j], (&builds, k, j))),
         })
@@ -331,80 +357,32 @@ fn structures<'a>(world: &str, boxes: &'a [(u32, Aabb)]) -> Vec<(&'static str, B
             Box::new(|| Built::Grid(build_grid(boxes, 1))),
         ));
     }
-    kinds.push(("BVH", Box::new(|| Built::Bvh(Bvh::build(boxes)))));
+    kinds.push((OUR_BVH, Box::new(|| Built::Bvh(Bvh::build(boxes)))));
+    #[cfg(feature = "parry")]
+    kinds.push((
+        PARRY_BVH,
+        Box::new(|| Built::Parry(parry::ParryBvh::build(boxes))),
+    ));
     kinds.push(("linear scan", Box::new(|| Built::Scan(boxes))));
     kinds
 }
 
 /// For each `n` in `counts`: every structure on the sparse and the dense world of `n`
-/// boxes, and on a level of `n / 10` large floors and walls; same seed every run.
+/// boxes, each with its world-sized floor slab and without it (the same boxes else),
+/// and on a level of `n / 10` large floors and walls; same seed every run.
 pub fn measure(counts: &[usize]) -> Vec<BroadRow> {
     let mut rows = Vec::new();
     for &n in counts {
         for (world, area) in [("sparse", SPARSE_AREA), ("dense", DENSE_AREA)] {
             let (boxes, side) = random_world(n, area, SEED);
-            rows.extend(measure_world(world, &boxes, side, &[0.0]));
+            rows.extend(measure_world((world, true), &boxes, side, &[0.0]));
+            let bare = without_slab(&boxes);
+            rows.extend(measure_world((world, false), &bare, side, &[0.0]));
         }
         let (boxes, side) = large_world((n / 10).max(10), SEED);
-        rows.extend(measure_world("large", &boxes, side, &STOREYS));
+        rows.extend(measure_world(("large", false), &boxes, side, &STOREYS));
     }
     rows
-}
-
-/// Prints `rows` as a table under a header naming what is timed, then the grid's time
-/// against the BVH's per world.
-pub fn print_table(rows: &[BroadRow]) {
-    println!(
-        "\nBroad phase: one player step's query = 0.6×1.8×0.6 m box swept by ≤{MAX_SPEED} m/s × \
-         1/64 s, +{SKIN} m skin; {QUERIES} queries"
-    );
-    println!(
-        "  sparse: floor slab + boxes of {}..{} m edges, 1 per {SPARSE_AREA} m²; dense: 1 per \
-         {DENSE_AREA} m²; large: 20–80 m floors on 3 storeys and 30–120 m walls, 1 per 400 m²",
-        BOX_EDGES.0, BOX_EDGES.1
-    );
-    println!(
-        "  medians over blocks: {RUNS} blocks after a warm-up round, each one run (all \
-         {QUERIES} queries) of every indexed structure, the order rotating block by block; the \
-         scan on its own after them ({SCAN_RUNS} blocks, ≤{SCAN_BOX_TESTS} box tests each); \
-         build: {BUILDS} blocks of one build each; step: a whole player step (query, push-out, \
-         slide + step-up, ground probe) at {STEPS} free places (8..64 for the scan)"
-    );
-    println!(
-        "  grid: {DEFAULT_CELL_SIZE} m cells, {} levels ×8 coarser; BVH: this module's, binned \
-         SAH, 4 per leaf (no BVH crate is a dependency); linear scan: the prebuilt list, same \
-         closed-interval test; every structure returns the same ids (tested)",
-        BroadPhase::<u32>::LEVELS
-    );
-    println!(
-        "{:<7} {:>8} {:<14} {:>10} {:>11} {:>8} {:>10}",
-        "world", "boxes", "structure", "build ms", "query ns", "hits", "step ns"
-    );
-    for r in rows {
-        println!(
-            "{:<7} {:>8} {:<14} {:>10.2} {:>11.1} {:>8.2} {:>10.0}",
-            r.world, r.boxes, r.structure, r.build_ms, r.query_ns, r.hits_per_query, r.step_ns
-        );
-    }
-    println!(
-        "Grid against the BVH (time ratios per block, median (min–max) over the blocks; < 1: \
-         the grid is faster; the goal is ≤ 1 for query and build: met when every block of \
-         both is, within noise when the blocks fall on both sides, missed when none is):"
-    );
-    for grid in rows.iter() {
-        let Some(c) = grid.vs_bvh else {
-            continue;
-        };
-        println!(
-            "  {:<7} {:>8}: query {}, build {}, step {} — {}",
-            grid.world,
-            grid.boxes,
-            c.query.times(2),
-            c.build.times(2),
-            c.step.times(2),
-            c.verdict
-        );
-    }
 }
 
 #[cfg(test)]
@@ -419,34 +397,39 @@ mod tests {
 
     #[test]
     fn every_structure_returns_the_oracle_ids() {
-        for (boxes, side, storeys) in [
-            {
-                let (b, s) = random_world(3000, SPARSE_AREA, SEED);
-                (b, s, &[0.0][..])
-            },
-            {
-                let (b, s) = random_world(3000, DENSE_AREA, SEED);
-                (b, s, &[0.0][..])
-            },
-            {
-                let (b, s) = large_world(400, SEED);
-                (b, s, &STOREYS[..])
-            },
-        ] {
-            let grid = build_grid(&boxes, BroadPhase::<u32>::LEVELS);
-            let flat = build_grid(&boxes, 1);
-            let bvh = Bvh::build(&boxes);
+        let (sparse, s_side) = random_world(3000, SPARSE_AREA, SEED);
+        let (dense, d_side) = random_world(3000, DENSE_AREA, SEED);
+        let (large, l_side) = large_world(400, SEED);
+        let worlds = [
+            ("sparse", without_slab(&sparse), s_side, &[0.0][..]),
+            ("sparse", sparse, s_side, &[0.0][..]),
+            ("dense", without_slab(&dense), d_side, &[0.0][..]),
+            ("dense", dense, d_side, &[0.0][..]),
+            ("large", large, l_side, &STOREYS[..]),
+        ];
+        for (world, boxes, side, storeys) in worlds {
+            assert!(
+                boxes
+                    .iter()
+                    .enumerate()
+                    .all(|(i, (id, _))| *id as usize == i),
+                "ids are positions"
+            );
+            let kinds = structures(world, &boxes);
+            let names: Vec<&str> = kinds.iter().map(|(n, _)| *n).collect();
+            assert_eq!(
+                names.contains(&PARRY_BVH),
+                cfg!(feature = "parry"),
+                "{names:?}"
+            );
+            let built: Vec<Built> = kinds.iter().map(|(_, build)| build()).collect();
             let (mut got, mut want) = (Vec::new(), Vec::new());
             for region in player_regions(512, side, storeys, SEED) {
                 brute_force_query(&boxes, &region, &mut want);
-                grid.query(&region, &mut got);
-                assert_eq!(got, want, "grid {region:?}");
-                flat.query(&region, &mut got);
-                assert_eq!(got, want, "one-level grid {region:?}");
-                bvh.query(&region, &mut got);
-                assert_eq!(sorted(got.clone()), want, "BVH {region:?}");
-                scan_query(&boxes, &region, &mut got);
-                assert_eq!(got, want, "scan {region:?}");
+                for (name, b) in names.iter().zip(&built) {
+                    b.query(&region, &mut got);
+                    assert_eq!(sorted(got.clone()), want, "{name} on {world}: {region:?}");
+                }
             }
         }
     }
@@ -474,10 +457,18 @@ mod tests {
     #[test]
     fn measure_a_small_world_gives_finite_rows() {
         let rows = measure(&[200]);
-        assert_eq!(
-            rows.len(),
-            3 + 3 + 4,
-            "three structures per world, four for large"
+        // Grid, our BVH, parry3d's (with the feature) and the scan; the large world adds
+        // the one-level grid. Four random worlds (sparse and dense, slab or not).
+        let per = 3 + usize::from(cfg!(feature = "parry"));
+        assert_eq!(rows.len(), 4 * per + per + 1);
+        let bare: Vec<&BroadRow> = rows
+            .iter()
+            .filter(|r| r.world != "large" && !r.slab)
+            .collect();
+        assert_eq!(bare.len(), 2 * per, "without the slab");
+        assert!(
+            bare.iter().all(|r| r.boxes == 199),
+            "the same boxes less the slab"
         );
         for r in &rows {
             for v in [r.build_ms, r.query_ns, r.hits_per_query, r.step_ns] {

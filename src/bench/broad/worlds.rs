@@ -61,6 +61,12 @@ pub fn random_world(n: usize, area: f32, seed: u64) -> (Vec<(u32, Aabb)>, f32) {
     (boxes, side)
 }
 
+/// The same world without its floor slab (id 0), the other boxes' ids one less so
+/// that an id stays its box's position: what the grid's coarse levels are for is gone.
+pub fn without_slab(boxes: &[(u32, Aabb)]) -> Vec<(u32, Aabb)> {
+    boxes.iter().skip(1).map(|&(id, b)| (id - 1, b)).collect()
+}
+
 /// Floor heights of the large world, metres.
 pub(super) const STOREYS: [f32; 3] = [0.0, 4.0, 8.0];
 

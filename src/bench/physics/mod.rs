@@ -1,5 +1,5 @@
 //! `vidda bench physics`: integrator accuracy measured through the collision code, the
-//! broad phase against a BVH and a linear scan, tunnelling trials and a long random
+//! broad phase against two BVHs and a linear scan, tunnelling trials and a long random
 //! soak. Tables for people, `--json` for scripts.
 
 use std::path::PathBuf;
