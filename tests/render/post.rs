@@ -375,5 +375,6 @@ fn dither_switches_on_and_off_and_keeps_the_mean() {
     );
     eprintln!("dithered mean {mean:.3}, exact {exact:.3}, undithered {level}");
     // Interleaved gradient noise at two offsets gave 138.72 here: half a code low.
-    assert!((mean - exact).abs() < 0.1, "mean {mean} vs {exact:.3}");
+    // docs/rendering.md says 0.03 of a code; the hashed noise is the same every run.
+    assert!((mean - exact).abs() < 0.03, "mean {mean} vs {exact:.3}");
 }

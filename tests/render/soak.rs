@@ -36,8 +36,11 @@ fn random_play_with_reloads_and_panel_changes_stays_finite() {
     assert_eq!(report.non_finite_frames, 0);
     let (gpu, rss) = (report.gpu_growth_mib(), report.rss_growth_mib());
     eprintln!("after warm-up: GPU {gpu:?} MiB, resident {rss:+.1} MiB");
-    if let Some(gpu) = gpu {
-        assert!(gpu.abs() < 0.5, "GPU memory grew by {gpu:.2} MiB");
-    }
-    assert!(rss < 40.0, "resident memory grew by {rss:.1} MiB");
+    // lavapipe (CI's adapter) reports its allocations: a missing report fails the
+    // check rather than skipping it.
+    let gpu = gpu.expect("the adapter reports its GPU allocations");
+    assert!(gpu.abs() < 0.5, "GPU memory grew by {gpu:.2} MiB");
+    // Flat as a reader means it: a few MiB of allocator slack over 200 frames, where the
+    // leak this test was written for grew ~2.4 MB a frame.
+    assert!(rss < 4.0, "resident memory grew by {rss:.1} MiB");
 }
