@@ -260,3 +260,97 @@ fn scripted_walk_and_turn_replay_headlessly() {
     assert!(report.player.grounded);
     assert_eq!(report.fixed_steps, 65);
 }
+
+/// A post under a spot light on a grey floor, seen from 6 m away: the post's spot
+/// shadow in view.
+fn spot_view() -> SceneDesc {
+    let spot = Light {
+        kind: LightKind::Spot {
+            direction: Vec3::new(0.5, -1.0, 0.5),
+            attenuation: Attenuation {
+                constant: 1.0,
+                linear: 0.0,
+                quadratic: 0.02,
+            },
+            inner_angle: 30f32.to_radians(),
+            outer_angle: 40f32.to_radians(),
+            range: Some(20.0),
+        },
+        colors: LightColors {
+            ambient: Vec3::splat(0.05),
+            diffuse: Vec3::splat(1.5),
+            specular: Vec3::ZERO,
+        },
+    };
+    let mut scene = lit_floor(spot, Vec3::new(-2.0, 4.0, -8.0));
+    scene.entities.push(EntityDesc {
+        casts_shadow: true,
+        light_shadows: true,
+        transform: Transform::from_translation(Vec3::new(0.5, 1.0, -6.0))
+            .with_scale(Vec3::new(0.4, 2.0, 0.4)),
+        shape: Some(Shape::Cube),
+        material: Some(0),
+        hitbox: None,
+        light: None,
+    });
+    scene.spawn = Vec3::ZERO;
+    scene.spawn_yaw = 0.0;
+    scene.spawn_pitch = -25f32.to_radians();
+    scene
+}
+
+/// A reference image checks the spot light's shadow region by region: where that shadow
+/// falls (the pixels a render without it changes), the render must match the reference
+/// closely, and one that lost the shadow must not. The whole-image tolerance alone would
+/// let it go (its pixels are a small share of the frame).
+#[test]
+fn a_reference_catches_a_lost_spot_shadow() {
+    let (_, with) = render(&options(spot_view(), 160, 90, 2));
+    assert_matches_reference("spot_shadow", &with);
+    let mut lost = spot_view();
+    for e in &mut lost.entities {
+        if matches!(e.light.map(|l| l.kind), Some(LightKind::Spot { .. })) {
+            e.light_shadows = false;
+        }
+    }
+    let (_, without) = render(&options(lost, 160, 90, 2));
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/spot_shadow.png"
+    );
+    let reference = image::open(path).expect("the reference").to_rgba8();
+    let luma = |p: &image::Rgba<u8>| {
+        (0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])) / 255.0
+    };
+    let region: Vec<(u32, u32)> = (0..90)
+        .flat_map(|y| (0..160).map(move |x| (x, y)))
+        .filter(|&(x, y)| (luma(with.get_pixel(x, y)) - luma(without.get_pixel(x, y))).abs() > 0.03)
+        .collect();
+    let error = |image: &image::RgbaImage| {
+        let sum: f64 = region
+            .iter()
+            .map(|&(x, y)| (luma(image.get_pixel(x, y)) - luma(reference.get_pixel(x, y))).abs())
+            .sum();
+        sum / region.len().max(1) as f64
+    };
+    let (kept, gone) = (error(&with), error(&without));
+    let share = region.len() as f64 / (160.0 * 90.0);
+    eprintln!(
+        "spot shadow: {} pixels ({:.1} %); error with it {kept:.4}, without {gone:.4}",
+        region.len(),
+        share * 100.0
+    );
+    assert!(
+        region.len() >= 20,
+        "the spot shadow is in view: {} pixels",
+        region.len()
+    );
+    assert!(
+        kept < 0.02,
+        "the render matches the reference where the spot shadow falls: {kept:.4}"
+    );
+    assert!(
+        gone > 0.05,
+        "a render without the spot shadow differs there: {gone:.4}"
+    );
+}
