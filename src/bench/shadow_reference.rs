@@ -319,20 +319,12 @@ pub fn spot_samples(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::{Shape, Transform};
+    use crate::game::Shape;
     use crate::scene::EntityDesc;
     use glam::Vec3;
 
     fn cube(at: Vec3, size: Vec3) -> EntityDesc {
-        EntityDesc {
-            transform: Transform::from_translation(at).with_scale(size),
-            shape: Some(Shape::Cube),
-            material: Some(0),
-            hitbox: None,
-            light: None,
-            casts_shadow: true,
-            light_shadows: true,
-        }
+        EntityDesc::mesh(Shape::Cube, 0, at, size)
     }
 
     #[test]

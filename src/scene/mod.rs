@@ -40,6 +40,34 @@ pub struct EntityDesc {
     pub light_shadows: bool,
 }
 
+impl EntityDesc {
+    /// A mesh of `material` at `at`, `size` big, casting shadows, without a hitbox.
+    pub fn mesh(shape: Shape, material: u32, at: Vec3, size: Vec3) -> Self {
+        Self {
+            transform: Transform::from_translation(at).with_scale(size),
+            shape: Some(shape),
+            material: Some(material),
+            hitbox: None,
+            light: None,
+            casts_shadow: true,
+            light_shadows: true,
+        }
+    }
+
+    /// A light at `at` with its shadows on, and nothing else.
+    pub fn lamp(light: Light, at: Vec3) -> Self {
+        Self {
+            transform: Transform::from_translation(at),
+            shape: None,
+            material: None,
+            hitbox: None,
+            light: Some(light),
+            casts_shadow: true,
+            light_shadows: true,
+        }
+    }
+}
+
 /// A whole scene: materials, entities and where the player starts.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneDesc {

@@ -93,16 +93,11 @@ fn lit_pixels(image: &[[f32; 3]]) -> usize {
 
 fn solid(shape: Shape, at: Vec3, size: Vec3) -> EntityDesc {
     EntityDesc {
-        casts_shadow: true,
-        light_shadows: true,
-        transform: Transform::from_translation(at).with_scale(size),
-        shape: Some(shape),
-        material: Some(0),
         hitbox: Some(Hitbox {
             scale: Vec3::ONE,
             solid: true,
         }),
-        light: None,
+        ..EntityDesc::mesh(shape, 0, at, size)
     }
 }
 

@@ -10,34 +10,32 @@ use vidda::headless::{RenderOptions, RenderReport, run};
 use vidda::scene::{EntityDesc, SceneDesc};
 
 fn solid(at: Vec3, size: Vec3) -> EntityDesc {
-    EntityDesc {
-        transform: Transform::from_translation(at).with_scale(size),
-        shape: Some(Shape::Cube),
-        material: Some(0),
-        hitbox: None,
-        light: None,
-        casts_shadow: true,
-        light_shadows: true,
-    }
+    EntityDesc::mesh(Shape::Cube, 0, at, size)
 }
 
 fn light(kind: LightKind, at: Vec3) -> EntityDesc {
-    EntityDesc {
-        transform: Transform::from_translation(at),
-        shape: None,
-        material: None,
-        hitbox: None,
-        light: Some(Light {
-            kind,
-            colors: LightColors {
-                ambient: Vec3::splat(0.05),
-                diffuse: Vec3::splat(1.0),
-                specular: Vec3::ZERO,
-            },
-        }),
-        casts_shadow: true,
-        light_shadows: true,
-    }
+    let colors = LightColors {
+        ambient: Vec3::splat(0.05),
+        diffuse: Vec3::splat(1.0),
+        specular: Vec3::ZERO,
+    };
+    EntityDesc::lamp(Light { kind, colors }, at)
+}
+
+/// A 35° spot light at `at` pointing along `direction`, reaching 20 m.
+fn spot(direction: Vec3, at: Vec3) -> EntityDesc {
+    let kind = LightKind::Spot {
+        direction,
+        attenuation: Attenuation {
+            constant: 1.0,
+            linear: 0.0,
+            quadratic: 0.02,
+        },
+        inner_angle: 25f32.to_radians(),
+        outer_angle: 35f32.to_radians(),
+        range: Some(20.0),
+    };
+    light(kind, at)
 }
 
 /// A floor; cubes across the left, right, top and bottom edges of the view and one
@@ -58,20 +56,7 @@ fn scene(with_tower: bool) -> SceneDesc {
             },
             Vec3::ZERO,
         ),
-        light(
-            LightKind::Spot {
-                direction: Vec3::new(0.0, -0.5, -1.0),
-                attenuation: Attenuation {
-                    constant: 1.0,
-                    linear: 0.0,
-                    quadratic: 0.02,
-                },
-                inner_angle: 25f32.to_radians(),
-                outer_angle: 35f32.to_radians(),
-                range: Some(20.0),
-            },
-            Vec3::new(-1.0, 4.0, 4.0),
-        ),
+        spot(Vec3::new(0.0, -0.5, -1.0), Vec3::new(-1.0, 4.0, 4.0)),
     ];
     if with_tower {
         entities.push(solid(Vec3::new(-1.0, 5.0, 3.0), Vec3::new(1.0, 10.0, 1.0)));
@@ -153,20 +138,7 @@ fn culling_changes_no_pixel_and_leaves_out_what_nothing_sees() {
 
 /// A spot light over a floor with a post in its cone and one far outside it, no sun.
 fn spot_scene() -> SceneDesc {
-    let spot = light(
-        LightKind::Spot {
-            direction: Vec3::NEG_Y,
-            attenuation: Attenuation {
-                constant: 1.0,
-                linear: 0.0,
-                quadratic: 0.02,
-            },
-            inner_angle: 25f32.to_radians(),
-            outer_angle: 35f32.to_radians(),
-            range: Some(20.0),
-        },
-        Vec3::new(0.0, 6.0, -6.0),
-    );
+    let spot = spot(Vec3::NEG_Y, Vec3::new(0.0, 6.0, -6.0));
     SceneDesc {
         materials: vec![MaterialDesc::flat("grey", Vec3::splat(0.7))],
         entities: vec![

@@ -21,34 +21,16 @@ fn gpu() -> Gpu {
 }
 
 fn solid(shape: Shape, at: Vec3, size: Vec3) -> EntityDesc {
-    EntityDesc {
-        transform: Transform::from_translation(at).with_scale(size),
-        shape: Some(shape),
-        material: Some(0),
-        hitbox: None,
-        light: None,
-        casts_shadow: true,
-        light_shadows: true,
-    }
+    EntityDesc::mesh(shape, 0, at, size)
 }
 
 fn light(kind: LightKind, ambient: f32, at: Vec3) -> EntityDesc {
-    EntityDesc {
-        transform: Transform::from_translation(at),
-        shape: None,
-        material: None,
-        hitbox: None,
-        light: Some(Light {
-            kind,
-            colors: LightColors {
-                ambient: Vec3::splat(ambient),
-                diffuse: Vec3::splat(1.0),
-                specular: Vec3::ZERO,
-            },
-        }),
-        casts_shadow: true,
-        light_shadows: true,
-    }
+    let colors = LightColors {
+        ambient: Vec3::splat(ambient),
+        diffuse: Vec3::splat(1.0),
+        specular: Vec3::ZERO,
+    };
+    EntityDesc::lamp(Light { kind, colors }, at)
 }
 
 fn sun(direction: Vec3) -> EntityDesc {
