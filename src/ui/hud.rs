@@ -160,11 +160,13 @@ fn graph(ui: &mut egui::Ui, frame_ms: &VecDeque<f32>) {
     );
 }
 
-/// One HUD line: what a view drew and what culling left out.
+/// One HUD line: what a view drew and how many instances culling left out.
 fn culling_line(what: &str, c: CullStats) -> String {
+    // One short line: the HUD is a narrow window.
+    let all = c.instances + c.instances_culled;
     format!(
-        "{what:<7} {} draws  {} inst  {} tris  culled {} inst  {} tris",
-        c.draws, c.instances, c.triangles, c.instances_culled, c.triangles_culled
+        "{what}: {} draws, {} tris, {}/{all} culled",
+        c.draws, c.triangles, c.instances_culled
     )
 }
 
