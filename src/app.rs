@@ -9,6 +9,7 @@ mod keys;
 #[cfg(all(unix, not(target_os = "macos")))]
 mod mapped;
 mod reload;
+mod shutdown;
 mod state;
 mod watch;
 

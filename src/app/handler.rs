@@ -40,13 +40,18 @@ impl ApplicationHandler for App {
             .on_window_event(&running.window, &event)
             .consumed;
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::CloseRequested => {
+                log::debug!("close requested");
+                event_loop.exit();
+            }
             WindowEvent::Destroyed => {
                 // Closed from outside (XDestroyWindow): nothing of it may be touched
                 // again, so the settings are saved and everything is dropped now.
                 log::info!("the window was closed");
                 self.save_settings();
-                self.running = None;
+                if let Some(running) = self.running.take() {
+                    running.release();
+                }
                 event_loop.exit();
             }
             WindowEvent::Resized(size) => running.resize(size.width, size.height),
@@ -106,6 +111,12 @@ impl ApplicationHandler for App {
 
     fn exiting(&mut self, _: &ActiveEventLoop) {
         self.save_settings();
+        log::debug!("settings saved; releasing the GPU and the window");
+        // Here, not after the event loop returned: the swapchain goes while the
+        // window and its connection still serve it.
+        if let Some(running) = self.running.take() {
+            running.release();
+        }
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {

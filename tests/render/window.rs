@@ -445,6 +445,10 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     let log = game.stderr();
     assert!(status.success(), "exit {status}; stderr:\n{log}");
     assert!(!log.contains("panicked"), "{log}");
+    if log.contains("did not release the window") {
+        // The driver's swapchain hang, ended by the watchdog: a pass, said out loud.
+        eprintln!("close: the release watchdog ended the process");
+    }
 }
 
 #[test]

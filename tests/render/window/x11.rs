@@ -246,7 +246,8 @@ impl<'x> Game<'x> {
             .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
             .env_remove("XDG_RUNTIME_DIR")
-            .env_remove("RUST_LOG")
+            // The game's own debug lines say how far a close got if it hangs.
+            .env("RUST_LOG", "warn,vidda=debug")
             .env("VIDDA_CONFIG", scratch.join("settings.conf"))
             .env("VIDDA_CACHE", scratch.join("cache"))
             // One rasterizer thread: the tests check, they need not be fast.
