@@ -353,9 +353,17 @@ impl<'x> Game<'x> {
 
     /// Waits up to `limit` for the process to exit and returns its status.
     pub fn wait_exit(&mut self, limit: Duration) -> std::process::ExitStatus {
+        let before = self.state().map(|s| s.frame);
         match wait_until(limit, || self.process.0.try_wait().ok().flatten()) {
             Some(status) => status,
-            None => self.fail(&format!("still running {limit:?} after the close")),
+            None => {
+                // Frames still counting say the close never reached the game; frames
+                // stopped say it hangs in the close (its debug lines say where).
+                let after = self.state().map(|s| s.frame);
+                self.fail(&format!(
+                    "still running {limit:?} after the close, frame {before:?} then {after:?}"
+                ))
+            }
         }
     }
 
