@@ -5,6 +5,7 @@ pub mod broad;
 pub mod clouds;
 pub mod frame;
 pub mod harness;
+pub mod headline;
 pub mod lights;
 pub mod parallax;
 pub mod parallax_exact;
