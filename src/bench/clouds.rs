@@ -9,6 +9,7 @@ use glam::{DVec3, DVec4, Vec3};
 use serde::Serialize;
 
 use super::harness::{Harness, Spread};
+use super::headline::Headline;
 use crate::clouds::cache::{encode, file_name, load_or_generate};
 use crate::clouds::model::{CloudParams, march};
 use crate::clouds::noise::{NoiseParams, generate};
@@ -86,6 +87,8 @@ pub struct CloudReport {
     pub frame_ms: f64,
     /// GPU ms per pass in that frame (median).
     pub frame_passes: Vec<(String, f64)>,
+    /// The README's row.
+    pub headline: Headline,
 }
 
 /// The default scene's sun, sky and floor alone, looking 25° up: every pixel above
@@ -413,6 +416,7 @@ pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
         (generated, cached, frame_ms, passes)
     };
     let report = CloudReport {
+        headline: headline(&rows),
         adapter: sky.gpu.adapter_summary().0,
         size: [size.0, size.1],
         light_steps,
@@ -428,6 +432,37 @@ pub fn run(args: &CloudBenchArgs, settings: Settings) -> Result<(), RunError> {
         crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
+}
+
+/// The README's row: the default (temporal, 32 steps) still and turning, beside the
+/// full-resolution march at 32 steps.
+fn headline(rows: &[CloudRow]) -> Headline {
+    let find = |prefix: &str| {
+        rows.iter()
+            .find(|r| r.steps == 32 && r.resolution.starts_with(prefix))
+    };
+    let part = |r: Option<&CloudRow>, what: &str| {
+        r.map(|r| format!("{what} {:.1} ms, {:.2} % RMSE", r.gpu_ms, r.rmse_percent))
+    };
+    let parts: Vec<String> = [
+        part(
+            find("temporal (still"),
+            "32 steps, temporal (default), still:",
+        ),
+        find("temporal (turning").map(|r| format!("turning {:.2} %", r.rmse_percent)),
+        part(find("full"), "full resolution"),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let spread = find("temporal (still").map_or("—".into(), |r| {
+        format!("{:.1}–{:.1} ms", r.gpu_spread.min, r.gpu_spread.max)
+    });
+    Headline::without_goal(
+        parts.join("; "),
+        "f64 model marched with 2048 steps",
+        spread,
+    )
 }
 
 /// The rows: the full-resolution step counts of `--steps`, then (unless `--full-only`)

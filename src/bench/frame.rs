@@ -9,6 +9,7 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use super::harness::{Harness, Spread};
+use super::headline::Headline;
 use crate::game::{Game, Mesh, Settings, Transform};
 use crate::headless::{RunError, Stat};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
@@ -212,12 +213,32 @@ pub fn run(args: &FrameBenchArgs) -> Result<(), RunError> {
     let adapter = gpu.adapter_summary().0;
     print_table(&rows, &adapter, size, args);
     if let Some(path) = &args.json {
-        let json =
-            serde_json::json!({ "adapter": adapter, "size": [size.0, size.1], "rows": rows });
+        let json = serde_json::json!({
+            "adapter": adapter, "size": [size.0, size.1], "rows": rows,
+            "headline": headline(&rows),
+        });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| RunError::Io(e.to_string()))?;
         crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
+}
+
+/// The README's row: the CPU's share of a frame at the largest count, static and
+/// moving.
+fn headline(rows: &[FrameRow]) -> Headline {
+    let most = rows.iter().map(|r| r.cubes).max().unwrap_or(0);
+    let of = |moving: bool| rows.iter().find(|r| r.cubes == most && r.moving == moving);
+    let figure = match (of(false), of(true)) {
+        (Some(still), Some(moving)) => format!(
+            "{most} cubes: {:.2} ms of CPU a frame static, {:.2} ms all moving",
+            still.cpu_ms.median, moving.cpu_ms.median
+        ),
+        _ => "no rows".into(),
+    };
+    let spread = of(false).map_or("—".into(), |r| {
+        format!("{:.2}–{:.2} ms static", r.cpu_spread.min, r.cpu_spread.max)
+    });
+    Headline::without_goal(figure, "—", spread)
 }
 
 fn print_table(rows: &[FrameRow], adapter: &str, size: (u32, u32), args: &FrameBenchArgs) {

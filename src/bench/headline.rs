@@ -68,6 +68,23 @@ impl Headline {
     }
 }
 
+/// Writes `report` as JSON to `path` with `headline` beside its own fields.
+pub fn write_json<T: Serialize>(
+    path: &std::path::Path,
+    report: &T,
+    headline: &Headline,
+) -> Result<(), String> {
+    #[derive(Serialize)]
+    struct WithHeadline<'a, T> {
+        #[serde(flatten)]
+        report: &'a T,
+        headline: &'a Headline,
+    }
+    let bytes = serde_json::to_vec_pretty(&WithHeadline { report, headline })
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    crate::fs::write_atomically(path, &bytes)
+}
+
 /// The README's table's first line.
 pub const TABLE_HEAD: &str = "| suite | headline figure | measured against | spread | verdict |";
 

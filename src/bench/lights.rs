@@ -8,6 +8,7 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use super::harness::{Harness, Spread};
+use super::headline::Headline;
 use super::verdict::{Better, Verdict, verdict};
 use crate::frame::Offscreen;
 use crate::game::settings::LightCulling;
@@ -107,6 +108,8 @@ pub struct LightReport {
     pub goals: Vec<GoalRow>,
     /// The cluster build alone.
     pub builds: Vec<BuildRow>,
+    /// The README's row.
+    pub headline: Headline,
 }
 
 /// Settings of every case: only the scene pass and the tone mapping run, so the
@@ -305,7 +308,9 @@ pub fn run(args: &LightBenchArgs) -> Result<(), RunError> {
     for lights in [1, 16, 256, 1024, 4096] {
         builds.push(time_build(args, lights, 25)?);
     }
+    let headline = headline(&rows, &goals);
     let report = LightReport {
+        headline,
         adapter: format!("{adapter} ({backend})"),
         size: [args.width, args.height],
         frames: args.frames.max(1),
@@ -320,6 +325,38 @@ pub fn run(args: &LightBenchArgs) -> Result<(), RunError> {
         crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
+}
+
+/// The README's row: each goal's ratio, the brute-force loop at the most lights of a
+/// goal, and the goals' verdicts together (the spread is the largest count's).
+fn headline(rows: &[LightRow], goals: &[GoalRow]) -> Headline {
+    let Some(last) = goals.last() else {
+        return Headline::without_goal("no goal measured".into(), "", "—".into());
+    };
+    let ratios: Vec<String> = goals
+        .iter()
+        .map(|g| format!("{} lights {:.2}×", g.lights, g.ratio.median))
+        .collect();
+    let brute = frame_of(rows, last.lights, "brute force")
+        .zip(frame_of(rows, last.lights, "clustered"))
+        .map_or(String::new(), |(b, c)| {
+            format!("; brute force {:.2}× clustered at {}", b / c, last.lights)
+        });
+    let goal_text: Vec<String> = goals
+        .iter()
+        .map(|g| format!("≤ {}× at {}", g.goal, g.lights))
+        .collect();
+    let verdict = goals.iter().fold(Verdict::Met, |v, g| v.and(g.verdict));
+    Headline::with_goal(
+        format!(
+            "{} the one-light frame (clustered){brute}",
+            ratios.join(", ")
+        ),
+        "one light, same method; every light in one loop",
+        &last.ratio,
+        verdict,
+        &goal_text.join(", "),
+    )
 }
 
 /// The median frame of `lights` lights with `method`, if measured.

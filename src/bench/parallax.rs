@@ -9,6 +9,7 @@
 //! [`parallax_gpu`]: super::parallax_gpu
 //! [`parallax_exact`]: super::parallax_exact
 
+use super::headline::{Headline, write_json};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -361,10 +362,26 @@ pub fn run(args: &ParallaxBenchArgs) -> Result<(), RunError> {
     let (adapter, backend) = gpu.adapter_summary();
     print_table(&rows, args, &sweep, &format!("{adapter} ({backend})"));
     if let Some(path) = &args.json {
-        let bytes = serde_json::to_vec_pretty(&rows).map_err(|e| RunError::Io(e.to_string()))?;
-        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        let json = serde_json::json!({ "rows": rows });
+        write_json(path, &json, &headline(&rows)).map_err(RunError::Io)?;
     }
     Ok(())
+}
+
+/// The README's row: the default step count's error and cost.
+fn headline(rows: &[ParallaxRow]) -> Headline {
+    let steps = crate::game::Settings::default().parallax_steps as u32;
+    let figure = rows.iter().find(|r| r.steps == steps).map_or_else(
+        || format!("{steps} steps (default) not measured"),
+        |r| {
+            format!(
+                "{steps} steps (default): {:.3} px mean error ({:.3} texels, p95 {:.3}), \
+                 {:.1} ns per floor pixel",
+                r.mean_pixels, r.mean_texels, r.p95_texels, r.ns_per_floor_pixel
+            )
+        },
+    );
+    Headline::without_goal(figure, "exact f64 height-field intersection", "—".into())
 }
 
 fn print_table(rows: &[ParallaxRow], args: &ParallaxBenchArgs, about: &ErrorSweep, adapter: &str) {

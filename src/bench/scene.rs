@@ -7,7 +7,8 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 
 use super::harness::{Harness, Spread};
-use super::verdict::{Better, verdict};
+use super::headline::Headline;
+use super::verdict::{Better, Verdict, verdict};
 use crate::frame::Offscreen;
 use crate::game::{Game, Look, Player, Settings, Transform};
 use crate::headless::{self, RenderOptions, RunError, Stat};
@@ -54,7 +55,7 @@ pub struct SceneRow {
     /// against the culled facing row, without against the unculled one).
     pub away_over_facing: Option<Spread>,
     /// Turned away with culling: the goal's verdict ([`AWAY_GOAL`]).
-    pub verdict: Option<String>,
+    pub verdict: Option<Verdict>,
 }
 
 /// Runs the suite, prints a table and optionally writes JSON.
@@ -94,11 +95,42 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
     rows.extend(stress(&gpu, args.cubes, frames)?);
     print_table(&rows, &adapter, &backend);
     if let Some(path) = &args.json {
-        let json = serde_json::json!({ "adapter": adapter, "backend": backend, "rows": rows });
+        let headline = headline(&rows);
+        let json = serde_json::json!({
+            "adapter": adapter, "backend": backend, "rows": rows, "headline": headline,
+        });
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| RunError::Io(e.to_string()))?;
         crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
+}
+
+/// The README's row: the grid turned away with culling against facing it, and the
+/// default scene's frame.
+fn headline(rows: &[SceneRow]) -> Headline {
+    let away = rows.iter().find(|r| r.verdict.is_some());
+    let default = rows.first().map_or(f64::NAN, |r| r.frame_ms.median);
+    let Some((away, (spread, verdict))) =
+        away.and_then(|r| Some((r, (r.away_over_facing?, r.verdict?))))
+    else {
+        return Headline::without_goal(format!("default scene {default:.1} ms"), "", "—".into());
+    };
+    // Of all the grid's triangles: what the same view draws without culling.
+    let all = rows
+        .iter()
+        .find(|r| r.case == format!("{}, no culling", away.case))
+        .map_or(0, |r| r.triangles);
+    Headline::with_goal(
+        format!(
+            "{}, culled: {:.2}× the frame facing it, {} of {} triangles drawn; default scene \
+             {default:.1} ms at 1280x720",
+            away.case, spread.median, away.triangles, all
+        ),
+        "the same grid faced, culled, at 320x180",
+        &spread,
+        verdict,
+        &format!("≤ {AWAY_GOAL}×"),
+    )
 }
 
 /// Size of the stress rows.
@@ -232,7 +264,7 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunErro
                 frame_ms: Stat::of(&column(2)),
                 away_over_facing: (!ratios.is_empty()).then(|| Spread::of(&ratios)),
                 verdict: (c.view == View::Away && c.culling)
-                    .then(|| verdict(&ratios, AWAY_GOAL, Better::Lower).to_string()),
+                    .then(|| verdict(&ratios, AWAY_GOAL, Better::Lower)),
             }
         })
         .collect())

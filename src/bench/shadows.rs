@@ -14,6 +14,7 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::harness::{Blocks, Harness, Spread};
+use super::headline::Headline;
 use super::shadow_reference::{
     Classes, DebugFrame, Occluders, SPOT_FLOOR, Sample, ShadowMistakes, Tally, classify,
     sun_samples,
@@ -159,6 +160,8 @@ pub struct ShadowReport {
     pub default_share_percent: Spread,
     /// One row per size and filter.
     pub rows: Vec<ShadowRow>,
+    /// The README's row.
+    pub headline: Headline,
 }
 
 /// View depth splitting "near" from "far" pixels, metres.
@@ -415,13 +418,15 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
         });
     }
     let (default, without) = (std::mem::take(&mut all[0]), std::mem::take(&mut all[1]));
+    let default_share_percent = Spread::of(&shares);
     let report = ShadowReport {
+        headline: headline(&rows, &base, &default_share_percent),
         adapter: gpu.adapter_summary().0,
         size: [size.0, size.1],
         frames: args.frames,
         without,
         default,
-        default_share_percent: Spread::of(&shares),
+        default_share_percent,
         rows,
     };
     print_report(&report);
@@ -430,6 +435,36 @@ pub fn run(args: &ShadowBenchArgs) -> Result<(), RunError> {
         crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
     }
     Ok(())
+}
+
+/// The README's row: the default map's wrong pixels where they matter (in shadow and
+/// at edges, sun and spot) and the share of the frame shadows take.
+fn headline(rows: &[ShadowRow], base: &Settings, share: &Spread) -> Headline {
+    let default = rows
+        .iter()
+        .find(|r| r.resolution as f32 == base.shadow_resolution && r.pcf as f32 == base.shadow_pcf);
+    let figure = default.map_or_else(
+        || "the default map was not among the rows".to_string(),
+        |r| {
+            let (sun, spot) = (&r.mistakes.sun, &r.mistakes.spot);
+            format!(
+                "{}², {} tap(s) (default): sun {:.2} % wrong in shadow, {:.2} % at edges; \
+                 spot {:.2} % / {:.2} %; shadows take {:.1} % of the frame",
+                r.resolution,
+                r.pcf,
+                sun.shadowed_wrong_percent,
+                sun.edge_wrong_percent,
+                spot.shadowed_wrong_percent,
+                spot.edge_wrong_percent,
+                share.median
+            )
+        },
+    );
+    Headline::without_goal(
+        figure,
+        "f64 ray test against the casters' triangles",
+        format!("{} % of the frame", share.text(1)),
+    )
 }
 
 /// `share % (pixels)` of one class.

@@ -3,6 +3,7 @@
 //! panel would, scene reloads, frame-time spikes — checking that nothing turns NaN and
 //! that resident and GPU memory stay flat after the warm-up.
 
+use super::headline::{Headline, write_json};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -330,6 +331,33 @@ fn progress(args: &SoakArgs, so_far: &SoakReport) {
     }
 }
 
+/// Resident growth after the warm-up that a reader would still call flat, MiB (the
+/// soak test holds the same bound).
+pub const FLAT_MIB: f64 = 4.0;
+
+/// The README's row: frames without a non-finite pixel and the memory growth, against
+/// the memory after the warm-up; met when both hold.
+fn headline(r: &SoakReport) -> Headline {
+    let gpu = r
+        .gpu_growth_mib()
+        .map_or(String::new(), |g| format!(", GPU {g:+.2} MiB"));
+    let ok = r.non_finite_frames == 0 && r.rss_growth_mib() <= FLAT_MIB;
+    Headline {
+        figure: format!(
+            "{} frames: {} non-finite, resident memory {:+.1} MiB{gpu} after the warm-up",
+            r.frames,
+            r.non_finite_frames,
+            r.rss_growth_mib()
+        ),
+        against: format!("memory after {} frames", r.baseline.frame),
+        spread: "—".into(),
+        verdict: format!(
+            "{} (0 non-finite, ≤ {FLAT_MIB} MiB)",
+            if ok { "met" } else { "missed" }
+        ),
+    }
+}
+
 /// Runs the soak from `settings` (the defaults with `--set` applied), prints the
 /// summary and writes JSON if asked; fails if a frame held NaN or infinity.
 pub fn run(args: &SoakArgs, settings: Settings) -> Result<(), RunError> {
@@ -376,8 +404,7 @@ pub fn run(args: &SoakArgs, settings: Settings) -> Result<(), RunError> {
         report.adapter, args.width, args.height, args.seed
     );
     if let Some(path) = &args.json {
-        let bytes = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Io(e.to_string()))?;
-        crate::fs::write_atomically(path, &bytes).map_err(RunError::Io)?;
+        write_json(path, &report, &headline(&report)).map_err(RunError::Io)?;
     }
     if report.non_finite_frames > 0 {
         return Err(RunError::Usage(format!(

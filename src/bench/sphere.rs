@@ -1,12 +1,12 @@
 //! `vidda bench sphere`: accuracy and cost of our icosphere against the 2017 seed's
 //! octahedron scheme, level by level.
 
+use super::headline::Headline;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
 use super::harness::Harness;
-use crate::fs::write_atomically;
 use crate::mesh::accuracy::{
     indexed_triangles, max_radial_error, relative_area_error, soup_triangles,
 };
@@ -361,10 +361,35 @@ fn print_table(rows: &[Row]) {
     }
 }
 
-/// Writes `rows` as pretty JSON to `path`, atomically (see [`write_atomically`]).
+/// Writes `rows` and their headline as pretty JSON to `path`, atomically.
 fn write_json(path: &Path, rows: &[Row]) -> Result<(), String> {
-    let text = serde_json::to_string_pretty(rows).map_err(|e| format!("serializing rows: {e}"))?;
-    write_atomically(path, text.as_bytes())
+    let json = serde_json::json!({ "rows": rows });
+    super::headline::write_json(path, &json, &headline(rows))
+}
+
+/// The README's row: our full build's time against the seed's as coded, at an equal
+/// triangle count, over every level (no goal: the build is a start-up cost).
+fn headline(rows: &[Row]) -> Headline {
+    let full: Vec<f64> = equal_triangle_ratios(rows, ICOSPHERE, SEED)
+        .iter()
+        .map(|(_, _, (_, full))| *full)
+        .collect();
+    let (lo, hi) = full
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &r| {
+            (lo.min(r), hi.max(r))
+        });
+    let figure = if full.is_empty() {
+        "no level compared".to_string()
+    } else {
+        format!("full build {lo:.2}–{hi:.2}× the seed's time at an equal triangle count")
+    };
+    Headline {
+        figure,
+        against: "the seed's octahedron scheme as coded".into(),
+        spread: "—".into(),
+        verdict: "no goal (a start-up cost under a microsecond)".into(),
+    }
 }
 
 #[cfg(test)]
@@ -401,8 +426,9 @@ mod tests {
         write_json(&path, &rows).expect("write");
         let text = std::fs::read_to_string(&path).expect("read back");
         let parsed: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
-        assert_eq!(parsed[0]["scheme"], "octahedron-seed");
-        assert_eq!(parsed[0]["triangles"], 8);
+        assert_eq!(parsed["rows"][0]["scheme"], "octahedron-seed");
+        assert_eq!(parsed["rows"][0]["triangles"], 8);
+        assert!(parsed["headline"]["figure"].is_string());
         assert!(
             !dir.path().join(".sphere.json.tmp").exists(),
             "temporary file renamed away"

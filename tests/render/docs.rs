@@ -3,24 +3,9 @@
 
 use std::path::Path;
 
-const BEGIN: &str = "<!-- performance:begin -->";
-const END: &str = "<!-- performance:end -->";
-
-/// The cells of each row of the first Markdown table in `text`, header first.
-fn table_rows(text: &str) -> Vec<Vec<String>> {
-    text.lines()
-        .map(str::trim)
-        .skip_while(|l| !l.starts_with('|'))
-        .take_while(|l| l.starts_with('|'))
-        .filter(|l| !l.replace(['|', '-', ' ', ':'], "").is_empty())
-        .map(|l| {
-            l.trim_matches('|')
-                .split('|')
-                .map(|c| c.trim().to_string())
-                .collect()
-        })
-        .collect()
-}
+use vidda::bench::headline::parse_table;
+use vidda::bench::report::readme::{BEGIN, END};
+use vidda::bench::report::suite_names;
 
 #[test]
 fn the_readme_holds_one_performance_table_between_its_markers() {
@@ -31,23 +16,18 @@ fn the_readme_holds_one_performance_table_between_its_markers() {
     let start = readme.find(BEGIN).unwrap_or(0) + BEGIN.len();
     let end = readme.find(END).unwrap_or(0);
     assert!(start < end, "begin before end");
-    let rows = table_rows(&readme[start..end]);
-    let header = rows.first().expect("a table between the markers");
+    // The parser `vidda bench all` reads the old rows with: a table it cannot read
+    // would lose every row a partial run does not redo.
+    let rows = parse_table(&readme[start..end]).expect("the table between the markers parses");
+    let suites: Vec<&str> = rows.iter().map(|(s, _)| s.as_str()).collect();
     assert_eq!(
-        header,
-        &[
-            "suite",
-            "headline figure",
-            "measured against",
-            "spread",
-            "verdict"
-        ],
-        "the columns the report writes"
+        suites,
+        suite_names(),
+        "one row per suite, in the report's order"
     );
-    assert!(rows.len() > 1, "at least one suite");
-    for row in &rows[1..] {
-        assert_eq!(row.len(), header.len(), "a whole row: {row:?}");
-        assert!(!row[0].is_empty() && !row[1].is_empty(), "{row:?}");
+    for (suite, h) in &rows {
+        assert!(!h.figure.is_empty() && h.figure != "—", "{suite}: a figure");
+        assert!(!h.verdict.is_empty(), "{suite}: a verdict cell");
     }
     let lines = readme.lines().count();
     assert!(lines <= 260, "the README is a front door: {lines} lines");

@@ -42,5 +42,8 @@ fn random_play_with_reloads_and_panel_changes_stays_finite() {
     assert!(gpu.abs() < 0.5, "GPU memory grew by {gpu:.2} MiB");
     // Flat as a reader means it: a few MiB of allocator slack over 200 frames, where the
     // leak this test was written for grew ~2.4 MB a frame.
-    assert!(rss < 4.0, "resident memory grew by {rss:.1} MiB");
+    assert!(
+        rss < vidda::bench::soak::FLAT_MIB,
+        "resident memory grew by {rss:.1} MiB"
+    );
 }

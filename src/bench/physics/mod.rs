@@ -17,7 +17,8 @@ pub use tunnel::{TrialRow, TunnelReport};
 use tunnel::{print_tunnel, tunnel_trials};
 
 use super::broad::{DEFAULT_COUNTS, SplitMix, measure, print_table as print_broad};
-use crate::fs::write_atomically;
+use super::headline::{Headline, write_json};
+use super::verdict::Verdict;
 use crate::game::physics::aabb::Aabb;
 use crate::game::physics::colliders::to_local;
 use crate::game::physics::controller::SKIN;
@@ -76,14 +77,49 @@ pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
         soak.steps, soak.seconds, soak.nan_steps, soak.max_penetration_m, soak.skin_m
     );
     if let Some(path) = &args.json {
+        let headline = headline(&integrators, &queries, &tunnel);
         let json = serde_json::json!({
             "integrators": integrators, "broad_phase": queries,
             "tunnelling": tunnel, "soak": soak,
         });
-        let bytes = serde_json::to_vec_pretty(&json).map_err(|e| e.to_string())?;
-        write_atomically(path, &bytes)?;
+        write_json(path, &json, &headline)?;
     }
     Ok(())
+}
+
+/// The README's row: the shipped integrator's apex error beside explicit Euler's at
+/// the default step, the penetrations over every tunnelling trial, and the grid against
+/// our BVH (the goal: query and build no slower, in every world).
+fn headline(
+    integrators: &[IntegratorRow],
+    broad: &[super::broad::BroadRow],
+    tunnel: &TunnelReport,
+) -> Headline {
+    let dt = 1.0 / 64.0;
+    let apex = |name: &str| {
+        integrators
+            .iter()
+            .find(|r| r.integrator.starts_with(name) && (r.dt - dt).abs() < 1e-12)
+            .map_or(f64::NAN, |r| r.apex_error_m)
+    };
+    let trials: u32 = tunnel.rows.iter().map(|r| r.trials).sum();
+    let penetrations: u32 = tunnel.rows.iter().map(|r| r.penetrations).sum();
+    let grid: Vec<_> = broad.iter().filter_map(|r| r.vs_bvh).collect();
+    let verdict = grid.iter().fold(Verdict::Met, |v, c| v.and(c.verdict));
+    let (lo, hi) = grid.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), c| {
+        (lo.min(c.query.min), hi.max(c.query.max))
+    });
+    Headline {
+        figure: format!(
+            "apex error {:.2e} m at 1/64 s (explicit Euler {:.2e} m); {penetrations} \
+             penetrations in {trials} tunnelling trials; grid query {lo:.2}–{hi:.2}× our BVH's",
+            apex("exact"),
+            apex("explicit")
+        ),
+        against: "closed-form jump; our BVH, parry3d's BVH and a linear scan".into(),
+        spread: format!("grid/BVH query {lo:.2}–{hi:.2}× over blocks and worlds"),
+        verdict: format!("{verdict} (grid ≤ 1× the BVH, query and build)"),
+    }
 }
 
 /// A long run of random input through the real game schedules.
