@@ -49,8 +49,8 @@ impl FrameDriver {
     /// frame draws everything (offscreen runs; the window never waits). Returns the
     /// milliseconds waited.
     pub fn prepare(&mut self, ui: Option<&UiFrame>, wait_for_assets: bool) -> f64 {
-        let scene = self.extractor.extract(&self.game.world);
-        self.renderer.prepare(&FrameInputs { scene, ui });
+        self.extract();
+        self.upload(ui);
         if wait_for_assets {
             self.renderer.wait_for_assets()
         } else {
@@ -60,10 +60,32 @@ impl FrameDriver {
 
     /// Encodes the prepared frame into `output` and submits it.
     pub fn draw(&mut self, ui: Option<&UiFrame>, output: &Output) -> DrawStats {
-        let scene = self.extractor.scene();
-        let (commands, stats) = self.renderer.encode(&FrameInputs { scene, ui }, output);
+        let (commands, stats) = self.encode(ui, output);
         self.renderer.submit(commands);
         stats
+    }
+
+    /// The first half of [`FrameDriver::prepare`], apart for benches that time it:
+    /// the world read into the render scene.
+    pub fn extract(&mut self) -> &RenderScene {
+        self.extractor.extract(&self.game.world)
+    }
+
+    /// The second half: every pass prepared for the extracted scene.
+    pub fn upload(&mut self, ui: Option<&UiFrame>) {
+        let scene = self.extractor.scene();
+        self.renderer.prepare(&FrameInputs { scene, ui });
+    }
+
+    /// [`FrameDriver::draw`] without the submit, for benches that time the two apart
+    /// (submit with [`Renderer::submit`]).
+    pub fn encode(
+        &mut self,
+        ui: Option<&UiFrame>,
+        output: &Output,
+    ) -> (wgpu::CommandBuffer, DrawStats) {
+        let scene = self.extractor.scene();
+        self.renderer.encode(&FrameInputs { scene, ui }, output)
     }
 
     /// The scene the last [`FrameDriver::prepare`] extracted.

@@ -10,10 +10,10 @@ use serde::Serialize;
 
 use super::harness::{Harness, Spread};
 use super::headline::Headline;
+use crate::frame::Offscreen;
 use crate::game::{Game, Mesh, Settings, Transform};
 use crate::headless::{RunError, Stat};
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
+use crate::render::Gpu;
 use crate::scene::{spawn_scene, stress_scene};
 
 /// Options of `vidda bench frame`.
@@ -92,14 +92,11 @@ fn ms_since(start: Instant) -> f64 {
 /// passes' GPU sum (NaN without timestamps) and the wall time, ms.
 type Sample = [f64; 8];
 
-/// One case: the stress grid of `cubes`, static or moving, with its own renderer.
+/// One case: the stress grid of `cubes`, static or moving, with its own frame driver.
 struct Case {
     cubes: usize,
     moving: bool,
-    game: Game,
-    extractor: Extractor,
-    renderer: Renderer,
-    target: OffscreenTarget,
+    offscreen: Offscreen,
     frames: u32,
     instances: usize,
     stats: crate::render::DrawStats,
@@ -113,10 +110,7 @@ impl Case {
         Ok(Self {
             cubes,
             moving,
-            extractor: Extractor::new(&mut game.world),
-            game,
-            renderer: Renderer::new(gpu, OFFSCREEN_FORMAT, size.0, size.1),
-            target: OffscreenTarget::new(&gpu.device, size.0, size.1),
+            offscreen: Offscreen::with_game(gpu, game, size).map_err(RunError::Gpu)?,
             frames: 0,
             instances: 0,
             stats: Default::default(),
@@ -125,32 +119,31 @@ impl Case {
 
     /// Draws one frame, waits for the GPU, returns its times.
     fn frame(&mut self, gpu: &Gpu) -> Result<Sample, RunError> {
+        let Offscreen { driver, target } = &mut self.offscreen;
         if self.moving {
-            bob_cubes(&mut self.game.world, self.frames);
+            bob_cubes(&mut driver.game.world, self.frames);
         }
         self.frames += 1;
         let start = Instant::now();
-        self.game.frame(1.0 / 60.0);
+        driver.step(1.0 / 60.0);
         let sim = ms_since(start);
         let t = Instant::now();
-        let scene = self.extractor.extract(&self.game.world);
-        self.instances = scene.instances.len();
+        self.instances = driver.extract().instances.len();
         let extract = ms_since(t);
-        let inputs = FrameInputs { scene, ui: None };
         let t = Instant::now();
-        self.renderer.prepare(&inputs);
+        driver.upload(None);
         let prepare = ms_since(t);
         // Not timed: offscreen frames wait for the meshes the workers build.
-        let waited = self.renderer.wait_for_assets();
+        let waited = driver.renderer.wait_for_assets();
         let t = Instant::now();
-        let (commands, draws) = self.renderer.encode(&inputs, &self.target.output);
+        let (commands, draws) = driver.encode(None, &target.output);
         let encode = ms_since(t);
         let t = Instant::now();
-        self.renderer.submit(commands);
+        driver.renderer.submit(commands);
         let submit = ms_since(t);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         self.stats = draws;
-        let gpu_ms = self
+        let gpu_ms = driver
             .renderer
             .gpu_pass_ms()
             .map_or(f64::NAN, |passes| passes.iter().map(|(_, ms)| ms).sum());

@@ -20,12 +20,12 @@ use super::harness::Harness;
 use super::parallax_exact::{HeightField, slope};
 use super::parallax_floor::{FloorRay, floor_height, floor_rays};
 use super::parallax_gpu::{MarchRay, ParallaxMarch};
-use crate::game::{Game, LightColors, Settings};
+use crate::frame::Offscreen;
+use crate::game::{LightColors, Settings};
 use crate::headless::{RunError, percentile};
-use crate::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use crate::render::{Extractor, FrameInputs, Gpu, Renderer};
+use crate::render::Gpu;
 use crate::scene::file::{EntityFile, SceneFile, SpawnFile, SunFile};
-use crate::scene::{SceneDesc, default_scene, spawn_scene};
+use crate::scene::{SceneDesc, default_scene};
 
 /// The step counts measured (0: parallax off).
 const STEPS: [u32; 9] = [0, 2, 4, 8, 16, 32, 64, 128, 256];
@@ -152,28 +152,19 @@ fn interleaved_costs(
     steps: &[u32],
 ) -> Result<Costs, RunError> {
     let (w, h) = (args.width, args.height);
-    let mut game = Game::new(settings(0));
-    spawn_scene(&mut game.world, scene).map_err(RunError::Usage)?;
-    let mut extractor = Extractor::new(&mut game.world);
-    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
-    let target = OffscreenTarget::new(&gpu.device, w, h);
+    let mut offscreen = Offscreen::new(gpu, scene, settings(0), (w, h)).map_err(RunError::Usage)?;
     let harness = Harness {
         warmup: 1,
         blocks: args.frames.max(1) as usize,
     };
     let blocks = harness.run(steps.len(), |k| -> Result<[f64; 2], RunError> {
-        *game.world.resource_mut::<Settings>() = settings(steps[k]);
+        *offscreen.game().world.resource_mut::<Settings>() = settings(steps[k]);
         let start = Instant::now();
-        game.frame(1.0 / 60.0);
-        let inputs = FrameInputs {
-            scene: extractor.extract(&game.world),
-            ui: None,
-        };
-        renderer.draw_loaded(&inputs, &target.output);
+        offscreen.frame(1.0 / 60.0);
         gpu.wait_idle().map_err(RunError::Gpu)?;
         let frame = start.elapsed().as_secs_f64() * 1e3;
         // Waited for above, so these are this frame's timestamps.
-        let passes = renderer.gpu_pass_ms().unwrap_or_default();
+        let passes = offscreen.driver.renderer.gpu_pass_ms().unwrap_or_default();
         let scene = passes.iter().find(|(name, _)| *name == "scene");
         Ok([frame, scene.map_or(f64::NAN, |(_, ms)| *ms)])
     })?;
