@@ -388,7 +388,7 @@ fn headline(rows: &[Row]) -> Headline {
         figure,
         against: "the seed's octahedron scheme as coded".into(),
         spread: "—".into(),
-        verdict: "no goal (a start-up cost under a microsecond)".into(),
+        verdict: "no goal (built once, at start-up)".into(),
     }
 }
 

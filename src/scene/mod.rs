@@ -3,6 +3,7 @@
 //! The built-in scenes are made in code here; a RON scene file format follows.
 
 mod builtin;
+mod capture;
 pub mod file;
 mod respawn;
 
@@ -10,6 +11,7 @@ use bevy_ecs::prelude::*;
 use glam::{Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
+pub use capture::{SceneOrder, SceneOrigin, capture_scene, next_scene_order};
 pub use respawn::respawn_scene;
 
 pub use builtin::{
@@ -369,7 +371,7 @@ pub fn spawn_scene(world: &mut World, desc: &SceneDesc) -> Result<(), String> {
 }
 
 /// Spawns `desc`'s materials and entities (not the player) into `world`, each marked
-/// [`SceneEntity`].
+/// [`SceneEntity`] with its [`SceneOrder`], and records the [`SceneOrigin`].
 fn spawn_entities(world: &mut World, desc: &SceneDesc) {
     let first = {
         let mut materials = world.resource_mut::<Materials>();
@@ -379,8 +381,14 @@ fn spawn_entities(world: &mut World, desc: &SceneDesc) {
         }
         first
     };
-    for e in &desc.entities {
-        let mut entity = world.spawn((e.transform, SceneEntity));
+    world.insert_resource(SceneOrigin {
+        spawn: desc.spawn,
+        spawn_yaw: desc.spawn_yaw,
+        spawn_pitch: desc.spawn_pitch,
+        materials: first..first + desc.materials.len() as u32,
+    });
+    for (i, e) in desc.entities.iter().enumerate() {
+        let mut entity = world.spawn((e.transform, SceneEntity, SceneOrder(i as u32)));
         if let (Some(shape), Some(material)) = (e.shape, e.material) {
             entity.insert((
                 Mesh(shape),
