@@ -15,7 +15,8 @@ use crate::render::Gpu;
 use crate::render::extract::{BloomParams, RenderScene};
 use crate::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use crate::render::passes::bloom::BloomPass;
-use crate::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
+use crate::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
+use crate::render::scene_data::SceneData;
 use crate::render::timing::GpuTimer;
 use crate::scene::{default_scene, spawn_scene};
 
@@ -107,6 +108,8 @@ struct Bench {
     target: OffscreenTarget,
     timer: GpuTimer,
     scene: RenderScene,
+    /// Empty: bloom reads none of it.
+    data: SceneData,
 }
 
 impl Bench {
@@ -121,9 +124,10 @@ impl Bench {
         };
         match method {
             Method::Chain(pass) => {
-                let inputs = FrameInputs {
+                let inputs = PassInputs {
                     scene: &self.scene,
                     ui: None,
+                    data: &self.data,
                 };
                 pass.prepare(&gpu, &self.frame, &inputs);
                 let mut ctx = Encode::new(
@@ -227,6 +231,7 @@ fn measure(size: (u32, u32), runs: u32) -> Result<Vec<BloomRow>, RunError> {
     };
     let target = OffscreenTarget::new(&gpu.device, size.0, size.1);
     let mut bench = Bench {
+        data: SceneData::new(&gpu),
         gpu,
         frame,
         target,

@@ -1,9 +1,11 @@
 //! Everything GPU. The world reaches it only through [`extract::RenderScene`].
 //!
-//! A frame is [`Renderer::prepare`] (uploads what changed; offscreen renders then call
-//! [`Renderer::wait_for_assets`]) then [`Renderer::encode`],
-//! which records the passes of `Passes::in_order` — cloud shadows, shadows, scene, sky,
-//! clouds, bloom, tonemap, ui — each reading and writing the named [`FrameResources`].
+//! A frame is [`Renderer::prepare`] — the scene's GPU data ([`scene_data::SceneData`])
+//! uploads what changed, then each pass prepares; offscreen renders then call
+//! [`Renderer::wait_for_assets`] — then [`Renderer::encode`], which records the passes
+//! of `Passes::in_order` — cloud shadows, shadows, scene, sky, clouds, bloom, tonemap,
+//! ui — each reading the scene data and reading and writing the named
+//! [`FrameResources`].
 
 pub mod clusters;
 pub mod culling;
@@ -16,7 +18,9 @@ pub mod materials;
 pub mod meshes;
 pub mod offscreen;
 pub mod passes;
+pub mod scene_data;
 pub mod shaders;
+pub mod shadow_maps;
 pub mod shadows;
 pub mod texture;
 pub mod timing;
@@ -26,14 +30,11 @@ pub use extract::{Extractor, RenderScene};
 pub use gpu::{Gpu, GpuError};
 pub use passes::mesh::{CLEAR_COLOR, DrawStats};
 pub use passes::ui::UiFrame;
-pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output};
+pub use passes::{DEPTH_FORMAT, FrameInputs, FrameResources, HDR_FORMAT, Output, PassInputs};
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use loader::Workers;
-use materials::MaterialBindings;
-use meshes::MeshCache;
 use passes::bloom::BloomPass;
 use passes::cloud_shadow::CloudShadowPass;
 use passes::clouds::CloudPass;
@@ -43,6 +44,7 @@ use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
 use passes::ui::UiPass;
 use passes::{NewShader, Pass};
+use scene_data::SceneData;
 use shaders::{Builtin, Folder, ShaderError, ShaderFiles};
 use timing::GpuTimer;
 
@@ -105,6 +107,9 @@ pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     frame: FrameResources,
+    /// Meshes, materials, instances, lights, clusters, shadow maps: what the passes
+    /// share, prepared before them.
+    data: SceneData,
     passes: Passes,
     timer: Option<GpuTimer>,
     /// The files each of [`RELOADABLE_SHADERS`] was last composed from (or looked
@@ -117,29 +122,16 @@ impl Renderer {
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat, width: u32, height: u32) -> Self {
         let device = gpu.device.clone();
         let frame = FrameResources::new(&device, width, height);
-        // Anisotropic filtering is nearly free on a GPU but costs a CPU rasterizer
-        // 6× the frame time (1089 vs 171 ms at 1280x720 on llvmpipe): trilinear there.
-        let anisotropic = gpu
-            .adapter
-            .get_downlevel_capabilities()
-            .flags
-            .contains(wgpu::DownlevelFlags::ANISOTROPIC_FILTERING)
-            && gpu.adapter.get_info().device_type != wgpu::DeviceType::Cpu;
         let assets = crate::scene::assets_dir();
-        // Textures decode and meshes build here, off the render thread.
-        let workers = Workers::for_assets();
-        let materials =
-            MaterialBindings::new(&device, &gpu.queue, (anisotropic, &assets), workers.clone());
-        let meshes = MeshCache::new(workers);
+        // Textures decode and meshes build on its workers, off the render thread.
+        let data = SceneData::new(gpu);
         let (noise, load) = crate::clouds::shared_noise();
         let clouds = CloudPass::new(&device, &gpu.queue, &frame, (&noise, load));
         let cloud_shadow = CloudShadowPass::new(&device, clouds.base_noise());
-        let shadows = ShadowPass::new(&device);
-        let maps = (&cloud_shadow.map().view, shadows.bindings());
         let passes = Passes {
-            mesh: MeshPass::new(&device, (materials, meshes), maps),
+            mesh: MeshPass::new(&device, &data, &cloud_shadow.map().view),
             cloud_shadow,
-            shadows,
+            shadows: ShadowPass::new(&device),
             sky: SkyboxPass::new(&device, &gpu.queue, &assets.join("skybox")),
             clouds,
             bloom: BloomPass::new(&device, &frame),
@@ -147,6 +139,7 @@ impl Renderer {
             ui: UiPass::new(&device, format.remove_srgb_suffix()),
         };
         let mut renderer = Self {
+            data,
             passes,
             timer: GpuTimer::new(&device, &gpu.queue, &PASS_NAMES),
             device,
@@ -233,21 +226,20 @@ impl Renderer {
             .collect()
     }
 
-    /// Uploads this frame's data; only what the scene marks as changed is written.
+    /// Uploads this frame's data; only what the scene marks as changed is written:
+    /// first the scene data every pass reads, then each pass's own.
     pub fn prepare(&mut self, inputs: &FrameInputs<'_>) {
         let gpu = passes::Gpu {
             device: &self.device,
             queue: &self.queue,
         };
+        let aspect = self.frame.aspect();
+        self.data
+            .prepare((&self.device, &self.queue), aspect, inputs.scene);
+        let inputs = PassInputs::new(inputs, &self.data);
         for pass in self.passes.in_order() {
-            pass.prepare(&gpu, &self.frame, inputs);
+            pass.prepare(&gpu, &self.frame, &inputs);
         }
-        // The shadow maps draw the scene pass's meshes with its light order, both
-        // known only once the scene pass has prepared; they are still encoded first.
-        let passes = &mut self.passes;
-        passes
-            .shadows
-            .prepare_with(&gpu, &self.frame, inputs, &mut passes.mesh);
     }
 
     /// Blocks until every texture and mesh asked for so far has loaded and is in use.
@@ -256,7 +248,7 @@ impl Renderer {
     /// no mesh) for what is still loading. Returns how long it waited, ms.
     pub fn wait_for_assets(&mut self) -> f64 {
         let start = std::time::Instant::now();
-        self.passes.mesh.wait_for_assets(&self.device, &self.queue);
+        self.data.wait_for_assets(&self.device, &self.queue);
         start.elapsed().as_secs_f64() * 1e3
     }
 
@@ -271,7 +263,7 @@ impl Renderer {
 
     /// Whether textures or meshes are still loading (the window shows stand-ins).
     pub fn is_loading(&self) -> bool {
-        self.passes.mesh.is_loading()
+        self.data.is_loading()
     }
 
     /// Records every enabled pass, drawing into `output`.
@@ -285,8 +277,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        let passes = &mut self.passes;
-        passes.shadows.take_casters(&passes.mesh, inputs);
+        let inputs = PassInputs::new(inputs, &self.data);
         let timing = self.timer.as_mut().is_some_and(GpuTimer::begin_frame);
         {
             let gpu = passes::Gpu {
@@ -296,9 +287,9 @@ impl Renderer {
             let timer = self.timer.as_mut().filter(|_| timing);
             let mut ctx = passes::Encode::new(&mut encoder, &self.frame, output, gpu, timer);
             for (slot, pass) in self.passes.in_order().into_iter().enumerate() {
-                if pass.enabled(inputs) {
+                if pass.enabled(&inputs) {
                     ctx.set_slot(slot);
-                    pass.encode(&mut ctx, inputs);
+                    pass.encode(&mut ctx, &inputs);
                 }
             }
         }
@@ -338,7 +329,12 @@ impl Renderer {
 
     /// This frame's shadow plan: map layers and the scene pass's uniform (for tests).
     pub fn shadow_plan(&self) -> &shadows::ShadowFrame {
-        self.passes.shadows.plan()
+        self.data.shadow_maps.plan()
+    }
+
+    /// The shadow map texture, every layer (for tests that read it).
+    pub fn shadow_map_texture(&self) -> &wgpu::Texture {
+        self.data.shadow_maps.texture()
     }
 
     /// The cloud shadow map (sunlight let through, R16Float), for tests.
@@ -359,7 +355,7 @@ impl Renderer {
     /// Every texture loaded so far, with its time and any fallback (for reports).
     pub fn texture_loads(&self) -> Vec<texture::TextureLoad> {
         let mut loads = self.passes.sky.loads.clone();
-        loads.extend(self.passes.mesh.materials.loads.iter().cloned());
+        loads.extend(self.data.materials.loads.iter().cloned());
         loads
     }
 
@@ -367,19 +363,16 @@ impl Renderer {
     /// from request to arrival, then the six sky faces one after another), ms.
     pub fn texture_load_ms(&self) -> f64 {
         let sky: f64 = self.passes.sky.loads.iter().map(|l| l.ms).sum();
-        self.passes.mesh.materials.load_ms + sky
+        self.data.materials.load_ms + sky
     }
 
     /// What the latest frame did with the light clusters (for tests and benchmarks).
     pub fn light_cluster_stats(&self) -> clusters::ClusterStats {
-        self.passes.mesh.clusters.stats()
+        self.data.clusters.stats()
     }
 
     /// How many times lights and instances have been uploaded (for tests and reports).
     pub fn upload_counts(&self) -> (u64, u64) {
-        (
-            self.passes.mesh.lights.uploads,
-            self.passes.mesh.instance_uploads,
-        )
+        (self.data.lights.uploads, self.data.instances.uploads)
     }
 }

@@ -563,15 +563,12 @@ mod tests {
         let scene = default_scene();
         let mut world = World::default();
         world.insert_resource(Materials::default());
-        let before = world.entities().count_spawned() as usize;
         spawn_scene(&mut world, &scene).expect("valid");
         let players = world.query::<&Player>().iter(&world).count();
         assert_eq!(players, 1);
-        assert_eq!(
-            world.entities().count_spawned() as usize - before,
-            scene.entities.len() + 1,
-            "every entity and one player"
-        );
+        // Resources are entities too: count the scene's own.
+        let spawned = world.query::<&SceneEntity>().iter(&world).count();
+        assert_eq!(spawned, scene.entities.len() + 1, "every entity and one player");
         assert_eq!(world.resource::<Materials>().len(), scene.materials.len());
     }
 }

@@ -10,7 +10,8 @@ use vidda::render::Gpu;
 use vidda::render::extract::{BloomParams, RenderScene};
 use vidda::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use vidda::render::passes::bloom::BloomPass;
-use vidda::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
+use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
+use vidda::render::scene_data::SceneData;
 
 use crate::post::{blob, bright_pass};
 
@@ -47,9 +48,11 @@ impl BloomOnly {
             bloom: params,
             ..Default::default()
         };
-        let inputs = FrameInputs {
+        let data = SceneData::new(&self.gpu);
+        let inputs = PassInputs {
             scene: &scene,
             ui: None,
+            data: &data,
         };
         let gpu = PassGpu {
             device: &self.gpu.device,

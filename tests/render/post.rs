@@ -7,7 +7,8 @@ use vidda::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use vidda::render::passes::bloom::BloomPass;
 use vidda::render::passes::tonemap::ToneCurve;
 use vidda::render::passes::tonemap::{TonemapPass, curve};
-use vidda::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
+use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
+use vidda::render::scene_data::SceneData;
 
 /// One GPU, frame resources of one size, and the two post passes.
 struct Post {
@@ -44,7 +45,12 @@ impl Post {
         let (w, h) = self.frame.size;
         assert_eq!(hdr.len(), (w * h) as usize);
         write_hdr(&self.gpu.queue, &self.frame.hdr.texture, hdr);
-        let inputs = FrameInputs { scene, ui: None };
+        let data = SceneData::new(&self.gpu);
+        let inputs = PassInputs {
+            scene,
+            ui: None,
+            data: &data,
+        };
         let gpu = PassGpu {
             device: &self.gpu.device,
             queue: &self.gpu.queue,

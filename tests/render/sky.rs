@@ -2,13 +2,14 @@
 //! small reads its mip levels instead of aliasing level 0.
 
 use std::path::Path;
+use vidda::render::scene_data::SceneData;
 
 use glam::Vec3;
 use vidda::render::Gpu;
 use vidda::render::extract::{CameraView, RenderScene};
 use vidda::render::offscreen::{OffscreenTarget, read_hdr};
 use vidda::render::passes::skybox::{FACES, SKY_RADIANCE, SkyboxPass};
-use vidda::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
+use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
 
 fn gpu() -> Gpu {
     Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)")
@@ -61,9 +62,11 @@ fn sky_hdr(dir: &Path, w: u32, h: u32, forward: Vec3) -> Vec<[f32; 3]> {
         },
         ..RenderScene::default()
     };
-    let inputs = FrameInputs {
+    let data = SceneData::new(&gpu);
+    let inputs = PassInputs {
         scene: &scene,
         ui: None,
+        data: &data,
     };
     let pass_gpu = || PassGpu {
         device: &gpu.device,

@@ -6,7 +6,8 @@ use vidda::render::Gpu;
 use vidda::render::extract::RenderScene;
 use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, write_hdr};
 use vidda::render::passes::tonemap::TonemapPass;
-use vidda::render::passes::{Encode, FrameInputs, FrameResources, Gpu as PassGpu, Pass};
+use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
+use vidda::render::scene_data::SceneData;
 
 /// The tone-mapped output of `hdr` drawn into a target of `format`.
 fn tone_map_into(gpu: &Gpu, hdr: &[[f32; 3]], format: wgpu::TextureFormat) -> image::RgbaImage {
@@ -21,9 +22,11 @@ fn tone_map_into(gpu: &Gpu, hdr: &[[f32; 3]], format: wgpu::TextureFormat) -> im
         dither: true,
         ..Default::default()
     };
-    let inputs = FrameInputs {
+    let data = SceneData::new(gpu);
+    let inputs = PassInputs {
         scene: &scene,
         ui: None,
+        data: &data,
     };
     let pass_gpu = PassGpu {
         device: &gpu.device,

@@ -13,7 +13,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, Target};
+use super::{Encode, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, PassInputs, Target};
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
@@ -298,7 +298,7 @@ impl Pass for BloomPass {
         "bloom"
     }
 
-    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+    fn enabled(&self, inputs: &PassInputs<'_>) -> bool {
         let bloom = &inputs.scene.bloom;
         bloom.enabled && bloom.intensity > 0.0 && bloom.intensity.is_finite()
     }
@@ -314,7 +314,7 @@ impl Pass for BloomPass {
         );
     }
 
-    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &FrameInputs<'_>) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &PassInputs<'_>) {
         let bloom = &inputs.scene.bloom;
         let finite_or = |v: f32, fallback: f32| if v.is_finite() { v } else { fallback };
         let params = Params {
@@ -334,7 +334,7 @@ impl Pass for BloomPass {
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
     }
 
-    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &PassInputs<'_>) {
         let chain = &self.chain;
         let last = chain.mips.len() - 1;
         let mip0 = &chain.mips[0];

@@ -4,7 +4,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass, Target};
+use super::{Encode, FrameResources, Gpu, NewShader, Pass, PassInputs, Target};
 use crate::render::extract::RenderScene;
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
@@ -164,11 +164,11 @@ impl Pass for CloudShadowPass {
         "cloud shadows"
     }
 
-    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+    fn enabled(&self, inputs: &PassInputs<'_>) -> bool {
         ShadowArea::of(inputs.scene).enabled
     }
 
-    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &FrameInputs<'_>) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &PassInputs<'_>) {
         let p = &inputs.scene.clouds.params;
         self.area = ShadowArea::of(inputs.scene);
         let centre = self.area.centre;
@@ -192,7 +192,7 @@ impl Pass for CloudShadowPass {
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
 
-    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &PassInputs<'_>) {
         let color = super::color_attachment(&self.map.view, Some(wgpu::Color::WHITE));
         let mut pass = ctx.render_pass("cloud shadow pass", color, None, (true, true));
         pass.set_pipeline(&self.pipeline);

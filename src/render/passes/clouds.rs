@@ -4,7 +4,7 @@
 use super::cloud_history::{CloudHistory, block_offset};
 use super::cloud_rows::{NO_CLOUD, NOTHING_MET, cloud_rows, draw_rows, target_rows};
 use super::cloud_uniform::{Uniform, filters_rays, uniform};
-use super::{Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, Target};
+use super::{Encode, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, PassInputs, Target};
 use crate::clouds::cache::NoiseLoad;
 use crate::clouds::noise::{CloudNoise, Volume};
 use crate::render::extract;
@@ -346,7 +346,7 @@ impl Pass for CloudPass {
         "clouds"
     }
 
-    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+    fn enabled(&self, inputs: &PassInputs<'_>) -> bool {
         inputs.scene.clouds.has_clouds()
     }
 
@@ -355,7 +355,7 @@ impl Pass for CloudPass {
         self.rebuild(gpu.device, frame, divisor, temporal);
     }
 
-    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &PassInputs<'_>) {
         let clouds = &inputs.scene.clouds;
         if !clouds.has_clouds() {
             // Nothing is drawn into the history while there are no clouds, so by the
@@ -405,7 +405,7 @@ impl Pass for CloudPass {
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
 
-    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &PassInputs<'_>) {
         if let Some((view_proj, wind)) = self.drawn_as.take() {
             self.history.prev_view_proj = view_proj;
             self.history.prev_wind = wind;

@@ -120,6 +120,28 @@ pub struct FrameInputs<'a> {
     pub ui: Option<&'a super::UiFrame>,
 }
 
+/// What each pass reads in `prepare` and `encode`: the frame's inputs and the scene's
+/// GPU data, prepared before any pass.
+pub struct PassInputs<'a> {
+    /// The scene, as plain data.
+    pub scene: &'a RenderScene,
+    /// The overlay's triangles and texture changes, if the UI is drawn.
+    pub ui: Option<&'a super::UiFrame>,
+    /// Meshes, materials, instances, lights, clusters and the shadow maps.
+    pub data: &'a crate::render::scene_data::SceneData,
+}
+
+impl<'a> PassInputs<'a> {
+    /// The frame's `inputs` with the scene's GPU data.
+    pub fn new(inputs: &FrameInputs<'a>, data: &'a crate::render::scene_data::SceneData) -> Self {
+        Self {
+            scene: inputs.scene,
+            ui: inputs.ui,
+            data,
+        }
+    }
+}
+
 /// The device and queue, for `prepare` and `resize`.
 pub struct Gpu<'a> {
     /// The device.
@@ -227,7 +249,7 @@ pub trait Pass {
     fn name(&self) -> &'static str;
 
     /// Whether the pass runs this frame (a disabled pass costs nothing).
-    fn enabled(&self, _inputs: &FrameInputs<'_>) -> bool {
+    fn enabled(&self, _inputs: &PassInputs<'_>) -> bool {
         true
     }
 
@@ -235,10 +257,10 @@ pub trait Pass {
     fn resize(&mut self, _gpu: &Gpu<'_>, _frame: &FrameResources) {}
 
     /// Uploads this frame's uniforms and data.
-    fn prepare(&mut self, _gpu: &Gpu<'_>, _frame: &FrameResources, _inputs: &FrameInputs<'_>) {}
+    fn prepare(&mut self, _gpu: &Gpu<'_>, _frame: &FrameResources, _inputs: &PassInputs<'_>) {}
 
     /// Records the pass.
-    fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>);
+    fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &PassInputs<'_>);
 
     /// Rebuilds the pipelines made from `shader` if this pass uses it; `Ok(false)`
     /// when it does not. On `Err` the pass keeps the pipelines it had.

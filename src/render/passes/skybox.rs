@@ -5,7 +5,7 @@ use std::path::Path;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
-use super::{DEPTH_FORMAT, Encode, FrameInputs, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass};
+use super::{DEPTH_FORMAT, Encode, FrameResources, Gpu, HDR_FORMAT, NewShader, Pass, PassInputs};
 use crate::render::extract::CameraView;
 use crate::render::shaders::{self, ShaderError};
 use crate::render::texture::{self, ColorSpace, MipChain, TextureLoad};
@@ -231,12 +231,12 @@ impl Pass for SkyboxPass {
         "sky"
     }
 
-    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+    fn enabled(&self, inputs: &PassInputs<'_>) -> bool {
         inputs.scene.skybox
     }
 
     /// Writes this frame's camera rotation and projection.
-    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &PassInputs<'_>) {
         let at_origin = CameraView {
             position: Vec3::ZERO,
             ..inputs.scene.camera
@@ -252,7 +252,7 @@ impl Pass for SkyboxPass {
     }
 
     /// Draws the sky where the scene pass left the far plane (depth is loaded).
-    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &PassInputs<'_>) {
         let frame = ctx.frame;
         let depth = wgpu::RenderPassDepthStencilAttachment {
             view: &frame.depth.view,

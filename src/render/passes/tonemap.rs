@@ -3,7 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass};
+use super::{Encode, FrameResources, Gpu, NewShader, Pass, PassInputs};
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
@@ -180,7 +180,7 @@ impl Pass for TonemapPass {
 
     /// Writes this frame's exposure (negative or NaN exposure draws black); rebuilds
     /// the pipeline when the curve or the dither changed.
-    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &FrameInputs<'_>) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, _frame: &FrameResources, inputs: &PassInputs<'_>) {
         let scene = inputs.scene;
         let variant = ToneVariant {
             curve: scene.tone_curve,
@@ -216,7 +216,7 @@ impl Pass for TonemapPass {
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
     }
 
-    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &PassInputs<'_>) {
         let output = ctx.output;
         let color = super::color_attachment(&output.view, Some(wgpu::Color::BLACK));
         let mut pass = ctx.render_pass("tonemap pass", color, None, (true, true));

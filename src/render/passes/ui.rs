@@ -9,7 +9,7 @@
 
 use std::ops::Range;
 
-use super::{Encode, FrameInputs, FrameResources, Gpu, NewShader, Pass};
+use super::{Encode, FrameResources, Gpu, NewShader, Pass, PassInputs};
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
 
@@ -275,13 +275,13 @@ impl Pass for UiPass {
         "ui"
     }
 
-    fn enabled(&self, inputs: &FrameInputs<'_>) -> bool {
+    fn enabled(&self, inputs: &PassInputs<'_>) -> bool {
         inputs.ui.is_some_and(|ui| !ui.primitives.is_empty())
     }
 
     /// Frees last frame's released textures (that frame has been submitted), uploads
     /// this frame's new ones, then its vertices, indices and screen size.
-    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &PassInputs<'_>) {
         for id in self.to_free.drain(..) {
             self.textures.free_texture(&id);
         }
@@ -313,7 +313,7 @@ impl Pass for UiPass {
         self.indices.write(gpu, &self.staging.1);
     }
 
-    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, _inputs: &PassInputs<'_>) {
         let (Some(vertices), Some(indices)) = (&self.vertices.buffer, &self.indices.buffer) else {
             return;
         };

@@ -1,22 +1,24 @@
 //! Recording the forward pass's draws: the depth prepass and the lit batches.
 
 use super::{DrawStats, MeshPass};
-use crate::render::extract::{BatchKind, RenderScene};
+use crate::render::extract::BatchKind;
+use crate::render::passes::PassInputs;
 
 impl MeshPass {
     /// Records the prepass: every batch's depth, one pipeline for all.
-    pub(super) fn draw_depth(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) {
+    pub(super) fn draw_depth(&self, pass: &mut wgpu::RenderPass<'_>, inputs: &PassInputs<'_>) {
+        let (scene, data) = (inputs.scene, inputs.data);
         pass.set_pipeline(&self.pipelines.depth);
         pass.set_bind_group(0, &self.frame_group, &[]);
-        pass.set_vertex_buffer(1, self.instance_buffer.slice(..));
+        pass.set_vertex_buffer(1, data.instances.buffer.slice(..));
         for (index, batch) in scene.batches.iter().enumerate() {
             // Exactly the batches and runs `draw` shades: depth without colour would be
             // a hole.
-            let Some(mesh) = self.meshes.get(batch.shape) else {
+            let Some(mesh) = data.meshes.get(batch.shape) else {
                 continue;
             };
             let runs = self.runs_of(index);
-            if !self.materials.has(batch.material) || runs.is_empty() {
+            if !data.materials.has(batch.material) || runs.is_empty() {
                 continue;
             }
             pass.set_vertex_buffer(0, mesh.positions.slice(..));
@@ -28,11 +30,16 @@ impl MeshPass {
     }
 
     /// Records one instanced draw per run of visible instances of each batch.
-    pub(super) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene: &RenderScene) -> DrawStats {
+    pub(super) fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        inputs: &PassInputs<'_>,
+    ) -> DrawStats {
+        let (scene, data) = (inputs.scene, inputs.data);
         let mut stats = DrawStats::default();
         pass.set_bind_group(0, &self.frame_group, &[]);
         for (index, batch) in scene.batches.iter().enumerate() {
-            let Some(mesh) = self.meshes.get(batch.shape) else {
+            let Some(mesh) = data.meshes.get(batch.shape) else {
                 continue;
             };
             let runs = self.runs_of(index);
@@ -41,7 +48,7 @@ impl MeshPass {
             let culled = u64::from(batch.count - seen);
             stats.scene.instances_culled += culled;
             stats.scene.triangles_culled += culled * triangles;
-            if runs.is_empty() || !self.materials.bind(pass, batch.material) {
+            if runs.is_empty() || !data.materials.bind(pass, batch.material) {
                 continue;
             }
             pass.set_vertex_buffer(0, mesh.positions.slice(..));
@@ -65,7 +72,7 @@ impl MeshPass {
                     2
                 }
             };
-            pass.set_vertex_buffer(instance_slot, self.instance_buffer.slice(..));
+            pass.set_vertex_buffer(instance_slot, data.instances.buffer.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             for run in runs {
                 pass.draw_indexed(0..mesh.index_count, 0, run.clone());

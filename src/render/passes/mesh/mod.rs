@@ -6,18 +6,13 @@ mod pipelines;
 use bytemuck::{Pod, Zeroable};
 
 use super::cloud_shadow::ShadowArea;
-use super::shadow_layers::CasterSpan;
-use super::shadows::{CasterDraw, ShadowBindings};
-use super::{Encode, FrameInputs, FrameResources, Gpu, Pass};
+use super::{Encode, FrameResources, Gpu, Pass, PassInputs};
 use std::ops::Range;
-use std::sync::Arc;
 
-use crate::render::clusters::{self, ClusterBuffer, ClusterView};
+use crate::render::clusters::{self, ClusterView};
 use crate::render::culling::{CullStats, Frustum, WorldBox, visible_runs};
-use crate::render::extract::{self, InstanceRaw, RenderScene};
-use crate::render::lights::LightBuffer;
-use crate::render::materials::MaterialBindings;
-use crate::render::meshes::MeshCache;
+use crate::render::extract::{self, RenderScene};
+use crate::render::scene_data::SceneData;
 use crate::render::util;
 pub use pipelines::{MeshPipelines, MeshVariant};
 
@@ -79,27 +74,11 @@ pub struct MeshPass {
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
-    /// Material uniforms and maps.
-    pub materials: MaterialBindings,
-    instance_buffer: wgpu::Buffer,
-    instance_capacity: usize,
-    meshes: MeshCache,
-    /// The lights every pipeline reads.
-    pub lights: LightBuffer,
-    /// Which bounded lights each cluster of the view lists.
-    pub clusters: ClusterBuffer,
+    /// The [`SceneData::generation`] the frame group was built for.
+    bound: u64,
     /// The cloud shadow map (sampled for the sun) and its sampler.
     shadow_map: wgpu::TextureView,
     shadow_sampler: wgpu::Sampler,
-    /// The shadow maps, their comparison sampler and uniform.
-    shadow_maps: ShadowBindings,
-    /// Instance data writes so far (tests check static scenes are not re-sent).
-    pub instance_uploads: u64,
-    /// Every instance's world box, for culling (this pass's and the shadow maps').
-    boxes: Arc<Vec<WorldBox>>,
-    /// The instances as uploaded (the shadow pass tells by them whether a spot light's
-    /// casters changed).
-    instance_data: Arc<Vec<InstanceRaw>>,
     /// This frame's camera view: the visible runs of instances, and where each batch's
     /// runs start in them (one more entry than batches).
     runs: Vec<Range<u32>>,
@@ -109,14 +88,10 @@ pub struct MeshPass {
 }
 
 impl MeshPass {
-    /// Builds the three pipelines (plain, vertex-coloured, textured) and empty buffers;
-    /// meshes are built on `meshes`' workers.
-    pub fn new(
-        device: &wgpu::Device,
-        (materials, meshes): (MaterialBindings, MeshCache),
-        (shadow_map, shadow_maps): (&wgpu::TextureView, &ShadowBindings),
-    ) -> Self {
-        let lights = LightBuffer::new(device, 16);
+    /// Builds the pipelines (depth, plain, vertex-coloured, textured) for `data`'s
+    /// materials, reading the cloud shadow map `shadow_map`.
+    pub fn new(device: &wgpu::Device, data: &SceneData, shadow_map: &wgpu::TextureView) -> Self {
+        let materials = &data.materials;
         let shader = crate::render::shaders::builtin_module(device, "mesh.wgsl");
         let cluster_entry = wgpu::BindGroupLayoutEntry {
             binding: 4,
@@ -184,10 +159,8 @@ impl MeshPass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let clusters = ClusterBuffer::new(device);
-        let shadow = (shadow_map, &shadow_sampler, shadow_maps);
-        let buffers = (&frame_buffer, &lights, &clusters);
-        let frame_group = Self::frame_group(device, &frame_layout, buffers, shadow);
+        let shadow = (shadow_map, &shadow_sampler);
+        let frame_group = Self::frame_group(device, &frame_layout, (&frame_buffer, data), shadow);
         Self {
             pipelines,
             calm_frames: 0,
@@ -197,24 +170,10 @@ impl MeshPass {
             frame_layout,
             frame_buffer,
             frame_group,
-            materials,
-            instance_buffer: util::writable_buffer(
-                device,
-                "instances",
-                0,
-                wgpu::BufferUsages::VERTEX,
-            ),
-            instance_capacity: 0,
-            meshes,
-            lights,
-            clusters,
+            bound: data.generation,
             shadow_map: shadow_map.clone(),
             shadow_sampler,
-            shadow_maps: shadow_maps.clone(),
-            instance_uploads: 0,
             stats: DrawStats::default(),
-            boxes: Arc::default(),
-            instance_data: Arc::default(),
             runs: Vec::new(),
             batch_runs: Vec::new(),
         }
@@ -223,9 +182,11 @@ impl MeshPass {
     fn frame_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        (frame, lights, clusters): (&wgpu::Buffer, &LightBuffer, &ClusterBuffer),
-        (shadow_map, shadow_sampler, maps): (&wgpu::TextureView, &wgpu::Sampler, &ShadowBindings),
+        (frame, data): (&wgpu::Buffer, &SceneData),
+        (shadow_map, shadow_sampler): (&wgpu::TextureView, &wgpu::Sampler),
     ) -> wgpu::BindGroup {
+        let (lights, clusters) = (&data.lights, &data.clusters);
+        let maps = data.shadow_maps.bindings();
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame group"),
             layout,
@@ -270,36 +231,26 @@ impl MeshPass {
         })
     }
 
-    fn rebind(&mut self, device: &wgpu::Device) {
-        let shadow = (&self.shadow_map, &self.shadow_sampler, &self.shadow_maps);
-        let buffers = (&self.frame_buffer, &self.lights, &self.clusters);
+    /// Builds the frame group again for `data`'s current textures and buffers.
+    fn rebind(&mut self, device: &wgpu::Device, data: &SceneData) {
+        let shadow = (&self.shadow_map, &self.shadow_sampler);
+        let buffers = (&self.frame_buffer, data);
         self.frame_group = Self::frame_group(device, &self.frame_layout, buffers, shadow);
-    }
-
-    /// Binds new shadow maps (the shadow pass resized them).
-    pub fn set_shadow_maps(&mut self, device: &wgpu::Device, maps: &ShadowBindings) {
-        self.shadow_maps = maps.clone();
-        self.rebind(device);
+        self.bound = data.generation;
     }
 
     /// Finds the runs of instances the camera sees, batch by batch (every instance with
     /// culling off).
-    fn cull(&mut self, scene: &RenderScene, view_proj: glam::Mat4) {
+    fn cull(&mut self, scene: &RenderScene, boxes: &[WorldBox], view_proj: glam::Mat4) {
         let frustum = scene.frustum_culling.then(|| Frustum::from_clip(view_proj));
         self.runs.clear();
         self.batch_runs.clear();
         for batch in &scene.batches {
             self.batch_runs.push(self.runs.len());
             let range = batch.first_instance..batch.first_instance + batch.count;
-            visible_runs(&self.boxes, range, frustum.as_ref(), &mut self.runs);
+            visible_runs(boxes, range, frustum.as_ref(), &mut self.runs);
         }
         self.batch_runs.push(self.runs.len());
-    }
-
-    /// Every instance's world box (the shadow pass culls its views with them) and the
-    /// instances themselves.
-    pub fn culling_data(&self) -> (Arc<Vec<WorldBox>>, Arc<Vec<InstanceRaw>>) {
-        (Arc::clone(&self.boxes), Arc::clone(&self.instance_data))
     }
 
     /// The runs of batch `index` the camera sees this frame.
@@ -310,64 +261,6 @@ impl MeshPass {
         }
     }
 
-    /// The batches that cast shadows, as draws of their meshes' positions, and the
-    /// instance buffer they index (meshes still loading are left out, as here).
-    pub fn caster_draws(&self, scene: &RenderScene) -> (Vec<CasterDraw>, wgpu::Buffer) {
-        let draws = scene
-            .batches
-            .iter()
-            .filter(|b| b.casts_shadow)
-            .filter_map(|b| {
-                let mesh = self.meshes.get(b.shape)?;
-                Some(CasterDraw {
-                    positions: mesh.positions.clone(),
-                    indices: mesh.indices.clone(),
-                    index_count: mesh.index_count,
-                    span: CasterSpan {
-                        shape: b.shape,
-                        triangles: mesh.index_count / 3,
-                        instances: b.first_instance..b.first_instance + b.count,
-                    },
-                })
-            })
-            .collect();
-        (draws, self.instance_buffer.clone())
-    }
-
-    /// Waits for the textures and meshes still loading and swaps them in, so the next
-    /// frame draws everything the scene asked for (offscreen renders; the window never
-    /// calls it).
-    pub fn wait_for_assets(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
-        self.materials.wait_for_assets(device, queue);
-        self.meshes.wait_for_assets(device);
-    }
-
-    /// Whether textures or meshes are still loading.
-    pub fn is_loading(&self) -> bool {
-        self.materials.is_loading() || self.meshes.is_loading()
-    }
-
-    fn upload_instances(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        instances: &[InstanceRaw],
-    ) {
-        if instances.len() > self.instance_capacity {
-            self.instance_capacity = instances.len().next_power_of_two();
-            self.instance_buffer = util::writable_buffer(
-                device,
-                "instances",
-                self.instance_capacity * std::mem::size_of::<InstanceRaw>(),
-                wgpu::BufferUsages::VERTEX,
-            );
-        }
-        if !instances.is_empty() {
-            queue.write_buffer(&self.instance_buffer, 0, bytemuck::cast_slice(instances));
-            self.instance_uploads += 1;
-        }
-    }
-
     /// The frame's uniform: camera, light counts and modes, the cloud shadow and the
     /// cluster grid of the last build.
     fn frame_uniform(
@@ -375,8 +268,9 @@ impl MeshPass {
         frame: &FrameResources,
         scene: &RenderScene,
         view: &ClusterView,
-        clustered: bool,
+        data: &SceneData,
     ) -> FrameUniform {
+        let clustered = data.clustered;
         let view_proj = extract::view_projection(&scene.camera, frame.aspect());
         let area = ShadowArea::of(scene);
         let sun = scene.clouds.params.sun_dir;
@@ -384,18 +278,18 @@ impl MeshPass {
             (sun.x / sun.y.max(0.01)) as f32,
             (sun.z / sun.y.max(0.01)) as f32,
         ];
-        let order = self.lights.order();
+        let order = data.lights.order();
         let sun_slot = scene.sun_index.filter(|_| area.enabled);
         let sun_slot = sun_slot.and_then(|i| order.slot_of(i));
         // Lists over their budget are empty: every light is computed then.
-        let lists = self.clusters.lists();
+        let lists = data.clusters.lists();
         let use_lists = clustered && !lists.overflowed();
         let slicing = lists.slicing();
         FrameUniform {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: scene.camera.position.extend(1.0).to_array(),
             counts: [
-                self.lights.count(),
+                data.lights.count(),
                 scene.toggles,
                 scene.parallax_steps,
                 sun_slot.unwrap_or(u32::MAX),
@@ -444,44 +338,18 @@ impl Pass for MeshPass {
         "scene"
     }
 
-    /// Uploads what changed: camera always, lights/materials/instances on change,
-    /// textures and meshes the workers have finished; asks for meshes the first time a
-    /// batch needs them. Never waits for a load.
-    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &FrameInputs<'_>) {
-        let (device, queue, scene) = (gpu.device, gpu.queue, inputs.scene);
-        self.materials.poll(device, queue);
-        self.meshes.poll(device);
-        let mut rebind = self
-            .lights
-            .upload(device, queue, &scene.lights, scene.lights_changed);
+    /// Writes the camera's uniform, rebinds what [`SceneData`] replaced, culls the
+    /// instances to the view and picks the pipelines' variant.
+    fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &PassInputs<'_>) {
+        let (device, queue, scene, data) = (gpu.device, gpu.queue, inputs.scene, inputs.data);
+        if data.generation != self.bound {
+            self.rebind(device, data);
+        }
         let view = ClusterView::new(&scene.camera, frame.aspect());
-        let clustered = scene.clustered && !self.lights.order().bounds().is_empty();
-        if clustered {
-            let order = self.lights.order();
-            rebind |= self
-                .clusters
-                .update((device, queue), &view, order, scene.lights_changed);
-        } else {
-            self.clusters.invalidate();
-        }
-        if rebind {
-            self.rebind(device);
-        }
-        let uniform = self.frame_uniform(frame, scene, &view, clustered);
+        let uniform = self.frame_uniform(frame, scene, &view, data);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
-        if scene.materials_changed {
-            self.materials.upload(device, queue, &scene.materials);
-        }
-        if scene.instances_changed {
-            self.upload_instances(device, queue, &scene.instances);
-            self.boxes = Arc::new(WorldBox::all(&scene.batches, &scene.instances));
-            self.instance_data = Arc::new(scene.instances.clone());
-        }
         let view_proj = extract::view_projection(&scene.camera, frame.aspect());
-        self.cull(scene, view_proj);
-        for batch in &scene.batches {
-            self.meshes.ensure(device, batch.shape, batch.kind);
-        }
+        self.cull(scene, &data.instances.boxes, view_proj);
         let variant = self
             .pipelines
             .variant
@@ -489,7 +357,7 @@ impl Pass for MeshPass {
         self.specialise(device, variant);
     }
 
-    fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &FrameInputs<'_>) {
+    fn encode(&mut self, ctx: &mut Encode<'_>, inputs: &PassInputs<'_>) {
         let frame = ctx.frame;
         // As built: lit pipelines made for a prepass draw nothing without one.
         let prepass = self.pipelines.prepass;
@@ -506,12 +374,12 @@ impl Pass for MeshPass {
         if prepass {
             let mut pass =
                 ctx.render_pass_into("depth prepass", &[], Some(depth(clear)), (true, false));
-            self.draw_depth(&mut pass, inputs.scene);
+            self.draw_depth(&mut pass, inputs);
         }
         let load = if prepass { wgpu::LoadOp::Load } else { clear };
         let color = super::color_attachment(&frame.hdr.view, Some(CLEAR_COLOR));
         let mut pass = ctx.render_pass("scene pass", color, Some(depth(load)), (!prepass, true));
-        self.stats = self.draw(&mut pass, inputs.scene);
+        self.stats = self.draw(&mut pass, inputs);
     }
 
     fn reload_shader(
