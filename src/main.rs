@@ -97,7 +97,7 @@ enum BenchSuite {
     Physics(vidda::bench::physics::PhysicsBenchArgs),
     /// Parallax-occlusion mapping: cost per pixel and error against 256 steps.
     Parallax(vidda::bench::parallax::ParallaxBenchArgs),
-    /// Bloom: the mip chain against the seed's Gaussian, radius and frame share.
+    /// Bloom: the mip chain against two Gaussians of its radius: time, PSF error, energy.
     Bloom(vidda::bench::bloom::BloomBenchArgs),
     /// Clouds: pass time against error per step count and resolution, noise times.
     Clouds(vidda::bench::clouds::CloudBenchArgs),

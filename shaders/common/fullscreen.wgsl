@@ -1,8 +1,8 @@
 // The vertex shader of every pass that draws one triangle over its whole target
-// (bloom, cloud shadows, clouds, tonemap, the seed's bloom): vertices 0, 1, 2 land on
-// (-1,-1), (3,-1), (-1,3), which covers the screen, with no vertex buffer. `uv` is the
-// texture coordinate, (0, 0) at the top left; a fragment shader that needs only the
-// pixel reads `@builtin(position)` and leaves `uv` alone.
+// (bloom, cloud shadows, clouds, tonemap, and the bloom bench's seed and Gaussian):
+// vertices 0, 1, 2 land on (-1,-1), (3,-1), (-1,3), which covers the screen, with no
+// vertex buffer. `uv` is the texture coordinate, (0, 0) at the top left; a fragment
+// shader that needs only the pixel reads `@builtin(position)` and leaves `uv` alone.
 
 struct Fullscreen {
     @builtin(position) clip: vec4<f32>,

@@ -1,9 +1,13 @@
 //! `vidda bench …` suites: a table for people, JSON for scripts.
 
 pub mod bloom;
+pub mod bloom_error;
+mod bloom_gpu;
+pub mod bloom_table;
 pub mod broad;
 pub mod clouds;
 pub mod frame;
+pub mod gauss_bloom;
 pub mod harness;
 pub mod headline;
 pub mod lights;

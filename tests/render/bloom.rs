@@ -1,11 +1,16 @@
 //! Bloom at any output size: every HDR texel reaches the chain, so a point adds the
 //! same light wherever it is; smooth light above the threshold is kept at 320x180 and
-//! at 4K alike; a +inf texel glows instead of punching a hole.
+//! at 4K alike; a +inf texel glows instead of punching a hole. The bloom bench's
+//! linear-sampled Gaussian reaches the radius it is built for.
 //!
 //! "Added light" here is Σ over all pixels and channels of (HDR after bloom − HDR
 //! before), in f64: the composite adds the chain onto the HDR image, so this is the
 //! light the bloom put into the frame.
 
+use vidda::bench::bloom_error::{
+    self, R50_PER_SIGMA, gaussian_image, l1_distance, light_above_threshold, r50,
+};
+use vidda::bench::gauss_bloom::GaussBloom;
 use vidda::render::Gpu;
 use vidda::render::extract::{BloomParams, RenderScene};
 use vidda::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
@@ -193,4 +198,48 @@ fn an_inf_texel_in_a_glow_is_bright_not_a_hole() {
             "{w}x{h}: the +inf texel itself is {centre:?}"
         );
     }
+}
+
+/// The bloom bench's alternative, built for an r50 of 8 px in a 64x64 frame (σ 6.8 px,
+/// a reduction by 2), reaches it within 5 % by the bench's own point measurement (one
+/// pixel of 1000 in the middle), keeps the point's light above the threshold within
+/// 1 % and stays close to a Gaussian of the r50 it reached.
+#[test]
+fn the_bench_gaussian_reaches_the_r50_it_is_built_for() {
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let (w, h) = (64u32, 64u32);
+    let frame = FrameResources::new(&gpu.device, w, h);
+    let target = 8.0;
+    let curve = (1.5, 0.5);
+    let gauss = GaussBloom::new(
+        &gpu.device,
+        &gpu.queue,
+        &frame,
+        curve,
+        target / R50_PER_SIGMA,
+    );
+    assert_eq!(gauss.plan().factor, 2, "{:?}", gauss.plan());
+    let mut input = vec![[0.0f32; 3]; (w * h) as usize];
+    input[((h / 2) * w + w / 2) as usize] = [1000.0; 3];
+    write_hdr(&gpu.queue, &frame.hdr.texture, &input);
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    gauss.encode(&mut encoder, &frame, None);
+    gpu.queue.submit([encoder.finish()]);
+    let after = read_hdr(&gpu.device, &gpu.queue, &frame.hdr.texture).expect("read HDR");
+    let added = bloom_error::added_light(&after, &input);
+    let centre = (f64::from(w / 2) + 0.5, f64::from(h / 2) + 0.5);
+    let got = r50(&added, w, centre);
+    let above = light_above_threshold(&input, 1.5, 0.5);
+    let energy = added.iter().sum::<f64>() / above;
+    let l1 = l1_distance(&added, &gaussian_image((w, h), centre, got / R50_PER_SIGMA));
+    eprintln!("r50 {got:.2} px for {target}, energy {energy:.4}, PSF L1 {l1:.4}");
+    assert!(
+        (got / target - 1.0).abs() < 0.05,
+        "r50 {got:.2} px, built for {target}"
+    );
+    assert!(
+        (energy - 1.0).abs() < 0.01,
+        "added {energy:.4} of the light"
+    );
+    assert!(l1 < 0.05, "PSF L1 {l1:.4} from a Gaussian of its r50");
 }

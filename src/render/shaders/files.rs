@@ -7,13 +7,17 @@ use std::path::{Path, PathBuf};
 
 /// Every file of `shaders/`, top-level shaders and their parts, as compiled in. The
 /// test below keeps it equal to the folder, so a new part cannot be left out.
-const BUILTIN: [(&str, &str); 16] = [
+const BUILTIN: [(&str, &str); 17] = [
     ("bloom.wgsl", include_str!("../../../shaders/bloom.wgsl")),
     (
         "cloud_shadow.wgsl",
         include_str!("../../../shaders/cloud_shadow.wgsl"),
     ),
     ("clouds.wgsl", include_str!("../../../shaders/clouds.wgsl")),
+    (
+        "gauss_bloom.wgsl",
+        include_str!("../../../shaders/gauss_bloom.wgsl"),
+    ),
     ("mesh.wgsl", include_str!("../../../shaders/mesh.wgsl")),
     (
         "seed_bloom.wgsl",
