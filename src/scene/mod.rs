@@ -568,7 +568,11 @@ mod tests {
         assert_eq!(players, 1);
         // Resources are entities too: count the scene's own.
         let spawned = world.query::<&SceneEntity>().iter(&world).count();
-        assert_eq!(spawned, scene.entities.len() + 1, "every entity and one player");
+        assert_eq!(
+            spawned,
+            scene.entities.len() + 1,
+            "every entity and one player"
+        );
         assert_eq!(world.resource::<Materials>().len(), scene.materials.len());
     }
 }

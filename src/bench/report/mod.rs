@@ -80,7 +80,7 @@ fn suites(args: &AllArgs) -> Vec<Suite> {
         ),
         plain(
             "bloom",
-            "The bloom mip chain against the seed's Gaussian: glow radius, energy, frame share.",
+            "The bloom mip chain against the seed's Gaussian and a linear-sampled Gaussian at the same glow radius: time, point-spread error, energy, frame share.",
         ),
         plain(
             "clouds",
