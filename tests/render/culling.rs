@@ -217,3 +217,31 @@ fn a_spot_map_is_drawn_again_only_when_its_light_or_a_caster_in_its_cone_changed
     );
     assert_eq!(shots.frame().0, 0, "and kept after that");
 }
+
+#[test]
+fn a_change_to_one_settings_group_leaves_the_others_work_alone() {
+    let mut shots = SpotShots::new();
+    shots.frame();
+    shots.frame();
+    let uploads = shots.offscreen.driver.renderer.upload_counts();
+    // Image, clouds and overlay settings: none of them is about lights, instances or
+    // what a spot light's map holds.
+    {
+        let mut settings = shots.world().resource_mut::<Settings>();
+        settings.exposure *= 1.5;
+        settings.cloud_range *= 0.5;
+        settings.bloom_intensity *= 2.0;
+        settings.hud = !settings.hud;
+    }
+    let (draws, _) = shots.frame();
+    assert_eq!(draws, 0, "the spot map is kept");
+    assert_eq!(
+        shots.offscreen.driver.renderer.upload_counts(),
+        uploads,
+        "no light or instance upload"
+    );
+    // The shadow group's map size is about the maps: a new texture, drawn again.
+    let size = shots.world().resource::<Settings>().shadow_resolution;
+    shots.world().resource_mut::<Settings>().shadow_resolution = size / 2.0;
+    assert!(shots.frame().0 > 0, "a new map size draws the map again");
+}

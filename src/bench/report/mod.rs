@@ -174,7 +174,11 @@ fn header() -> String {
 }
 
 /// What one suite's run gave: its section and its headline (if its JSON had one).
-fn run_one(suite: &Suite, scratch: &Path, plots_dir: &Path) -> (String, Option<Headline>, bool) {
+fn run_one(
+    suite: &Suite,
+    (scratch, plots_dir): (&Path, &Path),
+    build: &str,
+) -> (String, Option<Headline>, bool) {
     eprintln!("== vidda bench {} ==", suite.name);
     let json_path = scratch.join(format!("{}.json", suite.name));
     let (started, load_before, started_at) = (std::time::Instant::now(), load(), unix_now());
@@ -185,7 +189,7 @@ fn run_one(suite: &Suite, scratch: &Path, plots_dir: &Path) -> (String, Option<H
         .unwrap_or(Value::Null);
     let stamp = Stamp {
         started: started_at,
-        commit: commit(),
+        commit: build.to_string(),
         machine: machine(),
         adapter: text(&json, "adapter"),
         seconds: started.elapsed().as_secs_f64(),
@@ -236,12 +240,15 @@ pub fn run(args: &AllArgs) -> Result<(), RunError> {
             names.join(", ")
         )));
     }
+    // Read once, before the first suite: the run rewrites tracked files (the plots),
+    // which must not read as local changes of the build that ran.
+    let build = commit();
     let (mut sections, mut headlines, mut failed) = (Vec::new(), Vec::new(), Vec::new());
     for suite in all
         .iter()
         .filter(|s| args.only.is_empty() || args.only.iter().any(|o| o == s.name))
     {
-        let (section, headline, ok) = run_one(suite, scratch.path(), &plots_dir);
+        let (section, headline, ok) = run_one(suite, (scratch.path(), &plots_dir), &build);
         sections.push(section);
         if !ok {
             failed.push(suite.name);
