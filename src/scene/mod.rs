@@ -4,6 +4,7 @@
 
 mod builtin;
 mod capture;
+pub mod edit;
 pub mod file;
 mod respawn;
 
