@@ -296,7 +296,12 @@ impl Session {
         if let Some(script) = &opts.input {
             script.apply(frame, &mut self.driver.game.input_mut());
         }
-        report.fixed_steps += self.driver.step(opts.dt).fixed_steps as u64;
+        // A recording's own frame times, where it has them.
+        let dt = opts
+            .input
+            .as_ref()
+            .map_or(opts.dt, |s| s.dt_of(frame, opts.dt));
+        report.fixed_steps += self.driver.step(dt).fixed_steps as u64;
         samples.simulation.push(ms(start));
 
         let t = Instant::now();

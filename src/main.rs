@@ -66,9 +66,10 @@ struct RenderArgs {
     /// Output size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     size: (u32, u32),
-    /// Frames to simulate and draw (at least 1).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    frames: u32,
+    /// Frames to simulate and draw (at least 1; default 1, or all of a recording's
+    /// frames when the input script has their times).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    frames: Option<u32>,
     /// Where to write the PNG.
     #[arg(long, default_value = "shot.png")]
     out: PathBuf,
@@ -197,10 +198,14 @@ fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError
         Some(path) => Some(InputScript::load(path).map_err(RunError::Usage)?),
         None => None,
     };
+    // A recording plays to its end unless --frames says otherwise.
+    let recorded = input
+        .as_ref()
+        .map_or(0, |s: &InputScript| s.dts.len() as u32);
     let opts = RenderOptions {
         width: args.size.0,
         height: args.size.1,
-        frames: args.frames,
+        frames: args.frames.unwrap_or(recorded.max(1)),
         dt: args.dt,
         scene: scene_from(scene)?,
         input,

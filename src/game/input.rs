@@ -145,6 +145,10 @@ pub enum ScriptEvent {
 pub struct InputScript {
     /// The events, in any order.
     pub events: Vec<ScriptEvent>,
+    /// Each frame's simulated seconds, as recorded (empty: every frame takes `--dt`).
+    /// A script with them plays to their end unless `--frames` says otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dts: Vec<f64>,
 }
 
 impl InputScript {
@@ -170,7 +174,22 @@ impl InputScript {
                 _ => {}
             }
         }
+        if let Some(i) = script.dts.iter().position(|dt| {
+            !(dt.is_finite() && *dt >= 0.0 && *dt <= crate::game::time::FixedTime::MAX_BACKLOG)
+        }) {
+            return Err(format!(
+                "dts: frame {i} takes {} s (each must be 0..={} s)",
+                script.dts[i],
+                crate::game::time::FixedTime::MAX_BACKLOG
+            ));
+        }
         Ok(script)
+    }
+
+    /// The seconds frame `frame` simulates: the recorded time, or `default` beyond
+    /// the recording or without one.
+    pub fn dt_of(&self, frame: u32, default: f64) -> f64 {
+        self.dts.get(frame as usize).copied().unwrap_or(default)
     }
 
     /// Reads and parses a script file; errors name the file.

@@ -5,6 +5,7 @@ pub mod input;
 pub mod materials;
 pub mod physics;
 pub mod player;
+pub mod record;
 pub mod schedule;
 pub mod settings;
 pub mod systems;

@@ -77,3 +77,93 @@ fn the_cli_replays_the_same_script() {
         "CLI and library agree"
     );
 }
+
+/// A recorded play: W held throughout, a jump, a turn, frame times that change.
+fn recorded_play() -> (vidda::game::record::Recorder, Vec<(bool, bool, f32, f64)>) {
+    use vidda::game::Key;
+    let mut recorder = vidda::game::record::Recorder::new([]);
+    let mut play = Vec::new();
+    for frame in 0..90u32 {
+        let (press_w, jump) = (frame == 0, frame == 30);
+        let turn = if (40..50).contains(&frame) { 12.0 } else { 0.0 };
+        let dt = [1.0 / 30.0, 1.0 / 144.0, 1.0 / 60.0][frame as usize % 3];
+        if press_w {
+            recorder.press(Key::W);
+        }
+        if jump {
+            recorder.press(Key::Space);
+            recorder.release(Key::Space);
+        }
+        recorder.mouse(glam::Vec2::new(turn, 0.0));
+        recorder.end_frame(dt);
+        play.push((press_w, jump, turn, dt));
+    }
+    (recorder, play)
+}
+
+#[test]
+fn a_recording_plays_to_its_end_with_its_own_frame_times() {
+    use vidda::game::{Body, Game, Key};
+    let (recorder, play) = recorded_play();
+    let scratch = tempfile::tempdir().expect("temporary folder");
+    let file = scratch.path().join("rec.ron");
+    let text = ron::to_string(&recorder.finish()).expect("written");
+    std::fs::write(&file, text).expect("the recording");
+    // The same play lived through the game itself, no renderer.
+    let mut game = Game::new(Settings::default());
+    vidda::scene::spawn_scene(&mut game.world, &default_scene()).expect("scene");
+    for &(press_w, jump, turn, dt) in &play {
+        let mut input = game.input_mut();
+        input.cursor_grabbed = true;
+        if press_w {
+            input.press(Key::W);
+        }
+        if jump {
+            input.press(Key::Space);
+            input.release(Key::Space);
+        }
+        input.add_mouse_delta(glam::Vec2::new(turn, 0.0));
+        drop(input);
+        game.frame(dt);
+    }
+    let lived = *game
+        .world
+        .query::<&Body>()
+        .single(&game.world)
+        .expect("a player");
+    let replay = |n: u32| {
+        let report = scratch.path().join(format!("report{n}.json"));
+        let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
+            .args(["render", "--size", "8x8", "--input", file.to_str().unwrap()])
+            .args(["--out", scratch.path().join("rec.png").to_str().unwrap()])
+            .args(["--report", report.to_str().unwrap()])
+            .output()
+            .expect("run vidda");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("JSON");
+        assert_eq!(json["frames"], 90, "no --frames: the whole recording");
+        json["player"].clone()
+    };
+    let (first, second) = (replay(1), replay(2));
+    assert_eq!(
+        first.to_string(),
+        second.to_string(),
+        "the same bytes twice"
+    );
+    for axis in 0..3 {
+        let replayed = first["position"][axis].as_f64().expect("a coordinate");
+        assert!(
+            (replayed - lived.position[axis]).abs() < 1e-9,
+            "axis {axis}: replayed {replayed}, lived {}",
+            lived.position[axis]
+        );
+    }
+    let spawn = default_scene().spawn.as_dvec3();
+    let walked = (lived.position - spawn).length();
+    assert!(walked > 1.0, "the play walked {walked} m");
+}

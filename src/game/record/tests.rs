@@ -1,0 +1,144 @@
+use glam::Vec3;
+
+use super::*;
+use crate::game::input::Input;
+use crate::game::{Body, Game, Hitbox, Look, Settings, Transform, player_bundle};
+
+const KEYS: [Key; 5] = [Key::W, Key::A, Key::D, Key::Space, Key::E];
+
+/// A small deterministic generator (the same stream on every run).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        (self.0 >> 33) as u32
+    }
+
+    fn below(&mut self, n: u32) -> u32 {
+        self.next() % n
+    }
+}
+
+/// One frame of play: key changes in order, mouse motion, dt.
+type Frame = (Vec<(Key, bool)>, Vec2, f64);
+
+/// `frames` frames of random play: per key at most one change a frame, or a tap.
+fn random_play(frames: u32, seed: u64) -> Vec<Frame> {
+    let mut rng = Lcg(seed);
+    let mut held = std::collections::BTreeSet::new();
+    (0..frames)
+        .map(|_| {
+            let mut changes = Vec::new();
+            for key in KEYS {
+                match rng.below(12) {
+                    0 if held.insert(key) => changes.push((key, true)),
+                    1 if held.remove(&key) => changes.push((key, false)),
+                    2 if !held.contains(&key) => {
+                        changes.push((key, true));
+                        changes.push((key, false));
+                    }
+                    _ => {}
+                }
+            }
+            let mouse = if rng.below(3) == 0 {
+                Vec2::new(rng.below(41) as f32 - 20.0, rng.below(21) as f32 - 10.0)
+            } else {
+                Vec2::ZERO
+            };
+            let dt = [1.0 / 144.0, 1.0 / 60.0, 1.0 / 30.0, 0.05][rng.below(4) as usize];
+            (changes, mouse, dt)
+        })
+        .collect()
+}
+
+fn feed(input: &mut Input, (changes, mouse, _): &Frame) {
+    for &(key, down) in changes {
+        if down {
+            input.press(key)
+        } else {
+            input.release(key)
+        }
+    }
+    input.add_mouse_delta(*mouse);
+}
+
+fn record(play: &[Frame]) -> InputScript {
+    let mut recorder = Recorder::new([]);
+    for (changes, mouse, dt) in play {
+        for &(key, down) in changes {
+            if down {
+                recorder.press(key)
+            } else {
+                recorder.release(key)
+            }
+        }
+        recorder.mouse(*mouse);
+        recorder.end_frame(*dt);
+    }
+    assert_eq!(recorder.frames() as usize, play.len());
+    recorder.finish()
+}
+
+#[test]
+fn a_recording_replays_every_frame_s_input_exactly() {
+    let play = random_play(600, 7);
+    let script = record(&play);
+    // Through RON and back, as a file would be.
+    let text = ron::to_string(&script).expect("written");
+    let script = InputScript::parse(&text).expect("the recording parses");
+    let (mut lived, mut replayed) = (Input::default(), Input::default());
+    for (frame, played) in play.iter().enumerate() {
+        feed(&mut lived, played);
+        script.apply(frame as u32, &mut replayed);
+        assert_eq!(replayed, lived, "frame {frame}");
+        assert_eq!(script.dt_of(frame as u32, 0.0), played.2);
+        lived.clear_frame_events();
+        replayed.clear_frame_events();
+    }
+}
+
+#[test]
+fn a_replayed_game_ends_where_the_played_one_did() {
+    let play = random_play(900, 11);
+    let script = record(&play);
+    let run = |frames: &mut dyn FnMut(u32, &mut Game) -> f64| {
+        let mut game = Game::new(Settings::default());
+        let floor = Transform::from_translation(Vec3::new(0.0, -0.5, 0.0))
+            .with_scale(Vec3::new(40.0, 1.0, 40.0));
+        game.world.spawn((
+            floor,
+            Hitbox {
+                scale: Vec3::ONE,
+                solid: true,
+            },
+        ));
+        game.world
+            .spawn(player_bundle(Vec3::new(0.0, 0.0, 0.0), 0.0, 0.0));
+        for frame in 0..play.len() as u32 {
+            game.input_mut().cursor_grabbed = true;
+            let dt = frames(frame, &mut game);
+            game.frame(dt);
+        }
+        let mut q = game.world.query::<(&Body, &Look)>();
+        let (body, look) = q.single(&game.world).expect("one player");
+        (*body, *look)
+    };
+    let lived = run(&mut |frame, game| {
+        let played = &play[frame as usize];
+        feed(&mut game.input_mut(), played);
+        played.2
+    });
+    let replayed = run(&mut |frame, game| {
+        script.apply(frame, &mut game.input_mut());
+        script.dt_of(frame, 1.0 / 60.0)
+    });
+    assert!(
+        lived.0.position.length() > 1.0 && lived.1.yaw != 0.0,
+        "the play walked and looked: {lived:?}"
+    );
+    assert_eq!(replayed, lived, "the same body (f64) and look, bit for bit");
+}
