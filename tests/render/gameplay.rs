@@ -113,17 +113,18 @@ fn a_recording_plays_to_its_end_with_its_own_frame_times() {
     let mut game = Game::new(Settings::default());
     vidda::scene::spawn_scene(&mut game.world, &default_scene()).expect("scene");
     for &(press_w, jump, turn, dt) in &play {
-        let mut input = game.input_mut();
-        input.cursor_grabbed = true;
-        if press_w {
-            input.press(Key::W);
+        {
+            let mut input = game.input_mut();
+            input.cursor_grabbed = true;
+            if press_w {
+                input.press(Key::W);
+            }
+            if jump {
+                input.press(Key::Space);
+                input.release(Key::Space);
+            }
+            input.add_mouse_delta(glam::Vec2::new(turn, 0.0));
         }
-        if jump {
-            input.press(Key::Space);
-            input.release(Key::Space);
-        }
-        input.add_mouse_delta(glam::Vec2::new(turn, 0.0));
-        drop(input);
         game.frame(dt);
     }
     let lived = *game
