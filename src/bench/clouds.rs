@@ -2,6 +2,8 @@
 //! resolutions, against the f64 model marched with 2048 steps; noise generation and
 //! cache load times; and the cloud pass's share of a whole frame.
 
+mod print;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -21,6 +23,7 @@ use crate::headless::{self, RenderOptions, RunError, Stat};
 use crate::render::Gpu;
 use crate::render::extract::{CameraView, CloudFrame, view_projection};
 use crate::scene::{FLOOR_MATERIAL, SceneDesc, default_scene, spawn_scene};
+use print::print_report;
 
 /// Frames of the temporal rows: every pixel marched eight times over.
 const TEMPORAL_FRAMES: u32 = 128;
@@ -516,55 +519,4 @@ fn default_frame(size: (u32, u32), frames: u32) -> Result<(f64, Vec<(String, f64
         .map(|(k, v)| (k.clone(), v.median))
         .collect();
     Ok((frame.cpu_ms.frame_total.median, passes))
-}
-
-fn print_report(report: &CloudReport, frames: u32) {
-    println!(
-        "\n| steps | resolution | cloud pass GPU ms | min–max | RMSE, % of mean cloud luminance |"
-    );
-    println!("| --- | --- | --- | --- | --- |");
-    for r in &report.rows {
-        println!(
-            "| {} | {} | {:.1} | {:.1}–{:.1} | {:.2} |",
-            r.steps, r.resolution, r.gpu_ms, r.gpu_spread.min, r.gpu_spread.max, r.rmse_percent
-        );
-    }
-    println!(
-        "\n{}x{} on {}, open sky 25° up, {} light steps; GPU timestamps, median of {frames} \
-         blocks after a warm-up round, a block being one frame of every row in an order \
-         that rotates block by block (the temporal rows then draw untimed frames up to \
-         {TEMPORAL_FRAMES}); error of {} sample pixels (one per cell of a \
-         {SAMPLE_COLUMNS} × {SAMPLE_ROWS} grid) against the f64 model marched with 2048 steps and \
-         64 towards the sun (no jitter, no early exit), composited over the same sky.",
-        report.size[0],
-        report.size[1],
-        report.adapter,
-        report.light_steps,
-        SAMPLE_COLUMNS * SAMPLE_ROWS
-    );
-    if report.frame_passes.is_empty() {
-        return;
-    }
-    println!(
-        "Noise 128³ + 32³: generated in {:.0} ms (median of 3), loaded from the cache in {:.1} ms (median of 5).",
-        report.noise_generate_ms, report.noise_cached_ms
-    );
-    let total: f64 = report.frame_passes.iter().map(|p| p.1).sum();
-    let clouds = report
-        .frame_passes
-        .iter()
-        .find(|p| p.0 == "clouds")
-        .map_or(0.0, |p| p.1);
-    println!(
-        "Default scene with clouds, bloom and HUD: frame {:.1} ms; clouds {:.1} ms = {:.0} % of GPU pass time ({}).",
-        report.frame_ms,
-        clouds,
-        100.0 * clouds / total.max(1e-9),
-        report
-            .frame_passes
-            .iter()
-            .map(|(n, ms)| format!("{n} {ms:.1}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
 }
