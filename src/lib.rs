@@ -9,6 +9,7 @@ pub mod app;
 pub mod bench;
 pub mod clouds;
 pub mod config;
+pub mod editor;
 pub mod frame;
 pub mod fs;
 pub mod game;

@@ -20,7 +20,7 @@ use crate::render::passes::bloom::BloomPass;
 use crate::render::passes::{
     Encode, FrameResources, Gpu as PassGpu, HDR_FORMAT, Pass, PassInputs, Target,
 };
-use crate::render::scene_data::SceneData;
+use crate::render::scene_gpu::SceneGpu;
 use crate::render::timing::GpuTimer;
 use crate::scene::{default_scene, spawn_scene};
 
@@ -86,7 +86,7 @@ pub(super) struct Bench {
     timer: GpuTimer,
     scene: RenderScene,
     /// Empty: bloom reads none of it.
-    data: SceneData,
+    data: SceneGpu,
     inputs: [Target; 2],
     pixels: [Vec<[f32; 3]>; 2],
 }
@@ -124,7 +124,7 @@ impl Bench {
         };
         Ok(Self {
             target: OffscreenTarget::new(&gpu.device, 1, 1),
-            data: SceneData::new(&gpu),
+            data: SceneGpu::new(&gpu),
             gpu,
             frame,
             timer,

@@ -187,19 +187,6 @@ pub struct GaussBloom {
     _params: wgpu::Buffer,
 }
 
-const ADDITIVE: wgpu::BlendState = wgpu::BlendState {
-    color: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    },
-    alpha: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    },
-};
-
 impl GaussBloom {
     /// Builds the alternative for `frame`'s size whose response has σ `sigma` px per
     /// axis, with the chain's bright-pass curve.
@@ -293,7 +280,7 @@ impl GaussBloom {
             pipeline("fs_down_y", None),
             pipeline("fs_blur_x", None),
             pipeline("fs_blur_y", None),
-            pipeline("fs_composite", Some(ADDITIVE)),
+            pipeline("fs_composite", Some(util::ADDITIVE)),
         ]
     }
 

@@ -448,15 +448,23 @@ fn headline(rows: &[ShadowRow], base: &Settings, share: &Spread) -> Headline {
         || "the default map was not among the rows".to_string(),
         |r| {
             let (sun, spot) = (&r.mistakes.sun, &r.mistakes.spot);
+            // Pixel counts beside the shares: a class with few pixels says little.
+            let class = |c: &ClassShares| {
+                format!(
+                    "{:.2} % of {} px in shadow, {:.2} % of {} at edges",
+                    c.shadowed_wrong_percent,
+                    c.classes.shadowed.pixels,
+                    c.edge_wrong_percent,
+                    c.classes.edge.pixels
+                )
+            };
             format!(
-                "{}², {} tap(s) (default): sun {:.2} % wrong in shadow, {:.2} % at edges; \
-                 spot {:.2} % / {:.2} %; shadows take {:.1} % of the frame",
+                "{}², {} tap(s) (default): sun wrong {}; spot wrong {}; shadows take {:.1} % \
+                 of the frame",
                 r.resolution,
                 r.pcf,
-                sun.shadowed_wrong_percent,
-                sun.edge_wrong_percent,
-                spot.shadowed_wrong_percent,
-                spot.edge_wrong_percent,
+                class(sun),
+                class(spot),
                 share.median
             )
         },

@@ -1,6 +1,6 @@
 //! Everything GPU. The world reaches it only through [`extract::RenderScene`].
 //!
-//! A frame is [`Renderer::prepare`] — the scene's GPU data ([`scene_data::SceneData`])
+//! A frame is [`Renderer::prepare`] — the scene's GPU data ([`scene_gpu::SceneGpu`])
 //! uploads what changed, then each pass prepares; offscreen renders then call
 //! [`Renderer::wait_for_assets`] — then [`Renderer::encode`], which records the passes
 //! of `Passes::in_order` — cloud shadows, shadows, scene, sky, clouds, bloom, tonemap,
@@ -18,7 +18,7 @@ pub mod materials;
 pub mod meshes;
 pub mod offscreen;
 pub mod passes;
-pub mod scene_data;
+pub mod scene_gpu;
 pub mod shaders;
 pub mod shadow_maps;
 pub mod shadows;
@@ -44,7 +44,7 @@ use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
 use passes::ui::UiPass;
 use passes::{NewShader, Pass};
-use scene_data::SceneData;
+use scene_gpu::SceneGpu;
 use shaders::{Builtin, Folder, ShaderError, ShaderFiles};
 use timing::GpuTimer;
 
@@ -109,7 +109,7 @@ pub struct Renderer {
     frame: FrameResources,
     /// Meshes, materials, instances, lights, clusters, shadow maps: what the passes
     /// share, prepared before them.
-    data: SceneData,
+    data: SceneGpu,
     passes: Passes,
     timer: Option<GpuTimer>,
     /// The files each of [`RELOADABLE_SHADERS`] was last composed from (or looked
@@ -124,7 +124,7 @@ impl Renderer {
         let frame = FrameResources::new(&device, width, height);
         let assets = crate::scene::assets_dir();
         // Textures decode and meshes build on its workers, off the render thread.
-        let data = SceneData::new(gpu);
+        let data = SceneGpu::new(gpu);
         let (noise, load) = crate::clouds::shared_noise();
         let clouds = CloudPass::new(&device, &gpu.queue, &frame, (&noise, load));
         let cloud_shadow = CloudShadowPass::new(&device, clouds.base_noise());

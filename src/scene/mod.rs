@@ -4,7 +4,6 @@
 
 mod builtin;
 mod capture;
-pub mod edit;
 pub mod file;
 mod respawn;
 

@@ -16,7 +16,7 @@ use vidda::render::extract::{BloomParams, RenderScene};
 use vidda::render::offscreen::{OffscreenTarget, read_hdr, write_hdr};
 use vidda::render::passes::bloom::BloomPass;
 use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
-use vidda::render::scene_data::SceneData;
+use vidda::render::scene_gpu::SceneGpu;
 
 use crate::post::{blob, bright_pass};
 
@@ -53,7 +53,7 @@ impl BloomOnly {
             bloom: params,
             ..Default::default()
         };
-        let data = SceneData::new(&self.gpu);
+        let data = SceneGpu::new(&self.gpu);
         let inputs = PassInputs {
             scene: &scene,
             ui: None,

@@ -28,6 +28,27 @@ fn after(frames: u32) -> ([f64; 3], bool) {
     (report.player.position, report.player.grounded)
 }
 
+/// `vidda render --size 8x8` with `args`, its image and report named `name` in `dir`;
+/// the report.
+fn cli_report(dir: &std::path::Path, args: &[&str], name: &str) -> serde_json::Value {
+    let report = dir.join(format!("{name}.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
+        .args(["render", "--size", "8x8"])
+        .args(args)
+        .arg("--out")
+        .arg(dir.join(format!("{name}.png")))
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .expect("run vidda");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("JSON")
+}
+
 #[test]
 fn walks_into_the_wall_jumps_on_and_falls_off() {
     // The wall spans x −4.2..−3.8 (1 m tall); the player is 0.6 m wide, skin 1 cm.
@@ -52,23 +73,11 @@ fn walks_into_the_wall_jumps_on_and_falls_off() {
 #[test]
 fn the_cli_replays_the_same_script() {
     let scratch = tempfile::tempdir().expect("temporary folder");
-    let dir = scratch.path();
-    let report = dir.join("gameplay.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
-        .args([
-            "render", "--size", "8x8", "--frames", "260", "--input", SCRIPT,
-        ])
-        .args(["--out", dir.join("gameplay.png").to_str().unwrap()])
-        .args(["--report", report.to_str().unwrap()])
-        .output()
-        .expect("run vidda");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let json = cli_report(
+        scratch.path(),
+        &["--frames", "260", "--input", SCRIPT],
+        "gameplay",
     );
-    let json: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("JSON");
     let x = json["player"]["position"][0].as_f64().expect("x");
     assert_eq!(json["player"]["grounded"], true);
     assert_eq!(
@@ -133,20 +142,8 @@ fn a_recording_plays_to_its_end_with_its_own_frame_times() {
         .single(&game.world)
         .expect("a player");
     let replay = |n: u32| {
-        let report = scratch.path().join(format!("report{n}.json"));
-        let out = Command::new(env!("CARGO_BIN_EXE_vidda"))
-            .args(["render", "--size", "8x8", "--input", file.to_str().unwrap()])
-            .args(["--out", scratch.path().join("rec.png").to_str().unwrap()])
-            .args(["--report", report.to_str().unwrap()])
-            .output()
-            .expect("run vidda");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let json: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("JSON");
+        let input = ["--input", file.to_str().expect("a UTF-8 path")];
+        let json = cli_report(scratch.path(), &input, &format!("replay{n}"));
         assert_eq!(json["frames"], 90, "no --frames: the whole recording");
         json["player"].clone()
     };

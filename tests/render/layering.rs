@@ -69,6 +69,7 @@ fn the_game_imports_no_renderer_window_or_overlay() {
         "crate::app",
         "crate::ui",
         "crate::headless",
+        "crate::editor",
     ] {
         let offenders = mentioning("game", needle);
         assert!(
@@ -86,6 +87,7 @@ fn nothing_below_the_offscreen_session_imports_it() {
     let below = [
         "clouds",
         "config",
+        "editor",
         "fs.rs",
         "game",
         "material.rs",

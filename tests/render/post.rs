@@ -8,7 +8,7 @@ use vidda::render::passes::bloom::BloomPass;
 use vidda::render::passes::tonemap::ToneCurve;
 use vidda::render::passes::tonemap::{TonemapPass, curve};
 use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
-use vidda::render::scene_data::SceneData;
+use vidda::render::scene_gpu::SceneGpu;
 
 /// One GPU, frame resources of one size, and the two post passes.
 struct Post {
@@ -45,7 +45,7 @@ impl Post {
         let (w, h) = self.frame.size;
         assert_eq!(hdr.len(), (w * h) as usize);
         write_hdr(&self.gpu.queue, &self.frame.hdr.texture, hdr);
-        let data = SceneData::new(&self.gpu);
+        let data = SceneGpu::new(&self.gpu);
         let inputs = PassInputs {
             scene,
             ui: None,

@@ -2,7 +2,7 @@
 //! small reads its mip levels instead of aliasing level 0.
 
 use std::path::Path;
-use vidda::render::scene_data::SceneData;
+use vidda::render::scene_gpu::SceneGpu;
 
 use glam::Vec3;
 use vidda::render::Gpu;
@@ -62,7 +62,7 @@ fn sky_hdr(dir: &Path, w: u32, h: u32, forward: Vec3) -> Vec<[f32; 3]> {
         },
         ..RenderScene::default()
     };
-    let data = SceneData::new(&gpu);
+    let data = SceneGpu::new(&gpu);
     let inputs = PassInputs {
         scene: &scene,
         ui: None,

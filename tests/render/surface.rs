@@ -7,7 +7,7 @@ use vidda::render::extract::RenderScene;
 use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget, write_hdr};
 use vidda::render::passes::tonemap::TonemapPass;
 use vidda::render::passes::{Encode, FrameResources, Gpu as PassGpu, Pass, PassInputs};
-use vidda::render::scene_data::SceneData;
+use vidda::render::scene_gpu::SceneGpu;
 
 /// The tone-mapped output of `hdr` drawn into a target of `format`.
 fn tone_map_into(gpu: &Gpu, hdr: &[[f32; 3]], format: wgpu::TextureFormat) -> image::RgbaImage {
@@ -22,7 +22,7 @@ fn tone_map_into(gpu: &Gpu, hdr: &[[f32; 3]], format: wgpu::TextureFormat) -> im
         dither: true,
         ..Default::default()
     };
-    let data = SceneData::new(gpu);
+    let data = SceneGpu::new(gpu);
     let inputs = PassInputs {
         scene: &scene,
         ui: None,

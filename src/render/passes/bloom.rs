@@ -99,19 +99,6 @@ pub struct BloomPass {
     pub karis: bool,
 }
 
-const ADDITIVE: wgpu::BlendState = wgpu::BlendState {
-    color: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    },
-    alpha: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    },
-};
-
 impl BloomPass {
     /// Builds the four pipelines and a chain for `frame`.
     pub fn new(device: &wgpu::Device, frame: &FrameResources) -> Self {
@@ -184,13 +171,13 @@ impl BloomPass {
                 "bloom upsample",
                 "fs_upsample",
                 BLOOM_FORMAT,
-                Some(ADDITIVE),
+                Some(util::ADDITIVE),
             ),
             pipeline(
                 "bloom composite",
                 "fs_composite",
                 HDR_FORMAT,
-                Some(ADDITIVE),
+                Some(util::ADDITIVE),
             ),
         ]
     }

@@ -128,12 +128,12 @@ pub struct PassInputs<'a> {
     /// The overlay's triangles and texture changes, if the UI is drawn.
     pub ui: Option<&'a super::UiFrame>,
     /// Meshes, materials, instances, lights, clusters and the shadow maps.
-    pub data: &'a crate::render::scene_data::SceneData,
+    pub data: &'a crate::render::scene_gpu::SceneGpu,
 }
 
 impl<'a> PassInputs<'a> {
     /// The frame's `inputs` with the scene's GPU data.
-    pub fn new(inputs: &FrameInputs<'a>, data: &'a crate::render::scene_data::SceneData) -> Self {
+    pub fn new(inputs: &FrameInputs<'a>, data: &'a crate::render::scene_gpu::SceneGpu) -> Self {
         Self {
             scene: inputs.scene,
             ui: inputs.ui,

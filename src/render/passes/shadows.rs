@@ -2,13 +2,13 @@
 //! cascades and the nearest spot lights see it, one layer of a depth array each, read
 //! by the scene pass with a comparison sampler. Where the maps look from is planned in
 //! prepare (`render::shadow_maps`); the casters are the scene's meshes and instances
-//! (`render::scene_data`), the same the scene pass draws.
+//! (`render::scene_gpu`), the same the scene pass draws.
 
 use super::shadow_layers::{CasterSpan, LayerDraws, LayerKey};
 use super::{Encode, FrameResources, Gpu, NewShader, Pass, PassInputs};
 use crate::render::culling::{CullStats, Frustum};
 use crate::render::extract::InstanceRaw;
-use crate::render::scene_data::SceneData;
+use crate::render::scene_gpu::SceneGpu;
 use crate::render::shaders::ShaderError;
 use crate::render::shadow_maps::SHADOW_MAP_FORMAT;
 use crate::render::shadows::{MAX_CASCADES, MAX_SPOT_SHADOWS};
@@ -167,7 +167,7 @@ impl ShadowPass {
         casters: &[CasterDraw],
         count: usize,
     ) -> Vec<Option<LayerDraws>> {
-        let data: &SceneData = inputs.data;
+        let data: &SceneGpu = inputs.data;
         let plan = data.shadow_maps.plan();
         let culling = inputs.scene.frustum_culling;
         let spans: Vec<CasterSpan> = casters.iter().map(|d| d.span.clone()).collect();

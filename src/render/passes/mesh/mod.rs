@@ -12,7 +12,7 @@ use std::ops::Range;
 use crate::render::clusters::{self, ClusterView};
 use crate::render::culling::{CullStats, Frustum, WorldBox, visible_runs};
 use crate::render::extract::{self, RenderScene};
-use crate::render::scene_data::SceneData;
+use crate::render::scene_gpu::SceneGpu;
 use crate::render::util;
 pub use pipelines::{MeshPipelines, MeshVariant};
 
@@ -74,7 +74,7 @@ pub struct MeshPass {
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     frame_group: wgpu::BindGroup,
-    /// The [`SceneData::generation`] the frame group was built for.
+    /// The [`SceneGpu::generation`] the frame group was built for.
     bound: u64,
     /// The cloud shadow map (sampled for the sun) and its sampler.
     shadow_map: wgpu::TextureView,
@@ -90,7 +90,7 @@ pub struct MeshPass {
 impl MeshPass {
     /// Builds the pipelines (depth, plain, vertex-coloured, textured) for `data`'s
     /// materials, reading the cloud shadow map `shadow_map`.
-    pub fn new(device: &wgpu::Device, data: &SceneData, shadow_map: &wgpu::TextureView) -> Self {
+    pub fn new(device: &wgpu::Device, data: &SceneGpu, shadow_map: &wgpu::TextureView) -> Self {
         let materials = &data.materials;
         let shader = crate::render::shaders::builtin_module(device, "mesh.wgsl");
         let cluster_entry = wgpu::BindGroupLayoutEntry {
@@ -182,7 +182,7 @@ impl MeshPass {
     fn frame_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        (frame, data): (&wgpu::Buffer, &SceneData),
+        (frame, data): (&wgpu::Buffer, &SceneGpu),
         (shadow_map, shadow_sampler): (&wgpu::TextureView, &wgpu::Sampler),
     ) -> wgpu::BindGroup {
         let (lights, clusters) = (&data.lights, &data.clusters);
@@ -232,7 +232,7 @@ impl MeshPass {
     }
 
     /// Builds the frame group again for `data`'s current textures and buffers.
-    fn rebind(&mut self, device: &wgpu::Device, data: &SceneData) {
+    fn rebind(&mut self, device: &wgpu::Device, data: &SceneGpu) {
         let shadow = (&self.shadow_map, &self.shadow_sampler);
         let buffers = (&self.frame_buffer, data);
         self.frame_group = Self::frame_group(device, &self.frame_layout, buffers, shadow);
@@ -268,7 +268,7 @@ impl MeshPass {
         frame: &FrameResources,
         scene: &RenderScene,
         view: &ClusterView,
-        data: &SceneData,
+        data: &SceneGpu,
     ) -> FrameUniform {
         let clustered = data.clustered;
         let view_proj = extract::view_projection(&scene.camera, frame.aspect());
@@ -338,7 +338,7 @@ impl Pass for MeshPass {
         "scene"
     }
 
-    /// Writes the camera's uniform, rebinds what [`SceneData`] replaced, culls the
+    /// Writes the camera's uniform, rebinds what [`SceneGpu`] replaced, culls the
     /// instances to the view and picks the pipelines' variant.
     fn prepare(&mut self, gpu: &Gpu<'_>, frame: &FrameResources, inputs: &PassInputs<'_>) {
         let (device, queue, scene, data) = (gpu.device, gpu.queue, inputs.scene, inputs.data);

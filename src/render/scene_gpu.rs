@@ -29,7 +29,7 @@ pub struct Instances {
 }
 
 /// The scene's GPU data (see the module docs).
-pub struct SceneData {
+pub struct SceneGpu {
     /// Material uniforms and maps.
     pub materials: MaterialBindings,
     /// Meshes by shape, built on the asset workers.
@@ -49,7 +49,7 @@ pub struct SceneData {
     pub generation: u64,
 }
 
-impl SceneData {
+impl SceneGpu {
     /// Empty data for `gpu`; textures decode and meshes build on worker threads.
     pub fn new(gpu: &crate::render::Gpu) -> Self {
         let device = &gpu.device;

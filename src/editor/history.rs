@@ -5,8 +5,8 @@
 
 use bevy_ecs::prelude::*;
 
-use super::{SceneEntity, SceneOrder};
 use crate::game::{Hitbox, Light, Material, Mesh, NotShadowCaster, ShadowlessLight, Transform};
+use crate::scene::{SceneEntity, SceneOrder};
 
 /// The parts of one scene entity an edit can change.
 #[derive(Clone, Debug, PartialEq)]
