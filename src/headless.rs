@@ -230,6 +230,10 @@ impl Session {
     pub(crate) fn new(gpu: &Gpu, opts: &RenderOptions) -> Result<Self, RunError> {
         let mut game = Game::new(opts.settings.clone());
         spawn_scene(&mut game.world, &opts.scene).map_err(RunError::Usage)?;
+        // A recording made mid-play goes on from where the player and the clock were.
+        if let Some(start) = opts.input.as_ref().and_then(|s| s.start.as_ref()) {
+            start.restore(&mut game);
+        }
         // Scripted mouse motion is meant to turn the view, as if the cursor were grabbed.
         game.input_mut().cursor_grabbed = true;
         // A pass the adapter cannot build (a format it cannot render to) is an error

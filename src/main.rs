@@ -9,7 +9,8 @@ use vidda::config;
 use vidda::game::input::InputScript;
 use vidda::game::{FixedTime, Settings};
 use vidda::headless::{self, RenderOptions, RunError};
-use vidda::scene::{SceneDesc, builtin_scene};
+use vidda::scene::file::SceneFile;
+use vidda::scene::{SceneDesc, assets_dir, builtin_scene};
 
 #[derive(Parser)]
 #[command(
@@ -176,6 +177,35 @@ fn with_overrides(mut settings: Settings, sets: &[String]) -> Result<Settings, R
     Ok(settings)
 }
 
+/// The scene and settings a run plays: a recording's own where it holds them (its
+/// settings first, then `--set`), else `--scene` and the defaults with `--set`.
+fn played(
+    input: Option<&InputScript>,
+    scene: &str,
+    sets: &[String],
+) -> Result<(SceneDesc, Settings), RunError> {
+    let mut settings = Settings::default();
+    let mut recorded = None;
+    if let Some(script) = input {
+        for (key, value) in &script.settings {
+            settings.set(key, value).map_err(|e| {
+                RunError::Usage(format!("--input: the recording's {key} = {value}: {e}"))
+            })?;
+        }
+        if let Some(text) = &script.scene {
+            let desc = SceneFile::parse(text, "the recording's scene")
+                .and_then(|file| file.to_desc(&assets_dir()))
+                .map_err(|e| RunError::Usage(format!("--input: {e}")))?;
+            recorded = Some(desc);
+        }
+    }
+    let desc = match recorded {
+        Some(desc) => desc,
+        None => scene_from(scene)?,
+    };
+    Ok((desc, with_overrides(settings, sets)?))
+}
+
 fn scene_from(name: &str) -> Result<SceneDesc, RunError> {
     builtin_scene(name).map_err(|e| RunError::Usage(format!("--scene: {e}")))
 }
@@ -202,14 +232,15 @@ fn render(args: RenderArgs, scene: &str, sets: &[String]) -> Result<(), RunError
     let recorded = input
         .as_ref()
         .map_or(0, |s: &InputScript| s.dts.len() as u32);
+    let (scene, settings) = played(input.as_ref(), scene, sets)?;
     let opts = RenderOptions {
         width: args.size.0,
         height: args.size.1,
         frames: args.frames.unwrap_or(recorded.max(1)),
         dt: args.dt,
-        scene: scene_from(scene)?,
+        scene,
         input,
-        settings: settings_from(sets)?,
+        settings,
     };
     let (report, image) = headless::run(&opts)?;
     headless::save_png(&image, &args.out).map_err(RunError::Io)?;

@@ -149,6 +149,17 @@ pub struct InputScript {
     /// A script with them plays to their end unless `--frames` says otherwise.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub dts: Vec<f64>,
+    /// Where the player and the clock stood when the recording began (none: the
+    /// scene's spawn, as a fresh game).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<super::record::PlayStart>,
+    /// The settings it was made with, by name (none: the defaults and `--set`); `--set`
+    /// still applies on top.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub settings: BTreeMap<String, String>,
+    /// The scene it was made with, as the text of a scene file (none: `--scene`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<String>,
 }
 
 impl InputScript {

@@ -59,6 +59,15 @@ impl Game {
         }
     }
 
+    /// Runs `Startup` if it has not run yet (the first [`Game::frame`] does), so state
+    /// put into the world after it (a recording's start) is not undone by it.
+    pub fn start(&mut self) {
+        if !self.started {
+            self.schedules.startup.run(&mut self.world);
+            self.started = true;
+        }
+    }
+
     /// Runs one frame of `dt` seconds: `First`, `Startup` once, then the due
     /// `FixedUpdate` steps, then `Update`. Input must already be in the [`Input`] resource.
     pub fn frame(&mut self, dt: f64) -> FrameSim {
@@ -69,10 +78,7 @@ impl Game {
         // Swaps the message buffers if a fixed step ran since the last swap; why this
         // reaches readers in both schedules: `schedule::build_schedules`.
         self.schedules.first.run(&mut self.world);
-        if !self.started {
-            self.schedules.startup.run(&mut self.world);
-            self.started = true;
-        }
+        self.start();
         let hz = self.world.resource::<Settings>().fixed_hz as f64;
         let mut clock = *self.world.resource::<FixedTime>();
         if (1.0 / clock.step - hz).abs() > 1e-6 {

@@ -4,9 +4,93 @@
 
 use std::collections::BTreeMap;
 
-use glam::Vec2;
+use bevy_ecs::prelude::*;
+use glam::{DVec3, Vec2};
+use serde::{Deserialize, Serialize};
 
 use super::input::{InputScript, Key, ScriptEvent};
+use super::time::{FixedTime, Time};
+use super::{Body, Grounded, Look, Player, Transform, Velocity};
+
+/// The player and the clock when a recording began, so one started mid-play replays
+/// from there: everything the next fixed steps read.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlayStart {
+    /// The feet, after the last fixed step, metres.
+    pub position: DVec3,
+    /// The feet before it (drawing interpolates between them).
+    pub previous: DVec3,
+    /// Metres per second.
+    pub velocity: DVec3,
+    /// Seconds since the player last stood on the ground (coyote time).
+    pub since_grounded: f32,
+    /// Seconds a buffered jump may still wait for the ground.
+    pub jump_pending: Option<f32>,
+    /// Whether the player stood on the ground.
+    pub grounded: bool,
+    /// View angles, radians.
+    pub yaw: f32,
+    /// See `yaw`.
+    pub pitch: f32,
+    /// Fixed-step time accumulated and not yet stepped, seconds.
+    pub accumulator: f64,
+    /// Simulated seconds since the game began.
+    pub elapsed: f64,
+}
+
+impl PlayStart {
+    /// The state of `world`'s player and clock now (`None` without a player).
+    pub fn capture(world: &mut World) -> Option<Self> {
+        let mut players =
+            world.query_filtered::<(&Body, &Velocity, &Grounded, &Look), With<Player>>();
+        let (body, velocity, grounded, look) = players.iter(world).next()?;
+        let (accumulator, elapsed) = (
+            world.resource::<FixedTime>().accumulator,
+            world.resource::<Time>().elapsed,
+        );
+        Some(Self {
+            position: body.position,
+            previous: body.previous,
+            velocity: velocity.0,
+            since_grounded: body.since_grounded,
+            jump_pending: body.jump_pending,
+            grounded: grounded.0,
+            yaw: look.yaw,
+            pitch: look.pitch,
+            accumulator,
+            elapsed,
+        })
+    }
+
+    /// Puts `game`'s player and clock in this state, after its `Startup` (which would
+    /// place the player at its spawn); `false` without a player.
+    pub fn restore(&self, game: &mut super::Game) -> bool {
+        game.start();
+        let world = &mut game.world;
+        let mut players = world.query_filtered::<(
+            &mut Body,
+            &mut Velocity,
+            &mut Grounded,
+            &mut Look,
+            &mut Transform,
+        ), With<Player>>();
+        let Some((mut body, mut velocity, mut grounded, mut look, mut transform)) =
+            players.iter_mut(world).next()
+        else {
+            return false;
+        };
+        (body.position, body.previous) = (self.position, self.previous);
+        (body.since_grounded, body.jump_pending) = (self.since_grounded, self.jump_pending);
+        velocity.0 = self.velocity;
+        grounded.0 = self.grounded;
+        (look.yaw, look.pitch) = (self.yaw, self.pitch);
+        transform.translation = self.position.as_vec3();
+        world.resource_mut::<FixedTime>().accumulator = self.accumulator;
+        world.resource_mut::<Time>().elapsed = self.elapsed;
+        true
+    }
+}
 
 /// Builds an input script frame by frame from the key and mouse events a game gets.
 #[derive(Clone, Debug, Default)]
@@ -92,6 +176,7 @@ impl Recorder {
         InputScript {
             events: self.events,
             dts: self.dts,
+            ..InputScript::default()
         }
     }
 }

@@ -165,3 +165,83 @@ fn a_recording_plays_to_its_end_with_its_own_frame_times() {
     let walked = (lived.position - spawn).length();
     assert!(walked > 1.0, "the play walked {walked} m");
 }
+
+#[test]
+fn a_recording_begun_mid_play_replays_with_its_own_scene_and_settings() {
+    use vidda::game::record::{PlayStart, Recorder};
+    use vidda::game::{Body, Game, Key};
+    let settings = Settings {
+        walk_speed: 6.5,
+        gravity: 7.0,
+        ..Settings::default()
+    };
+    let mut game = Game::new(settings.clone());
+    vidda::scene::spawn_scene(&mut game.world, &default_scene()).expect("scene");
+    let mut recorder = None;
+    let mut start = None;
+    for frame in 0..120u32 {
+        if frame == 50 {
+            // W is held from frame 10: the recording begins with it down.
+            start = PlayStart::capture(&mut game.world);
+            recorder = Some(Recorder::new([Key::W]));
+        }
+        let dt = [1.0 / 60.0, 1.0 / 90.0][frame as usize % 2];
+        {
+            let mut input = game.input_mut();
+            input.cursor_grabbed = true;
+            if frame == 10 {
+                input.press(Key::W);
+            }
+            if frame == 70 {
+                input.press(Key::Space);
+                input.release(Key::Space);
+            }
+        }
+        if let Some(r) = recorder.as_mut() {
+            if frame == 70 {
+                r.press(Key::Space);
+                r.release(Key::Space);
+            }
+            r.end_frame(dt);
+        }
+        game.frame(dt);
+    }
+    let lived = *game
+        .world
+        .query::<&Body>()
+        .single(&game.world)
+        .expect("a player");
+    let mut script = recorder.expect("recording").finish();
+    script.start = start;
+    script.settings = settings
+        .to_map()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let captured = vidda::scene::capture_scene(&mut game.world);
+    let file = vidda::scene::file::SceneFile::from_desc(&captured);
+    script.scene = Some(file.to_ron().expect("the scene as text"));
+    let scratch = tempfile::tempdir().expect("temporary folder");
+    let path = scratch.path().join("mid.ron");
+    std::fs::write(&path, ron::to_string(&script).expect("written")).expect("the recording");
+    // --scene names another scene: the recording's own wins.
+    let args = [
+        "--input",
+        path.to_str().expect("UTF-8"),
+        "--scene",
+        "stress:10",
+    ];
+    let json = cli_report(scratch.path(), &args, "mid");
+    assert_eq!(json["frames"], 70);
+    assert_eq!(json["settings"]["walk_speed"], 6.5);
+    for axis in 0..3 {
+        let replayed = json["player"]["position"][axis]
+            .as_f64()
+            .expect("a coordinate");
+        assert!(
+            (replayed - lived.position[axis]).abs() < 1e-9,
+            "axis {axis}: replayed {replayed}, lived {}",
+            lived.position[axis]
+        );
+    }
+}

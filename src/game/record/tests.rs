@@ -142,3 +142,74 @@ fn a_replayed_game_ends_where_the_played_one_did() {
     );
     assert_eq!(replayed, lived, "the same body (f64) and look, bit for bit");
 }
+
+#[test]
+fn a_recording_begun_mid_play_replays_from_where_it_began() {
+    let play = random_play(500, 23);
+    let (begin, end) = (240usize, play.len());
+    let world_with_player = || {
+        let mut game = Game::new(Settings::default());
+        let floor = Transform::from_translation(Vec3::new(0.0, -0.5, 0.0))
+            .with_scale(Vec3::new(40.0, 1.0, 40.0));
+        game.world.spawn((
+            floor,
+            Hitbox {
+                scale: Vec3::ONE,
+                solid: true,
+            },
+        ));
+        game.world.spawn(player_bundle(Vec3::ZERO, 0.0, 0.0));
+        game
+    };
+    let state = |game: &mut Game| {
+        let mut q = game.world.query::<(&Body, &Look)>();
+        let (body, look) = q.single(&game.world).expect("one player");
+        (*body, *look)
+    };
+    // Played live; the recording starts at `begin` with the keys then held.
+    let mut live = world_with_player();
+    let mut held = std::collections::BTreeSet::new();
+    let mut recorder = None;
+    let mut start = None;
+    for (frame, played) in play.iter().enumerate() {
+        if frame == begin {
+            start = PlayStart::capture(&mut live.world);
+            recorder = Some(Recorder::new(held.iter().copied()));
+        }
+        live.input_mut().cursor_grabbed = true;
+        feed(&mut live.input_mut(), played);
+        if let Some(r) = recorder.as_mut() {
+            for &(key, down) in &played.0 {
+                if down { r.press(key) } else { r.release(key) }
+            }
+            r.mouse(played.1);
+            r.end_frame(played.2);
+        }
+        for &(key, down) in &played.0 {
+            if down {
+                held.insert(key);
+            } else {
+                held.remove(&key);
+            }
+        }
+        live.frame(played.2);
+    }
+    let lived = state(&mut live);
+    let mut script = recorder.expect("recording").finish();
+    script.start = start;
+    assert_eq!(script.dts.len(), end - begin);
+    // Replayed in a fresh game from the recorded start.
+    let mut replay = world_with_player();
+    let restored = script.start.as_ref().expect("a start").restore(&mut replay);
+    assert!(restored);
+    for frame in 0..script.dts.len() as u32 {
+        replay.input_mut().cursor_grabbed = true;
+        script.apply(frame, &mut replay.input_mut());
+        replay.frame(script.dt_of(frame, 0.0));
+    }
+    assert_eq!(
+        state(&mut replay),
+        lived,
+        "the same body and look, bit for bit"
+    );
+}
