@@ -66,18 +66,39 @@ fn feed(input: &mut Input, (changes, mouse, _): &Frame) {
     input.add_mouse_delta(*mouse);
 }
 
+/// Gives `recorder` one frame of play.
+fn record_frame(recorder: &mut Recorder, (changes, mouse, dt): &Frame) {
+    for &(key, down) in changes {
+        if down {
+            recorder.press(key)
+        } else {
+            recorder.release(key)
+        }
+    }
+    recorder.mouse(*mouse);
+    recorder.end_frame(*dt);
+}
+
+/// A game of a floor and the player standing at the origin.
+fn world_with_player() -> Game {
+    let mut game = Game::new(Settings::default());
+    let floor = Transform::from_translation(Vec3::new(0.0, -0.5, 0.0))
+        .with_scale(Vec3::new(40.0, 1.0, 40.0));
+    game.world.spawn((
+        floor,
+        Hitbox {
+            scale: Vec3::ONE,
+            solid: true,
+        },
+    ));
+    game.world.spawn(player_bundle(Vec3::ZERO, 0.0, 0.0));
+    game
+}
+
 fn record(play: &[Frame]) -> InputScript {
     let mut recorder = Recorder::new([]);
-    for (changes, mouse, dt) in play {
-        for &(key, down) in changes {
-            if down {
-                recorder.press(key)
-            } else {
-                recorder.release(key)
-            }
-        }
-        recorder.mouse(*mouse);
-        recorder.end_frame(*dt);
+    for played in play {
+        record_frame(&mut recorder, played);
     }
     assert_eq!(recorder.frames() as usize, play.len());
     recorder.finish()
@@ -106,18 +127,7 @@ fn a_replayed_game_ends_where_the_played_one_did() {
     let play = random_play(900, 11);
     let script = record(&play);
     let run = |frames: &mut dyn FnMut(u32, &mut Game) -> f64| {
-        let mut game = Game::new(Settings::default());
-        let floor = Transform::from_translation(Vec3::new(0.0, -0.5, 0.0))
-            .with_scale(Vec3::new(40.0, 1.0, 40.0));
-        game.world.spawn((
-            floor,
-            Hitbox {
-                scale: Vec3::ONE,
-                solid: true,
-            },
-        ));
-        game.world
-            .spawn(player_bundle(Vec3::new(0.0, 0.0, 0.0), 0.0, 0.0));
+        let mut game = world_with_player();
         for frame in 0..play.len() as u32 {
             game.input_mut().cursor_grabbed = true;
             let dt = frames(frame, &mut game);
@@ -147,20 +157,6 @@ fn a_replayed_game_ends_where_the_played_one_did() {
 fn a_recording_begun_mid_play_replays_from_where_it_began() {
     let play = random_play(500, 23);
     let (begin, end) = (240usize, play.len());
-    let world_with_player = || {
-        let mut game = Game::new(Settings::default());
-        let floor = Transform::from_translation(Vec3::new(0.0, -0.5, 0.0))
-            .with_scale(Vec3::new(40.0, 1.0, 40.0));
-        game.world.spawn((
-            floor,
-            Hitbox {
-                scale: Vec3::ONE,
-                solid: true,
-            },
-        ));
-        game.world.spawn(player_bundle(Vec3::ZERO, 0.0, 0.0));
-        game
-    };
     let state = |game: &mut Game| {
         let mut q = game.world.query::<(&Body, &Look)>();
         let (body, look) = q.single(&game.world).expect("one player");
@@ -179,11 +175,7 @@ fn a_recording_begun_mid_play_replays_from_where_it_began() {
         live.input_mut().cursor_grabbed = true;
         feed(&mut live.input_mut(), played);
         if let Some(r) = recorder.as_mut() {
-            for &(key, down) in &played.0 {
-                if down { r.press(key) } else { r.release(key) }
-            }
-            r.mouse(played.1);
-            r.end_frame(played.2);
+            record_frame(r, played);
         }
         for &(key, down) in &played.0 {
             if down {
