@@ -5,7 +5,7 @@
 
 use crate::render::clusters::{ClusterBuffer, ClusterView};
 use crate::render::culling::WorldBox;
-use crate::render::extract::{InstanceRaw, RenderScene};
+use crate::render::extract::{CameraView, InstanceRaw, RenderScene};
 use crate::render::lights::LightBuffer;
 use crate::render::loader::Workers;
 use crate::render::materials::MaterialBindings;
@@ -40,6 +40,8 @@ pub struct SceneGpu {
     pub lights: LightBuffer,
     /// Which bounded lights each cluster of the view lists.
     pub clusters: ClusterBuffer,
+    /// The camera as this frame's clusters were built for it.
+    pub view: ClusterView,
     /// Whether this frame's lights go through the cluster lists.
     pub clustered: bool,
     /// The shadow maps and their plan.
@@ -80,6 +82,7 @@ impl SceneGpu {
             },
             lights: LightBuffer::new(device, 16),
             clusters: ClusterBuffer::new(device),
+            view: ClusterView::new(&CameraView::default(), 1.0),
             clustered: false,
             shadow_maps: ShadowMaps::new(device),
             generation: 0,
@@ -100,7 +103,8 @@ impl SceneGpu {
         let mut replaced = self
             .lights
             .upload(device, queue, &scene.lights, scene.lights_changed);
-        let view = ClusterView::new(&scene.camera, aspect);
+        self.view = ClusterView::new(&scene.camera, aspect);
+        let view = self.view;
         self.clustered = scene.clustered && !self.lights.order().bounds().is_empty();
         if self.clustered {
             let order = self.lights.order();

@@ -105,15 +105,9 @@ fn bloom(threshold: f32, knee: f32, intensity: f32) -> BloomParams {
     }
 }
 
-/// The soft-knee bright pass in f64 (the shader's formula, written independently).
-pub(crate) fn bright_pass(c: [f64; 3], threshold: f64, knee: f64) -> [f64; 3] {
-    let b = c[0].max(c[1]).max(c[2]);
-    let k = (knee * threshold).max(1e-5);
-    let soft = (b - threshold + k).clamp(0.0, 2.0 * k);
-    let kept = (soft * soft / (4.0 * k)).max(b - threshold).max(0.0);
-    let scale = kept / b.max(1e-5);
-    c.map(|v| v * scale)
-}
+/// The soft-knee bright pass in f64 (the shader's formula, written independently; the
+/// bloom bench's energy reference is the same function).
+pub(crate) use vidda::bench::bloom_error::bright_pass;
 
 /// A smooth blob of peak `peak` and width `sigma` px centred in a `w × h` image.
 pub(crate) fn blob(w: u32, h: u32, peak: f32, sigma: f32) -> Vec<[f32; 3]> {

@@ -9,7 +9,7 @@ use super::cloud_shadow::ShadowArea;
 use super::{Encode, FrameResources, Gpu, Pass, PassInputs};
 use std::ops::Range;
 
-use crate::render::clusters::{self, ClusterView};
+use crate::render::clusters;
 use crate::render::culling::{CullStats, Frustum, WorldBox, visible_runs};
 use crate::render::extract::{self, RenderScene};
 use crate::render::scene_gpu::SceneGpu;
@@ -267,11 +267,10 @@ impl MeshPass {
         &self,
         frame: &FrameResources,
         scene: &RenderScene,
-        view: &ClusterView,
+        view_proj: glam::Mat4,
         data: &SceneGpu,
     ) -> FrameUniform {
-        let clustered = data.clustered;
-        let view_proj = extract::view_projection(&scene.camera, frame.aspect());
+        let (clustered, view) = (data.clustered, &data.view);
         let area = ShadowArea::of(scene);
         let sun = scene.clouds.params.sun_dir;
         let slope = [
@@ -345,10 +344,9 @@ impl Pass for MeshPass {
         if data.generation != self.bound {
             self.rebind(device, data);
         }
-        let view = ClusterView::new(&scene.camera, frame.aspect());
-        let uniform = self.frame_uniform(frame, scene, &view, data);
-        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         let view_proj = extract::view_projection(&scene.camera, frame.aspect());
+        let uniform = self.frame_uniform(frame, scene, view_proj, data);
+        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         self.cull(scene, &data.instances.boxes, view_proj);
         let variant = self
             .pipelines
