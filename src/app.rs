@@ -9,6 +9,7 @@ mod keys;
 #[cfg(all(unix, not(target_os = "macos")))]
 mod mapped;
 mod reload;
+mod save;
 mod shutdown;
 mod state;
 mod watch;
@@ -28,7 +29,7 @@ use crate::headless::RunError;
 use crate::render::gpu::{Acquired, SurfaceTarget};
 use crate::render::{Gpu, GpuError, Output, UiFrame};
 use crate::scene::{SceneDesc, spawn_scene};
-use crate::ui::{HudStats, Overlay, Problems};
+use crate::ui::{HudStats, Overlay, Problems, Request};
 
 use keys::{Buffered, HeldKeys};
 
@@ -72,6 +73,8 @@ struct Running {
     panel_open: bool,
     last_frame: Instant,
     grabbed: bool,
+    /// Ctrl (or the command key) is down: key presses are commands, not moves.
+    control: bool,
     title_timer: (Instant, u32),
     keys: HeldKeys,
     /// The window system says nothing of it can be seen.
@@ -198,6 +201,8 @@ impl App {
         let mut game = Game::new(self.options.settings.clone());
         spawn_scene(&mut game.world, &self.options.scene).map_err(RunError::Usage)?;
         game.world.init_resource::<Problems>();
+        let file = self.options.scene_file.as_deref();
+        save::track_scene_file(&mut game.world, file, &self.options.scene);
         let driver = FrameDriver::new(&gpu, game, surface.format(), (width, height))
             .map_err(RunError::Gpu)?;
         let overlay = Overlay::new();
@@ -225,6 +230,7 @@ impl App {
             panel_open,
             last_frame: Instant::now(),
             grabbed: false,
+            control: false,
             title_timer: (Instant::now(), 0),
             keys: HeldKeys::default(),
             occluded: false,
@@ -337,6 +343,11 @@ impl Running {
         let sim_ms = now.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         let ui = self.overlay();
+        for request in self.overlay.take_requests() {
+            match request {
+                Request::SaveScene => save::save_level(&mut self.driver.game.world),
+            }
+        }
         let ui_ms = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         // Never waits for assets: what is still loading is drawn as a stand-in.

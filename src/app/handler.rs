@@ -73,11 +73,18 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left,
                 ..
             } if !running.grabbed && !consumed && !running.panel_open => running.set_grab(true),
+            WindowEvent::ModifiersChanged(modifiers) => {
+                running.control = modifiers.state().control_key() || modifiers.state().super_key();
+            }
             WindowEvent::KeyboardInput { event, .. } => {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
-                let Some(buffered) = running.keys.event(code, event.state, consumed) else {
+                // Ctrl+S and the like are commands, not moves: the game sees no press
+                // while Ctrl is down (a release still reaches it).
+                let command = running.control && event.state == ElementState::Pressed;
+                let to_egui = consumed || command;
+                let Some(buffered) = running.keys.event(code, event.state, to_egui) else {
                     return;
                 };
                 if buffered == Buffered::Press(Key::Escape) {

@@ -12,6 +12,7 @@ use super::watch::FileWatcher;
 use crate::game::Game;
 use crate::render::Renderer;
 use crate::render::shaders::{Folder, wgsl_names};
+use crate::scene::save::SceneOnDisk;
 use crate::scene::{assets_dir, file::load_scene, respawn_scene};
 use crate::ui::Problems;
 
@@ -96,8 +97,7 @@ impl LiveReload {
         }
         for path in changed {
             if Some(&path) == self.scene_file.as_ref() {
-                let result = reload_scene(game, &path);
-                self.record(path, result);
+                self.apply_scene(game, path);
             } else {
                 for (shader, result) in reload_shaders(renderer, &self.shaders, &path) {
                     self.record(shader, result);
@@ -105,6 +105,17 @@ impl LiveReload {
             }
         }
         self.publish(game);
+    }
+
+    /// Reloads the scene file at `path`, unless it holds the game's own save.
+    pub(super) fn apply_scene(&mut self, game: &mut Game, path: PathBuf) {
+        if own_save(game, &path) {
+            // The game's own Ctrl+S: the world already is what the file says.
+            log::debug!("{} is the game's own save", path.display());
+            return;
+        }
+        let result = reload_scene(game, &path);
+        self.record(path, result);
     }
 
     /// Notes how reloading the scene file or shader at `path` went.
@@ -124,10 +135,27 @@ impl LiveReload {
     }
 }
 
-/// Loads the scene file at `path` and respawns it around the player.
+/// Whether the scene file at `path` holds the bytes the game last read or wrote.
+fn own_save(game: &Game, path: &Path) -> bool {
+    let Some(disk) = game.world.get_resource::<SceneOnDisk>() else {
+        return false;
+    };
+    disk.path == path && std::fs::read(path).is_ok_and(|bytes| bytes == disk.bytes)
+}
+
+/// Loads the scene file at `path` and respawns it around the player; a later save
+/// edits the file as it is now.
 pub fn reload_scene(game: &mut Game, path: &Path) -> Result<(), String> {
     let desc = load_scene(path, &assets_dir())?;
     respawn_scene(&mut game.world, &desc).map_err(|e| format!("{}: {e}", path.display()))?;
+    match SceneOnDisk::read(path, &desc) {
+        Ok(disk) => game.world.insert_resource(disk),
+        Err(e) => {
+            // Changed again already: that change is reloaded next, and saves wait.
+            log::debug!("{e}");
+            game.world.remove_resource::<SceneOnDisk>();
+        }
+    }
     log::info!("reloaded the scene from {}", path.display());
     Ok(())
 }

@@ -23,6 +23,12 @@ impl Materials {
         self.list.get(id.0 as usize)
     }
 
+    /// The material with `id` to edit (the renderer uploads the resource again when it
+    /// changes).
+    pub fn get_mut(&mut self, id: MaterialId) -> Option<&mut MaterialDesc> {
+        self.list.get_mut(id.0 as usize)
+    }
+
     /// Every material with its id.
     pub fn iter(&self) -> impl Iterator<Item = (MaterialId, &MaterialDesc)> {
         self.list

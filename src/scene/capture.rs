@@ -29,7 +29,7 @@ pub struct SceneOrigin {
 
 /// An entity's place in its scene's list, so a save keeps the file's order (entity
 /// ids do not: a reload reuses freed ones in any order).
-#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct SceneOrder(pub u32);
 
 /// The components of one scene entity, as the capture reads them.
@@ -49,6 +49,11 @@ type Parts<'a> = (
 /// own first, in its order, then any other in the order first used — and the spawn
 /// from [`SceneOrigin`] (the player's current spawn point without one).
 pub fn capture_scene(world: &mut World) -> SceneDesc {
+    capture_scene_in_order(world).0
+}
+
+/// [`capture_scene`] and the [`SceneOrder`] of each of its entities.
+pub fn capture_scene_in_order(world: &mut World) -> (SceneDesc, Vec<SceneOrder>) {
     let origin = world.get_resource::<SceneOrigin>().cloned();
     let mut parts: Vec<_> = world
         .query_filtered::<Parts<'_>, (With<SceneEntity>, Without<Player>)>()
@@ -96,6 +101,7 @@ pub fn capture_scene(world: &mut World) -> SceneDesc {
             },
         )
         .collect();
+    let orders = parts.iter().map(|p| p.0).collect();
     let materials = ids
         .iter()
         .filter_map(|&id| materials.get(id).cloned())
@@ -108,13 +114,14 @@ pub fn capture_scene(world: &mut World) -> SceneDesc {
             (spawn, 0.0, 0.0)
         }
     };
-    SceneDesc {
+    let desc = SceneDesc {
         materials,
         entities,
         spawn,
         spawn_yaw,
         spawn_pitch,
-    }
+    };
+    (desc, orders)
 }
 
 /// The next free [`SceneOrder`]: where an entity added to the scene goes in its list.

@@ -6,12 +6,15 @@ mod builtin;
 mod capture;
 pub mod file;
 mod respawn;
+pub mod save;
 
 use bevy_ecs::prelude::*;
 use glam::{Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
-pub use capture::{SceneOrder, SceneOrigin, capture_scene, next_scene_order};
+pub use capture::{
+    SceneOrder, SceneOrigin, capture_scene, capture_scene_in_order, next_scene_order,
+};
 pub use respawn::respawn_scene;
 
 pub use builtin::{

@@ -7,6 +7,7 @@
 
 pub mod hud;
 pub mod panel;
+pub mod scene;
 
 use bevy_ecs::prelude::*;
 use glam::Vec3;
@@ -15,6 +16,7 @@ use crate::game::{Light, LightKind, LightSwitch, Settings};
 use crate::render::UiFrame;
 
 pub use hud::HudStats;
+pub use scene::{Request, SceneStatus};
 
 /// One light as the panel shows it.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,7 +34,7 @@ pub struct LightRow {
 }
 
 /// What the overlay edits and shows in one frame.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct OverlayState {
     /// The settings (written back to the world if changed).
     pub settings: Settings,
@@ -42,6 +44,12 @@ pub struct OverlayState {
     pub hud: HudStats,
     /// Files that could not be used, from [`Problems`] (shown, never edited).
     pub problems: Vec<String>,
+    /// The level's file and its last save (`None`: nothing can save).
+    pub scene: Option<SceneStatus>,
+    /// The last save's line while it is fresh.
+    pub toast: Option<String>,
+    /// What the user asked of the game this frame.
+    pub requests: Vec<Request>,
 }
 
 /// Files the game could not use while playing (a scene or shader with an error),
@@ -50,8 +58,12 @@ pub struct OverlayState {
 pub struct Problems(pub Vec<String>);
 
 /// Draws the overlay for this frame and handles its keys: F1 opens and closes the
-/// panel, F3 the HUD.
+/// panel, F3 the HUD, Ctrl+S saves the scene.
 pub fn overlay_ui(ctx: &egui::Context, state: &mut OverlayState) {
+    scene::keys(ctx, state);
+    if let Some(text) = &state.toast {
+        scene::toast(ctx, text);
+    }
     let (f1, f3) = ctx.input(|i| (i.key_pressed(egui::Key::F1), i.key_pressed(egui::Key::F3)));
     if f1 {
         state.settings.ui = !state.settings.ui;
@@ -83,6 +95,10 @@ pub fn wants_pointer(ctx: &egui::Context) -> bool {
 /// The overlay's egui context across frames.
 pub struct Overlay {
     ctx: egui::Context,
+    /// The last save shown ([`SceneStatus::saves`]) and since when.
+    toast: (u32, Option<std::time::Instant>),
+    /// What the last frame asked of the game, until taken.
+    requests: Vec<Request>,
 }
 
 impl Default for Overlay {
@@ -103,7 +119,26 @@ impl Overlay {
             popup_shadow: egui::Shadow::NONE,
             ..egui::Visuals::dark()
         });
-        Self { ctx }
+        Self {
+            ctx,
+            toast: (0, None),
+            requests: Vec::new(),
+        }
+    }
+
+    /// What the user asked of the game since the last call (a save).
+    pub fn take_requests(&mut self) -> Vec<Request> {
+        std::mem::take(&mut self.requests)
+    }
+
+    /// The last save's line while it is fresh ([`scene::TOAST_SECONDS`]).
+    fn toast(&mut self, status: &SceneStatus) -> Option<String> {
+        if status.saves != self.toast.0 {
+            self.toast = (status.saves, Some(std::time::Instant::now()));
+        }
+        let since = self.toast.1?;
+        let fresh = since.elapsed().as_secs_f32() < scene::TOAST_SECONDS;
+        fresh.then(|| status.last.clone()).flatten()
     }
 
     /// A context whose windows appear at once instead of fading in: offscreen renders
@@ -156,6 +191,7 @@ impl Overlay {
         } else {
             Vec::new()
         };
+        let scene = world.get_resource::<SceneStatus>().cloned();
         let mut state = OverlayState {
             settings,
             lights,
@@ -164,11 +200,15 @@ impl Overlay {
                 .get_resource::<Problems>()
                 .map(|p| p.0.clone())
                 .unwrap_or_default(),
+            toast: scene.as_ref().and_then(|s| self.toast(s)),
+            scene,
+            requests: Vec::new(),
         };
         let before = state.clone();
         let output = self
             .ctx
             .run_ui(input, |ui| overlay_ui(ui.ctx(), &mut state));
+        self.requests.append(&mut state.requests);
         if state.settings != before.settings {
             *world.resource_mut::<Settings>() = state.settings;
         }
@@ -249,8 +289,7 @@ mod tests {
                 ..Settings::default()
             },
             lights: Vec::new(),
-            hud: HudStats::default(),
-            problems: Vec::new(),
+            ..OverlayState::default()
         }
     }
 

@@ -15,6 +15,7 @@ pub fn show(ctx: &egui::Context, state: &mut OverlayState) {
         .collapsible(false)
         .show(ctx, |ui| {
             ui.label("F1 closes this panel · F3 toggles the HUD");
+            super::scene::section(ui, state);
             problems(ui, &state.problems);
             egui::ScrollArea::vertical()
                 .max_height(ctx.content_rect().height() - 80.0)

@@ -163,9 +163,11 @@ pub struct SceneFile {
 }
 
 impl SceneFile {
-    /// Parses RON text; `origin` names the file in errors ("file:line:column: problem").
+    /// Parses RON text (a leading BOM allowed); `origin` names the file in errors ("file:line:column: problem").
     /// An unknown field or variant is an error that suggests the closest valid name.
     pub fn parse(text: &str, origin: &str) -> Result<Self, String> {
+        // Some editors start UTF-8 files with a byte-order mark; RON has no use for it.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         ron::from_str(text).map_err(|e| {
             format!(
                 "{origin}:{}:{}: {}",
@@ -427,7 +429,8 @@ impl SceneFile {
     }
 }
 
-fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
+/// One entity of a description in the file's form (named nothing).
+pub(crate) fn entity_file(e: &EntityDesc, materials: &[MaterialDesc]) -> EntityFile {
     let (y, x, z) = e.transform.rotation.to_euler(EulerRot::YXZ);
     let light = e.light.map(|l| match l.kind {
         LightKind::Point { attenuation, range } => LightFile::Point {
