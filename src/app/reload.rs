@@ -186,3 +186,24 @@ fn reload_shaders(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::Settings;
+
+    #[test]
+    fn a_noted_file_is_listed_in_the_panels_problems_until_the_run_ends() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let mut reload = LiveReload::new(None, dir.path().join("shaders"));
+        let mut game = Game::new(Settings::default());
+        let path = dir.path().join("settings.conf");
+        let line = format!("{} is not a settings file: not text", path.display());
+        reload.note(path.clone(), line.clone(), &mut game);
+        assert_eq!(game.world.resource::<Problems>().0, [line.clone()]);
+        // A shader fixed later does not take the settings file's line with it.
+        reload.record(dir.path().join("shaders/sky.wgsl"), Ok(()));
+        reload.publish(&mut game);
+        assert_eq!(game.world.resource::<Problems>().0, [line]);
+    }
+}

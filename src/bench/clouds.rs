@@ -289,11 +289,11 @@ fn noise_times() -> Result<(f64, f64), RunError> {
         std::hint::black_box(&noise);
     }
     let dir = tempfile::tempdir().map_err(|e| RunError::Io(e.to_string()))?;
-    std::fs::write(
-        dir.path().join(file_name(&params)),
-        encode(&generate(params)),
+    crate::fs::write_atomically(
+        &dir.path().join(file_name(&params)),
+        &encode(&generate(params)),
     )
-    .map_err(|e| RunError::Io(e.to_string()))?;
+    .map_err(RunError::Io)?;
     let mut loaded = Vec::new();
     for _ in 0..5 {
         let (_, load) = load_or_generate(params, Some(dir.path()));

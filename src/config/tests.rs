@@ -73,7 +73,10 @@ fn an_unknown_key_is_named_with_the_closest_valid_one() {
     assert!(!far[0].contains("did you mean"), "{}", far[0]);
     // A 10 MB key is not compared character by character (it took seconds).
     let huge = format!("{} = 1\n", "x".repeat(10_000_000));
+    let started = std::time::Instant::now();
     let (_, huge) = parse(&huge);
+    let took = started.elapsed().as_secs_f64();
+    assert!(took < 5.0, "a bound far above the usual cost: {took:.2} s");
     assert!(
         huge.len() == 1 && huge[0].len() < 1000 && !huge[0].contains("did you mean"),
         "{:.200}",
@@ -237,6 +240,16 @@ fn a_binary_file_is_never_written() {
         loaded.warnings[0].contains("not saved"),
         "{:?}",
         loaded.warnings
+    );
+    assert!(
+        loaded.warnings[0].contains(&path.display().to_string()),
+        "the warning names the file: {:?}",
+        loaded.warnings
+    );
+    let why = loaded.keep_out.unwrap_or_default();
+    assert!(
+        why.contains(&path.display().to_string()),
+        "the panel's line names it: {why}"
     );
     // A file that turns binary while the game runs is not written either.
     std::fs::write(&path, "exposure = 2\n").unwrap();

@@ -416,4 +416,19 @@ mod tests {
         input.add_mouse_delta(Vec2::new(2.0, 1.0));
         assert_eq!(input.mouse_delta, Vec2::new(2.0, 1.0));
     }
+
+    #[test]
+    fn losing_focus_lets_every_held_key_go() {
+        let mut input = Input::default();
+        input.press(Key::W);
+        input.press(Key::A);
+        input.clear_frame_events();
+        input.release_all();
+        assert!(
+            !input.held(Key::W) && !input.held(Key::A),
+            "nothing walks on"
+        );
+        input.press(Key::W);
+        assert!(input.just_pressed(Key::W), "the next press is a new press");
+    }
 }

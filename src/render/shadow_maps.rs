@@ -88,12 +88,23 @@ impl ShadowMaps {
         // Grow to what is asked, but keep a bigger array rather than reallocate each
         // time a spot light leaves the set; one over twice the size asked is freed (a
         // smaller resolution always is: 4096² × 8 layers is 512 MiB).
-        let fits = self.allocated.0 == settings.resolution
-            && (layers..=2 * layers).contains(&self.allocated.1);
-        if !self.plan.layers.is_empty() && !fits {
-            let (texture, views, maps) = Self::maps(device, settings.resolution, layers);
+        // With no shadow to draw (shadows off, no shadowed light) the maps shrink to
+        // the 1×1 placeholder.
+        let wanted = match self.plan.layers.is_empty() {
+            true => (1, 1),
+            false => (settings.resolution, layers),
+        };
+        let fits = match self.plan.layers.is_empty() {
+            true => self.allocated == wanted,
+            false => {
+                self.allocated.0 == settings.resolution
+                    && (layers..=2 * layers).contains(&self.allocated.1)
+            }
+        };
+        if !fits {
+            let (texture, views, maps) = Self::maps(device, wanted.0, wanted.1);
             (self.texture, self.layer_views, self.bindings.maps) = (texture, views, maps);
-            self.allocated = (settings.resolution, layers);
+            self.allocated = wanted;
             self.generation += 1;
         }
         queue.write_buffer(

@@ -174,22 +174,9 @@ impl Overlay {
         hud: HudStats,
     ) -> (UiFrame, egui::PlatformOutput) {
         let settings = world.resource::<Settings>().clone();
-        // The light list is read only for a panel that is open or opens this frame:
-        // hidden, the overlay costs no walk over the lights.
-        let f1 = input.events.iter().any(|e| {
-            matches!(
-                e,
-                egui::Event::Key {
-                    key: egui::Key::F1,
-                    pressed: true,
-                    ..
-                }
-            )
-        });
-        let lights = if settings.ui || f1 {
-            light_rows(world)
-        } else {
-            Vec::new()
+        let lights = match lights_wanted(&settings, &input) {
+            true => light_rows(world),
+            false => Vec::new(),
         };
         let scene = world.get_resource::<SceneStatus>().cloned();
         let mut state = OverlayState {
@@ -225,6 +212,22 @@ impl Overlay {
         };
         (frame, output.platform_output)
     }
+}
+
+/// Whether the light list is read: only for a panel that is open or opens this frame
+/// (F1), so a hidden overlay costs no walk over the lights.
+fn lights_wanted(settings: &Settings, input: &egui::RawInput) -> bool {
+    let f1 = input.events.iter().any(|e| {
+        matches!(
+            e,
+            egui::Event::Key {
+                key: egui::Key::F1,
+                pressed: true,
+                ..
+            }
+        )
+    });
+    settings.ui || f1
 }
 
 fn light_rows(world: &mut World) -> Vec<LightRow> {
@@ -479,5 +482,31 @@ mod tests {
             Some(Vec3::new(0.0, 2.0, 0.0)),
             "hue changed, brightness kept"
         );
+    }
+
+    #[test]
+    fn the_light_list_is_read_only_for_a_panel_that_is_open_or_opens() {
+        let hidden = Settings::default();
+        let open = Settings {
+            ui: true,
+            ..Settings::default()
+        };
+        let f1 = egui::RawInput {
+            events: vec![egui::Event::Key {
+                key: egui::Key::F1,
+                physical_key: None,
+                pressed: true,
+                repeat: false,
+                modifiers: egui::Modifiers::NONE,
+            }],
+            ..egui::RawInput::default()
+        };
+        let none = egui::RawInput::default();
+        assert!(
+            !lights_wanted(&hidden, &none),
+            "hidden: no walk over the lights"
+        );
+        assert!(lights_wanted(&hidden, &f1), "opening this frame");
+        assert!(lights_wanted(&open, &none));
     }
 }

@@ -245,3 +245,28 @@ fn a_change_to_one_settings_group_leaves_the_others_work_alone() {
     shots.world().resource_mut::<Settings>().shadow_resolution = size / 2.0;
     assert!(shots.frame().0 > 0, "a new map size draws the map again");
 }
+
+#[test]
+fn shadow_maps_shrink_with_their_setting_and_go_with_the_shadows() {
+    let mut shots = SpotShots::new();
+    let size = |shots: &SpotShots| {
+        let t = shots.offscreen.driver.renderer.shadow_map_texture();
+        (t.width(), t.height())
+    };
+    shots.world().resource_mut::<Settings>().shadow_resolution = 1024.0;
+    shots.frame();
+    assert_eq!(size(&shots), (1024, 1024));
+    shots.world().resource_mut::<Settings>().shadow_resolution = 256.0;
+    shots.frame();
+    assert_eq!(
+        size(&shots),
+        (256, 256),
+        "a smaller size frees the bigger maps"
+    );
+    shots.world().resource_mut::<Settings>().shadows = false;
+    shots.frame();
+    assert_eq!(size(&shots), (1, 1), "shadows off keep no maps");
+    shots.world().resource_mut::<Settings>().shadows = true;
+    assert!(shots.frame().0 > 0, "back on: drawn again");
+    assert_eq!(size(&shots), (256, 256));
+}

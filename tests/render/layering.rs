@@ -275,3 +275,40 @@ fn no_test_names_a_path_outside_its_temporary_folder() {
         "write into a tempfile::tempdir()"
     );
 }
+
+#[test]
+fn only_the_file_writer_writes_files() {
+    // Every file the game writes goes through fs::write_atomically, so none can be left
+    // torn or empty. Test code (after `#[cfg(test)]`, or in a tests file) may write its
+    // own temporary files.
+    let crate_root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    rust_files(&crate_root.join("src"), &mut files);
+    let mut direct = Vec::new();
+    for path in files {
+        let name = path
+            .strip_prefix(crate_root)
+            .expect("in the crate")
+            .display()
+            .to_string();
+        if name == "src/fs.rs" || name.ends_with("tests.rs") || name.contains("/tests/") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("readable source");
+        let shipped = text.split("#[cfg(test)]").next().unwrap_or_default();
+        for (i, line) in shipped.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or_default();
+            if ["fs::write(", "File::create", "OpenOptions"]
+                .iter()
+                .any(|w| code.contains(w))
+            {
+                direct.push(format!("{name}:{}: {}", i + 1, code.trim()));
+            }
+        }
+    }
+    assert_eq!(
+        direct,
+        Vec::<String>::new(),
+        "write through crate::fs::write_atomically"
+    );
+}

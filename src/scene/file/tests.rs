@@ -327,11 +327,15 @@ fn a_ten_megabyte_unknown_field_is_rejected_at_once() {
     // Once 41 s and 1.4 GB in the closest-name search; now the name is past the
     // suggestion cap and skipped (this test's run time is the evidence).
     let huge = "q".repeat(10_000_000);
-    let err = load(&variant(
+    let text = variant(
         "scale: (2.0, 2.0, 2.0)",
         &format!("{huge}: (2.0, 2.0, 2.0)"),
-    ))
-    .unwrap_err();
+    );
+    let started = std::time::Instant::now();
+    let err = load(&text).unwrap_err();
+    // A bound fifty times the usual cost, far below the 41 s the search once took.
+    let took = started.elapsed().as_secs_f64();
+    assert!(took < 5.0, "rejected in {took:.2} s");
     assert!(err.len() < 1000, "a short message: {} bytes", err.len());
     assert!(
         err.contains("unknown field 'qqqq") && err.contains("(10000000 characters)"),
