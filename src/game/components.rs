@@ -197,6 +197,18 @@ impl LightSwitch {
     }
 }
 
+/// Marks the entity the level editor has selected: drawn tinted, named in the panel.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Selected;
+
+/// Whether the level editor is on (F2): the cursor is free, and lights without a mesh
+/// are drawn as small markers of [`LIGHT_MARKER_RADIUS`] that a click can select.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EditMode(pub bool);
+
+/// The radius of the marker a light without a mesh is drawn and picked by, metres.
+pub const LIGHT_MARKER_RADIUS: f32 = 0.15;
+
 /// Marks a drawn entity that blocks no light: it casts no shadow (a floor with
 /// nothing below it, a window pane), and the shadow maps skip it.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
