@@ -200,7 +200,10 @@ mod tests {
         let path = dir.path().join("settings.conf");
         let line = format!("{} is not a settings file: not text", path.display());
         reload.note(path.clone(), line.clone(), &mut game);
-        assert_eq!(game.world.resource::<Problems>().0, std::slice::from_ref(&line));
+        assert_eq!(
+            game.world.resource::<Problems>().0,
+            std::slice::from_ref(&line)
+        );
         // A shader fixed later does not take the settings file's line with it.
         reload.record(dir.path().join("shaders/sky.wgsl"), Ok(()));
         reload.publish(&mut game);

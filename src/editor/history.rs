@@ -41,7 +41,7 @@ impl EntityParts {
     }
 
     /// Makes the entity at `order` hold exactly these parts (spawned if missing).
-    fn write(&self, world: &mut World, order: SceneOrder) {
+    pub fn write(&self, world: &mut World, order: SceneOrder) {
         let entity = find(world, order).unwrap_or_else(|| world.spawn((SceneEntity, order)).id());
         let mut e = world.entity_mut(entity);
         e.insert(self.transform);
@@ -71,7 +71,7 @@ impl EntityParts {
 }
 
 /// The scene entity with `order`, if any.
-fn find(world: &mut World, order: SceneOrder) -> Option<Entity> {
+pub(super) fn find(world: &mut World, order: SceneOrder) -> Option<Entity> {
     world
         .query_filtered::<(Entity, &SceneOrder), With<SceneEntity>>()
         .iter(world)

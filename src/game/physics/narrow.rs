@@ -52,7 +52,7 @@ pub fn sweep(moving: &Aabb, motion: Vec3, target: &Aabb) -> Option<SweepHit> {
 /// fractions of the motion, unbounded): `(enter, exit, the axis it enters last by)`;
 /// `None` if, moving parallel to an axis, it is outside that slab for good (touching
 /// counts as outside).
-fn slabs(origin: Vec3, motion: Vec3, grown: &Aabb) -> Option<(f32, f32, usize)> {
+pub fn slabs(origin: Vec3, motion: Vec3, grown: &Aabb) -> Option<(f32, f32, usize)> {
     let mut enter = f32::NEG_INFINITY;
     let mut exit = f32::INFINITY;
     let mut enter_axis = 0;
