@@ -4,6 +4,7 @@
 //! [`Running::frame`]: input → `Game::frame` → extract → prepare → acquire → encode
 //! → submit → present.
 
+mod editing;
 mod handler;
 mod keys;
 #[cfg(all(unix, not(target_os = "macos")))]
@@ -75,6 +76,8 @@ struct Running {
     grabbed: bool,
     /// Ctrl (or the command key) is down: key presses are commands, not moves.
     control: bool,
+    /// The level editor: on or off, the cursor, clicks to pick.
+    editing: editing::Editing,
     title_timer: (Instant, u32),
     keys: HeldKeys,
     /// The window system says nothing of it can be seen.
@@ -231,6 +234,7 @@ impl App {
             last_frame: Instant::now(),
             grabbed: false,
             control: false,
+            editing: editing::Editing::default(),
             title_timer: (Instant::now(), 0),
             keys: HeldKeys::default(),
             occluded: false,
@@ -321,10 +325,29 @@ impl Running {
         let (open, shown) = (settings.ui, settings.ui || settings.hud || problems);
         if open != self.panel_open {
             self.panel_open = open;
-            self.set_grab(!open);
+            self.set_grab(!open && !self.editing.on);
         }
         // Texture changes (the font atlas) must reach the GPU even on hidden frames.
         (shown || !frame.textures.is_empty()).then_some(frame)
+    }
+
+    /// Carries out what the overlay asked and the clicks in the view (edit mode).
+    fn edit(&mut self) {
+        let was = self.editing.on;
+        let world = &mut self.driver.game.world;
+        for request in self.overlay.take_requests() {
+            match request {
+                Request::SaveScene => save::save_level(world),
+                other => self.editing.request(world, other),
+            }
+        }
+        let camera = self.driver.scene().camera;
+        self.editing
+            .pick_clicks(&mut self.driver.game.world, &camera, self.surface.size());
+        if self.editing.on != was {
+            // The cursor is free while editing, as while the panel is open.
+            self.set_grab(!self.editing.on && !self.panel_open);
+        }
     }
 
     /// Runs one frame; `Err` when the GPU device is gone.
@@ -343,11 +366,7 @@ impl Running {
         let sim_ms = now.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         let ui = self.overlay();
-        for request in self.overlay.take_requests() {
-            match request {
-                Request::SaveScene => save::save_level(&mut self.driver.game.world),
-            }
-        }
+        self.edit();
         let ui_ms = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         // Never waits for assets: what is still loading is drawn as a stand-in.

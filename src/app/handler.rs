@@ -68,6 +68,20 @@ impl ApplicationHandler for App {
                     running.set_grab(false);
                 }
             }
+            WindowEvent::CursorMoved { position, .. } => {
+                running.editing.cursor = Some(Vec2::new(position.x as f32, position.y as f32));
+            }
+            WindowEvent::CursorLeft { .. } => running.editing.cursor = None,
+            WindowEvent::MouseInput {
+                state: ElementState::Pressed,
+                button: MouseButton::Left,
+                ..
+            } if running.editing.on && !consumed => {
+                // Editing: a click in the view selects what is under the cursor.
+                if let Some(at) = running.editing.cursor {
+                    running.editing.clicks.push(at);
+                }
+            }
             WindowEvent::MouseInput {
                 state: ElementState::Pressed,
                 button: MouseButton::Left,

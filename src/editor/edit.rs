@@ -8,8 +8,8 @@ use glam::Vec3;
 use super::history::find;
 use super::{EntityParts, History};
 use crate::game::{
-    Attenuation, Hitbox, Light, LightColors, LightKind, Material, MaterialId, Mesh, Selected,
-    Shape, Transform,
+    Attenuation, Hitbox, Light, LightColors, LightKind, Look, Material, MaterialId, Mesh, Player,
+    Selected, Shape, Transform,
 };
 use crate::scene::{SceneOrder, SceneOrigin, next_scene_order};
 
@@ -149,6 +149,20 @@ pub fn add(world: &mut World, what: NewEntity, at: Vec3) -> SceneOrder {
         }),
     };
     spawn(world, parts)
+}
+
+/// Where "add" puts `what`: 3 m ahead of the player on the ground (a shape) or 2 m
+/// above it (a light); the origin without a player.
+pub fn in_front_of_player(world: &mut World, what: NewEntity) -> Vec3 {
+    let mut players = world.query_filtered::<(&Transform, &Look), With<Player>>();
+    let Some((feet, look)) = players.iter(world).next() else {
+        return Vec3::ZERO;
+    };
+    let lift = match what {
+        NewEntity::Cube | NewEntity::Sphere => 0.5,
+        NewEntity::PointLight | NewEntity::SpotLight => 2.5,
+    };
+    feet.translation + look.walk_axes().0 * 3.0 + Vec3::Y * lift
 }
 
 /// Undoes the last edit; `false` when there is none.

@@ -1,16 +1,31 @@
-//! The level's file in the overlay: the panel's Scene section (which file, a Save
-//! button, how the last save went), Ctrl+S, and a brief line after each save so a
-//! save with the panel closed is seen too.
+//! The level in the overlay: the panel's Scene section (which file, a Save button,
+//! how the last save went, and in edit mode the inspector), the editor's keys, and a
+//! brief line after each save so a save with the panel closed is seen too.
 
 use bevy_ecs::prelude::*;
 
-use super::OverlayState;
+use super::{OverlayState, inspector};
+use crate::editor::NewEntity;
 
 /// What the overlay asks of the game that it cannot do itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Request {
     /// Write the scene back to its file (Ctrl+S, the panel's button).
     SaveScene,
+    /// Turn edit mode on or off (F2).
+    ToggleEdit,
+    /// Clear the selection (Esc in edit mode).
+    Deselect,
+    /// Delete the selection (Delete).
+    Delete,
+    /// Duplicate the selection (Ctrl+D).
+    Duplicate,
+    /// Undo the last edit (Ctrl+Z).
+    Undo,
+    /// Redo the last undone edit (Ctrl+Shift+Z, Ctrl+Y).
+    Redo,
+    /// Add an entity in front of the player.
+    Add(NewEntity),
 }
 
 /// The level's file and how the last save went, as the overlay shows them (the
@@ -23,16 +38,60 @@ pub struct SceneStatus {
     pub last: Option<String>,
     /// Counts saves, so the overlay shows each outcome once.
     pub saves: u32,
+    /// Edit mode is on.
+    pub editing: bool,
 }
 
 /// How long the line after a save stays, seconds.
 pub const TOAST_SECONDS: f32 = 3.0;
 
-/// Ctrl+S (⌘S on a Mac) asks for a save, whether or not the panel is open.
+/// Ctrl+S (⌘S on a Mac) asks for a save and F2 toggles edit mode, whether or not the
+/// panel is open; in edit mode Esc, Delete, Ctrl+D, Ctrl+Z and Ctrl+Y (or Ctrl+Shift+Z)
+/// edit, unless a text field has the keyboard (there they edit the text).
 pub fn keys(ctx: &egui::Context, state: &mut OverlayState) {
-    if ctx.input(|i| i.modifiers.command && i.key_pressed(egui::Key::S)) {
-        state.requests.push(Request::SaveScene);
+    let Some(scene) = &state.scene else {
+        return;
+    };
+    let editing = scene.editing && !ctx.egui_wants_keyboard_input();
+    let pressed = |key, command: bool, shift: bool| {
+        ctx.input(|i| {
+            i.key_pressed(key)
+                && i.modifiers.command == command
+                && (!command || i.modifiers.shift == shift)
+        })
+    };
+    use egui::Key;
+    let mut asked = vec![
+        (pressed(Key::S, true, false), Request::SaveScene),
+        (pressed(Key::F2, false, false), Request::ToggleEdit),
+    ];
+    if editing {
+        asked.extend([
+            (pressed(Key::Escape, false, false), Request::Deselect),
+            (pressed(Key::Delete, false, false), Request::Delete),
+            (pressed(Key::D, true, false), Request::Duplicate),
+            (pressed(Key::Z, true, false), Request::Undo),
+            (
+                pressed(Key::Z, true, true) || pressed(Key::Y, true, false),
+                Request::Redo,
+            ),
+        ]);
     }
+    state
+        .requests
+        .extend(asked.into_iter().filter(|a| a.0).map(|a| a.1));
+}
+
+/// While editing with the panel closed, a line at the top says so.
+pub fn banner(ctx: &egui::Context) {
+    egui::Area::new(egui::Id::unique("edit banner"))
+        .anchor(egui::Align2::CENTER_TOP, [0.0, 8.0])
+        .interactable(false)
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.label("EDIT MODE · click selects · F1 opens the inspector · F2 leaves")
+            });
+        });
 }
 
 /// The panel's Scene section, one row at its top: the file and a Save button, then
@@ -42,6 +101,7 @@ pub fn section(ui: &mut egui::Ui, state: &mut OverlayState) {
     let Some(scene) = &state.scene else {
         return;
     };
+    let scene = scene.clone();
     let file = scene.file.as_deref();
     ui.horizontal(|ui| {
         let button = ui.add_enabled(file.is_some(), egui::Button::new("Save (Ctrl+S)"));
@@ -61,8 +121,14 @@ pub fn section(ui: &mut egui::Ui, state: &mut OverlayState) {
             label.on_hover_text(f);
         }
     });
-    if let Some(last) = state.scene.as_ref().and_then(|s| s.last.as_ref()) {
+    if let Some(last) = &scene.last {
         ui.label(last);
+    }
+    match scene.editing {
+        true => inspector::show(ui, &mut state.selection, &mut state.requests),
+        false => {
+            ui.label("F2 edits the level");
+        }
     }
 }
 
