@@ -81,6 +81,11 @@ impl Input {
         }
     }
 
+    /// The keys down, in [`Key`] order.
+    pub fn held_keys(&self) -> impl Iterator<Item = Key> + '_ {
+        self.held.iter().copied()
+    }
+
     /// Whether `key` is down.
     pub fn held(&self, key: Key) -> bool {
         self.held.contains(&key)

@@ -139,6 +139,14 @@ impl Recorder {
         });
     }
 
+    /// Every key went up (the window lost focus: the game let them all go).
+    pub fn release_all(&mut self) {
+        let held: Vec<Key> = self.holds.keys().copied().collect();
+        for key in held {
+            self.release(key);
+        }
+    }
+
     /// The mouse moved (summed over the frame, as the game sums it).
     pub fn mouse(&mut self, delta: Vec2) {
         let sum = self.mouse + delta;
