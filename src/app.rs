@@ -8,6 +8,7 @@ mod handler;
 mod keys;
 #[cfg(all(unix, not(target_os = "macos")))]
 mod mapped;
+mod recording;
 mod reload;
 mod shutdown;
 mod state;
@@ -33,6 +34,7 @@ use crate::ui::{HudStats, Overlay, Problems};
 use keys::{Buffered, HeldKeys};
 
 pub use keys::key_from_winit;
+pub use recording::{Recorded, recordings_folder};
 pub use reload::{LiveReload, reload_scene};
 pub use state::PlayState;
 
@@ -94,6 +96,8 @@ struct Running {
     reload: reload::LiveReload,
     /// Where `--state-file` writes, while it works.
     state_file: Option<state::StateFile>,
+    /// F5's recording of what the player does.
+    recordings: recording::Recordings,
 }
 
 /// What [`play`] opens.
@@ -112,6 +116,8 @@ pub struct PlayOptions {
     pub size: (u32, u32),
     /// Where to write the game's state while playing (see [`PlayState`]).
     pub state_file: Option<PathBuf>,
+    /// Where F5 saves recordings (see [`recordings_folder`]).
+    pub recordings: PathBuf,
 }
 
 struct App {
@@ -241,6 +247,7 @@ impl App {
                 crate::render::shaders::shaders_dir(),
             ),
             state_file: self.options.state_file.clone().map(state::StateFile::new),
+            recordings: recording::Recordings::new(self.options.recordings.clone()),
         };
         for (path, note) in self.options.notes.drain(..) {
             running.reload.note(path, note, &mut running.driver.game);
@@ -284,22 +291,20 @@ impl Running {
         !self.surface.visible() || self.occluded || self.minimized
     }
 
+    /// Gives the frame's events to the game, and to the recording under way.
     fn apply_events(&mut self, events: &mut Vec<Buffered>) {
         let mut input = self.driver.game.input_mut();
         input.cursor_grabbed = self.grabbed;
         for event in events.drain(..) {
-            match event {
-                Buffered::Press(key) => input.press(key),
-                Buffered::Release(key) => input.release(key),
-                Buffered::Mouse(delta) => input.add_mouse_delta(delta),
-                Buffered::FocusLost => input.release_all(),
-            }
+            self.recordings.feed(event, self.grabbed);
+            event.apply(&mut input);
         }
     }
 
     /// Runs the overlay (its keys work whether or not it is shown) and follows the
     /// panel opening or closing with the cursor.
     fn overlay(&mut self) -> Option<UiFrame> {
+        self.hud.recording = self.recordings.line(Instant::now());
         // The HUD's numbers are gathered only while it is shown.
         if self.driver.game.world.resource::<Settings>().hud {
             self.hud.read_player(&mut self.driver.game.world);
@@ -312,7 +317,11 @@ impl Running {
         self.egui_input.handle_platform_output(&self.window, output);
         let settings = self.driver.game.world.resource::<Settings>();
         let problems = !self.driver.game.world.resource::<Problems>().0.is_empty();
-        let (open, shown) = (settings.ui, settings.ui || settings.hud || problems);
+        let recording = self.hud.recording.is_some();
+        let (open, shown) = (
+            settings.ui,
+            settings.ui || settings.hud || problems || recording,
+        );
         if open != self.panel_open {
             self.panel_open = open;
             self.set_grab(!open);
@@ -329,11 +338,16 @@ impl Running {
         }
         self.reload
             .apply(&mut self.driver.game, &mut self.driver.renderer);
+        // Between two steps, so a recording holds whole frames.
+        if let Some((path, problem)) = self.recordings.start_frame(&mut self.driver.game.world) {
+            self.reload.note(path, problem, &mut self.driver.game);
+        }
         self.apply_events(events);
         let now = Instant::now();
         let dt = (now - self.last_frame).as_secs_f64();
         self.last_frame = now;
         self.driver.step(dt);
+        self.recordings.end_frame(dt);
         let sim_ms = now.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         let ui = self.overlay();
@@ -400,8 +414,12 @@ impl Running {
         if elapsed >= 0.5 {
             let fps = self.title_timer.1 as f64 / elapsed;
             let exposure = self.driver.game.world.resource::<Settings>().exposure;
+            let rec = match self.recordings.line(now) {
+                Some(crate::ui::hud::RecordLine::Recording(s)) => format!(" — ● REC {s:.1} s"),
+                _ => String::new(),
+            };
             self.window.set_title(&format!(
-                "vidda — {fps:.0} fps — exposure {exposure:.2} (Q/E)"
+                "vidda{rec} — {fps:.0} fps — exposure {exposure:.2} (Q/E)"
             ));
             self.title_timer = (now, 0);
         }

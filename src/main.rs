@@ -312,6 +312,7 @@ fn list_settings(markdown: bool) {
 /// Opens the window: the saved settings, then `--set` for this run only.
 fn play(args: PlayArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
     let path = config::default_settings_path();
+    let recordings = vidda::app::recordings_folder(path.as_deref());
     let loaded = path.as_deref().map(config::load);
     let (file, warnings, keep_out) = loaded.map_or_else(
         || (Settings::default(), Vec::new(), None),
@@ -340,6 +341,7 @@ fn play(args: PlayArgs, scene: &str, sets: &[String]) -> Result<(), RunError> {
         notes,
         size: args.size.unwrap_or((1280, 720)),
         state_file: args.state_file,
+        recordings,
     })
 }
 

@@ -7,7 +7,7 @@ use glam::Vec2;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
 use winit::event_loop::ActiveEventLoop;
-use winit::keyboard::PhysicalKey;
+use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::WindowId;
 
 use super::App;
@@ -49,7 +49,8 @@ impl ApplicationHandler for App {
                 // again, so the settings are saved and everything is dropped now.
                 log::info!("the window was closed");
                 self.save_settings();
-                if let Some(running) = self.running.take() {
+                if let Some(mut running) = self.running.take() {
+                    running.stop_recording();
                     running.release();
                 }
                 event_loop.exit();
@@ -77,6 +78,12 @@ impl ApplicationHandler for App {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
+                // The window's own key, not the game's: a replay has no F5 to press.
+                // Typed into a field egui has, it stays there.
+                if code == KeyCode::F5 && event.state.is_pressed() && !event.repeat && !consumed {
+                    running.recordings.toggle();
+                    return;
+                }
                 let Some(buffered) = running.keys.event(code, event.state, consumed) else {
                     return;
                 };
@@ -114,7 +121,8 @@ impl ApplicationHandler for App {
         log::debug!("settings saved; releasing the GPU and the window");
         // Here, not after the event loop returned: the swapchain goes while the
         // window and its connection still serve it.
-        if let Some(running) = self.running.take() {
+        if let Some(mut running) = self.running.take() {
+            running.stop_recording();
             running.release();
         }
     }

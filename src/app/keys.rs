@@ -7,7 +7,7 @@ use glam::Vec2;
 use winit::event::ElementState;
 use winit::keyboard::KeyCode;
 
-use crate::game::Key;
+use crate::game::{Input, Key};
 
 /// A window event reduced to what the game needs, applied at the next frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,6 +16,18 @@ pub(super) enum Buffered {
     Release(Key),
     Mouse(Vec2),
     FocusLost,
+}
+
+impl Buffered {
+    /// Gives the event to the game's input.
+    pub(super) fn apply(self, input: &mut Input) {
+        match self {
+            Self::Press(key) => input.press(key),
+            Self::Release(key) => input.release(key),
+            Self::Mouse(delta) => input.add_mouse_delta(delta),
+            Self::FocusLost => input.release_all(),
+        }
+    }
 }
 
 /// Maps a physical key to a game key; `None` for keys the game ignores. Arrows and

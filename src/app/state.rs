@@ -42,6 +42,12 @@ pub struct PlayState {
     pub reloads: u32,
     /// Files that could not be used (see `ui::Problems`).
     pub problems: Vec<String>,
+    /// F5 is recording.
+    #[serde(default)]
+    pub recording: bool,
+    /// The last recording F5 saved this run, and where it ended.
+    #[serde(default)]
+    pub recorded: Option<super::Recorded>,
 }
 
 /// Where the state goes, and when it was last written.
@@ -130,6 +136,8 @@ impl super::Running {
                 .get_resource::<crate::ui::Problems>()
                 .map(|p| p.0.clone())
                 .unwrap_or_default(),
+            recording: self.recordings.recording(),
+            recorded: self.recordings.last().cloned(),
         }
     }
 }

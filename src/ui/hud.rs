@@ -31,6 +31,19 @@ pub struct HudStats {
     pub zones: Vec<String>,
     /// What the last frame's scene pass and shadow maps drew and culled.
     pub culling: Option<(CullStats, CullStats)>,
+    /// The window's F5 recording line, shown with the HUD off too.
+    pub recording: Option<RecordLine>,
+}
+
+/// What the F5 line at the top of the window says.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RecordLine {
+    /// Recording, this many simulated seconds so far.
+    Recording(f64),
+    /// The last recording went to this file (shown for a few seconds).
+    Saved(String),
+    /// The last recording could not be written, for this reason.
+    Failed(String),
 }
 
 impl HudStats {
@@ -127,6 +140,55 @@ pub fn show(ctx: &egui::Context, stats: &HudStats, settings: &Settings) {
                 settings.exposure, settings.cloud_range
             ));
             ui.small("WASD walk · mouse look · Space jump · F1 settings · F3 HUD · Esc cursor");
+        });
+}
+
+/// The F5 line, at the top centre where neither the HUD, the panel nor the problem
+/// list covers it: a red dot and the seconds while recording, then where it went.
+pub fn show_recording(ctx: &egui::Context, line: &RecordLine) {
+    // One area per kind of line: a new area is sized before it is shown, so a longer
+    // line is centred from its first frame instead of spilling off the right edge.
+    let id = match line {
+        RecordLine::Recording(_) => "recording",
+        RecordLine::Saved(_) => "recording saved",
+        RecordLine::Failed(_) => "recording failed",
+    };
+    egui::Area::new(egui::Id::unique(id))
+        .anchor(egui::Align2::CENTER_TOP, [0.0, 8.0])
+        // Text only: a click there still grabs the cursor for the game.
+        .interactable(false)
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(egui::Color32::from_black_alpha(160))
+                .corner_radius(4.0)
+                .inner_margin(egui::Margin::symmetric(8, 4))
+                .show(ui, |ui| {
+                    ui.horizontal(|ui| match line {
+                        RecordLine::Recording(seconds) => {
+                            let red = egui::Color32::from_rgb(230, 40, 40);
+                            // Painted, not the ● character: egui's fonts may lack it.
+                            let (dot, _) = ui
+                                .allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
+                            ui.painter().circle_filled(dot.center(), 5.0, red);
+                            let text = egui::RichText::new(format!("REC {seconds:.1} s"))
+                                .monospace()
+                                .color(egui::Color32::WHITE);
+                            ui.label(text);
+                        }
+                        RecordLine::Saved(path) => {
+                            let text = egui::RichText::new(format!("saved {path}"))
+                                .monospace()
+                                .color(egui::Color32::from_rgb(160, 230, 160));
+                            ui.label(text);
+                        }
+                        RecordLine::Failed(why) => {
+                            let text = egui::RichText::new(format!("recording not saved: {why}"))
+                                .monospace()
+                                .color(egui::Color32::from_rgb(255, 170, 60));
+                            ui.label(text);
+                        }
+                    });
+                });
         });
 }
 

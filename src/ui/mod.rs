@@ -62,6 +62,9 @@ pub fn overlay_ui(ctx: &egui::Context, state: &mut OverlayState) {
     if state.settings.hud {
         hud::show(ctx, &state.hud, &state.settings);
     }
+    if let Some(line) = &state.hud.recording {
+        hud::show_recording(ctx, line);
+    }
     if state.settings.ui {
         panel::show(ctx, state);
     } else if !state.problems.is_empty() {
