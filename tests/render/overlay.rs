@@ -5,12 +5,23 @@ use vidda::game::Settings;
 use vidda::render::extract::RenderScene;
 use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 use vidda::render::{FrameInputs, Gpu, Renderer, UiFrame};
+use vidda::ui::hud::RecordLine;
 use vidda::ui::{HudStats, Overlay};
 
 use crate::compare::assert_matches_reference;
 
 /// The overlay of `settings` with fixed HUD numbers, as a `w × h` frame would draw it.
 fn overlay_frame(settings: Settings, w: u32, h: u32) -> UiFrame {
+    overlay_frame_with(settings, w, h, None)
+}
+
+/// [`overlay_frame`] with the window's F5 line `recording`.
+fn overlay_frame_with(
+    settings: Settings,
+    w: u32,
+    h: u32,
+    recording: Option<RecordLine>,
+) -> UiFrame {
     let mut world = World::default();
     world.insert_resource(settings);
     let mut stats = HudStats {
@@ -20,6 +31,7 @@ fn overlay_frame(settings: Settings, w: u32, h: u32) -> UiFrame {
         velocity: [0.0, -3.25, 4.0],
         grounded: false,
         zones: vec!["trigger 7v0".into()],
+        recording,
         ..Default::default()
     };
     for i in 0..120 {
@@ -108,6 +120,46 @@ fn the_panel_draws_over_the_scene_and_hides_with_ui_false() {
         dark(&open)
     );
     assert_eq!(dark(&closed), 0, "no panel with ui=false");
+}
+
+#[test]
+fn the_recording_line_shows_at_the_top_with_the_hud_off() {
+    let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let (w, h) = (480, 270);
+    let target = OffscreenTarget::new(&gpu.device, w, h);
+    let image = |line: Option<RecordLine>| {
+        let settings = Settings {
+            dither: false,
+            ..Settings::default()
+        };
+        draw_scene(
+            &gpu,
+            &target,
+            Some(&overlay_frame_with(settings, w, h, line)),
+        );
+        target.read(&gpu.device, &gpu.queue).expect("read back")
+    };
+    let plain = image(None);
+    let recording = image(Some(RecordLine::Recording(12.3)));
+    let saved = image(Some(RecordLine::Saved(
+        "recordings/2026-12-23T18-40-05Z.ron".into(),
+    )));
+    // The top centre, where the line goes.
+    let top = |img: &image::RgbaImage, ok: &dyn Fn(&image::Rgba<u8>) -> bool| {
+        (120..360)
+            .flat_map(|x| (0..40).map(move |y| (x, y)))
+            .filter(|&(x, y)| ok(img.get_pixel(x, y)))
+            .count()
+    };
+    let red = |p: &image::Rgba<u8>| p[0] > 180 && p[1] < 90 && p[2] < 90;
+    let white = |p: &image::Rgba<u8>| p[0] > 200 && p[1] > 200 && p[2] > 200;
+    let green = |p: &image::Rgba<u8>| p[1] > 180 && p[0] < 200 && p[2] < 200;
+    assert!(top(&recording, &red) > 40, "the red dot");
+    assert!(top(&recording, &white) > 40, "REC and the seconds");
+    assert!(top(&saved, &green) > 40, "where it was saved");
+    assert_eq!(top(&saved, &red), 0, "no dot once saved");
+    assert_eq!(top(&plain, &red) + top(&plain, &green), 0, "no line");
+    assert_eq!(gpu.errors.count(), 0);
 }
 
 #[test]

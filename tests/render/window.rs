@@ -1,15 +1,17 @@
 //! The window under Xvfb, played with real X input events (xdotool: keys, clicks,
 //! relative mouse motion under the grab) the way a person plays it: look, walk, jump,
 //! exposure and cloud-range keys, the panel and its exposure slider, a scene edited
-//! while playing, resize, minimise and restore, and the close button's
-//! WM_DELETE_WINDOW. After each step a screenshot of the window, read back from the X
-//! server, shows what a player would see; the game's `--state-file` gives the exact
-//! numbers. A second test destroys the window from outside.
+//! while playing, an F5 recording replayed headless to the same end, resize, minimise
+//! and restore, and the close button's WM_DELETE_WINDOW. After each step a screenshot
+//! of the window, read back from the X server, shows what a player would see; the
+//! game's `--state-file` gives the exact numbers. A second test destroys the window
+//! from outside.
 //!
 //! Skipped, with a message, where Xvfb, xdotool, xprop or python3-xlib is missing.
 //! Screenshots are kept in the test's folder and copied to
 //! `target/tmp/failures/window/` when a test fails.
 
+mod record;
 mod x11;
 
 use std::path::Path;
@@ -434,6 +436,8 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     exposure_and_clouds(&x, &mut game);
     edit_scene(&mut game, &scene, &text);
     edit_shader(&mut game, &shaders);
+    // After the scene edit: the recording holds the scene as it is now.
+    record::record_and_replay(&x, &mut game, scratch.path());
     // Last before the window steps: the drag leaves a bright exposure.
     panel_and_slider(&x, &mut game);
     release_while_typing(&x, &mut game);
