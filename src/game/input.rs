@@ -86,6 +86,23 @@ impl Input {
         self.held.iter().copied()
     }
 
+    /// Presses no fixed step has seen yet, in [`Key`] order.
+    pub fn pending_fixed_presses(&self) -> impl Iterator<Item = Key> + '_ {
+        self.fixed_pressed.iter().copied()
+    }
+
+    /// Puts exactly `held` down and `pending` as presses the next fixed step sees,
+    /// without counting any as pressed this frame: the keys as they were where a
+    /// recording began (a replay's first frame then presses none of `held` again).
+    pub fn restore_keys(
+        &mut self,
+        held: impl IntoIterator<Item = Key>,
+        pending: impl IntoIterator<Item = Key>,
+    ) {
+        self.held = held.into_iter().collect();
+        self.fixed_pressed = pending.into_iter().collect();
+    }
+
     /// Whether `key` is down.
     pub fn held(&self, key: Key) -> bool {
         self.held.contains(&key)

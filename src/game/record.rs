@@ -8,7 +8,7 @@ use bevy_ecs::prelude::*;
 use glam::{DVec3, Vec2};
 use serde::{Deserialize, Serialize};
 
-use super::input::{InputScript, Key, ScriptEvent};
+use super::input::{Input, InputScript, Key, ScriptEvent};
 use super::time::{FixedTime, Time};
 use super::{Body, Grounded, Look, Player, Transform, Velocity};
 
@@ -37,6 +37,14 @@ pub struct PlayStart {
     pub accumulator: f64,
     /// Simulated seconds since the game began.
     pub elapsed: f64,
+    /// Keys down: restored as held, so the script's holds from frame 0 press none of
+    /// them again (a held Space would jump, a held E raise the exposure).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub held: Vec<Key>,
+    /// Keys pressed since the last fixed step, which the next one still sees (a jump
+    /// tapped in a frame that stepped nothing).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pending: Vec<Key>,
 }
 
 impl PlayStart {
@@ -49,6 +57,11 @@ impl PlayStart {
             world.resource::<FixedTime>().accumulator,
             world.resource::<Time>().elapsed,
         );
+        let (held, pending) = world
+            .get_resource::<Input>()
+            .map_or_else(Default::default, |i| {
+                (i.held_keys().collect(), i.pending_fixed_presses().collect())
+            });
         Some(Self {
             position: body.position,
             previous: body.previous,
@@ -60,6 +73,8 @@ impl PlayStart {
             pitch: look.pitch,
             accumulator,
             elapsed,
+            held,
+            pending,
         })
     }
 
@@ -88,6 +103,8 @@ impl PlayStart {
         transform.translation = self.position.as_vec3();
         world.resource_mut::<FixedTime>().accumulator = self.accumulator;
         world.resource_mut::<Time>().elapsed = self.elapsed;
+        let (held, pending) = (self.held.iter().copied(), self.pending.iter().copied());
+        world.resource_mut::<Input>().restore_keys(held, pending);
         true
     }
 }

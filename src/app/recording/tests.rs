@@ -19,8 +19,12 @@ fn default_game() -> Game {
 fn window_frame(frame: u32) -> (Vec<Buffered>, bool) {
     use Buffered::{FocusLost, Mouse, Press, Release};
     let events = match frame {
-        // Held when F5 goes down at frame 20.
+        // Held when F5 goes down at frame 20: walking, and E (whose presses count).
         5 => vec![Press(Key::W)],
+        17 => vec![Press(Key::E)],
+        // A jump tapped in a frame that steps nothing: the step after F5 sees it.
+        19 => vec![Press(Key::Space), Release(Key::Space)],
+        30 => vec![Release(Key::E)],
         40 => vec![Press(Key::D), Mouse(Vec2::new(30.0, -4.0))],
         70 => vec![Release(Key::D)],
         // A jump tapped within one frame, and two taps of E in another.
@@ -47,6 +51,7 @@ fn window_frame(frame: u32) -> (Vec<Buffered>, bool) {
 /// Frame `frame`'s time: uneven, with one stall longer than a frame may count.
 fn window_dt(frame: u32) -> f64 {
     match frame {
+        19 => 0.0,
         180 => 0.4,
         f => [1.0 / 60.0, 1.0 / 144.0, 0.021_337, 1.0 / 30.0][f as usize % 4],
     }

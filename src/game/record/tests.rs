@@ -205,3 +205,54 @@ fn a_recording_begun_mid_play_replays_from_where_it_began() {
         "the same body and look, bit for bit"
     );
 }
+
+#[test]
+fn keys_held_and_a_press_pending_at_the_start_replay_as_they_were() {
+    let settle = |game: &mut Game| {
+        for _ in 0..30 {
+            game.frame(1.0 / 60.0);
+        }
+    };
+    let mut live = world_with_player();
+    settle(&mut live);
+    // E held (its presses change the exposure) and Space tapped in a frame that steps
+    // nothing: the next step jumps.
+    live.input_mut().press(Key::E);
+    settle(&mut live);
+    live.input_mut().press(Key::Space);
+    live.input_mut().release(Key::Space);
+    live.frame(0.0);
+    let start = PlayStart::capture(&mut live.world).expect("a player");
+    assert_eq!(
+        (start.held.clone(), start.pending.clone()),
+        (vec![Key::E], vec![Key::Space])
+    );
+    let mut recorder = Recorder::new([Key::E]);
+    for _ in 0..20 {
+        live.frame(1.0 / 60.0);
+        recorder.end_frame(1.0 / 60.0);
+    }
+    let mut script = recorder.finish();
+    script.start = Some(start);
+    let text = ron::to_string(&script).expect("written");
+    let script = InputScript::parse(&text).expect("parses");
+    let mut replay = world_with_player();
+    assert!(script.start.as_ref().expect("a start").restore(&mut replay));
+    for frame in 0..script.dts.len() as u32 {
+        script.apply(frame, &mut replay.input_mut());
+        replay.frame(script.dt_of(frame, 0.0));
+    }
+    let lived = PlayStart::capture(&mut live.world);
+    assert!(
+        lived.as_ref().is_some_and(|s| s.position.y > 0.1),
+        "it jumped"
+    );
+    assert_eq!(PlayStart::capture(&mut replay.world), lived, "bit for bit");
+    // The replay starts from the default settings, not the live game's raised ones.
+    let exposure = replay.world.resource::<Settings>().exposure;
+    assert_eq!(
+        exposure,
+        Settings::default().exposure,
+        "E was not pressed again"
+    );
+}
