@@ -443,12 +443,15 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     release_while_typing(&x, &mut game);
     resize_minimise_restore(&x, &mut game);
 
+    record::start_another(&x, &mut game);
+
     // The close button: WM_DELETE_WINDOW, as a window manager sends it.
     x.helper(&["delete", &game.window]);
     let status = game.wait_exit(SECONDS(20));
     let log = game.stderr();
     assert!(status.success(), "exit {status}; stderr:\n{log}");
     assert!(!log.contains("panicked"), "{log}");
+    record::both_saved(scratch.path());
     if log.contains("did not release the window") {
         // The driver's swapchain hang, ended by the watchdog: a pass, said out loud.
         eprintln!("close: the release watchdog ended the process");

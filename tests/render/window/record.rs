@@ -3,8 +3,13 @@
 use std::path::Path;
 use std::time::Instant;
 
+use vidda::game::FixedTime;
+use vidda::game::input::InputScript;
+
 use super::x11::{Game, Xvfb};
 use super::{SECONDS, horizontal};
+
+const MAX_BACKLOG: f64 = FixedTime::MAX_BACKLOG;
 
 /// F5 records a walk, a jump and a look; F5 again saves the recording beside the
 /// settings file, and `vidda render --input` replays it headless to where the window's
@@ -67,9 +72,11 @@ pub fn record_and_replay(x: &Xvfb, game: &mut Game, scratch: &Path) {
     let off = (0..3)
         .map(|i| (replayed[i] - end.position[i]).abs())
         .fold(0.0, f64::max);
+    let script = InputScript::load(&recorded.path).expect("the recording");
+    let capped = script.dts.iter().filter(|&&dt| dt >= MAX_BACKLOG).count();
     eprintln!(
-        "recording: {} frames, {:.2} s, replayed in {:?}; {:?} in the window, {replayed:?} \
-         replayed ({off:e} m apart)",
+        "recording: {} frames ({capped} at the {MAX_BACKLOG} s cap), {:.2} s, replayed in \
+         {:?}; {:?} in the window, {replayed:?} replayed ({off:e} m apart)",
         recorded.frames,
         recorded.seconds,
         t.elapsed(),
@@ -84,4 +91,33 @@ pub fn record_and_replay(x: &Xvfb, game: &mut Game, scratch: &Path) {
         horizontal(end.position.to_array(), start.position) > 1.0 && end.yaw != start.yaw,
         "it walked and looked"
     );
+}
+
+/// F5 once more, left running for the close to save.
+pub fn start_another(x: &Xvfb, game: &mut Game) {
+    x.xdotool(&["windowfocus", "--sync", &game.window]);
+    x.xdotool(&["key", "F5"]);
+    game.wait("F5 starts another recording", SECONDS(20), |s| s.recording);
+    game.settle();
+}
+
+/// After the close: the recording F5 left running was saved too, beside the first,
+/// and both are scripts `vidda render --input` reads.
+pub fn both_saved(scratch: &Path) {
+    let folder = scratch.join("recordings");
+    let mut files: Vec<_> = std::fs::read_dir(&folder)
+        .expect("the recordings folder")
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 2, "{files:?}");
+    for file in &files {
+        let script = InputScript::load(file).expect("a script vidda render reads");
+        assert!(
+            !script.dts.is_empty(),
+            "{}: frames recorded",
+            file.display()
+        );
+    }
 }
