@@ -78,6 +78,8 @@ struct Running {
     grabbed: bool,
     /// Ctrl (or the command key) is down: key presses are commands, not moves.
     control: bool,
+    /// Shift is down (a drag in edit mode moves vertically).
+    shift: bool,
     /// The level editor: on or off, the cursor, clicks to pick.
     editing: editing::Editing,
     title_timer: (Instant, u32),
@@ -240,6 +242,7 @@ impl App {
             last_frame: Instant::now(),
             grabbed: false,
             control: false,
+            shift: false,
             editing: editing::Editing::default(),
             title_timer: (Instant::now(), 0),
             keys: HeldKeys::default(),
@@ -352,7 +355,7 @@ impl Running {
         }
         let camera = self.driver.scene().camera;
         self.editing
-            .pick_clicks(&mut self.driver.game.world, &camera, self.surface.size());
+            .follow_pointer(&mut self.driver.game.world, &camera, self.surface.size());
         if self.editing.on != was {
             // The cursor is free while editing, as while the panel is open.
             self.set_grab(!self.editing.on && !self.panel_open);

@@ -11,6 +11,7 @@ use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::WindowId;
 
 use super::App;
+use super::editing::{Modifiers, Pointer};
 use super::keys::Buffered;
 use crate::game::Key;
 use crate::headless::RunError;
@@ -70,7 +71,15 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::CursorMoved { position, .. } => {
-                running.editing.cursor = Some(Vec2::new(position.x as f32, position.y as f32));
+                let at = Vec2::new(position.x as f32, position.y as f32);
+                running.editing.cursor = Some(at);
+                if running.editing.pressed {
+                    let modifiers = Modifiers {
+                        shift: running.shift,
+                        control: running.control,
+                    };
+                    running.editing.pointer.push(Pointer::Move(at, modifiers));
+                }
             }
             WindowEvent::CursorLeft { .. } => running.editing.cursor = None,
             WindowEvent::MouseInput {
@@ -78,10 +87,20 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left,
                 ..
             } if running.editing.on && !consumed => {
-                // Editing: a click in the view selects what is under the cursor.
+                // Editing: a press in the view selects what is under the cursor and
+                // grabs it to drag.
                 if let Some(at) = running.editing.cursor {
-                    running.editing.clicks.push(at);
+                    running.editing.pointer.push(Pointer::Press(at));
+                    running.editing.pressed = true;
                 }
+            }
+            WindowEvent::MouseInput {
+                state: ElementState::Released,
+                button: MouseButton::Left,
+                ..
+            } if running.editing.pressed => {
+                running.editing.pressed = false;
+                running.editing.pointer.push(Pointer::Release);
             }
             WindowEvent::MouseInput {
                 state: ElementState::Pressed,
@@ -89,7 +108,9 @@ impl ApplicationHandler for App {
                 ..
             } if !running.grabbed && !consumed && !running.panel_open => running.set_grab(true),
             WindowEvent::ModifiersChanged(modifiers) => {
-                running.control = modifiers.state().control_key() || modifiers.state().super_key();
+                let state = modifiers.state();
+                running.control = state.control_key() || state.super_key();
+                running.shift = state.shift_key();
             }
             WindowEvent::KeyboardInput { event, .. } => {
                 let PhysicalKey::Code(code) = event.physical_key else {
