@@ -48,6 +48,16 @@ pub struct PlayState {
     /// The last recording F5 saved this run, and where it ended.
     #[serde(default)]
     pub recorded: Option<super::Recorded>,
+    /// Edit mode (F2) is on.
+    #[serde(default)]
+    pub editing: bool,
+    /// The scene place ([`crate::scene::SceneOrder`]) of the entity selected.
+    #[serde(default)]
+    pub selected: Option<u32>,
+    /// The camera the last frame was drawn with: eye, unit forward, vertical field of
+    /// view (radians) and near plane (a click is picked with it).
+    #[serde(default)]
+    pub camera: Option<([f32; 3], [f32; 3], f32, f32)>,
 }
 
 /// Where the state goes, and when it was last written.
@@ -138,6 +148,12 @@ impl super::Running {
                 .unwrap_or_default(),
             recording: self.recordings.recording(),
             recorded: self.recordings.last().cloned(),
+            editing: self.editing.on,
+            selected: crate::editor::edit::selected(&self.driver.game.world).map(|o| o.0),
+            camera: {
+                let c = self.driver.scene().camera;
+                Some((c.position.to_array(), c.forward.to_array(), c.fov_y, c.near))
+            },
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The window under Xvfb, played with real X input events (xdotool: keys, clicks,
 //! relative mouse motion under the grab) the way a person plays it: look, walk, jump,
-//! exposure and cloud-range keys, the panel and its exposure slider, a scene edited
-//! while playing, an F5 recording replayed headless to the same end, resize, minimise
+//! exposure and cloud-range keys, the level editor's select, drag and save, the panel
+//! and its exposure slider, a scene edited while playing, an F5 recording replayed headless to the same end, resize, minimise
 //! and restore, and the close button's WM_DELETE_WINDOW. After each step a screenshot
 //! of the window, read back from the X server, shows what a player would see; the
 //! game's `--state-file` gives the exact numbers. A second test destroys the window
@@ -11,6 +11,7 @@
 //! Screenshots are kept in the test's folder and copied to
 //! `target/tmp/failures/window/` when a test fails.
 
+mod edit;
 mod record;
 mod x11;
 
@@ -431,6 +432,8 @@ fn a_player_looks_walks_jumps_tunes_and_closes_the_window() {
     );
     let _keep = KeepOnFailure(game.shots().to_path_buf());
 
+    // First, from the spawn: the editor's click needs a known view.
+    edit::select_drag_and_save(&x, &mut game, &scene);
     look_around(&x, &mut game);
     walk_and_jump(&x, &mut game);
     exposure_and_clouds(&x, &mut game);
