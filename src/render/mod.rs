@@ -4,7 +4,7 @@
 //! uploads what changed, then each pass prepares; offscreen renders then call
 //! [`Renderer::wait_for_assets`] — then [`Renderer::encode`], which records the passes
 //! of `Passes::in_order` — cloud shadows, shadows, scene, sky, clouds, bloom, tonemap,
-//! ui — each reading the scene data and reading and writing the named
+//! selection, ui — each reading the scene data and reading and writing the named
 //! [`FrameResources`].
 
 pub mod clusters;
@@ -39,6 +39,7 @@ use passes::bloom::BloomPass;
 use passes::cloud_shadow::CloudShadowPass;
 use passes::clouds::CloudPass;
 use passes::mesh::MeshPass;
+use passes::selection::SelectionPass;
 use passes::shadows::ShadowPass;
 use passes::skybox::SkyboxPass;
 use passes::tonemap::TonemapPass;
@@ -49,7 +50,7 @@ use shaders::{Builtin, Folder, ShaderError, ShaderFiles};
 use timing::GpuTimer;
 
 /// The passes in frame order, by name (the HUD and reports list them so).
-pub const PASS_NAMES: [&str; 8] = [
+pub const PASS_NAMES: [&str; 9] = [
     "cloud shadows",
     "shadows",
     "scene",
@@ -57,16 +58,18 @@ pub const PASS_NAMES: [&str; 8] = [
     "clouds",
     "bloom",
     "tonemap",
+    "selection",
     "ui",
 ];
 
 /// The top-level files of `shaders/` that [`Renderer::reload_shader`] rebuilds
 /// pipelines from (all the frame's passes use); the parts they include are in folders.
-pub const RELOADABLE_SHADERS: [&str; 8] = [
+pub const RELOADABLE_SHADERS: [&str; 9] = [
     "bloom.wgsl",
     "cloud_shadow.wgsl",
     "clouds.wgsl",
     "mesh.wgsl",
+    "selection.wgsl",
     "shadow.wgsl",
     "skybox.wgsl",
     "tonemap.wgsl",
@@ -82,13 +85,14 @@ struct Passes {
     clouds: CloudPass,
     bloom: BloomPass,
     tonemap: TonemapPass,
+    selection: SelectionPass,
     ui: UiPass,
 }
 
 impl Passes {
     /// The frame's passes, in the order they run. Adding an effect is a module under
     /// `passes/`, a field above and one entry here (and in [`PASS_NAMES`]).
-    fn in_order(&mut self) -> [&mut dyn Pass; 8] {
+    fn in_order(&mut self) -> [&mut dyn Pass; 9] {
         [
             &mut self.cloud_shadow,
             &mut self.shadows,
@@ -97,6 +101,7 @@ impl Passes {
             &mut self.clouds,
             &mut self.bloom,
             &mut self.tonemap,
+            &mut self.selection,
             &mut self.ui,
         ]
     }
@@ -136,6 +141,7 @@ impl Renderer {
             clouds,
             bloom: BloomPass::new(&device, &frame),
             tonemap: TonemapPass::new(&device, format, &frame),
+            selection: SelectionPass::new(&device, format.remove_srgb_suffix(), &frame),
             ui: UiPass::new(&device, format.remove_srgb_suffix()),
         };
         let mut renderer = Self {

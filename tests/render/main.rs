@@ -24,6 +24,7 @@ mod parts;
 mod post;
 mod prepass;
 mod reload;
+mod selection;
 mod shaders;
 mod shadows;
 mod skipped_frames;

@@ -9,6 +9,7 @@ use bevy_ecs::system::SystemState;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
+pub mod selection;
 mod settings;
 
 use super::lights::RenderLight;
@@ -202,6 +203,8 @@ pub struct RenderScene {
     pub materials: Vec<MaterialDesc>,
     /// Whether `materials` differ from the previous extract.
     pub materials_changed: bool,
+    /// The level editor's selection and light markers.
+    pub selection: selection::SelectionFrame,
 }
 
 type DrawQuery<'w, 's> = Query<
@@ -276,6 +279,7 @@ pub struct Extractor {
     keyed: Vec<(DrawKey, InstanceRaw)>,
     /// Direction to the sun and its colour, from the first directional light.
     sun: Option<(Vec3, Vec3)>,
+    selection: selection::SelectionExtractor,
 }
 
 impl Extractor {
@@ -289,6 +293,7 @@ impl Extractor {
             first: true,
             keyed: Vec::new(),
             sun: None,
+            selection: selection::SelectionExtractor::new(world),
         }
     }
 
@@ -393,6 +398,7 @@ impl Extractor {
             temporal: settings.cloud_resolution == crate::game::settings::CloudResolution::Temporal,
             params: crate::clouds::cloud_params(&settings, self.sun, elapsed),
         };
+        self.selection.extract(world, &mut scene.selection);
         self.first = false;
         &self.scene
     }

@@ -8,6 +8,7 @@ pub mod cloud_shadow;
 mod cloud_uniform;
 pub mod clouds;
 pub mod mesh;
+pub mod selection;
 pub mod shadow_layers;
 pub mod shadows;
 pub mod skybox;

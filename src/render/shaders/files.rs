@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 /// Every file of `shaders/`, top-level shaders and their parts, as compiled in. The
 /// test below keeps it equal to the folder, so a new part cannot be left out.
-const BUILTIN: [(&str, &str); 17] = [
+const BUILTIN: [(&str, &str); 18] = [
     ("bloom.wgsl", include_str!("../../../shaders/bloom.wgsl")),
     (
         "cloud_shadow.wgsl",
@@ -22,6 +22,10 @@ const BUILTIN: [(&str, &str); 17] = [
     (
         "seed_bloom.wgsl",
         include_str!("../../../shaders/seed_bloom.wgsl"),
+    ),
+    (
+        "selection.wgsl",
+        include_str!("../../../shaders/selection.wgsl"),
     ),
     ("shadow.wgsl", include_str!("../../../shaders/shadow.wgsl")),
     ("skybox.wgsl", include_str!("../../../shaders/skybox.wgsl")),
