@@ -525,8 +525,9 @@ mod tests {
             (cx - 160.0).abs() <= 1.0 && (cy - 90.0).abs() <= 1.0,
             "{x},{y} {w}x{h}"
         );
-        // 1 m across at 4.5–5.5 m, 70° vertical field of view: about 24 px, plus pads.
-        assert!((24..=34).contains(&h), "{h} px tall");
+        // The near face, 1 m tall at 4.5 m under a 70° field of view on 180 lines, is
+        // 180 / (2 tan 35°) / 4.5 ≈ 28.6 px; the 3 px pads make it about 35.
+        assert!((33..=37).contains(&h), "{h} px tall");
     }
 
     #[test]
