@@ -10,9 +10,9 @@ use vidda::game::{
     Attenuation, EditMode, Light, LightColors, LightKind, Mesh, Selected, Settings, Shape,
     Transform,
 };
-use vidda::render::culling::WorldBox;
+use vidda::render::culling::{WorldBox, screen_rect};
 use vidda::render::extract::{InstanceRaw, view_projection};
-use vidda::render::passes::selection::{outline_width, screen_rect};
+use vidda::render::passes::selection::outline_width;
 use vidda::scene::{EntityDesc, default_scene};
 
 const SIZE: (u32, u32) = (320, 180);

@@ -11,10 +11,9 @@
 //! mode off the pass is disabled and costs nothing.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec2, Vec3};
 
 use super::{DEPTH_FORMAT, Encode, FrameResources, Gpu, NewShader, Pass, PassInputs, Target};
-use crate::render::culling::WorldBox;
+use crate::render::culling::{WorldBox, screen_rect};
 use crate::render::extract::{self, InstanceRaw};
 use crate::render::shaders::{self, ShaderError};
 use crate::render::util;
@@ -231,43 +230,6 @@ impl Pipelines {
             cache: None,
         })
     }
-}
-
-/// The pixel rectangle `[x, y, width, height]` that holds every box of `boxes` as
-/// `view_proj` projects it onto a `size` target, widened by `pad` pixels and clipped
-/// to the target; the whole target when a corner is behind the eye, `None` when
-/// nothing of it is on screen.
-pub fn screen_rect(
-    view_proj: Mat4,
-    boxes: impl IntoIterator<Item = WorldBox>,
-    size: (u32, u32),
-    pad: f32,
-) -> Option<[u32; 4]> {
-    let extent = Vec2::new(size.0 as f32, size.1 as f32);
-    let (mut lo, mut hi) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
-    for b in boxes {
-        for corner in 0..8 {
-            let sign = Vec3::new(
-                if corner & 1 == 0 { -1.0 } else { 1.0 },
-                if corner & 2 == 0 { -1.0 } else { 1.0 },
-                if corner & 4 == 0 { -1.0 } else { 1.0 },
-            );
-            let clip = view_proj * (b.center + b.half * sign).extend(1.0);
-            // A corner at or behind the eye projects nowhere useful: take it all.
-            if !(clip.w > 1e-6) {
-                return Some([0, 0, size.0, size.1]);
-            }
-            let ndc = clip.truncate().truncate() / clip.w;
-            let pixel = Vec2::new(0.5 + 0.5 * ndc.x, 0.5 - 0.5 * ndc.y) * extent;
-            (lo, hi) = (lo.min(pixel), hi.max(pixel));
-        }
-    }
-    let lo = (lo - pad).max(Vec2::ZERO).floor();
-    let hi = (hi + pad).min(extent).ceil();
-    (hi.x > lo.x && hi.y > lo.y).then(|| {
-        let (w, h) = (hi - lo).into();
-        [lo.x as u32, lo.y as u32, w as u32, h as u32]
-    })
 }
 
 /// Pipelines, the mask and this frame's selection.
@@ -505,49 +467,6 @@ impl Pass for SelectionPass {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::extract::CameraView;
-
-    fn view() -> Mat4 {
-        extract::view_projection(&CameraView::default(), 16.0 / 9.0)
-    }
-
-    #[test]
-    fn a_box_ahead_gets_a_padded_rectangle_around_its_projection() {
-        // The default camera is at (0, 1.7, 5) looking down −Z: a box on the axis
-        // projects onto the middle of the target.
-        let b = WorldBox {
-            center: Vec3::new(0.0, 1.7, 0.0),
-            half: Vec3::splat(0.5),
-        };
-        let [x, y, w, h] = screen_rect(view(), [b], (320, 180), 3.0).expect("on screen");
-        let (cx, cy) = (x as f32 + w as f32 / 2.0, y as f32 + h as f32 / 2.0);
-        assert!(
-            (cx - 160.0).abs() <= 1.0 && (cy - 90.0).abs() <= 1.0,
-            "{x},{y} {w}x{h}"
-        );
-        // The near face, 1 m tall at 4.5 m under a 70° field of view on 180 lines, is
-        // 180 / (2 tan 35°) / 4.5 ≈ 28.6 px; the 3 px pads make it about 35.
-        assert!((33..=37).contains(&h), "{h} px tall");
-    }
-
-    #[test]
-    fn a_box_behind_the_eye_takes_the_whole_target_and_one_beside_it_none() {
-        let around = WorldBox {
-            center: Vec3::new(0.0, 1.7, 5.0),
-            half: Vec3::splat(1.0),
-        };
-        assert_eq!(
-            screen_rect(view(), [around], (320, 180), 3.0),
-            Some([0, 0, 320, 180]),
-            "the eye is inside the box"
-        );
-        let aside = WorldBox {
-            center: Vec3::new(100.0, 1.7, 0.0),
-            half: Vec3::splat(0.5),
-        };
-        assert_eq!(screen_rect(view(), [aside], (320, 180), 3.0), None);
-        assert_eq!(screen_rect(view(), [], (320, 180), 3.0), None, "no boxes");
-    }
 
     #[test]
     fn the_outline_is_two_pixels_to_720_lines_then_grows_to_four() {
