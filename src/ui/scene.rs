@@ -53,11 +53,14 @@ pub fn keys(ctx: &egui::Context, state: &mut OverlayState) {
         return;
     };
     let editing = scene.editing && !ctx.egui_wants_keyboard_input();
+    // The modifiers each key went down with: a quick Ctrl+S has both keys up again
+    // by the frame (as `xdotool key ctrl+s` sends it).
     let pressed = |key, command: bool, shift: bool| {
         ctx.input(|i| {
-            i.key_pressed(key)
-                && i.modifiers.command == command
-                && (!command || i.modifiers.shift == shift)
+            i.events.iter().any(|e| {
+                matches!(e, egui::Event::Key { key: k, pressed: true, modifiers: m, .. }
+                    if *k == key && m.command == command && (!command || m.shift == shift))
+            })
         })
     };
     use egui::Key;

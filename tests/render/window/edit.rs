@@ -25,7 +25,9 @@ pub fn select_drag_and_save(x: &Xvfb, game: &mut Game, scene: &Path) {
     let before = std::fs::read_to_string(scene).expect("the scene file");
     x.xdotool(&["windowfocus", "--sync", &game.window]);
     x.xdotool(&["key", "F2"]);
-    let editing = game.wait("F2 turns edit mode on", SECONDS(20), |s| s.editing && !s.grabbed);
+    let editing = game.wait("F2 turns edit mode on", SECONDS(20), |s| {
+        s.editing && !s.grabbed
+    });
     let (position, forward, fov_y, near) = editing.camera.expect("the camera");
     let camera = CameraView {
         position: Vec3::from_array(position),
@@ -40,7 +42,9 @@ pub fn select_drag_and_save(x: &Xvfb, game: &mut Game, scene: &Path) {
     let [ax, ay] = at(CRATE_FACE);
     x.xdotool(&["mousemove", "--window", &game.window, &ax, &ay]);
     x.xdotool(&["mousedown", "1"]);
-    game.wait("a press selects the crate", SECONDS(20), |s| s.selected == Some(6));
+    game.wait("a press selects the crate", SECONDS(20), |s| {
+        s.selected == Some(6)
+    });
     // A metre to the right on its level, in steps as a hand moves.
     for step in 1..=4 {
         let [bx, by] = at(CRATE_FACE + Vec3::X * step as f32 / 4.0);
@@ -64,18 +68,28 @@ pub fn select_drag_and_save(x: &Xvfb, game: &mut Game, scene: &Path) {
     assert_eq!(changed.len(), 1, "one line: {changed:?}");
     let (was, now) = changed[0];
     assert_eq!(was.trim(), "position: (-3.0, 0.5, -2.0),");
-    let x_moved: f32 = now
+    let numbers: Vec<f32> = now
         .trim()
         .strip_prefix("position: (")
-        .and_then(|rest| rest.strip_suffix(", 0.5, -2.0),"))
-        .and_then(|x| x.parse().ok())
-        .unwrap_or_else(|| panic!("only x moves: {now}"));
-    assert!((x_moved + 2.0).abs() < 0.05, "moved a metre right: {now}");
+        .and_then(|rest| rest.strip_suffix("),"))
+        .map(|list| list.split(", ").filter_map(|n| n.parse().ok()).collect())
+        .unwrap_or_default();
+    // The point grabbed follows the cursor's pixels on the crate's level: a metre to
+    // the right, give or take a pixel, and not up or down at all.
+    assert_eq!(numbers.len(), 3, "{now}");
+    let moved = Vec3::from_slice(&numbers);
+    assert_eq!(moved.y, 0.5, "not up or down: {now}");
+    assert!(
+        (moved - Vec3::new(-2.0, 0.5, -2.0)).length() < 0.05,
+        "a metre right: {now}"
+    );
     // The game's own save is not reloaded (the selection stays).
     std::thread::sleep(SECONDS(1));
     let after = game.settle();
     assert_eq!(after.reloads, dragged.reloads, "no reload of its own save");
     assert_eq!(after.selected, Some(6));
     x.xdotool(&["key", "F2"]);
-    game.wait("F2 leaves edit mode", SECONDS(20), |s| !s.editing && s.selected.is_none());
+    game.wait("F2 leaves edit mode", SECONDS(20), |s| {
+        !s.editing && s.selected.is_none()
+    });
 }
