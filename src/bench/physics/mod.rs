@@ -1,6 +1,6 @@
 //! `vidda bench physics`: integrator accuracy measured through the collision code, the
-//! broad phase against two BVHs and a linear scan, tunnelling trials and a long random
-//! soak. Tables for people, `--json` for scripts.
+//! broad phase against two BVHs and a linear scan, tunnelling trials, a long random
+//! soak and the editor's per-edit cost in a big level. Tables for people, `--json` for scripts.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -8,9 +8,12 @@ use std::time::Instant;
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
+mod edits;
 mod integrators;
 mod tunnel;
 
+pub use edits::EditReport;
+use edits::{measure_edits, print_edits};
 pub use integrators::IntegratorRow;
 use integrators::{integrator_table, print_integrators};
 pub use tunnel::{TrialRow, TunnelReport};
@@ -38,6 +41,9 @@ pub struct PhysicsBenchArgs {
     /// large-piece world has a tenth as many).
     #[arg(long, default_value_t = 100_000)]
     pub max_boxes: usize,
+    /// Cubes of the level the editor's per-edit cost is measured in (0: skipped).
+    #[arg(long, default_value_t = 10_000)]
+    pub edit_cubes: usize,
     /// Also write every table as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -76,11 +82,15 @@ pub fn run(args: &PhysicsBenchArgs) -> Result<(), String> {
          max penetration {:.2e} m (skin {:.0e} m)",
         soak.steps, soak.seconds, soak.nan_steps, soak.max_penetration_m, soak.skin_m
     );
+    let editing = (args.edit_cubes > 0).then(|| measure_edits(args.edit_cubes, 5));
+    if let Some(editing) = &editing {
+        print_edits(editing);
+    }
     if let Some(path) = &args.json {
         let headline = headline(&integrators, &queries, &tunnel);
         let json = serde_json::json!({
             "integrators": integrators, "broad_phase": queries,
-            "tunnelling": tunnel, "soak": soak,
+            "tunnelling": tunnel, "soak": soak, "editing": editing,
         });
         write_json(path, &json, &headline)?;
     }
