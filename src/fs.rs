@@ -44,6 +44,21 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     }
 }
 
+/// Creates `path` as a new, empty file, so that no other writer picks the same name;
+/// `Ok(false)` when it exists already. Its bytes come later, through
+/// [`write_atomically`].
+pub fn reserve_new(path: &Path) -> Result<bool, String> {
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+    {
+        Ok(_) => Ok(true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(format!("cannot create {}: {e}", path.display())),
+    }
+}
+
 /// The path `path`'s chain of symbolic links ends at (`path` itself when it is none).
 fn follow_links(path: &Path) -> Result<PathBuf, String> {
     let mut current = path.to_path_buf();

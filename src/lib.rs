@@ -20,3 +20,4 @@ pub mod render;
 pub mod scene;
 pub mod suggest;
 pub mod ui;
+pub mod utc;

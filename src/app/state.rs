@@ -48,6 +48,10 @@ pub struct PlayState {
     /// The last recording F5 saved this run, and where it ended.
     #[serde(default)]
     pub recorded: Option<super::Recorded>,
+    /// A text field of the overlay has the keyboard (keys go to it, releases also
+    /// to the game).
+    #[serde(default)]
+    pub typing: bool,
     /// Edit mode (F2) is on.
     #[serde(default)]
     pub editing: bool,
@@ -148,6 +152,7 @@ impl super::Running {
                 .unwrap_or_default(),
             recording: self.recordings.recording(),
             recorded: self.recordings.last().cloned(),
+            typing: self.overlay.context().egui_wants_keyboard_input(),
             editing: self.editing.on,
             selected: crate::editor::edit::selected(&self.driver.game.world).map(|o| o.0),
             camera: {

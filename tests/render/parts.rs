@@ -34,6 +34,7 @@ fn a_part_edit_shows_in_its_shader_and_its_error_names_the_part() {
             "bloom.wgsl",
             "cloud_shadow.wgsl",
             "clouds.wgsl",
+            "selection.wgsl",
             "tonemap.wgsl"
         ]
     );

@@ -214,7 +214,7 @@ fn release_while_typing(x: &Xvfb, game: &mut Game) {
         "click",
         "1",
     ]);
-    game.settle();
+    game.wait("the value box has the keyboard", SECONDS(20), |s| s.typing);
     x.xdotool(&["keyup", "w"]);
     game.settle();
     let released = game.settle();

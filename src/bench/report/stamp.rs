@@ -68,20 +68,6 @@ pub(super) fn commit() -> String {
     }
 }
 
-/// Year, month, day of a Unix time (UTC), by Hinnant's civil-from-days.
-pub(super) fn civil_date(unix_seconds: u64) -> (i64, u32, u32) {
-    let z = (unix_seconds / 86_400) as i64 + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    (year, month, day)
-}
-
 /// Seconds since the Unix epoch now (0 on a clock set before it).
 pub(super) fn unix_now() -> u64 {
     std::time::SystemTime::now()
@@ -91,7 +77,7 @@ pub(super) fn unix_now() -> u64 {
 
 /// `YYYY-MM-DD HH:MM UTC` of a time in seconds since the Unix epoch.
 pub(super) fn utc_stamp(unix_seconds: u64) -> String {
-    let (y, m, d) = civil_date(unix_seconds);
+    let (y, m, d) = crate::utc::civil_date(unix_seconds);
     let (h, min) = (unix_seconds % 86_400 / 3_600, unix_seconds % 3_600 / 60);
     format!("{y}-{m:02}-{d:02} {h:02}:{min:02} UTC")
 }
@@ -127,13 +113,6 @@ pub(super) fn load() -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn civil_dates_match_known_days() {
-        assert_eq!(civil_date(0), (1970, 1, 1));
-        assert_eq!(civil_date(951_782_400), (2000, 2, 29));
-        assert_eq!(civil_date(1_797_292_800), (2026, 12, 15));
-    }
 
     #[test]
     fn each_section_says_when_where_and_at_which_commit_it_ran() {

@@ -35,6 +35,9 @@ pub struct LightMarker {
     pub selected: bool,
 }
 
+/// The radius of a light's marker, metres (the editor picks lights by the same).
+pub const MARKER_RADIUS: f32 = crate::game::LIGHT_MARKER_RADIUS;
+
 /// What the selection pass draws this frame; empty when nothing is selected and edit
 /// mode is off.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -387,7 +387,7 @@ impl Pass for SelectionPass {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: camera
                 .position
-                .extend(crate::game::LIGHT_MARKER_RADIUS)
+                .extend(extract::selection::MARKER_RADIUS)
                 .to_array(),
             right: right.extend(0.0).to_array(),
             up: up.extend(0.0).to_array(),
