@@ -148,6 +148,11 @@ fn own_save(game: &Game, path: &Path) -> bool {
 pub fn reload_scene(game: &mut Game, path: &Path) -> Result<(), String> {
     let desc = load_scene(path, &assets_dir())?;
     respawn_scene(&mut game.world, &desc).map_err(|e| format!("{}: {e}", path.display()))?;
+    // The edits recorded were of the scene before: undoing them now would write old
+    // parts over the file's new entities. The selection's entity is gone too.
+    game.world
+        .insert_resource(crate::editor::History::default());
+    crate::editor::edit::select(&mut game.world, None);
     match SceneOnDisk::read(path, &desc) {
         Ok(disk) => game.world.insert_resource(disk),
         Err(e) => {

@@ -120,13 +120,15 @@ mod tests {
         let (mut game, path) = playing(dir.path());
         let mut reload = LiveReload::new(Some(path.clone()), dir.path().join("shaders"));
         let e = crate_box(&mut game);
-        game.world
-            .get_mut::<Transform>(e)
-            .expect("placed")
-            .translation = Vec3::new(1.0, 0.5, 1.0);
+        let moved = crate::editor::edit::change(&mut game.world, SceneOrder(6), None, |p| {
+            p.transform.translation = Vec3::new(1.0, 0.5, 1.0);
+        });
+        assert!(moved, "an editor's edit, recorded for undo");
         save_level(&mut game.world);
         reload.apply_scene(&mut game, path.clone());
         assert_eq!(reload.applied, 0, "no reload of the game's own save");
+        let history = game.world.resource::<crate::editor::History>().depth();
+        assert_eq!(history, (1, 0), "and the edit can still be undone");
         assert_eq!(
             crate_box(&mut game),
             e,
@@ -139,6 +141,12 @@ mod tests {
         std::fs::write(&path, theirs).expect("written");
         reload.apply_scene(&mut game, path.clone());
         assert_eq!(reload.applied, 1, "their edit is reloaded");
+        let history = game.world.resource::<crate::editor::History>().depth();
+        assert_eq!(
+            history,
+            (0, 0),
+            "edits of the scene before cannot be undone into it"
+        );
         let e = crate_box(&mut game);
         assert_eq!(
             game.world.get::<Transform>(e).map(|t| t.translation.x),

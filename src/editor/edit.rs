@@ -8,8 +8,8 @@ use glam::Vec3;
 use super::history::find;
 use super::{EntityParts, History};
 use crate::game::{
-    Attenuation, Hitbox, Light, LightColors, LightKind, Look, Material, MaterialId, Mesh, Player,
-    Selected, Shape, Transform,
+    Attenuation, Hitbox, Light, LightColors, LightKind, Look, Material, MaterialDesc, MaterialId,
+    Materials, Mesh, Player, Selected, Shape, Transform,
 };
 use crate::scene::{SceneOrder, SceneOrigin, next_scene_order};
 
@@ -71,6 +71,34 @@ pub fn change(
     }
     after.write(world, order);
     record(world, order, (Some(before), Some(after)), merge);
+    true
+}
+
+/// Changes material `id` with `change`, recorded as [`change`] records entities;
+/// `false` when there is no such material or nothing changed.
+pub fn change_material(
+    world: &mut World,
+    id: MaterialId,
+    merge: Option<u64>,
+    change: impl FnOnce(&mut MaterialDesc),
+) -> bool {
+    let Some(before) = world
+        .get_resource::<Materials>()
+        .and_then(|m| m.get(id).cloned())
+    else {
+        return false;
+    };
+    let mut after = before.clone();
+    change(&mut after);
+    if after == before {
+        return false;
+    }
+    if let Some(m) = world.resource_mut::<Materials>().get_mut(id) {
+        *m = after.clone();
+    }
+    world
+        .get_resource_or_init::<History>()
+        .record_material(id, (before, after), merge);
     true
 }
 

@@ -5,7 +5,10 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::game::{Hitbox, Light, Material, Mesh, NotShadowCaster, ShadowlessLight, Transform};
+use crate::game::{
+    Hitbox, Light, Material, MaterialDesc, MaterialId, Materials, Mesh, NotShadowCaster,
+    ShadowlessLight, Transform,
+};
 use crate::scene::{SceneEntity, SceneOrder};
 
 /// The parts of one scene entity an edit can change.
@@ -99,10 +102,28 @@ fn set(world: &mut World, order: SceneOrder, parts: Option<&EntityParts>) {
     }
 }
 
-/// One undoable step: the changes of one or more entities.
+/// One material's description before and after.
+#[derive(Clone, Debug, PartialEq)]
+struct MaterialChange {
+    id: MaterialId,
+    before: MaterialDesc,
+    after: MaterialDesc,
+}
+
+/// Puts `desc` as material `id`, if it exists.
+fn set_material(world: &mut World, id: MaterialId, desc: &MaterialDesc) {
+    if let Some(mut materials) = world.get_resource_mut::<Materials>()
+        && let Some(m) = materials.get_mut(id)
+    {
+        *m = desc.clone();
+    }
+}
+
+/// One undoable step: the changes of one or more entities and materials.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Step {
     changes: Vec<Change>,
+    materials: Vec<MaterialChange>,
     /// Edits with the same key in a row join this step (one drag, one slider).
     merge: Option<u64>,
 }
@@ -146,6 +167,33 @@ impl History {
                 before,
                 after,
             }],
+            materials: Vec::new(),
+            merge,
+        });
+    }
+
+    /// Records that material `id` went from `before` to `after`, already applied; merged
+    /// and forking as [`History::record`].
+    pub fn record_material(
+        &mut self,
+        id: MaterialId,
+        (before, after): (MaterialDesc, MaterialDesc),
+        merge: Option<u64>,
+    ) {
+        self.undone.clear();
+        if let Some(last) = self.done.last_mut()
+            && merge.is_some()
+            && last.merge == merge
+        {
+            match last.materials.iter_mut().find(|c| c.id == id) {
+                Some(change) => change.after = after,
+                None => last.materials.push(MaterialChange { id, before, after }),
+            }
+            return;
+        }
+        self.done.push(Step {
+            changes: Vec::new(),
+            materials: vec![MaterialChange { id, before, after }],
             merge,
         });
     }
@@ -166,6 +214,9 @@ impl History {
         for change in step.changes.iter().rev() {
             set(world, change.order, change.before.as_ref());
         }
+        for change in step.materials.iter().rev() {
+            set_material(world, change.id, &change.before);
+        }
         self.undone.push(Step {
             merge: None,
             ..step
@@ -180,6 +231,9 @@ impl History {
         };
         for change in &step.changes {
             set(world, change.order, change.after.as_ref());
+        }
+        for change in &step.materials {
+            set_material(world, change.id, &change.after);
         }
         self.done.push(step);
         true

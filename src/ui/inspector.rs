@@ -8,7 +8,7 @@ use glam::{EulerRot, Quat, Vec3};
 
 use super::Request;
 use crate::editor::{EntityParts, NewEntity, edit};
-use crate::game::{Hitbox, LightKind, MaterialId, Materials, Shape};
+use crate::game::{Hitbox, LightKind, MaterialDesc, MaterialId, Materials, Shape};
 use crate::scene::SceneOrder;
 
 /// The selected entity as the inspector shows and edits it.
@@ -22,22 +22,24 @@ pub struct Inspected {
     pub parts: EntityParts,
     /// The materials it may use, by id and name.
     pub materials: Vec<(MaterialId, String)>,
+    /// The material it is drawn with (edited in place; every entity using it changes).
+    pub material: Option<MaterialDesc>,
 }
 
 /// The selected entity as the inspector shows it, if anything is selected.
 pub fn read(world: &mut World) -> Option<Inspected> {
     let order = edit::selected(world)?;
     let parts = EntityParts::read(world, order)?;
-    let materials: Vec<(MaterialId, String)> = world
-        .resource::<Materials>()
-        .iter()
-        .map(|(id, m)| (id, m.name.clone()))
-        .collect();
+    let all = world.resource::<Materials>();
+    let materials: Vec<(MaterialId, String)> =
+        all.iter().map(|(id, m)| (id, m.name.clone())).collect();
+    let material = parts.drawn.and_then(|(_, m)| all.get(m.0).cloned());
     Some(Inspected {
         order,
         label: describe(order, &parts, &materials),
         parts,
         materials,
+        material,
     })
 }
 
@@ -85,6 +87,15 @@ pub fn write_back(
         let merge = Some(u64::from(a.order.0) | 1 << 40);
         edit::change(world, a.order, merge, |p| *p = a.parts.clone());
     }
+    if let (Some(b), Some(a)) = (before, after)
+        && let (Some(was), Some(now), Some((_, material))) =
+            (&b.material, &a.material, a.parts.drawn)
+        && was != now
+        && b.parts.drawn.map(|d| d.1) == Some(material)
+    {
+        let merge = Some(u64::from(material.0.0) | 3 << 40);
+        edit::change_material(world, material.0, merge, |m| *m = now.clone());
+    }
     if !ctx.egui_is_using_pointer() && !ctx.egui_wants_keyboard_input() {
         edit::seal(world);
     }
@@ -122,6 +133,9 @@ pub fn show(ui: &mut egui::Ui, selection: &mut Option<Inspected>, requests: &mut
     egui::Grid::new("inspector").num_columns(2).show(ui, |ui| {
         transform(ui, &mut inspected.parts);
         drawn(ui, &mut inspected.parts, &inspected.materials);
+        if let Some(material) = &mut inspected.material {
+            material_factors(ui, material);
+        }
         hitbox(ui, &mut inspected.parts);
         light(ui, &mut inspected.parts);
     });
@@ -216,6 +230,61 @@ fn drawn(ui: &mut egui::Ui, parts: &mut EntityParts, materials: &[(MaterialId, S
     ui.end_row();
 }
 
+/// Point or spot: a switch keeps the fall-off and range; a new cone points down.
+fn light_kind(ui: &mut egui::Ui, kind: &mut LightKind) {
+    let (attenuation, range) = match *kind {
+        LightKind::Point { attenuation, range } => (attenuation, range),
+        LightKind::Spot {
+            attenuation, range, ..
+        } => (attenuation, range),
+        LightKind::Directional { .. } => return,
+    };
+    let spot = matches!(kind, LightKind::Spot { .. });
+    ui.label("");
+    let mut chosen = spot;
+    egui::ComboBox::from_label("light kind")
+        .selected_text(if spot { "spot" } else { "point" })
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut chosen, false, "point");
+            ui.selectable_value(&mut chosen, true, "spot");
+        });
+    ui.end_row();
+    if chosen != spot {
+        *kind = match chosen {
+            true => LightKind::Spot {
+                direction: Vec3::NEG_Y,
+                attenuation,
+                inner_angle: 20f32.to_radians(),
+                outer_angle: 30f32.to_radians(),
+                range,
+            },
+            false => LightKind::Point { attenuation, range },
+        };
+    }
+}
+
+/// The material's factors: every entity drawn with it changes, as in the scene file.
+fn material_factors(ui: &mut egui::Ui, material: &mut MaterialDesc) {
+    ui.label("base colour");
+    let mut base = material.base_color.truncate().to_array();
+    if ui.color_edit_button_rgb(&mut base).changed() {
+        material.base_color = Vec3::from_array(base).extend(material.base_color.w);
+    }
+    ui.end_row();
+    ui.label("specular");
+    ui.horizontal(|ui| {
+        let mut specular = material.specular.to_array();
+        if ui.color_edit_button_rgb(&mut specular).changed() {
+            material.specular = Vec3::from_array(specular);
+        }
+        let shininess = egui::DragValue::new(&mut material.shininess)
+            .speed(1.0)
+            .range(1.0..=1024.0);
+        ui.add(shininess.prefix("shininess "));
+    });
+    ui.end_row();
+}
+
 fn hitbox(ui: &mut egui::Ui, parts: &mut EntityParts) {
     ui.label("");
     ui.horizontal(|ui| {
@@ -242,6 +311,7 @@ fn light(ui: &mut egui::Ui, parts: &mut EntityParts) {
     let Some(light) = &mut parts.light else {
         return;
     };
+    light_kind(ui, &mut light.kind);
     ui.label("light colour");
     ui.horizontal(|ui| {
         // The picker sets the hue; the strength scales diffuse and specular alike.
@@ -315,168 +385,4 @@ fn light(ui: &mut egui::Ui, parts: &mut EntityParts) {
 }
 
 #[cfg(test)]
-mod tests {
-    use egui_kittest::Harness;
-    use egui_kittest::kittest::Queryable;
-
-    use super::*;
-    use crate::game::{Game, Material, Mesh, Settings, Transform};
-    use crate::ui::{OverlayState, SceneStatus};
-
-    fn cube() -> Inspected {
-        Inspected {
-            order: SceneOrder(6),
-            label: "cube 6 · crate".into(),
-            parts: EntityParts {
-                transform: Transform::from_translation(Vec3::new(1.0, 0.5, -2.0)),
-                drawn: Some((Mesh(Shape::Cube), Material(MaterialId(1)))),
-                hitbox: Some(Hitbox {
-                    scale: Vec3::ONE,
-                    solid: true,
-                }),
-                light: None,
-                casts_shadow: true,
-                light_shadows: true,
-            },
-            materials: vec![
-                (MaterialId(0), "floor".into()),
-                (MaterialId(1), "crate".into()),
-            ],
-        }
-    }
-
-    fn harness(editing: bool, selection: Option<Inspected>) -> Harness<'static, OverlayState> {
-        let state = OverlayState {
-            settings: Settings {
-                ui: true,
-                ..Settings::default()
-            },
-            scene: Some(SceneStatus {
-                editing,
-                ..SceneStatus::default()
-            }),
-            selection,
-            ..OverlayState::default()
-        };
-        let mut harness = Harness::builder()
-            .with_size(egui::vec2(1280.0, 1400.0))
-            .build_ui_state(
-                |ui, s: &mut OverlayState| super::super::overlay_ui(ui.ctx(), s),
-                state,
-            );
-        harness.run();
-        harness
-    }
-
-    /// The `i`th number box of the inspector, in reading order.
-    fn number<'h>(harness: &'h Harness<'static, OverlayState>, i: usize) -> egui_kittest::Node<'h> {
-        let mut boxes: Vec<_> = harness
-            .get_all_by_role(egui::accesskit::Role::SpinButton)
-            .collect();
-        boxes.sort_by(|a, b| {
-            let (a, b) = (a.rect(), b.rect());
-            (a.min.y, a.min.x)
-                .partial_cmp(&(b.min.y, b.min.x))
-                .expect("finite")
-        });
-        boxes.swap_remove(i)
-    }
-
-    fn parts(harness: &Harness<'static, OverlayState>) -> EntityParts {
-        harness
-            .state()
-            .selection
-            .as_ref()
-            .expect("selected")
-            .parts
-            .clone()
-    }
-
-    #[test]
-    fn typed_numbers_write_position_angles_and_scale() {
-        let mut harness = harness(true, Some(cube()));
-        harness.get_by_label("cube 6 · crate");
-        number(&harness, 0).set_value_accesskit(2.5);
-        harness.run();
-        assert_eq!(
-            parts(&harness).transform.translation,
-            Vec3::new(2.5, 0.5, -2.0)
-        );
-        // Yaw, the fourth box: 90° about +Y.
-        number(&harness, 3).set_value_accesskit(90.0);
-        harness.run();
-        let turned = parts(&harness).transform.rotation;
-        assert!(turned.angle_between(Quat::from_rotation_y(90f32.to_radians())) < 1e-3);
-        number(&harness, 8).set_value_accesskit(3.0);
-        harness.run();
-        assert_eq!(parts(&harness).transform.scale, Vec3::new(1.0, 1.0, 3.0));
-    }
-
-    #[test]
-    fn the_hitbox_switch_and_the_buttons_do_what_they_say() {
-        let mut harness = harness(true, Some(cube()));
-        harness
-            .get_by_label("solid (off: a trigger)")
-            .click_accesskit();
-        harness.run();
-        assert_eq!(
-            parts(&harness).hitbox.map(|h| h.solid),
-            Some(false),
-            "a trigger now"
-        );
-        for (button, wanted) in [
-            ("delete", Request::Delete),
-            ("duplicate", Request::Duplicate),
-            ("point light", Request::Add(NewEntity::PointLight)),
-        ] {
-            harness.state_mut().requests.clear();
-            harness.get_by_label(button).click_accesskit();
-            harness.run();
-            assert_eq!(harness.state().requests, [wanted], "{button}");
-        }
-    }
-
-    #[test]
-    fn editor_keys_work_in_edit_mode_only() {
-        use egui::{Key, Modifiers};
-        let mut editing = harness(true, Some(cube()));
-        let mut playing = harness(false, None);
-        for harness in [&mut editing, &mut playing] {
-            harness.key_press(Key::Delete);
-            harness.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-            harness.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
-            harness.key_press_modifiers(Modifiers::COMMAND, Key::Y);
-            harness.key_press_modifiers(Modifiers::COMMAND, Key::D);
-            harness.key_press(Key::F2);
-            harness.run();
-        }
-        use Request::*;
-        assert_eq!(
-            editing.state().requests,
-            [Delete, Undo, Redo, Redo, Duplicate, ToggleEdit]
-        );
-        assert_eq!(
-            playing.state().requests,
-            [ToggleEdit],
-            "playing, only F2 edits"
-        );
-    }
-
-    #[test]
-    fn a_change_written_back_is_an_undoable_step() {
-        let mut game = Game::new(Settings::default());
-        crate::scene::spawn_scene(&mut game.world, &crate::scene::default_scene())
-            .expect("spawned");
-        let world = &mut game.world;
-        edit::select(world, Some(SceneOrder(6)));
-        let before = read(world).expect("selected");
-        let mut after = before.clone();
-        after.parts.transform.translation.y += 1.0;
-        let ctx = egui::Context::default();
-        write_back(world, Some(&before), Some(&after), &ctx);
-        assert_eq!(read(world).map(|i| i.parts), Some(after.parts), "written");
-        assert_eq!(world.resource::<crate::editor::History>().depth(), (1, 0));
-        edit::undo(world);
-        assert_eq!(read(world).map(|i| i.parts), Some(before.parts), "undone");
-    }
-}
+mod tests;
