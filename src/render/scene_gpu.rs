@@ -191,3 +191,25 @@ impl SceneGpu {
         self.materials.is_loading() || self.meshes.is_loading()
     }
 }
+
+/// The vertex buffers a depth-only draw of the scene's meshes reads: positions (slot 0,
+/// location 0) and each instance's model matrix (slot 1, locations 4–7), as the shadow
+/// and selection passes draw them.
+pub const POSITION_AND_MODEL: [wgpu::VertexBufferLayout<'static>; 2] = [
+    wgpu::VertexBufferLayout {
+        array_stride: 12,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &POSITION_ATTRIBUTES,
+    },
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<InstanceRaw>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &MODEL_ATTRIBUTES,
+    },
+];
+
+const POSITION_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+
+// The model matrix only: a depth draw needs no normal correction.
+const MODEL_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4];

@@ -151,18 +151,7 @@ impl Pipelines {
         group: &wgpu::BindGroupLayout,
         shader: &wgpu::ShaderModule,
     ) -> wgpu::RenderPipeline {
-        let positions = wgpu::VertexBufferLayout {
-            array_stride: 12,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3],
-        };
-        let instances = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<InstanceRaw>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &wgpu::vertex_attr_array![
-                4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4
-            ],
-        };
+        let [positions, instances] = crate::render::scene_gpu::POSITION_AND_MODEL;
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("selection mask"),
             layout: Some(&Self::layout(device, group)),

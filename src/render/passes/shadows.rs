@@ -7,7 +7,6 @@
 use super::shadow_layers::{CasterSpan, LayerDraws, LayerKey};
 use super::{Encode, FrameResources, Gpu, NewShader, Pass, PassInputs};
 use crate::render::culling::{CullStats, Frustum};
-use crate::render::extract::InstanceRaw;
 use crate::render::scene_gpu::SceneGpu;
 use crate::render::shaders::ShaderError;
 use crate::render::shadow_maps::SHADOW_MAP_FORMAT;
@@ -99,19 +98,7 @@ impl ShadowPass {
             bind_group_layouts: &[Some(layout)],
             immediate_size: 0,
         });
-        let positions = wgpu::VertexBufferLayout {
-            array_stride: 12,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3],
-        };
-        // The model matrix only: the scale correction for normals is not needed here.
-        let instances = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<InstanceRaw>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &wgpu::vertex_attr_array![
-                4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4
-            ],
-        };
+        let [positions, instances] = crate::render::scene_gpu::POSITION_AND_MODEL;
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow casters"),
             layout: Some(&layout),
