@@ -68,7 +68,7 @@ fn suites(args: &AllArgs) -> Vec<Suite> {
     vec![
         plain(
             "physics",
-            "Integrators against the closed form, the broad phase against a linear scan and a BVH, tunnelling trials, a physics soak.",
+            "Integrators against the closed form, the broad phase against a linear scan and a BVH, tunnelling trials, a physics soak, and what one level-editor edit costs in a 10,000-cube level.",
         ),
         plain(
             "sphere",
