@@ -328,13 +328,10 @@ impl Running {
             self.overlay
                 .run(&mut self.driver.game.world, input, self.hud.clone());
         self.egui_input.handle_platform_output(&self.window, output);
-        let settings = self.driver.game.world.resource::<Settings>();
-        let problems = !self.driver.game.world.resource::<Problems>().0.is_empty();
-        let recording = self.hud.recording.is_some();
-        let (open, shown) = (
-            settings.ui,
-            settings.ui || settings.hud || problems || recording,
-        );
+        let open = self.driver.game.world.resource::<Settings>().ui;
+        // Whatever the overlay drew (panel, HUD, problems, the recording line, the edit
+        // banner, a save's line): nothing drawn, no ui pass.
+        let shown = !frame.primitives.is_empty();
         if open != self.panel_open {
             self.panel_open = open;
             self.set_grab(!open && !self.editing.on);

@@ -167,7 +167,7 @@ fn drag_to(world: &mut World, drag: Drag, ray: Ray, forward: Vec3, modifiers: Mo
         to = (to / SNAP).round() * SNAP;
     }
     // One key per entity and drag kind: a drag is one undoable step.
-    let merge = Some(u64::from(drag.order.0) | 2 << 40);
+    let merge = edit::Merge::Drag(drag.order).key();
     edit::change(world, drag.order, merge, |p| p.transform.translation = to);
 }
 

@@ -168,13 +168,7 @@ pub fn add(world: &mut World, what: NewEntity, at: Vec3) -> SceneOrder {
             attenuation,
             range: Some(8.0),
         }),
-        NewEntity::SpotLight => lamp(LightKind::Spot {
-            direction: Vec3::NEG_Y,
-            attenuation,
-            inner_angle: 20f32.to_radians(),
-            outer_angle: 30f32.to_radians(),
-            range: Some(10.0),
-        }),
+        NewEntity::SpotLight => lamp(spot_down(attenuation, Some(10.0))),
     };
     spawn(world, parts)
 }
@@ -191,6 +185,41 @@ pub fn in_front_of_player(world: &mut World, what: NewEntity) -> Vec3 {
         NewEntity::PointLight | NewEntity::SpotLight => 2.5,
     };
     feet.translation + look.walk_axes().0 * 3.0 + Vec3::Y * lift
+}
+
+/// A new spot light's kind: a 20° core in a 30° cone pointing straight down.
+pub fn spot_down(attenuation: Attenuation, range: Option<f32>) -> LightKind {
+    LightKind::Spot {
+        direction: Vec3::NEG_Y,
+        attenuation,
+        inner_angle: 20f32.to_radians(),
+        outer_angle: 30f32.to_radians(),
+        range,
+    }
+}
+
+/// What a run of changes merged into one undo step is: one kind of change to one
+/// entity or material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Merge {
+    /// Values dragged or typed in the inspector, for an entity.
+    Inspector(SceneOrder),
+    /// The entity dragged in the view.
+    Drag(SceneOrder),
+    /// A material's values in the inspector.
+    Material(MaterialId),
+}
+
+impl Merge {
+    /// The history's merge key.
+    pub fn key(self) -> Option<u64> {
+        let (kind, id) = match self {
+            Merge::Inspector(o) => (1, o.0),
+            Merge::Drag(o) => (2, o.0),
+            Merge::Material(m) => (3, m.0),
+        };
+        Some(u64::from(id) | kind << 40)
+    }
 }
 
 /// Undoes the last edit; `false` when there is none.

@@ -84,7 +84,7 @@ pub fn write_back(
         && a.parts != b.parts
     {
         // One key per entity: a drag of its position is one step, however many frames.
-        let merge = Some(u64::from(a.order.0) | 1 << 40);
+        let merge = edit::Merge::Inspector(a.order).key();
         edit::change(world, a.order, merge, |p| *p = a.parts.clone());
     }
     if let (Some(b), Some(a)) = (before, after)
@@ -93,10 +93,11 @@ pub fn write_back(
         && was != now
         && b.parts.drawn.map(|d| d.1) == Some(material)
     {
-        let merge = Some(u64::from(material.0.0) | 3 << 40);
+        let merge = edit::Merge::Material(material.0).key();
         edit::change_material(world, material.0, merge, |m| *m = now.clone());
     }
-    if !ctx.egui_is_using_pointer() && !ctx.egui_wants_keyboard_input() {
+    // Nothing inspected (play, or nothing selected): no history to touch.
+    if after.is_some() && !ctx.egui_is_using_pointer() && !ctx.egui_wants_keyboard_input() {
         edit::seal(world);
     }
 }
@@ -251,13 +252,7 @@ fn light_kind(ui: &mut egui::Ui, kind: &mut LightKind) {
     ui.end_row();
     if chosen != spot {
         *kind = match chosen {
-            true => LightKind::Spot {
-                direction: Vec3::NEG_Y,
-                attenuation,
-                inner_angle: 20f32.to_radians(),
-                outer_angle: 30f32.to_radians(),
-                range,
-            },
+            true => edit::spot_down(attenuation, range),
             false => LightKind::Point { attenuation, range },
         };
     }
