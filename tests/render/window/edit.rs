@@ -92,4 +92,9 @@ pub fn select_drag_and_save(x: &Xvfb, game: &mut Game, scene: &Path) {
     game.wait("F2 leaves edit mode", SECONDS(20), |s| {
         !s.editing && s.selected.is_none()
     });
+    // The save's line at the bottom fades after a few seconds: gone before the next
+    // steps compare still frames.
+    let toast = std::time::Duration::from_secs_f32(vidda::ui::scene::TOAST_SECONDS);
+    std::thread::sleep(toast.saturating_sub(SECONDS(1)) + std::time::Duration::from_millis(500));
+    game.settle();
 }
