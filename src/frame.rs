@@ -127,9 +127,14 @@ impl Offscreen {
     /// One whole frame without an overlay: `dt` of game time, then everything it asked
     /// for drawn (assets waited for).
     pub fn frame(&mut self, dt: f64) -> DrawStats {
+        self.frame_with(dt, None)
+    }
+
+    /// [`Offscreen::frame`] with `ui` drawn over it by the frame's last pass.
+    pub fn frame_with(&mut self, dt: f64, ui: Option<&UiFrame>) -> DrawStats {
         self.driver.step(dt);
-        self.driver.prepare(None, true);
-        self.driver.draw(None, &self.target.output)
+        self.driver.prepare(ui, true);
+        self.driver.draw(ui, &self.target.output)
     }
 
     /// The game.

@@ -258,15 +258,6 @@ impl Renderer {
         start.elapsed().as_secs_f64() * 1e3
     }
 
-    /// One offscreen frame that shows the same on every run: [`Renderer::prepare`],
-    /// [`Renderer::wait_for_assets`], [`Renderer::encode`] into `output`, submit.
-    pub fn draw_loaded(&mut self, inputs: &FrameInputs<'_>, output: &Output) {
-        self.prepare(inputs);
-        self.wait_for_assets();
-        let (commands, _) = self.encode(inputs, output);
-        self.submit(commands);
-    }
-
     /// Whether textures or meshes are still loading (the window shows stand-ins).
     pub fn is_loading(&self) -> bool {
         self.data.is_loading()

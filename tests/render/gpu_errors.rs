@@ -76,22 +76,16 @@ fn rejected_work_is_an_error_that_says_what_was_rejected() {
 
 #[test]
 fn a_lost_device_ends_a_frame_with_a_clear_error() {
-    use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-    use vidda::render::{FrameInputs, Gpu, GpuError, RenderScene, Renderer};
+    use vidda::render::{Gpu, GpuError};
     let gpu = Gpu::headless().expect("a GPU adapter");
-    let mut renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT, 16, 16);
-    let target = OffscreenTarget::new(&gpu.device, 16, 16);
+    let mut offscreen = crate::bare::bare(&gpu, (16, 16));
     assert_eq!(gpu.errors.check(), Ok(()));
     // What a driver reset looks like to wgpu.
     gpu.device.destroy();
-    let scene = RenderScene::default();
-    let inputs = FrameInputs {
-        scene: &scene,
-        ui: None,
-    };
-    renderer.prepare(&inputs);
-    let (commands, _) = renderer.encode(&inputs, &target.output);
-    renderer.submit(commands);
+    // The window's frame: it never waits for assets.
+    offscreen.driver.step(1.0 / 60.0);
+    offscreen.driver.prepare(None, false);
+    offscreen.driver.draw(None, &offscreen.target.output);
     let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
     assert!(gpu.errors.is_lost());
     let err = gpu.errors.check().expect_err("lost");

@@ -205,6 +205,25 @@ fn the_window_never_waits_for_assets() {
     );
 }
 
+#[test]
+fn only_the_frame_driver_builds_a_renderer() {
+    // One frame loop: the window, `vidda render`, the benches and the GPU tests all run
+    // their frames through `FrameDriver`, so none builds a `Renderer` of its own (a
+    // test of one pass builds that pass alone).
+    let builders: Vec<String> = code_lines("src")
+        .into_iter()
+        .chain(code_lines("tests"))
+        .filter(|(file, _)| !file.ends_with("layering.rs"))
+        .filter(|(_, code)| has_word(code, "Renderer::new") && !code.contains("egui_wgpu::"))
+        .map(|(file, code)| format!("{file}: {}", code.trim()))
+        .collect();
+    assert_eq!(
+        builders,
+        ["src/frame.rs: Renderer::new(gpu, format, width, height)"],
+        "drive frames with vidda::frame::FrameDriver or Offscreen"
+    );
+}
+
 /// Code lines (comments cut off) of every Rust file under `dir` (relative to the
 /// crate), with the file's path relative to the crate.
 fn code_lines(dir: &str) -> Vec<(String, String)> {

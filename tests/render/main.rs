@@ -1,6 +1,7 @@
 //! Integration tests that need the GPU (lavapipe in CI) and the built binary.
 //! One binary for all of them: each file in tests/ links all of wgpu.
 
+mod bare;
 mod bloom;
 mod cli;
 mod clouds;

@@ -2,9 +2,8 @@
 
 use bevy_ecs::prelude::World;
 use vidda::game::Settings;
-use vidda::render::extract::RenderScene;
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
-use vidda::render::{FrameInputs, Gpu, Renderer, UiFrame};
+use vidda::render::offscreen::OFFSCREEN_FORMAT;
+use vidda::render::{Gpu, UiFrame};
 use vidda::ui::hud::RecordLine;
 use vidda::ui::{HudStats, Overlay};
 
@@ -54,24 +53,18 @@ fn overlay_frame_with(
     ui
 }
 
-/// Renders an empty scene into `target`, with `ui` drawn by the frame's last pass.
-fn draw_scene(gpu: &Gpu, target: &OffscreenTarget, ui: Option<&UiFrame>) {
-    let (w, h) = target.size;
-    let mut renderer = Renderer::new(gpu, OFFSCREEN_FORMAT, w, h);
-    let scene = RenderScene {
-        exposure: 1.0,
-        ..Default::default()
-    };
-    let inputs = FrameInputs { scene: &scene, ui };
-    renderer.draw_loaded(&inputs, &target.output);
+/// A frame of nothing at `w × h` through the frame driver, with `ui` drawn by its
+/// last pass.
+fn draw_scene(gpu: &Gpu, (w, h): (u32, u32), ui: Option<&UiFrame>) -> image::RgbaImage {
+    let mut offscreen = crate::bare::bare(gpu, (w, h));
+    offscreen.frame_with(1.0 / 60.0, ui);
+    offscreen.image(gpu).expect("read back")
 }
 
 /// Renders an empty scene with the overlay of `settings` and fixed HUD numbers.
 fn overlay_image(settings: Settings, w: u32, h: u32) -> image::RgbaImage {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
-    let target = OffscreenTarget::new(&gpu.device, w, h);
-    draw_scene(&gpu, &target, Some(&overlay_frame(settings, w, h)));
-    target.read(&gpu.device, &gpu.queue).expect("read back")
+    draw_scene(&gpu, (w, h), Some(&overlay_frame(settings, w, h)))
 }
 
 #[test]
@@ -126,7 +119,6 @@ fn the_panel_draws_over_the_scene_and_hides_with_ui_false() {
 fn the_recording_line_shows_at_the_top_with_the_hud_off() {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let (w, h) = (480, 270);
-    let target = OffscreenTarget::new(&gpu.device, w, h);
     let image = |line: Option<RecordLine>| {
         let settings = Settings {
             dither: false,
@@ -134,10 +126,9 @@ fn the_recording_line_shows_at_the_top_with_the_hud_off() {
         };
         draw_scene(
             &gpu,
-            &target,
+            (w, h),
             Some(&overlay_frame_with(settings, w, h, line)),
-        );
-        target.read(&gpu.device, &gpu.queue).expect("read back")
+        )
     };
     let plain = image(None);
     let recording = image(Some(RecordLine::Recording(12.3)));
@@ -179,11 +170,13 @@ fn the_overlay_pass_draws_what_egui_wgpu_draws() {
         w,
         h,
     );
-    let target = OffscreenTarget::new(&gpu.device, w, h);
-    draw_scene(&gpu, &target, Some(&ui));
-    let ours = target.read(&gpu.device, &gpu.queue).expect("read back");
+    let mut offscreen = crate::bare::bare(&gpu, (w, h));
+    offscreen.frame_with(1.0 / 60.0, Some(&ui));
+    let ours = offscreen.image(&gpu).expect("read back");
 
-    draw_scene(&gpu, &target, None);
+    // The same frame without the overlay, then egui-wgpu's drawing of it on top.
+    offscreen.frame_with(1.0 / 60.0, None);
+    let target = &offscreen.target;
     let mut egui_renderer = egui_wgpu::Renderer::new(
         &gpu.device,
         OFFSCREEN_FORMAT.remove_srgb_suffix(),

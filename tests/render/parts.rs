@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use vidda::app::LiveReload;
-use vidda::render::offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+use vidda::frame::FrameDriver;
+use vidda::render::Gpu;
+use vidda::render::offscreen::OFFSCREEN_FORMAT;
 use vidda::render::shaders::{Builtin, Edited, wgsl_names};
-use vidda::render::{Gpu, Renderer};
 
 const LIGHTING: &str = include_str!("../../shaders/mesh/lighting.wgsl");
 const DENSITY: &str = include_str!("../../shaders/common/cloud_density.wgsl");
@@ -17,12 +18,8 @@ const DENSITY: &str = include_str!("../../shaders/common/cloud_density.wgsl");
 fn a_part_edit_shows_in_its_shader_and_its_error_names_the_part() {
     let gpu = Gpu::headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let (w, h) = (64, 36);
-    let mut renderers = [
-        Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h),
-        Renderer::new(&gpu, OFFSCREEN_FORMAT, w, h),
-    ];
-    let target = OffscreenTarget::new(&gpu.device, w, h);
-    let users = |part| renderers[0].shaders_using(part);
+    let mut views = crate::reload::default_scene_views::<2>(&gpu, (w, h));
+    let users = |part| views[0].driver.renderer.shaders_using(part);
     assert_eq!(users("mesh/lighting.wgsl"), ["mesh.wgsl"]);
     assert_eq!(
         users("common/cloud_density.wgsl"),
@@ -57,10 +54,13 @@ fn a_part_edit_shows_in_its_shader_and_its_error_names_the_part() {
         text,
     };
     assert_eq!(
-        renderers[1].reload_shader(&edit(&dim), "mesh.wgsl"),
+        views[1]
+            .driver
+            .renderer
+            .reload_shader(&edit(&dim), "mesh.wgsl"),
         Ok(true)
     );
-    let frames = crate::reload::default_scene_frames(&gpu, &mut renderers, &target, 2);
+    let frames = crate::reload::default_scene_frames(&gpu, &mut views, 2);
     let d = crate::compare::diff(&frames[0], &frames[1]);
     assert!(
         d.mean > 0.01,
@@ -74,7 +74,9 @@ fn a_part_edit_shows_in_its_shader_and_its_error_names_the_part() {
         .position(|l| l.contains(lit))
         .expect("the line") as u32;
     let broken = LIGHTING.replace(lit, "return (ambient + ) * scale;");
-    let err = renderers[1]
+    let err = views[1]
+        .driver
+        .renderer
         .reload_shader(&edit(&broken), "mesh.wgsl")
         .expect_err("a syntax error");
     assert_eq!(err.file, "shaders/mesh/lighting.wgsl", "{err}");
@@ -83,10 +85,13 @@ fn a_part_edit_shows_in_its_shader_and_its_error_names_the_part() {
 
     // The shipped part again: the same frame as the renderer that never changed.
     assert_eq!(
-        renderers[1].reload_shader(&edit(LIGHTING), "mesh.wgsl"),
+        views[1]
+            .driver
+            .renderer
+            .reload_shader(&edit(LIGHTING), "mesh.wgsl"),
         Ok(true)
     );
-    let frames = crate::reload::default_scene_frames(&gpu, &mut renderers, &target, 2);
+    let frames = crate::reload::default_scene_frames(&gpu, &mut views, 2);
     let d = crate::compare::diff(&frames[0], &frames[1]);
     assert!(
         d.mean < 1e-4 && d.outliers == 0.0,
@@ -108,11 +113,10 @@ fn copy_shaders(dir: &Path) -> PathBuf {
     shaders
 }
 
-/// What a live-reload test drives: the watcher, a game and a renderer.
+/// What a live-reload test drives: the watcher and a frame driver.
 struct Live {
     reload: LiveReload,
-    game: vidda::game::Game,
-    renderer: Renderer,
+    driver: FrameDriver,
 }
 
 impl Live {
@@ -120,7 +124,8 @@ impl Live {
     fn until(&mut self, what: &str, done: impl Fn(&[String]) -> bool) -> Vec<String> {
         let start = Instant::now();
         loop {
-            self.reload.apply(&mut self.game, &mut self.renderer);
+            self.reload
+                .apply(&mut self.driver.game, &mut self.driver.renderer);
             let problems = self.reload.problems();
             if done(&problems) {
                 return problems;
@@ -141,8 +146,13 @@ fn saving_a_part_reloads_every_shader_that_includes_it() {
     let shaders = copy_shaders(scratch.path());
     let mut live = Live {
         reload: LiveReload::new(None, shaders.clone()),
-        game: vidda::game::Game::new(vidda::game::Settings::default()),
-        renderer: Renderer::new(&gpu, OFFSCREEN_FORMAT, 16, 16),
+        driver: FrameDriver::new(
+            &gpu,
+            vidda::game::Game::new(vidda::game::Settings::default()),
+            OFFSCREEN_FORMAT,
+            (16, 16),
+        )
+        .expect("the passes build"),
     };
     // The watcher's first look, which later ones are compared with.
     std::thread::sleep(Duration::from_millis(400));
@@ -168,7 +178,7 @@ fn saving_a_part_reloads_every_shader_that_includes_it() {
             "{problem}"
         );
     }
-    let listed = live.game.world.resource::<vidda::ui::Problems>();
+    let listed = live.driver.game.world.resource::<vidda::ui::Problems>();
     assert_eq!(listed.0, problems, "the panel shows them");
 
     // The fix rebuilds both shaders.
