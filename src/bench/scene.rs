@@ -13,7 +13,7 @@ use crate::frame::Offscreen;
 use crate::game::{Game, Look, Player, Settings, Transform};
 use crate::headless::{self, RenderOptions, RunError, Stat};
 use crate::render::{DrawStats, Gpu};
-use crate::scene::{default_scene, spawn_scene, stress_scene};
+use crate::scene::{SceneDesc, default_scene, spawn_scene, stress_scene};
 
 /// Options of `vidda bench scene`.
 #[derive(clap::Args, Clone, Debug)]
@@ -51,10 +51,13 @@ pub struct SceneRow {
     pub encode_submit_ms: Stat,
     /// Whole frame including the GPU finishing it, ms.
     pub frame_ms: Stat,
-    /// Turned away: the frame against the same grid faced, block by block (with culling
-    /// against the culled facing row, without against the unculled one).
-    pub away_over_facing: Option<Spread>,
-    /// Turned away with culling: the goal's verdict ([`AWAY_GOAL`]).
+    /// The frame over another case's in the same block ([`SceneRow::ratio_of`]).
+    pub ratio: Option<Spread>,
+    /// What [`SceneRow::ratio`] is over.
+    pub ratio_of: Option<String>,
+    /// The most [`SceneRow::ratio`] may be, where it has a goal.
+    pub goal: Option<f64>,
+    /// The goal's verdict on the blocks.
     pub verdict: Option<Verdict>,
 }
 
@@ -89,7 +92,9 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
         sim_extract_upload_ms: report.cpu_ms.sim_extract_upload,
         encode_submit_ms: report.cpu_ms.encode_submit,
         frame_ms: report.cpu_ms.frame_total,
-        away_over_facing: None,
+        ratio: None,
+        ratio_of: None,
+        goal: None,
         verdict: None,
     });
     rows.extend(stress(&gpu, args.cubes, frames)?);
@@ -105,14 +110,16 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
     Ok(())
 }
 
-/// The README's row: the grid turned away with culling against facing it, and the
-/// default scene's frame.
+/// The README's row: the grid turned away with culling against facing it, with the
+/// floor alone's bound beside it, and the default scene culled against not culled.
 fn headline(rows: &[SceneRow]) -> Headline {
-    let away = rows.iter().find(|r| r.verdict.is_some());
     let default = rows.first().map_or(f64::NAN, |r| r.frame_ms.median);
-    let Some((away, (spread, verdict))) =
-        away.and_then(|r| Some((r, (r.away_over_facing?, r.verdict?))))
-    else {
+    let with_goal = |goal: f64| {
+        rows.iter()
+            .find(|r| r.goal == Some(goal))
+            .and_then(|r| Some((r, r.ratio?, r.verdict?)))
+    };
+    let Some((away, spread, verdict)) = with_goal(AWAY_GOAL) else {
         return Headline::without_goal(format!("default scene {default:.1} ms"), "", "—".into());
     };
     // Of all the grid's triangles: what the same view draws without culling.
@@ -120,9 +127,18 @@ fn headline(rows: &[SceneRow]) -> Headline {
         .iter()
         .find(|r| r.case == format!("{}, no culling", away.case))
         .map_or(0, |r| r.triangles);
+    let floor = rows
+        .iter()
+        .find(|r| r.goal.is_none() && r.case.contains("floor alone"))
+        .and_then(|r| r.ratio)
+        .map_or("—".into(), |s| s.times(2));
+    let same = with_goal(NOT_SLOWER).map_or("—".into(), |(_, s, v)| {
+        format!("{} the frame not culled, {v} (≤ {NOT_SLOWER}×)", s.times(2))
+    });
     Headline::with_goal(
         format!(
-            "{}, culled: {:.2}× the frame facing it, {} of {} triangles drawn; default scene \
+            "{}, culled: {:.2}× the frame facing it, {} of {} triangles drawn (the floor \
+             alone, the least culling can leave: {floor}); default scene culled: {same}; \
              {default:.1} ms at 1280x720",
             away.case, spread.median, away.triangles, all
         ),
@@ -147,23 +163,29 @@ enum View {
     Away,
 }
 
-/// The stress grid of `cubes` driven offscreen, seen as `view`, culled or not.
-struct Stress {
+/// One scene driven offscreen, seen as `view`, culled or not.
+struct Case {
+    label: String,
     view: View,
-    culling: bool,
     offscreen: Offscreen,
     frames: u32,
     stats: DrawStats,
 }
 
-impl Stress {
-    fn new(gpu: &Gpu, cubes: usize, view: View, culling: bool) -> Result<Self, RunError> {
+impl Case {
+    fn new(
+        gpu: &Gpu,
+        scene: &SceneDesc,
+        label: String,
+        view: View,
+        culling: bool,
+    ) -> Result<Self, RunError> {
         let settings = Settings {
             frustum_culling: culling,
             ..Settings::default()
         };
         let mut game = Game::new(settings);
-        spawn_scene(&mut game.world, &stress_scene(cubes)).map_err(RunError::Usage)?;
+        spawn_scene(&mut game.world, scene).map_err(RunError::Usage)?;
         if view == View::Away {
             let mut looks = game.world.query_filtered::<&mut Look, With<Player>>();
             for mut look in looks.iter_mut(&mut game.world) {
@@ -171,23 +193,12 @@ impl Stress {
             }
         }
         Ok(Self {
+            label,
             view,
-            culling,
             offscreen: Offscreen::with_game(gpu, game, STRESS_SIZE).map_err(RunError::Gpu)?,
             frames: 0,
             stats: DrawStats::default(),
         })
-    }
-
-    /// What the row is called.
-    fn case(&self, cubes: usize) -> String {
-        let view = match self.view {
-            View::Facing => "static",
-            View::Moving => "all moving",
-            View::Away => "turned away",
-        };
-        let culling = if self.culling { "" } else { ", no culling" };
-        format!("{cubes} cubes, {view}{culling}")
     }
 
     /// One frame: simulation + extract + upload ms, encode + submit ms, whole frame ms.
@@ -223,16 +234,79 @@ impl Stress {
     }
 }
 
-/// The stress grid facing, moving and turned away, with culling and without, on one
-/// [`Harness`]: 5 warm-up rounds (meshes uploaded, caches warm), then `frames` blocks of
-/// one frame of each, the order rotating.
+/// The stress grid without its cubes: its floor and lights alone, so the frame turned
+/// away from it is the least any culling of the grid can leave.
+fn floor_alone(cubes: usize) -> SceneDesc {
+    let mut scene = stress_scene(cubes);
+    // `stress_scene` puts the cubes last, after the default scene's lights and floor.
+    let keep = scene.entities.len().saturating_sub(cubes);
+    scene.entities.truncate(keep);
+    scene
+}
+
+/// Which case is compared with which, block by block: (case, base, what the base is,
+/// the goal at most, if any).
+const COMPARISONS: [(usize, usize, &str, Option<f64>); 4] = [
+    (2, 0, "over the grid faced, culled", Some(AWAY_GOAL)),
+    (4, 3, "over the grid faced, not culled", None),
+    (
+        5,
+        0,
+        "over the grid faced, culled: the least culling can reach",
+        None,
+    ),
+    (6, 7, "over the same not culled", Some(NOT_SLOWER)),
+];
+
+/// The stress grid facing, moving and turned away, with culling and without, its floor
+/// alone, and the default scene culled and not, on one [`Harness`] at [`STRESS_SIZE`]:
+/// 5 warm-up rounds (meshes uploaded, caches warm), then `frames` blocks of one frame
+/// of each, the order rotating.
 fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunError> {
+    let grid = stress_scene(cubes);
+    let default = default_scene();
+    let case = |scene: &SceneDesc, label: &str, view: View, culling: bool| {
+        let label = if culling {
+            label.to_string()
+        } else {
+            format!("{label}, no culling")
+        };
+        Case::new(gpu, scene, label, view, culling)
+    };
     let mut cases = [
-        Stress::new(gpu, cubes, View::Facing, true)?,
-        Stress::new(gpu, cubes, View::Moving, true)?,
-        Stress::new(gpu, cubes, View::Away, true)?,
-        Stress::new(gpu, cubes, View::Facing, false)?,
-        Stress::new(gpu, cubes, View::Away, false)?,
+        case(&grid, &format!("{cubes} cubes, static"), View::Facing, true)?,
+        case(
+            &grid,
+            &format!("{cubes} cubes, all moving"),
+            View::Moving,
+            true,
+        )?,
+        case(
+            &grid,
+            &format!("{cubes} cubes, turned away"),
+            View::Away,
+            true,
+        )?,
+        case(
+            &grid,
+            &format!("{cubes} cubes, static"),
+            View::Facing,
+            false,
+        )?,
+        case(
+            &grid,
+            &format!("{cubes} cubes, turned away"),
+            View::Away,
+            false,
+        )?,
+        case(
+            &floor_alone(cubes),
+            "their floor alone, turned away",
+            View::Away,
+            true,
+        )?,
+        case(&default, "default scene", View::Facing, true)?,
+        case(&default, "default scene", View::Facing, false)?,
     ];
     let harness = Harness {
         warmup: 5,
@@ -240,20 +314,15 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunErro
     };
     let blocks = harness.run(cases.len(), |k| cases[k].frame(gpu))?;
     let frame_ms = blocks.map(|s| s[2]);
-    // Turned away against facing, block by block, with culling (the goal) and without.
-    let away = |k: usize, base: usize| frame_ms.ratios(k, base);
     Ok(cases
         .iter_mut()
         .enumerate()
         .map(|(k, c)| {
             let column = |i: usize| blocks.map(|s| s[i]).of(k).to_vec();
-            let ratios = match (c.view, c.culling) {
-                (View::Away, true) => away(k, 0),
-                (View::Away, false) => away(k, 3),
-                _ => Vec::new(),
-            };
+            let compared = COMPARISONS.iter().find(|(case, ..)| *case == k);
+            let ratios = compared.map(|&(_, base, ..)| frame_ms.ratios(k, base));
             SceneRow {
-                case: c.case(cubes),
+                case: c.label.clone(),
                 size: [STRESS_SIZE.0, STRESS_SIZE.1],
                 instances: c.offscreen.driver.scene().instances.len(),
                 draw_calls: c.stats.draw_calls,
@@ -262,9 +331,13 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunErro
                 sim_extract_upload_ms: Stat::of(&column(0)),
                 encode_submit_ms: Stat::of(&column(1)),
                 frame_ms: Stat::of(&column(2)),
-                away_over_facing: (!ratios.is_empty()).then(|| Spread::of(&ratios)),
-                verdict: (c.view == View::Away && c.culling)
-                    .then(|| verdict(&ratios, AWAY_GOAL, Better::Lower)),
+                ratio: ratios.as_ref().map(|r| Spread::of(r)),
+                ratio_of: compared.map(|(_, _, of, _)| of.to_string()),
+                goal: compared.and_then(|(.., goal)| *goal),
+                verdict: compared
+                    .and_then(|(.., goal)| *goal)
+                    .zip(ratios.as_ref())
+                    .map(|(goal, r)| verdict(r, goal, Better::Lower)),
             }
         })
         .collect())
@@ -273,11 +346,13 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunErro
 /// The goal for the grid turned away with culling: at most this share of the frame
 /// facing it.
 const AWAY_GOAL: f64 = 0.45;
+/// The goal for the default scene: culled, its frame no slower than not culled.
+const NOT_SLOWER: f64 = 1.0;
 
 fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
     println!("vidda bench scene — adapter: {adapter} ({backend})");
     println!(
-        "{:<36} {:>8} {:>9} {:>6} {:>8} {:>8} {:>16} {:>16} {:>16} {:>20}",
+        "{:<40} {:>8} {:>9} {:>6} {:>8} {:>8} {:>16} {:>16} {:>16}  frame over another",
         "case",
         "size",
         "instances",
@@ -287,17 +362,18 @@ fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
         "sim+upload ms",
         "encode+submit",
         "frame ms",
-        "away / facing"
     );
     for r in rows {
-        let away = match (&r.away_over_facing, &r.verdict) {
-            (Some(s), Some(v)) => format!("{} {v}", s.times(2)),
-            (Some(s), None) => s.times(2),
+        let ratio = match (&r.ratio, &r.ratio_of, &r.verdict, r.goal) {
+            (Some(s), Some(of), Some(v), Some(goal)) => {
+                format!("{} {of}: {v} (≤ {goal}×)", s.times(2))
+            }
+            (Some(s), Some(of), ..) => format!("{} {of}", s.times(2)),
             _ => String::new(),
         };
         let stat = |s: &Stat| format!("{:.2} / {:.2}", s.median, s.max);
         println!(
-            "{:<36} {:>8} {:>9} {:>6} {:>8} {:>8} {:>16} {:>16} {:>16} {:>20}",
+            "{:<40} {:>8} {:>9} {:>6} {:>8} {:>8} {:>16} {:>16} {:>16}  {}",
             r.case,
             format!("{}x{}", r.size[0], r.size[1]),
             r.instances,
@@ -307,15 +383,47 @@ fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
             stat(&r.sim_extract_upload_ms),
             stat(&r.encode_submit_ms),
             stat(&r.frame_ms),
-            away,
+            ratio,
         );
     }
     println!(
-        "{adapter}: the default scene through `vidda render`'s path, medians over its frames \
-         (median / max); the stress grid's five cases on one harness, 5 warm-up rounds, then \
-         blocks of one frame of each in an order that rotates block by block; tris: the \
-         scene pass's last frame, shadow: every shadow layer's; away / facing: the frame \
-         turned away over the same grid faced, block by block (min–max), goal ≤ \
-         {AWAY_GOAL}× with culling."
+        "{adapter}: the first row is the default scene through `vidda render`'s path, \
+         medians over its frames (median / max); the others run on one harness at \
+         {}x{}, 5 warm-up rounds, then blocks of one frame of each in an order that rotates \
+         block by block; tris: the scene pass's last frame, shadow: every shadow layer's; \
+         frame over another: per block (min–max); the floor alone is the grid's floor and \
+         lights with no cube, turned away: no culling can draw less.",
+        STRESS_SIZE.0, STRESS_SIZE.1
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_floor_alone_is_the_grids_floor_and_lights_without_a_cube() {
+        let cubes = 100;
+        let (grid, floor) = (stress_scene(cubes), floor_alone(cubes));
+        assert_eq!(floor.entities.len() + cubes, grid.entities.len());
+        let transforms = |e: &[crate::scene::EntityDesc]| -> Vec<Transform> {
+            e.iter().map(|e| e.transform).collect()
+        };
+        let kept = floor.entities.len();
+        assert_eq!(
+            transforms(&floor.entities),
+            transforms(&grid.entities[..kept])
+        );
+        // What went is the cubes: meshes without a light, none the floor's size.
+        assert!(grid.entities[kept..].iter().all(|e| {
+            e.shape.is_some() && e.light.is_none() && e.transform.scale.max_element() < 10.0
+        }));
+        assert!(
+            floor.entities.iter().any(|e| e.transform.scale.x > 10.0),
+            "the floor stays"
+        );
+        let lights = |s: &SceneDesc| s.entities.iter().filter(|e| e.light.is_some()).count();
+        assert_eq!(lights(&floor), lights(&grid));
+        assert!(lights(&floor) > 0);
+    }
 }

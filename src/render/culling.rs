@@ -83,6 +83,25 @@ impl Frustum {
         Self { planes }
     }
 
+    /// All of space: no plane bounds it (cut it with [`Frustum::and`]).
+    pub fn everything() -> Self {
+        Self { planes: Vec::new() }
+    }
+
+    /// This frustum cut further by `more` planes (`n·p + d ≥ 0` inside, any length).
+    pub fn and(mut self, more: impl IntoIterator<Item = Vec4>) -> Self {
+        self.planes.extend(more.into_iter().filter_map(|p| {
+            let length = p.truncate().length();
+            (length > 1e-12 && length.is_finite()).then(|| p / length)
+        }));
+        self
+    }
+
+    /// The planes, each `n·p + d ≥ 0` inside with a unit `n`.
+    pub fn planes(&self) -> &[Vec4] {
+        &self.planes
+    }
+
     /// Whether any of `b` may be inside (conservative: a box near a corner may pass).
     pub fn meets(&self, b: &WorldBox) -> bool {
         self.planes.iter().all(|p| {

@@ -62,6 +62,7 @@ impl ShadowMaps {
             plan: ShadowFrame {
                 layers: Vec::new(),
                 cascades: 0,
+                volumes: Vec::new(),
                 uniform: ShadowUniform::none(),
             },
             generation: 0,

@@ -9,9 +9,10 @@
 //! and shadow edges do not swim when the camera moves.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec3, Vec4};
 
-use super::extract::CameraView;
+use super::culling::Frustum;
+use super::extract::{CameraView, view_basis, view_projection};
 use super::lights::{RenderLight, RenderLightKind, ShaderOrder};
 
 /// Most cascades of the sun's shadow.
@@ -248,6 +249,9 @@ pub struct ShadowFrame {
     pub layers: Vec<Mat4>,
     /// How many of `layers` are the sun's cascades.
     pub cascades: usize,
+    /// Per layer, what a caster's box must meet to be drawn into it: a spot map's
+    /// frustum; a cascade's, cut by [`receiver_planes`].
+    pub volumes: Vec<Frustum>,
     /// The scene pass's uniform.
     pub uniform: ShadowUniform,
 }
@@ -265,6 +269,7 @@ impl ShadowFrame {
         let mut frame = Self {
             layers: Vec::new(),
             cascades: 0,
+            volumes: Vec::new(),
             uniform: ShadowUniform::none(),
         };
         if !settings.enabled {
@@ -282,11 +287,22 @@ impl ShadowFrame {
             .filter(|(_, l)| l.shadows && l.kind == RenderLightKind::Directional);
         if let Some((slot, light)) = sun.and_then(|(i, l)| order.slot_of(i).map(|s| (s, l))) {
             let cascades = fit_cascades(camera, aspect, light.direction, settings);
+            let eye = Frustum::from_clip(view_projection(camera, aspect));
+            let mut start = 0.0;
             for (c, cascade) in cascades.iter().enumerate() {
                 u.cascades[c] = cascade.view_proj.to_cols_array_2d();
                 u.splits[c] = cascade.far;
                 u.texels[c] = cascade.texel;
                 frame.layers.push(cascade.view_proj);
+                let read = Slice {
+                    depths: (start, cascade.far),
+                    margin: read_margin(cascade.texel, settings.pcf_grid),
+                };
+                let receivers = receiver_planes(&eye, camera, read, light.direction);
+                frame
+                    .volumes
+                    .push(Frustum::from_clip(cascade.view_proj).and(receivers));
+                start = cascade.far;
             }
             frame.cascades = cascades.len();
             u.counts[0] = cascades.len() as u32;
@@ -304,10 +320,56 @@ impl ShadowFrame {
             u.spot_tans[n] = tan;
             u.spot_slots[n] = slot;
             frame.layers.push(view_proj);
+            // A spot map is kept while its light and casters hold, wherever the camera
+            // looks: its casters are culled to its own frustum alone.
+            frame.volumes.push(Frustum::from_clip(view_proj));
             u.counts[2] = (n + 1) as u32;
         }
         frame
     }
+}
+
+/// The part of the view that reads one cascade: view depths and how far beyond them,
+/// metres, a pixel's lookups reach.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slice {
+    /// View depths from and to.
+    pub depths: (f32, f32),
+    /// Widening on every side, metres.
+    pub margin: f32,
+}
+
+/// How far from a pixel, metres, its lookups into a cascade of `texel` reach: the
+/// normal offset (`grid/2 + 1` texels), the filter grid (`(grid − 1)/2`) and the
+/// sampler's bilinear footprint (1), doubled to cover a diagonal and rounding.
+pub fn read_margin(texel: f32, pcf_grid: u32) -> f32 {
+    2.0 * (pcf_grid as f32 + 2.0) * texel
+}
+
+/// The planes a caster must meet to shadow any pixel that reads a cascade: the eye's
+/// frustum (`eye`, from `camera`) between the slice's view depths, widened by its
+/// margin, keeping only the planes sunlight travelling along `travel` does not cross
+/// from outside in. A box outside one of those stays outside all along its shadow;
+/// outside another one, its shadow may still fall into the view (a tower behind the
+/// camera in a low sun), so those cull nothing.
+pub fn receiver_planes(
+    eye: &Frustum,
+    camera: &CameraView,
+    slice: Slice,
+    travel: Vec3,
+) -> Vec<Vec4> {
+    let (forward, ..) = view_basis(camera);
+    let (a, b) = slice.depths;
+    let at = forward.dot(camera.position);
+    // depth = forward · (p − eye) ≥ a − margin, and ≤ b + margin.
+    let depths = [forward.extend(-at - a), (-forward).extend(at + b)];
+    eye.planes()
+        .iter()
+        .copied()
+        .chain(depths.map(|p| p / p.truncate().length()))
+        .filter(|p| p.truncate().dot(travel) <= 0.0)
+        .map(|p| p + Vec4::W * slice.margin)
+        .collect()
 }
 
 /// Where `p` lands in the map of `view_proj`, in texels (x right, y down) and depth.

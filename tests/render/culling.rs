@@ -270,3 +270,50 @@ fn shadow_maps_shrink_with_their_setting_and_go_with_the_shadows() {
     assert!(shots.frame().0 > 0, "back on: drawn again");
     assert_eq!(size(&shots), (256, 256));
 }
+
+#[test]
+fn the_default_scene_looks_the_same_culled_from_every_side_and_pitch() {
+    // Turning round the default scene in 45° steps, level and looking down: every box,
+    // the sphere, the diamond and the lamps pass across the frustum's edges, and casters
+    // leave and enter each cascade's reach behind the camera. Culled or not, each HDR
+    // frame is the same to the bit.
+    let gpu = vidda::render::Gpu::headless().expect("a GPU adapter");
+    let views = |culling: bool| {
+        let settings = Settings {
+            frustum_culling: culling,
+            clouds: false,
+            bloom: false,
+            ..Settings::default()
+        };
+        let scene = vidda::scene::default_scene();
+        Offscreen::new(&gpu, &scene, settings, (128, 72)).expect("scene")
+    };
+    let (mut culled, mut all) = (views(true), views(false));
+    let mut left_out = 0;
+    for step in 0..16 {
+        let yaw = (step % 8) as f32 * std::f32::consts::FRAC_PI_4;
+        let pitch = if step < 8 { 0.0 } else { -0.6 };
+        let mut images = Vec::new();
+        for offscreen in [&mut culled, &mut all] {
+            let world = &mut offscreen.game().world;
+            let mut looks = world.query::<&mut vidda::game::Look>();
+            for mut look in looks.iter_mut(world) {
+                (look.yaw, look.pitch) = (yaw, pitch);
+            }
+            let stats = offscreen.frame(1.0 / 60.0);
+            left_out += stats.scene.instances_culled + stats.shadows.instances_culled;
+            images.push(offscreen.hdr(&gpu).expect("read the HDR image"));
+        }
+        let differ = images[0]
+            .iter()
+            .zip(&images[1])
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(
+            differ, 0,
+            "yaw {yaw:.2}, pitch {pitch}: {differ} pixels differ"
+        );
+    }
+    assert!(left_out > 0, "culling left something out on the way round");
+    assert_eq!(gpu.errors.count(), 0);
+}

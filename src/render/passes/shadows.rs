@@ -6,7 +6,7 @@
 
 use super::shadow_layers::{CasterSpan, LayerDraws, LayerKey};
 use super::{Encode, FrameResources, Gpu, NewShader, Pass, PassInputs};
-use crate::render::culling::{CullStats, Frustum};
+use crate::render::culling::CullStats;
 use crate::render::scene_gpu::SceneGpu;
 use crate::render::shaders::ShaderError;
 use crate::render::shadow_maps::SHADOW_MAP_FORMAT;
@@ -163,8 +163,9 @@ impl ShadowPass {
         (0..count)
             .map(|i| {
                 let clip = plan.layers[i];
-                let frustum = culling.then(|| Frustum::from_clip(clip));
-                let layer = LayerDraws::cull(&spans, boxes, frustum.as_ref());
+                // A cascade's casters: in its box and able to shadow what the view sees.
+                let volume = plan.volumes.get(i).filter(|_| culling);
+                let layer = LayerDraws::cull(&spans, boxes, volume);
                 if i < plan.cascades {
                     // Cascades follow the camera: drawn every frame, over whatever a
                     // spot light left in this layer.

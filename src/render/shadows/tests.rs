@@ -313,3 +313,123 @@ fn any_spot_maps_agrees_with_the_plan() {
         }
     }
 }
+
+/// Whether a sample of `b` (corners and centre) carried `t ∈ [0, 300]` m along
+/// `travel` lands in the view between depths `a..b` (widened by `margin`): a shadow
+/// it throws could be read there. Sampled, so it may miss a hit but never invents one.
+fn sampled_shadow_reaches(
+    eye: &Mat4,
+    cam: &CameraView,
+    slice: Slice,
+    travel: Vec3,
+    b: &crate::render::culling::WorldBox,
+) -> bool {
+    let (forward, ..) = super::super::extract::view_basis(cam);
+    let (near, far) = slice.depths;
+    let inside = |p: Vec3| {
+        let depth = forward.dot(p - cam.position);
+        let ndc = eye.project_point3(p);
+        depth >= near
+            && depth <= far
+            && depth > cam.near
+            && ndc.x.abs() <= 1.0
+            && ndc.y.abs() <= 1.0
+    };
+    (0..9).any(|corner| {
+        let sign = match corner {
+            8 => Vec3::ZERO,
+            c => Vec3::new(
+                if c & 1 == 0 { -1.0 } else { 1.0 },
+                if c & 2 == 0 { -1.0 } else { 1.0 },
+                if c & 4 == 0 { -1.0 } else { 1.0 },
+            ),
+        };
+        let p = b.center + b.half * sign;
+        (0..1200).any(|i| inside(p + travel * (i as f32 * 0.25)))
+    })
+}
+
+#[test]
+fn a_caster_is_culled_from_a_cascade_only_where_its_shadow_cannot_reach_the_view() {
+    use crate::render::culling::WorldBox;
+    let mut rng = Rng(23);
+    let (mut culled, mut kept) = (0, 0);
+    for _ in 0..300 {
+        let cam = camera(
+            Vec3::new(0.0, rng.range(0.5, 10.0), 0.0),
+            rng.range(-3.2, 3.2),
+            rng.range(-1.2, 1.2),
+        );
+        let aspect = rng.range(0.5, 2.5);
+        let travel = Vec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, -0.05),
+            rng.range(-1.0, 1.0),
+        )
+        .normalize();
+        let clip = super::super::extract::view_projection(&cam, aspect);
+        let eye = Frustum::from_clip(clip);
+        let near = rng.range(0.0, 20.0);
+        let slice = Slice {
+            depths: (near, near + rng.range(1.0, 30.0)),
+            margin: 0.0,
+        };
+        let volume = Frustum::everything().and(receiver_planes(&eye, &cam, slice, travel));
+        for _ in 0..20 {
+            let b = WorldBox {
+                center: Vec3::new(
+                    rng.range(-60.0, 60.0),
+                    rng.range(0.0, 20.0),
+                    rng.range(-60.0, 60.0),
+                ),
+                half: Vec3::new(
+                    rng.range(0.1, 3.0),
+                    rng.range(0.1, 3.0),
+                    rng.range(0.1, 3.0),
+                ),
+            };
+            if volume.meets(&b) {
+                kept += 1;
+            } else {
+                culled += 1;
+                assert!(
+                    !sampled_shadow_reaches(&clip, &cam, slice, travel, &b),
+                    "culled {b:?}, yet its shadow along {travel} reaches the view {slice:?}"
+                );
+            }
+        }
+    }
+    assert!(
+        culled > 500 && kept > 500,
+        "both cases met: {culled} culled, {kept} kept"
+    );
+}
+
+#[test]
+fn a_tower_behind_the_camera_casts_into_the_first_cascade_only_in_a_sun_behind_it() {
+    use crate::render::culling::WorldBox;
+    // Looking down −Z from the origin; a tall box 6 m behind, on the ground.
+    let cam = camera(Vec3::new(0.0, 1.7, 0.0), 0.0, 0.0);
+    let eye = Frustum::from_clip(super::super::extract::view_projection(&cam, 16.0 / 9.0));
+    let tower = WorldBox {
+        center: Vec3::new(0.0, 5.0, 6.0),
+        half: Vec3::new(0.5, 5.0, 0.5),
+    };
+    let slice = Slice {
+        depths: (0.0, 8.0),
+        margin: read_margin(0.01, 2),
+    };
+    let culls = |travel: Vec3| {
+        let planes = receiver_planes(&eye, &cam, slice, travel.normalize());
+        !Frustum::everything().and(planes).meets(&tower)
+    };
+    // A low sun behind the tower throws its shadow forward into the view.
+    assert!(
+        !culls(Vec3::new(0.0, -0.4, -1.0)),
+        "the shadow falls in view"
+    );
+    // The sun ahead: its shadow falls behind, where nothing reads this cascade.
+    assert!(culls(Vec3::new(0.0, -0.4, 1.0)), "the shadow falls behind");
+    // Straight down: only the ground under it, behind the camera.
+    assert!(culls(Vec3::NEG_Y), "the shadow falls at its foot");
+}
