@@ -1,5 +1,6 @@
 //! `vidda bench scene`: frame cost of the default scene and of a stress grid of cubes.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -11,7 +12,7 @@ use super::headline::Headline;
 use super::verdict::{Better, Verdict, verdict};
 use crate::frame::Offscreen;
 use crate::game::{Game, Look, Player, Settings, Transform};
-use crate::headless::{self, RenderOptions, RunError, Stat};
+use crate::headless::{self, RenderOptions, RunError, Stat, median};
 use crate::render::{DrawStats, Gpu};
 use crate::scene::{SceneDesc, default_scene, spawn_scene, stress_scene};
 
@@ -51,6 +52,8 @@ pub struct SceneRow {
     pub encode_submit_ms: Stat,
     /// Whole frame including the GPU finishing it, ms.
     pub frame_ms: Stat,
+    /// Median GPU ms per pass (timestamp queries; empty without them).
+    pub gpu_ms: BTreeMap<String, f64>,
     /// The frame over another case's in the same block ([`SceneRow::ratio_of`]).
     pub ratio: Option<Spread>,
     /// What [`SceneRow::ratio`] is over.
@@ -92,6 +95,11 @@ pub fn run(args: &SceneBenchArgs) -> Result<(), RunError> {
         sim_extract_upload_ms: report.cpu_ms.sim_extract_upload,
         encode_submit_ms: report.cpu_ms.encode_submit,
         frame_ms: report.cpu_ms.frame_total,
+        gpu_ms: report
+            .gpu_ms
+            .iter()
+            .map(|(name, s)| (name.clone(), s.median))
+            .collect(),
         ratio: None,
         ratio_of: None,
         goal: None,
@@ -170,6 +178,8 @@ struct Case {
     offscreen: Offscreen,
     frames: u32,
     stats: DrawStats,
+    /// Each frame's GPU milliseconds per pass, warm-up frames first.
+    passes: Vec<Vec<(&'static str, f64)>>,
 }
 
 impl Case {
@@ -198,6 +208,7 @@ impl Case {
             offscreen: Offscreen::with_game(gpu, game, STRESS_SIZE).map_err(RunError::Gpu)?,
             frames: 0,
             stats: DrawStats::default(),
+            passes: Vec::new(),
         })
     }
 
@@ -230,7 +241,23 @@ impl Case {
         self.stats = driver.draw(None, &self.offscreen.target.output);
         let encode = t.elapsed().as_secs_f64() * 1e3;
         gpu.wait_idle().map_err(RunError::Gpu)?;
-        Ok([sim_upload, encode, start.elapsed().as_secs_f64() * 1e3])
+        let total = start.elapsed().as_secs_f64() * 1e3;
+        let passes = self.offscreen.driver.renderer.gpu_pass_ms();
+        self.passes.push(passes.unwrap_or_default());
+        Ok([sim_upload, encode, total])
+    }
+
+    /// Median GPU milliseconds per pass over the frames after `warmup`.
+    fn pass_medians(&self, warmup: usize) -> BTreeMap<String, f64> {
+        let mut per: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+        for frame in self.passes.iter().skip(warmup) {
+            for (name, ms) in frame {
+                per.entry(name.to_string()).or_default().push(*ms);
+            }
+        }
+        per.into_iter()
+            .map(|(name, v)| (name, median(&v)))
+            .collect()
     }
 }
 
@@ -246,7 +273,8 @@ fn floor_alone(cubes: usize) -> SceneDesc {
 
 /// Which case is compared with which, block by block: (case, base, what the base is,
 /// the goal at most, if any).
-const COMPARISONS: [(usize, usize, &str, Option<f64>); 4] = [
+const COMPARISONS: [(usize, usize, &str, Option<f64>); 5] = [
+    (0, 3, "over the same not culled", None),
     (2, 0, "over the grid faced, culled", Some(AWAY_GOAL)),
     (4, 3, "over the grid faced, not culled", None),
     (
@@ -308,8 +336,9 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunErro
         case(&default, "default scene", View::Facing, true)?,
         case(&default, "default scene", View::Facing, false)?,
     ];
+    let warmup = 5;
     let harness = Harness {
-        warmup: 5,
+        warmup,
         blocks: frames as usize,
     };
     let blocks = harness.run(cases.len(), |k| cases[k].frame(gpu))?;
@@ -331,6 +360,7 @@ fn stress(gpu: &Gpu, cubes: usize, frames: u32) -> Result<Vec<SceneRow>, RunErro
                 sim_extract_upload_ms: Stat::of(&column(0)),
                 encode_submit_ms: Stat::of(&column(1)),
                 frame_ms: Stat::of(&column(2)),
+                gpu_ms: c.pass_medians(warmup),
                 ratio: ratios.as_ref().map(|r| Spread::of(r)),
                 ratio_of: compared.map(|(_, _, of, _)| of.to_string()),
                 goal: compared.and_then(|(.., goal)| *goal),
@@ -395,6 +425,40 @@ fn print_table(rows: &[SceneRow], adapter: &str, backend: &str) {
          lights with no cube, turned away: no culling can draw less.",
         STRESS_SIZE.0, STRESS_SIZE.1
     );
+    print_passes(rows);
+}
+
+/// Each case's median GPU ms per pass: what culling can touch (scene, shadows) and what
+/// it cannot (the full-screen passes).
+fn print_passes(rows: &[SceneRow]) {
+    let mut names: Vec<&str> = rows
+        .iter()
+        .flat_map(|r| r.gpu_ms.keys().map(String::as_str))
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    if names.is_empty() {
+        return;
+    }
+    println!();
+    let head: String = names.iter().map(|n| format!(" {n:>13}")).collect();
+    println!("{:<40} {:>8}{head}", "GPU ms per pass (median)", "size");
+    for r in rows {
+        let cells: String = names
+            .iter()
+            .map(|n| {
+                r.gpu_ms
+                    .get(*n)
+                    .map_or(format!(" {:>13}", "—"), |ms| format!(" {ms:>13.1}"))
+            })
+            .collect();
+        println!(
+            "{:<40} {:>8}{cells}",
+            r.case,
+            format!("{}x{}", r.size[0], r.size[1])
+        );
+    }
+    println!("GPU timestamps around each pass, the median over the case's measured frames.");
 }
 
 #[cfg(test)]
