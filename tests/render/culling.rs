@@ -289,7 +289,7 @@ fn the_default_scene_looks_the_same_culled_from_every_side_and_pitch() {
         Offscreen::new(&gpu, &scene, settings, (128, 72)).expect("scene")
     };
     let (mut culled, mut all) = (views(true), views(false));
-    let mut left_out = 0;
+    let (mut left_out, mut casters_left_out) = (0, 0);
     for step in 0..16 {
         let yaw = (step % 8) as f32 * std::f32::consts::FRAC_PI_4;
         let pitch = if step < 8 { 0.0 } else { -0.6 };
@@ -301,7 +301,8 @@ fn the_default_scene_looks_the_same_culled_from_every_side_and_pitch() {
                 (look.yaw, look.pitch) = (yaw, pitch);
             }
             let stats = offscreen.frame(1.0 / 60.0);
-            left_out += stats.scene.instances_culled + stats.shadows.instances_culled;
+            left_out += stats.scene.instances_culled;
+            casters_left_out += stats.shadows.instances_culled;
             images.push(offscreen.hdr(&gpu).expect("read the HDR image"));
         }
         let differ = images[0]
@@ -314,6 +315,13 @@ fn the_default_scene_looks_the_same_culled_from_every_side_and_pitch() {
             "yaw {yaw:.2}, pitch {pitch}: {differ} pixels differ"
         );
     }
-    assert!(left_out > 0, "culling left something out on the way round");
+    assert!(
+        left_out > 0,
+        "the scene pass culled something on the way round"
+    );
+    assert!(
+        casters_left_out > 0,
+        "the cascades culled a caster on the way round"
+    );
     assert_eq!(gpu.errors.count(), 0);
 }

@@ -433,3 +433,23 @@ fn a_tower_behind_the_camera_casts_into_the_first_cascade_only_in_a_sun_behind_i
     // Straight down: only the ground under it, behind the camera.
     assert!(culls(Vec3::NEG_Y), "the shadow falls at its foot");
 }
+
+#[test]
+fn the_read_margin_covers_every_lookup_a_pixel_makes() {
+    // shaders/mesh/shadows.wgsl: the point is lifted up to (grid/2 + 1) texels along the
+    // face's normal, then grid² taps (grid − 1)/2 texels either way of it, each a
+    // bilinear 2×2 footprint one texel wide; diagonally that is √2 times as far.
+    for grid in 1..=4u32 {
+        let g = grid as f32;
+        let lift = 0.5 * g + 1.0;
+        let taps = std::f32::consts::SQRT_2 * (0.5 * (g - 1.0) + 1.0);
+        for texel in [0.001, 0.02, 0.5] {
+            let reach = (lift + taps) * texel;
+            assert!(
+                read_margin(texel, grid) >= reach,
+                "grid {grid}, texel {texel}: margin {} under the reach {reach}",
+                read_margin(texel, grid)
+            );
+        }
+    }
+}
