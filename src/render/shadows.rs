@@ -361,12 +361,13 @@ pub fn receiver_planes(
     let (forward, ..) = view_basis(camera);
     let (a, b) = slice.depths;
     let at = forward.dot(camera.position);
-    // depth = forward · (p − eye) ≥ a − margin, and ≤ b + margin.
+    // depth = forward · (p − eye) ≥ a − margin, and ≤ b + margin (`forward` is unit,
+    // as the eye's planes are, so the margin is metres on every plane).
     let depths = [forward.extend(-at - a), (-forward).extend(at + b)];
     eye.planes()
         .iter()
         .copied()
-        .chain(depths.map(|p| p / p.truncate().length()))
+        .chain(depths)
         .filter(|p| p.truncate().dot(travel) <= 0.0)
         .map(|p| p + Vec4::W * slice.margin)
         .collect()
